@@ -1,0 +1,420 @@
+"""Reading Prolog-syntax text into terms (SPEC section 1).
+
+The grammar in ``grammar/evolt.lark`` is the single source of truth for the
+syntax.  It is compiled once (``functools.cache``) into an LALR parser whose
+transformer runs *inline*: every reduction builds a term at once, so no parse
+tree is ever materialised and our own exceptions (for instance the nesting
+limit) pass straight through Lark.
+
+Errors are where a parser earns its keep.  Lark reports *what* token it did not
+expect; :func:`_describe` turns the usual mistakes into what a user would call
+them -- a missing ``.``, an unbalanced bracket, an unterminated quoted atom or
+block comment -- with the line, a caret and a hint.  To report every error in a
+file rather than the first, :func:`parse_text_collect` blanks out the clause
+that failed (keeping line and column numbers intact) and parses again, up to
+:data:`MAX_ERRORS` times.
+
+Terms deeper than :data:`MAX_DEPTH` are refused while they are being built.
+Lark's LALR parser keeps its stack in a list, so even 100 000 nested brackets
+never reach Python's recursion limit, and everything downstream may safely
+recurse over a term's structure.
+
+>>> parse_text("p(X, [1, 2|T]) :- X = 3:dist.", "t.pl")[0]  # doctest: +ELLIPSIS
+Struct(name=':-', args=(Struct(name='p', ...
+>>> parse_text("q(-3, a-3).", "t.pl")[0].args
+(Num(value=-3), Struct(name='-', args=(Atom(name='a'), Num(value=3))))
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+import threading
+from pathlib import Path
+from typing import Iterable
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from . import resources
+from .errors import ErrorList, EvoltError, ParseError
+from .terms import NIL, Atom, Num, Pos, Struct, Term, Var, mklist
+
+MAX_DEPTH = 256
+"""Deepest nesting of compound terms accepted (list tails do not count)."""
+
+MAX_ERRORS = 50
+"""Errors reported per file before giving up on it."""
+
+_ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", "'": "'", '"': '"', "`": "`", "0": "\0"}
+
+
+def _unquote(text: str) -> str:
+    body = text[1:-1]
+    out = []
+    i = 0
+    while i < len(body):
+        c = body[i]
+        if c == "\\" and i + 1 < len(body):
+            out.append(_ESCAPES.get(body[i + 1], body[i + 1]))
+            i += 2
+        elif c == "'" and i + 1 < len(body) and body[i + 1] == "'":
+            out.append("'")
+            i += 2
+        else:
+            out.append(c)
+            i += 1
+    return "".join(out)
+
+
+def _depth(term: Term) -> int:
+    return term.depth if isinstance(term, Struct) else 0
+
+
+@v_args(inline=True)
+class _ToTerms(Transformer):
+    """One small method per grammar rule, each building a term."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.file = "<string>"
+        self.anonymous = 0
+
+    # -- helpers -----------------------------------------------------------
+    def _pos(self, tok: Token) -> Pos:
+        return Pos(self.file, tok.line, tok.column)
+
+    def _struct(self, name: str, args: tuple[Term, ...], pos: Pos | None) -> Struct:
+        depth = 1 + max(map(_depth, args), default=0)
+        if depth > MAX_DEPTH:
+            raise self._too_deep(pos)
+        return Struct(name, args, pos, depth)
+
+    @staticmethod
+    def _too_deep(pos: Pos | None) -> ParseError:
+        return ParseError(
+            f"term nested more than {MAX_DEPTH} levels deep",
+            pos,
+            hint="EVOLT refuses absurdly deep terms; flatten the data",
+        )
+
+    # -- primaries ---------------------------------------------------------
+    def number(self, tok: Token) -> Num:
+        text = str(tok)
+        value: int | float
+        if "." in text or "e" in text or "E" in text:
+            value = float(text)
+        else:
+            value = int(text)
+        return Num(value, self._pos(tok))
+
+    def var(self, tok: Token) -> Var:
+        if tok == "_":
+            self.anonymous += 1
+            return Var("_", -self.anonymous, self._pos(tok))
+        return Var(str(tok), 0, self._pos(tok))
+
+    def atom(self, tok: Token) -> Atom:
+        return Atom(str(tok), self._pos(tok))
+
+    def qatom(self, tok: Token) -> Atom:
+        return Atom(_unquote(str(tok)), self._pos(tok))
+
+    def empty_list(self, lsqb: Token) -> Atom:
+        return Atom("[]", self._pos(lsqb))
+
+    def list(self, lsqb: Token, items: tuple[Term, ...], tail: Term = NIL) -> Term:
+        pos = self._pos(lsqb)
+        result = tail
+        for item in reversed(items):
+            depth = max(1 + _depth(item), _depth(result))
+            if depth > MAX_DEPTH:
+                raise self._too_deep(pos)
+            result = Struct("[|]", (item, result), item.pos or pos, depth)
+        return result
+
+    def args(self, *items: Term) -> tuple[Term, ...]:
+        return items
+
+    def tail(self, term: Term) -> Term:
+        return term
+
+    def compound(self, name: Token, args: tuple[Term, ...]) -> Struct:
+        return self._struct(str(name), args, self._pos(name))
+
+    def qcompound(self, name: Token, args: tuple[Term, ...]) -> Struct:
+        return self._struct(_unquote(str(name)), args, self._pos(name))
+
+    def paren(self, term: Term) -> Term:
+        return term
+
+    # -- operators ---------------------------------------------------------
+    def infix_op(self, left: Term, op: Token, right: Term) -> Struct:
+        return self._struct(str(op), (left, right), left.pos)
+
+    def prefix_op(self, op: Token, arg: Term) -> Struct:
+        return self._struct(str(op), (arg,), self._pos(op))
+
+    def _binary(name: str):  # noqa: N805 - a tiny factory for the fixed operators
+        def build(self, left: Term, right: Term) -> Struct:
+            return self._struct(name, (left, right), left.pos)
+
+        return build
+
+    op_disj = _binary(";")
+    op_ifthen = _binary("->")
+    op_conj = _binary(",")
+    op_typed = _binary(":")
+    rule = _binary(":-")
+
+    def directive(self, body: Term) -> Struct:
+        return self._struct(":-", (body,), body.pos)
+
+    # -- clauses -----------------------------------------------------------
+    def clause(self, term: Term, end: Token) -> Term:
+        return term
+
+    def start(self, *clauses: Term) -> tuple[Term, ...]:
+        return clauses
+
+
+@functools.cache
+def _parser() -> tuple[Lark, _ToTerms]:
+    transformer = _ToTerms()
+    options = dict(parser="lalr", strict=True, transformer=transformer, maybe_placeholders=False)
+    if resources.in_package("grammar", "evolt.lark"):
+        lark = Lark.open_from_package(resources.PACKAGE, "evolt.lark", ("grammar",), **options)
+    else:
+        lark = Lark.open(str(resources.resource_path("grammar", "evolt.lark")), **options)
+    return lark, transformer
+
+
+_LOCK = threading.Lock()
+
+
+def _parse_once(text: str, file: str) -> tuple[Term, ...]:
+    lark, transformer = _parser()
+    with _LOCK:
+        transformer.file = file
+        transformer.anonymous = 0
+        result = lark.parse(text)
+    return result if isinstance(result, tuple) else ()
+
+
+# -- error messages ----------------------------------------------------------
+
+_END_RE = re.compile(r"\.(?=\s|%|/\*|$)")
+
+
+def _line_col(text: str, offset: int) -> tuple[int, int]:
+    line = text.count("\n", 0, offset) + 1
+    start = text.rfind("\n", 0, offset) + 1
+    return line, offset - start + 1
+
+
+def _source_line(text: str, line: int) -> str:
+    lines = text.split("\n")
+    return lines[line - 1] if 0 < line <= len(lines) else ""
+
+
+def _end_of_previous_token(text: str, offset: int) -> int:
+    i = offset
+    while i > 0 and text[i - 1].isspace():
+        i -= 1
+    return i
+
+
+def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
+    """Message, offset and hint for a Lark error."""
+    offset = err.pos_in_stream if err.pos_in_stream is not None else len(text)
+    rest = text[offset : offset + 2]
+    if rest.startswith("'"):
+        return "unterminated quoted atom", offset, "close it with ' on the same line"
+    if rest.startswith("/*"):
+        return "unterminated block comment", offset, "close it with */"
+    if isinstance(err, UnexpectedCharacters):
+        if rest.startswith('"'):
+            return "double-quoted strings are not supported", offset, "write atoms in 'single quotes'"
+        if rest.startswith("."):
+            return (
+                "'.' must be followed by whitespace to end a clause",
+                offset,
+                "put a space or a newline after the '.'",
+            )
+        char = text[offset] if offset < len(text) else ""
+        shown = repr(char) if char.isprintable() else f"U+{ord(char):04X}" if char else "end of file"
+        return f"unexpected character {shown}", offset, None
+    expected = set(getattr(err, "expected", ()) or ())
+    token = getattr(err, "token", None)
+    at_eof = isinstance(err, UnexpectedEOF) or (token is not None and token.type == "$END")
+    if at_eof:
+        offset = _end_of_previous_token(text, len(text))
+    opened = _open_bracket(text, _clause_start(text, offset), offset)
+    if at_eof or (token is not None and token.type == "END"):
+        if opened is not None:
+            line, col = _line_col(text, opened)
+            return (
+                f"missing {_MATCH[text[opened]]!r} before the end of the "
+                + ("file" if at_eof else "clause"),
+                offset,
+                f"the {text[opened]!r} opened at line {line}, column {col} is never closed",
+            )
+        if at_eof and "END" in expected:
+            return "missing '.' at the end of the last clause", offset, "end every clause with '.'"
+        if at_eof:
+            return "unexpected end of file in the middle of a clause", offset, None
+        return "the clause ends too early", offset, "an operator or ',' is missing its right-hand side"
+    assert token is not None
+    if token.type in ("RPAR", "RSQB") and (opened is None or _MATCH[text[opened]] != token.value):
+        return f"unbalanced {token.value!r}", offset, "this bracket closes nothing that is open here"
+    if "END" in expected and opened is None:
+        prev = _end_of_previous_token(text, offset)
+        if text.count("\n", prev, offset):
+            return "missing '.' at the end of the clause", prev, "end every clause with '.'"
+        return f"unexpected {token.value!r}: expected an operator, ',' or '.'", offset, None
+    return f"unexpected {token.value!r}", offset, None
+
+
+_MATCH = {"(": ")", "[": "]"}
+
+
+def _open_bracket(text: str, start: int, stop: int) -> int | None:
+    """Offset of the innermost bracket still open at ``stop``, if any."""
+    stack: list[int] = []
+    for match in _SCAN_RE.finditer(text, start, stop):
+        chunk = match.group()
+        if chunk[0] in "'%" or chunk.startswith("/*"):
+            continue
+        for i, c in enumerate(chunk):
+            if c in "([":
+                stack.append(match.start() + i)
+            elif c in ")]" and stack:
+                stack.pop()
+    return stack[-1] if stack else None
+
+
+def _to_error(err: UnexpectedInput, text: str, file: str) -> ParseError:
+    message, offset, hint = _describe(err, text)
+    line, col = _line_col(text, offset)
+    return ParseError(message, Pos(file, line, col), hint, source_line=_source_line(text, line))
+
+
+def _blank(text: str, start: int, stop: int) -> str:
+    """Replace ``text[start:stop]`` by spaces, keeping every newline."""
+    return text[:start] + re.sub(r"[^\n]", " ", text[start:stop]) + text[stop:]
+
+
+_SCAN_RE = re.compile(
+    r"'(?:[^'\\\n]|\\.|'')*'|%[^\n]*|/\*(?:.|\n)*?\*/|\d+\.\d+|(?P<end>\.(?=\s|%|/\*|$))|[^'%/.\d]+|.",
+    re.DOTALL,
+)
+
+
+def _clause_start(text: str, offset: int) -> int:
+    """Offset just after the last clause end before ``offset``.
+
+    A light scanner that knows quoted atoms, comments and decimal numbers, so
+    that a ``.`` inside them is not taken for the end of a clause.
+    """
+    start = 0
+    for match in _SCAN_RE.finditer(text, 0, offset):
+        if match.group("end"):
+            start = match.end()
+    return start
+
+
+def _recovery_point(text: str, err: UnexpectedInput, offset: int) -> int | None:
+    if text.startswith("/*", offset):
+        return None  # an unterminated comment swallows the rest of the file
+    search_from = offset
+    if text.startswith("'", offset):
+        newline = text.find("\n", offset)
+        search_from = len(text) if newline < 0 else newline
+    match = _END_RE.search(text, search_from)
+    return match.end() if match else None
+
+
+def parse_text_collect(text: str, file: str) -> tuple[tuple[Term, ...], list[EvoltError]]:
+    """Parse ``text``, returning the clauses that parsed and every error found."""
+    errors: list[EvoltError] = []
+    while True:
+        try:
+            return _parse_once(text, file), errors
+        except ParseError as err:  # our own (nesting limit)
+            if err.source_line is None and err.pos:
+                err.source_line = _source_line(text, err.pos.line)
+            errors.append(err)
+            offset = _offset_of(text, err.pos)
+            lark_err = None
+        except UnexpectedInput as err:
+            errors.append(_to_error(err, text, file))
+            offset = err.pos_in_stream if err.pos_in_stream is not None else len(text)
+            lark_err = err
+        if len(errors) >= MAX_ERRORS:
+            return (), errors
+        start = _clause_start(text, offset)
+        stop = _recovery_point(text, lark_err, offset) if lark_err else _END_RE.search(text, offset)
+        if hasattr(stop, "end"):
+            stop = stop.end()  # type: ignore[union-attr]
+        if stop is None:
+            text = _blank(text, start, len(text))
+        else:
+            text = _blank(text, start, stop)  # type: ignore[arg-type]
+
+
+def _offset_of(text: str, pos: Pos | None) -> int:
+    if pos is None:
+        return 0
+    offset = 0
+    for _ in range(pos.line - 1):
+        nl = text.find("\n", offset)
+        if nl < 0:
+            break
+        offset = nl + 1
+    return offset + pos.column - 1
+
+
+def parse_text(text: str, file: str = "<string>") -> tuple[Term, ...]:
+    """Parse ``text``; raise :class:`ParseError` (or :class:`ErrorList`)."""
+    clauses, errors = parse_text_collect(text, file)
+    if len(errors) == 1:
+        raise errors[0]
+    if errors:
+        raise ErrorList(errors)
+    return clauses
+
+
+def read_source(path: str | Path) -> str:
+    """The UTF-8 text of ``path``, or a located error saying why it cannot be read."""
+    name = str(path)
+    p = Path(path)
+    if p.is_dir():
+        raise ParseError("is a directory, not a file", Pos(name, 0, 0), "give the .pl files inside it")
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise ParseError("no such file", Pos(name, 0, 0)) from None
+    except OSError as exc:
+        raise ParseError(f"cannot read the file: {exc.strerror}", Pos(name, 0, 0)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+        bad = data[exc.start : exc.start + 1].hex()
+        shown = data.split(b"\n")[line - 1].decode("utf-8", errors="replace")
+        raise ParseError(
+            f"the file is not valid UTF-8 (byte 0x{bad})",
+            Pos(name, line, col),
+            "save the file as UTF-8",
+            source_line=shown,
+        ) from None
+
+
+def parse_file(path: str | Path) -> tuple[Term, ...]:
+    """Read and parse one file."""
+    return parse_text(read_source(path), str(path))
+
+
+def parse_files(paths: Iterable[str | Path]) -> dict[str, tuple[Term, ...]]:
+    return {str(p): parse_file(p) for p in paths}

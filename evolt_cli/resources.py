@@ -1,0 +1,36 @@
+"""Where the grammar and the standard background knowledge live.
+
+In an installed wheel they are package data (``evolt_cli/grammar/``,
+``evolt_cli/bk/``, mapped there at build time); in a source checkout they are
+the top-level ``grammar/`` and ``bk/`` folders.  Both layouts must work, so
+every lookup tries the package first and the checkout second.
+"""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+
+PACKAGE = "evolt_cli"
+_CHECKOUT = Path(__file__).resolve().parent.parent
+
+
+def in_package(folder: str, name: str) -> bool:
+    """True when ``folder/name`` ships inside the installed package."""
+    return (files(PACKAGE) / folder / name).is_file()
+
+
+def resource_text(folder: str, name: str) -> str:
+    """The text of a shipped resource (package data or checkout)."""
+    packaged = files(PACKAGE) / folder / name
+    if packaged.is_file():
+        return packaged.read_text(encoding="utf-8")
+    return (_CHECKOUT / folder / name).read_text(encoding="utf-8")
+
+
+def resource_path(folder: str, name: str) -> Path:
+    """A filesystem path to a shipped resource (for tools such as swipl)."""
+    packaged = files(PACKAGE) / folder / name
+    if packaged.is_file():
+        return Path(str(packaged))
+    return _CHECKOUT / folder / name

@@ -1,0 +1,121 @@
+"""The term model: what every EVOLT file is made of.
+
+Everything EVOLT reads is a Prolog term, and it is represented by four small
+immutable classes:
+
+* :class:`Atom` -- a constant symbol (``foo``, ``'Huey'``, ``[]``);
+* :class:`Num` -- a number; Python ``int`` stays ``int`` and ``float`` stays
+  ``float``, so ``3`` and ``3.0`` print differently but compare equal;
+* :class:`Var` -- a logic variable; ``serial`` tells renamed copies of the same
+  source variable apart (0 for a variable as written in a file);
+* :class:`Struct` -- a compound term ``name(arg, ...)``.  Lists are the usual
+  cons cells ``'[|]'(Head, Tail)`` ending in ``[]``; typed values are the
+  operator term ``':'(Value, Type)``.
+
+Source positions are carried along (``pos``) but excluded from equality and
+hashing, so two terms read from different places compare equal when they are
+the same term.  ``depth`` on a :class:`Struct` is the nesting depth the parser
+computed; it lets the parser refuse absurdly deep terms before any recursive
+code sees them.
+
+>>> mklist([Num(1), Num(2)]) == Struct("[|]", (Num(1), Struct("[|]", (Num(2), NIL))))
+True
+>>> Num(3) == Num(3.0)
+True
+>>> list_items(mklist([Atom("a")]))
+(Atom(name='a'),)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable, Union
+
+
+@dataclass(frozen=True, slots=True)
+class Pos:
+    """Where a term starts: file name, 1-based line and column."""
+
+    file: str
+    line: int
+    column: int
+
+    def __str__(self) -> str:
+        if self.line <= 0:  # the whole file (it cannot be read, say)
+            return self.file
+        return f"{self.file}:{self.line}:{self.column}"
+
+
+@dataclass(frozen=True, slots=True)
+class Atom:
+    name: str
+    pos: Pos | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Num:
+    value: int | float
+    pos: Pos | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Var:
+    name: str
+    serial: int = 0
+    pos: Pos | None = field(default=None, compare=False, repr=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Struct:
+    name: str
+    args: tuple["Term", ...]
+    pos: Pos | None = field(default=None, compare=False, repr=False)
+    depth: int = field(default=1, compare=False, repr=False)
+
+    @property
+    def arity(self) -> int:
+        return len(self.args)
+
+
+Term = Union[Atom, Num, Var, Struct]
+
+NIL = Atom("[]")
+CONS = "[|]"
+TRUE = Atom("true")
+
+
+def mklist(items: Iterable[Term], tail: Term = NIL) -> Term:
+    """Build a Prolog list from ``items`` ending in ``tail``."""
+    result = tail
+    for item in reversed(tuple(items)):
+        result = Struct(CONS, (item, result))
+    return result
+
+
+def list_items(term: Term) -> tuple[Term, ...] | None:
+    """The elements of a proper list, or ``None`` if ``term`` is not one."""
+    items = []
+    while isinstance(term, Struct) and term.name == CONS and len(term.args) == 2:
+        items.append(term.args[0])
+        term = term.args[1]
+    if term == NIL:
+        return tuple(items)
+    return None
+
+
+def is_typed(term: Term) -> bool:
+    """``Value:Type`` -- the postfix typed-value notation."""
+    return isinstance(term, Struct) and term.name == ":" and len(term.args) == 2
+
+
+def position(term: Term) -> Pos | None:
+    return term.pos
+
+
+def indicator(term: Term) -> tuple[str, int] | None:
+    """The predicate indicator ``(name, arity)`` of a callable term."""
+    if isinstance(term, Atom):
+        return (term.name, 0)
+    if isinstance(term, Struct):
+        return (term.name, len(term.args))
+    return None
