@@ -1,0 +1,409 @@
+"""Reading logged states and actions (SPEC section 2).
+
+A log is a set of Prolog facts: ``state_spec(T, Entries)`` snapshots (or the
+paper's key-value ``state(T, [x-V:num, ...])``), ``action(Name, T, Params)``
+commands and ``episode(Id)`` markers.  Reading happens in two passes:
+
+1. every fact is checked and turned into a :class:`Snapshot` or an
+   :class:`ActionFact` of typed, validated :class:`~evolt_cli.types.Value` s;
+   each file starts in episode ``default`` (markers never leak into the next
+   file, so file order cannot change the result);
+2. once the whole input is known, *keys* are decided: ``key(Name, N)`` from
+   background knowledge, else the first component of any name that occurs
+   twice in one snapshot.  Keys turn entries into *features*: ``r_pos``,
+   ``obj_pos(obst)``, ``obj_grab/2``.
+
+Every problem is collected rather than raised at once, so ``evolt check``
+reports them all; :func:`read_logs` raises them together as an
+:class:`~evolt_cli.errors.ErrorList`.
+"""
+
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Mapping
+
+from .errors import DataError, ErrorList, EvoltError, Related
+from .parser import parse_text_collect, read_source
+from .printer import term_to_text
+from .terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
+from .types import TypeSystem, Value
+
+DEFAULT_EPISODE = "default"
+
+
+@dataclass(frozen=True, slots=True)
+class Entry:
+    name: str
+    components: tuple[Value, ...]
+    pos: Pos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class Snapshot:
+    episode: str
+    time: int | float
+    entries: tuple[Entry, ...]
+    pos: Pos | None = field(default=None, compare=False)
+
+
+@dataclass(frozen=True, slots=True)
+class ActionFact:
+    name: str
+    episode: str
+    time: int | float
+    params: tuple[Value, ...]
+    pos: Pos | None = field(default=None, compare=False)
+
+
+@dataclass
+class Log:
+    """Everything read from the data files, keys decided."""
+
+    snapshots: dict[str, list[Snapshot]]  # per episode, sorted by time
+    actions: list[ActionFact]  # sorted by (episode, time, name, position)
+    keys: dict[str, int]
+    inferred_keys: tuple[str, ...]
+    files: tuple[str, ...]
+    _times: dict[str, list[int | float]] = field(default_factory=dict, repr=False)
+    _features: dict[int, dict[Term, Value]] = field(default_factory=dict, repr=False)
+
+    def times(self, episode: str) -> list[int | float]:
+        if episode not in self._times:
+            self._times[episode] = [s.time for s in self.snapshots.get(episode, [])]
+        return self._times[episode]
+
+    def features(self, snapshot: Snapshot) -> dict[Term, Value]:
+        """The feature map of a snapshot (computed once, then cached)."""
+        cached = self._features.get(id(snapshot))
+        if cached is None:
+            cached = features_of(snapshot, self.keys)
+            self._features[id(snapshot)] = cached
+        return cached
+
+    def around(self, episode: str, time: int | float) -> tuple[int | None, int | None]:
+        """Indices of the pre-state (latest <= time) and post-state (earliest > time)."""
+        times = self.times(episode)
+        i = bisect.bisect_right(times, time)
+        return (i - 1 if i > 0 else None), (i if i < len(times) else None)
+
+
+# -- features ------------------------------------------------------------------
+
+
+def feature_base(name: str, key: tuple[Value, ...]) -> Term:
+    if not key:
+        return Atom(name)
+    return Struct(name, tuple(v.term for v in key))
+
+
+def features_of(snapshot: Snapshot, keys: Mapping[str, int]) -> dict[Term, Value]:
+    """Feature id -> value for one snapshot (SPEC 2.2)."""
+    out: dict[Term, Value] = {}
+    for entry in snapshot.entries:
+        n = keys.get(entry.name, 0)
+        base = feature_base(entry.name, entry.components[:n])
+        rest = entry.components[n:]
+        if len(rest) == 1:
+            out[base] = rest[0]
+        else:
+            for i, value in enumerate(rest, start=1):
+                out[Struct("/", (base, Num(i)))] = value
+    return out
+
+
+# -- pass 1: facts -------------------------------------------------------------
+
+
+@dataclass
+class _Reader:
+    types: TypeSystem
+    errors: list[EvoltError] = field(default_factory=list)
+    snapshots: list[Snapshot] = field(default_factory=list)
+    actions: list[ActionFact] = field(default_factory=list)
+    _validators: dict[str, Callable[[Term], Term]] = field(default_factory=dict)
+
+    def fail(self, message: str, pos: Pos | None, hint: str | None = None, related=()) -> None:
+        self.errors.append(DataError(message, pos, hint, tuple(related)))
+
+    def read_file(self, path: str) -> None:
+        try:
+            text = read_source(path)
+        except EvoltError as err:
+            self.errors.append(err)
+            return
+        clauses, errors = parse_text_collect(text, path)
+        self.errors.extend(errors)
+        self.read_clauses(clauses)
+
+    def read_clauses(self, clauses: Iterable[Term], episode: str = DEFAULT_EPISODE) -> None:
+        for clause in clauses:
+            episode = self.read_fact(clause, episode)
+
+    def read_fact(self, clause: Term, episode: str) -> str:
+        """Read one fact; returns the episode that the next fact belongs to."""
+        name = clause.name if isinstance(clause, (Atom, Struct)) else None
+        arity = len(clause.args) if isinstance(clause, Struct) else 0
+        if name == "state_spec" and arity == 2:
+            self._state(clause, episode, self._entry_spec)  # type: ignore[arg-type]
+        elif name == "state" and arity == 2:
+            self._state(clause, episode, self._entry_key_value)  # type: ignore[arg-type]
+        elif name == "action" and arity == 3:
+            self._action(clause, episode)  # type: ignore[arg-type]
+        elif name == "episode" and arity == 1:
+            return term_to_text(clause.args[0])  # type: ignore[union-attr]
+        elif name == ":-" and arity == 1:
+            pass  # a directive (e.g. discontiguous/1) is for Prolog, not for us
+        else:
+            shown = term_to_text(clause) if name is None else f"{name}/{arity}"
+            self.fail(
+                f"unexpected fact {shown} in a log file",
+                clause.pos,
+                "log files hold state_spec/2, state/2, action/3 and episode/1 facts; "
+                "background knowledge goes into a --bk file",
+            )
+        return episode
+
+    # -- values ------------------------------------------------------------
+    def value(self, term: Term, where: str) -> Value | None:
+        """A typed (or literal) component as a validated Value."""
+        if is_typed(term):
+            content, type_term = term.args  # type: ignore[union-attr]
+            if isinstance(type_term, Num):
+                self.fail(
+                    f"the type comes after the value: {term_to_text(term)}",
+                    term.pos,
+                    f"write {term_to_text(type_term)}:{term_to_text(content)}",
+                )
+                return None
+            if not isinstance(type_term, Atom):
+                self.fail(f"a type must be an atom, not {term_to_text(type_term)}", type_term.pos or term.pos)
+                return None
+            type_name = type_term.name
+        elif isinstance(term, Num):
+            content, type_name = term, "num"
+        elif isinstance(term, Atom) and term.name != "[]":
+            content, type_name = term, "obj"
+        else:
+            self.fail(
+                f"{where} {term_to_text(term)} has no type",
+                term.pos,
+                "write it typed, for example [9, 14]:pos",
+            )
+            return None
+        resolved = self.types.resolve(type_name)
+        if resolved is None or not self.types.is_type(type_name):
+            self.fail(
+                f"unknown type '{type_name}'",
+                (type_term.pos if is_typed(term) else None) or term.pos,  # type: ignore[union-attr]
+                self.types.unknown_type_hint(type_name),
+            )
+            return None
+        try:
+            normal = self._validator(resolved)(content)
+        except ValueError as exc:
+            self.fail(f"{exc}: {term_to_text(term)}", term.pos)
+            return None
+        return Value(normal, resolved)
+
+    def _validator(self, type_name: str) -> Callable[[Term], Term]:
+        found = self._validators.get(type_name)
+        if found is None:
+            types = self.types
+
+            def found(term: Term, _t: str = type_name) -> Term:
+                return types.validate(term, _t)
+
+            self._validators[type_name] = found
+        return found
+
+    def time(self, term: Term, what: str) -> int | float | None:
+        if isinstance(term, Num):
+            return term.value
+        self.fail(f"the time stamp of {what} must be a number, not {term_to_text(term)}", term.pos)
+        return None
+
+    # -- facts -------------------------------------------------------------
+    def _state(self, clause: Struct, episode: str, read_entry) -> None:
+        t_term, entries_term = clause.args
+        time = self.time(t_term, "a state")
+        items = list_items(entries_term)
+        if items is None:
+            self.fail("the entries of a state must be a list", entries_term.pos or clause.pos)
+            return
+        entries = []
+        for item in items:
+            entry = read_entry(item)
+            if entry is not None:
+                entries.append(entry)
+        if time is not None and len(entries) == len(items):
+            self.snapshots.append(Snapshot(episode, time, tuple(entries), clause.pos))
+
+    def _entry_spec(self, item: Term) -> Entry | None:
+        parts = list_items(item)
+        if not parts or len(parts) < 2 or not isinstance(parts[0], Atom):
+            self.fail(
+                f"a state entry is [Name, Value:type, ...], not {term_to_text(item)}",
+                item.pos,
+                "for example [r_pos, [9, 14]:pos]",
+            )
+            return None
+        values = [self.value(c, "the component") for c in parts[1:]]
+        if any(v is None for v in values):
+            return None
+        return Entry(parts[0].name, tuple(values), item.pos or parts[0].pos)  # type: ignore[arg-type]
+
+    def _entry_key_value(self, item: Term) -> Entry | None:
+        typed = is_typed(item)
+        pair = item.args[0] if typed else item  # type: ignore[union-attr]
+        if not (isinstance(pair, Struct) and pair.name == "-" and len(pair.args) == 2 and isinstance(pair.args[0], Atom)):
+            self.fail(
+                f"a state/2 entry is Name-Value:type, not {term_to_text(item)}",
+                item.pos,
+                "for example x-5:num",
+            )
+            return None
+        name, content = pair.args
+        component = Struct(":", (content, item.args[1]), content.pos) if typed else content  # type: ignore[union-attr]
+        value = self.value(component, "the value")
+        if value is None:
+            return None
+        return Entry(name.name, (value,), item.pos)  # type: ignore[union-attr]
+
+    def _action(self, clause: Struct, episode: str) -> None:
+        name, t_term, params_term = clause.args
+        if not isinstance(name, Atom):
+            self.fail(f"an action name must be an atom, not {term_to_text(name)}", name.pos or clause.pos)
+            return
+        time = self.time(t_term, "an action")
+        items = list_items(params_term)
+        if items is None:
+            self.fail("the parameters of an action must be a list", params_term.pos or clause.pos, "write [] for none")
+            return
+        params = [self.value(p, "the parameter") for p in items]
+        if time is None or any(p is None for p in params):
+            return
+        self.actions.append(ActionFact(name.name, episode, time, tuple(params), clause.pos))  # type: ignore[arg-type]
+
+
+# -- pass 2: consistency and keys ----------------------------------------------
+
+
+def _decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple[dict[str, int], tuple[str, ...]]:
+    keys = dict(declared)
+    inferred = set()
+    for snap in snapshots:
+        seen: set[str] = set()
+        for entry in snap.entries:
+            if entry.name in seen and entry.name not in keys:
+                inferred.add(entry.name)
+            seen.add(entry.name)
+    for name in inferred:
+        keys[name] = 1
+    return keys, tuple(sorted(inferred))
+
+
+def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail) -> None:
+    arity: dict[str, tuple[int, Pos | None]] = {}
+    for snap in snapshots:
+        ids: dict[tuple, Entry] = {}
+        for entry in snap.entries:
+            n = keys.get(entry.name, 0)
+            count = len(entry.components)
+            if count <= n:
+                fail(
+                    f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
+                    entry.pos,
+                    f"an entry needs its key and at least one value; check key({entry.name}, {n})",
+                )
+                continue
+            first = arity.setdefault(entry.name, (count, entry.pos))
+            if first[0] != count:
+                fail(
+                    f"{entry.name} has {count} components here but {first[0]} elsewhere",
+                    entry.pos,
+                    "every entry of a name needs the same components",
+                    [Related(first[1], "first seen here")] if first[1] else [],
+                )
+            key = (entry.name,) + tuple((v.type, v.term) for v in entry.components[:n])
+            if key in ids:
+                other = ids[key]
+                hint = None
+                if entry.name not in declared:
+                    hint = f"if more components identify a {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
+                fail(
+                    f"a second {entry.name} entry with the same key in one snapshot",
+                    entry.pos,
+                    hint,
+                    [Related(other.pos, "the first one is here")] if other.pos else [],
+                )
+            else:
+                ids[key] = entry
+
+
+def _check_times(snapshots: list[Snapshot], fail) -> dict[str, list[Snapshot]]:
+    by_episode: dict[str, list[Snapshot]] = {}
+    for snap in snapshots:
+        by_episode.setdefault(snap.episode, []).append(snap)
+    for episode, snaps in by_episode.items():
+        snaps.sort(key=lambda s: (s.time, _pos_key(s.pos)))
+        for a, b in zip(snaps, snaps[1:]):
+            if a.time == b.time:
+                fail(
+                    f"a second state at time {term_to_text(Num(b.time))} in episode {episode}",
+                    b.pos,
+                    "time stamps of states must be unique within an episode; mark episodes with episode(Id).",
+                    [Related(a.pos, "the first one is here")] if a.pos else [],
+                )
+    return by_episode
+
+
+def _check_params(actions: list[ActionFact], fail) -> None:
+    first: dict[str, ActionFact] = {}
+    for act in actions:
+        seen = first.setdefault(act.name, act)
+        if tuple(p.type for p in seen.params) != tuple(p.type for p in act.params):
+            want = ", ".join(p.type for p in seen.params) or "none"
+            got = ", ".join(p.type for p in act.params) or "none"
+            fail(
+                f"{act.name} takes parameters ({got}) here but ({want}) elsewhere",
+                act.pos,
+                "an action must have the same number and types of parameters every time",
+                [Related(seen.pos, "first seen here")] if seen.pos else [],
+            )
+
+
+def _pos_key(pos: Pos | None) -> tuple:
+    return (pos.file, pos.line, pos.column) if pos else ("", 0, 0)
+
+
+def build_log(
+    snapshots: list[Snapshot],
+    actions: list[ActionFact],
+    declared_keys: Mapping[str, int],
+    files: tuple[str, ...],
+    errors: list[EvoltError],
+) -> Log:
+    """Pass 2: decide keys and check consistency; raise every error found."""
+
+    def fail(message, pos, hint=None, related=()):
+        errors.append(DataError(message, pos, hint, tuple(related)))
+
+    keys, inferred = _decide_keys(snapshots, declared_keys)
+    _check_entries(snapshots, keys, declared_keys, fail)
+    by_episode = _check_times(snapshots, fail)
+    actions = sorted(actions, key=lambda a: (a.episode, a.time, a.name, _pos_key(a.pos)))
+    _check_params(actions, fail)
+    if errors:
+        raise errors[0] if len(errors) == 1 else ErrorList(errors)
+    return Log(dict(sorted(by_episode.items())), actions, keys, inferred, files)
+
+
+def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[str, int]) -> Log:
+    """Read every log file; raise an :class:`ErrorList` of every problem found."""
+    reader = _Reader(types)
+    names = tuple(str(f) for f in files)
+    for path in names:
+        reader.read_file(path)
+    return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors)
