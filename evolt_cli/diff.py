@@ -1,0 +1,523 @@
+"""``evolt diff``: what changed in the *meaning* of two theories (SPEC 8).
+
+A theory lives in git and is re-learned in CI; ``git diff`` shows bytes, this
+module shows meaning.  Both files are read into the model of
+:mod:`evolt_cli.theory`, so comments, layout and the order of facts, features
+and candidates cannot make a difference: they are gone before the comparison
+starts.  The header lines (inputs, bk, refine, tolerance) are comments too and
+are not compared; what they influence shows up in the facts.
+
+The comparison, per action name:
+
+* actions only in NEW are *added*, only in OLD *removed* (by name);
+* for an action in both: changed parameter types; changed ``used``/``seen``
+  counts (``action_observed/3``); per feature of ``relation_is``, candidates
+  added and removed; candidates whose constants changed; features added to or
+  removed from ``action_preserves``/``changes``/``adds``/``deletes`` (set
+  differences); changed ``effect_support/4`` counts, or support that appears or
+  vanishes.
+
+A candidate's identity is its head text plus the names of its constants, so
+``where(travel_x(...), ['C' = 2])`` and ``where(travel_x(...), ['C' = 3])`` are
+one candidate whose constant changed, not a removal and an addition.  Two
+values are the same when ``|new - old| <= atol + rtol * |old|`` (the
+tolerance given to :func:`diff_theories`, SPEC 4).  When one feature holds
+several candidates of the same identity (two solutions of one relation), the
+ones equal within the tolerance are matched first, the rest pairwise in
+sorted order; what is left over is added or removed.
+
+Output
+------
+:func:`render` prints a coloured report into a rich console (rich drops the
+colours when the console is not a terminal); :func:`to_text` is the same report
+as plain text; :func:`report_lines` gives the styled lines themselves.  An
+example::
+
+    --- theory.pl
+    +++ new.pl
+    action move_forward
+      r_pos:
+        ~ travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos): C 2 -> 3
+      r_orient:
+        - rotated_by(A:angle, P1:angle, B:angle)
+      observed: used 12 -> 11
+      changes: - r_orient
+    + action wait
+    2 actions differ (1 added, 0 removed, 1 changed).
+
+JSON schema (:func:`diff_to_json`, keys sorted, 2-space indent, newline at the
+end; every key is always present)::
+
+    {
+      "format": "evolt-diff", "version": 1,
+      "old": "theory.pl", "new": "new.pl",   # labels (file names)
+      "atol": 1e-09, "rtol": 1e-09,          # the tolerance of the comparison
+      "equal": false,
+      "actions_added": ["wait"],             # names, sorted
+      "actions_removed": [],
+      "actions": [                           # actions in both that differ, by name
+        {
+          "name": "move_forward",
+          "params": null | {"old": ["dist"], "new": ["num"]},
+          "used": null | {"old": 12, "new": 11},
+          "seen": null | {"old": 12, "new": 13},
+          "relations": [                     # features whose candidates differ
+            {
+              "feature": "r_pos",
+              "added": ["<candidate text>"],    # as printed in the theory file
+              "removed": ["<candidate text>"],
+              "changed": [
+                {"head": "travel_x(...)",
+                 "old": "<candidate text>", "new": "<candidate text>",
+                 "constants": [{"name": "C", "old": 2, "new": 3}]}  # beyond tolerance
+              ]
+            }
+          ],
+          "preserves": {"added": ["<feature>"], "removed": []},
+          "changes":   {"added": [], "removed": []},
+          "adds":      {"added": [], "removed": []},
+          "deletes":   {"added": [], "removed": []},
+          "support": [                       # effect_support/4 that differ
+            {"feature": "r_pos",
+             "old": null | {"changed": 3, "used": 4},
+             "new": null | {"changed": 4, "used": 4}}
+          ]
+        }
+      ]
+    }
+
+All lists are sorted by their printed text; features print as in theory files.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Iterable, Sequence
+
+from .printer import format_number, term_to_text
+from .terms import Term
+from .theory import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
+from .tolerance import Tolerance
+
+if TYPE_CHECKING:  # pragma: no cover
+    from rich.console import Console
+
+JSON_VERSION = 1
+Number = int | float
+
+
+# --------------------------------------------------------------------------
+# The result
+# --------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantChange:
+    name: str
+    old: Number
+    new: Number
+
+
+@dataclass(frozen=True, slots=True)
+class CandidateChange:
+    """One candidate (same head and constant names) whose constants changed."""
+
+    head: str
+    old: str  # full candidate text, as in the theory file
+    new: str
+    constants: tuple[ConstantChange, ...]  # only those beyond the tolerance
+
+
+@dataclass(frozen=True, slots=True)
+class FeatureDiff:
+    """How the candidates of one feature of ``relation_is`` differ."""
+
+    feature: str
+    added: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
+    changed: tuple[CandidateChange, ...] = ()
+
+    @property
+    def equal(self) -> bool:
+        return not (self.added or self.removed or self.changed)
+
+
+@dataclass(frozen=True, slots=True)
+class SetDiff:
+    """Features that entered (``added``) or left (``removed``) a feature list."""
+
+    added: tuple[str, ...] = ()
+    removed: tuple[str, ...] = ()
+
+    @property
+    def equal(self) -> bool:
+        return not (self.added or self.removed)
+
+
+@dataclass(frozen=True, slots=True)
+class Change:
+    """A value that differs; ``None`` on a side means absent there."""
+
+    old: object
+    new: object
+
+
+@dataclass(frozen=True, slots=True)
+class SupportChange:
+    feature: str
+    old: tuple[int, int] | None  # (changed, used), None when OLD has no effect_support
+    new: tuple[int, int] | None
+
+
+@dataclass(frozen=True, slots=True)
+class ActionDiff:
+    """Everything that differs in one action present in both theories."""
+
+    name: str
+    params: Change | None = None
+    used: Change | None = None
+    seen: Change | None = None
+    relations: tuple[FeatureDiff, ...] = ()
+    preserves: SetDiff = SetDiff()
+    changes: SetDiff = SetDiff()
+    adds: SetDiff = SetDiff()
+    deletes: SetDiff = SetDiff()
+    support: tuple[SupportChange, ...] = ()
+
+    @property
+    def equal(self) -> bool:
+        return (
+            self.params is None
+            and self.used is None
+            and self.seen is None
+            and not self.relations
+            and all(s.equal for s in self.feature_lists().values())
+            and not self.support
+        )
+
+    def feature_lists(self) -> dict[str, SetDiff]:
+        return {"preserves": self.preserves, "changes": self.changes, "adds": self.adds, "deletes": self.deletes}
+
+
+@dataclass(frozen=True, slots=True)
+class TheoryDiff:
+    """The semantic difference between two theories."""
+
+    actions_added: tuple[str, ...] = ()
+    actions_removed: tuple[str, ...] = ()
+    actions: tuple[ActionDiff, ...] = ()  # only actions that differ
+    tolerance: Tolerance = field(default_factory=Tolerance)
+    old: str = "old"
+    new: str = "new"
+
+    @property
+    def equal(self) -> bool:
+        return not (self.actions_added or self.actions_removed or self.actions)
+
+
+# --------------------------------------------------------------------------
+# Comparing
+# --------------------------------------------------------------------------
+
+
+def _identity(candidate: Candidate) -> tuple[str, tuple[str, ...]]:
+    return term_to_text(candidate.head, 999), tuple(sorted(name for name, _ in candidate.constants))
+
+
+def _values(candidate: Candidate) -> tuple[Number, ...]:
+    return tuple(value for _, value in sorted(candidate.constants))
+
+
+def _same_constants(old: Candidate, new: Candidate, tol: Tolerance) -> bool:
+    return all(tol.eq(n, o) for o, n in zip(_values(old), _values(new)))
+
+
+def _constant_changes(old: Candidate, new: Candidate, tol: Tolerance) -> tuple[ConstantChange, ...]:
+    olds, news = dict(old.constants), dict(new.constants)
+    return tuple(
+        ConstantChange(name, olds[name], news[name]) for name in sorted(olds) if not tol.eq(news[name], olds[name])
+    )
+
+
+def _match_group(
+    old: list[Candidate], new: list[Candidate], tol: Tolerance
+) -> tuple[list[Candidate], list[Candidate], list[CandidateChange]]:
+    """Pair candidates of one identity: equal first, then changed, rest added/removed."""
+    old = sorted(old, key=_values)
+    new = sorted(new, key=_values)
+    for o in list(old):
+        match = next((n for n in new if _same_constants(o, n, tol)), None)
+        if match is not None:
+            old.remove(o)
+            new.remove(match)
+    changed = [
+        CandidateChange(term_to_text(o.head, 999), candidate_text(o), candidate_text(n), _constant_changes(o, n, tol))
+        for o, n in zip(old, new)
+    ]
+    paired = len(changed)
+    return old[paired:], new[paired:], changed
+
+
+def _group(candidates: Iterable[Candidate]) -> dict[tuple[str, tuple[str, ...]], list[Candidate]]:
+    groups: dict[tuple[str, tuple[str, ...]], list[Candidate]] = {}
+    for c in candidates:
+        groups.setdefault(_identity(c), []).append(c)
+    return groups
+
+
+def diff_candidates(
+    feature: str, old: Sequence[Candidate], new: Sequence[Candidate], tol: Tolerance
+) -> FeatureDiff:
+    """How the candidates of one feature differ."""
+    old_groups, new_groups = _group(old), _group(new)
+    added: list[str] = []
+    removed: list[str] = []
+    changed: list[CandidateChange] = []
+    for key in sorted(old_groups.keys() | new_groups.keys()):
+        gone, came, moved = _match_group(old_groups.get(key, []), new_groups.get(key, []), tol)
+        removed.extend(map(candidate_text, gone))
+        added.extend(map(candidate_text, came))
+        changed.extend(moved)
+    return FeatureDiff(feature, tuple(sorted(added)), tuple(sorted(removed)), tuple(sorted(changed, key=lambda c: c.old)))
+
+
+def _relations(old: ActionTheory, new: ActionTheory, tol: Tolerance) -> tuple[FeatureDiff, ...]:
+    olds = {feature_text(f): cands for f, cands in old.relations}
+    news = {feature_text(f): cands for f, cands in new.relations}
+    diffs = (diff_candidates(f, olds.get(f, ()), news.get(f, ()), tol) for f in sorted(olds.keys() | news.keys()))
+    return tuple(d for d in diffs if not d.equal)
+
+
+def _set_diff(old: Iterable[Term], new: Iterable[Term]) -> SetDiff:
+    olds, news = set(map(feature_text, old)), set(map(feature_text, new))
+    return SetDiff(tuple(sorted(news - olds)), tuple(sorted(olds - news)))
+
+
+def _support(old: ActionTheory, new: ActionTheory) -> tuple[SupportChange, ...]:
+    olds = {feature_text(f): (c, u) for f, c, u in old.support}
+    news = {feature_text(f): (c, u) for f, c, u in new.support}
+    return tuple(
+        SupportChange(f, olds.get(f), news.get(f))
+        for f in sorted(olds.keys() | news.keys())
+        if olds.get(f) != news.get(f)
+    )
+
+
+def _change(old: object, new: object) -> Change | None:
+    return None if old == new else Change(old, new)
+
+
+def diff_actions(old: ActionTheory, new: ActionTheory, tol: Tolerance = Tolerance()) -> ActionDiff:
+    """Everything that differs between two theories of the same action."""
+    return ActionDiff(
+        name=new.name,
+        params=_change(tuple(old.params), tuple(new.params)),
+        used=_change(old.used, new.used),
+        seen=_change(old.seen, new.seen),
+        relations=_relations(old, new, tol),
+        preserves=_set_diff(old.preserves, new.preserves),
+        changes=_set_diff(old.changes, new.changes),
+        adds=_set_diff(old.adds, new.adds),
+        deletes=_set_diff(old.deletes, new.deletes),
+        support=_support(old, new),
+    )
+
+
+def diff_theories(
+    old: Theory, new: Theory, tol: Tolerance = Tolerance(), old_label: str = "old", new_label: str = "new"
+) -> TheoryDiff:
+    """The semantic difference between ``old`` and ``new`` (module docs)."""
+    olds = {a.name: a for a in old.actions}
+    news = {a.name: a for a in new.actions}
+    common = sorted(olds.keys() & news.keys())
+    diffs = (diff_actions(olds[name], news[name], tol) for name in common)
+    return TheoryDiff(
+        actions_added=tuple(sorted(news.keys() - olds.keys())),
+        actions_removed=tuple(sorted(olds.keys() - news.keys())),
+        actions=tuple(d for d in diffs if not d.equal),
+        tolerance=tol,
+        old=old_label,
+        new=new_label,
+    )
+
+
+def diff_files(
+    old_path: str | os.PathLike[str], new_path: str | os.PathLike[str], tol: Tolerance = Tolerance()
+) -> TheoryDiff:
+    """Read two theory files and compare them; read errors propagate as ``EvoltError``."""
+    old = read_theory_file(old_path)
+    new = read_theory_file(new_path)
+    return diff_theories(old, new, tol, str(old_path), str(new_path))
+
+
+# --------------------------------------------------------------------------
+# JSON
+# --------------------------------------------------------------------------
+
+
+def _change_json(change: Change | None) -> dict | None:
+    if change is None:
+        return None
+    norm = (lambda v: list(v) if isinstance(v, tuple) else v)
+    return {"old": norm(change.old), "new": norm(change.new)}
+
+
+def _pair_json(pair: tuple[int, int] | None) -> dict | None:
+    return None if pair is None else {"changed": pair[0], "used": pair[1]}
+
+
+def _feature_json(d: FeatureDiff) -> dict:
+    return {
+        "feature": d.feature,
+        "added": list(d.added),
+        "removed": list(d.removed),
+        "changed": [
+            {
+                "head": c.head,
+                "old": c.old,
+                "new": c.new,
+                "constants": [{"name": k.name, "old": k.old, "new": k.new} for k in c.constants],
+            }
+            for c in d.changed
+        ],
+    }
+
+
+def _action_json(d: ActionDiff) -> dict:
+    out: dict = {
+        "name": d.name,
+        "params": _change_json(d.params),
+        "used": _change_json(d.used),
+        "seen": _change_json(d.seen),
+        "relations": [_feature_json(f) for f in d.relations],
+        "support": [{"feature": s.feature, "old": _pair_json(s.old), "new": _pair_json(s.new)} for s in d.support],
+    }
+    for key, sd in d.feature_lists().items():
+        out[key] = {"added": list(sd.added), "removed": list(sd.removed)}
+    return out
+
+
+def diff_to_json(diff: TheoryDiff) -> str:
+    """The diff as stable JSON (schema in the module docs)."""
+    document = {
+        "format": "evolt-diff",
+        "version": JSON_VERSION,
+        "old": diff.old,
+        "new": diff.new,
+        "atol": float(diff.tolerance.atol),
+        "rtol": float(diff.tolerance.rtol),
+        "equal": diff.equal,
+        "actions_added": list(diff.actions_added),
+        "actions_removed": list(diff.actions_removed),
+        "actions": [_action_json(a) for a in diff.actions],
+    }
+    return json.dumps(document, sort_keys=True, indent=2, allow_nan=False) + "\n"
+
+
+# --------------------------------------------------------------------------
+# The text report
+# --------------------------------------------------------------------------
+
+Segment = tuple[str, str]  # (text, rich style; "" for none)
+Line = tuple[Segment, ...]
+
+ADDED, REMOVED, CHANGED, TITLE, DIM = "green", "red", "yellow", "bold", "dim"
+
+
+def _num(value: object) -> str:
+    return format_number(value) if isinstance(value, (int, float)) else str(value)
+
+
+def _params_text(params: object) -> str:
+    return "[" + ", ".join(f"P{i}:{t}" for i, t in enumerate(params, 1)) + "]"  # type: ignore[arg-type]
+
+
+def _feature_lines(d: FeatureDiff) -> list[Line]:
+    lines: list[Line] = [((f"  {d.feature}:", ""),)]
+    lines += [((f"    + {text}", ADDED),) for text in d.added]
+    lines += [((f"    - {text}", REMOVED),) for text in d.removed]
+    for c in d.changed:
+        moves = ", ".join(f"{k.name} {_num(k.old)} -> {_num(k.new)}" for k in c.constants)
+        lines.append(((f"    ~ {c.head}: {moves}", CHANGED),))
+    return lines
+
+
+def _set_line(label: str, sd: SetDiff) -> list[Line]:
+    if sd.equal:
+        return []
+    segments: list[Segment] = [(f"  {label}:", "")]
+    segments += [(f" + {f}", ADDED) for f in sd.added]
+    segments += [(f" - {f}", REMOVED) for f in sd.removed]
+    return [tuple(segments)]
+
+
+def _support_text(pair: tuple[int, int] | None) -> str:
+    return "none" if pair is None else f"{pair[0]}/{pair[1]}"
+
+
+def _observed_line(d: ActionDiff) -> list[Line]:
+    parts = [f"{label} {_num(c.old)} -> {_num(c.new)}" for label, c in (("used", d.used), ("seen", d.seen)) if c]
+    return [((f"  observed: {', '.join(parts)}", CHANGED),)] if parts else []
+
+
+def _action_lines(d: ActionDiff) -> list[Line]:
+    lines: list[Line] = [((f"action {d.name}", TITLE),)]
+    if d.params:
+        lines.append(((f"  params: {_params_text(d.params.old)} -> {_params_text(d.params.new)}", CHANGED),))
+    for f in d.relations:
+        lines += _feature_lines(f)
+    lines += _observed_line(d)
+    for label, sd in d.feature_lists().items():
+        lines += _set_line(label, sd)
+    for s in d.support:
+        text = f"  effect_support {s.feature}: {_support_text(s.old)} -> {_support_text(s.new)} (changed/used)"
+        lines.append(((text, CHANGED),))
+    return lines
+
+
+def _summary(diff: TheoryDiff) -> Line:
+    tol = diff.tolerance
+    if diff.equal:
+        return ((f"The theories mean the same (atol {tol.atol!r}, rtol {tol.rtol!r}).", ""),)
+    added, removed, changed = len(diff.actions_added), len(diff.actions_removed), len(diff.actions)
+    total = added + removed + changed
+    noun = "action differs" if total == 1 else "actions differ"
+    return ((f"{total} {noun} ({added} added, {removed} removed, {changed} changed).", TITLE),)
+
+
+def report_lines(diff: TheoryDiff) -> tuple[Line, ...]:
+    """The report as styled lines: each a tuple of ``(text, rich style)`` segments."""
+    lines: list[Line] = [((f"--- {diff.old}", REMOVED),), ((f"+++ {diff.new}", ADDED),)]
+    for d in diff.actions:
+        lines += _action_lines(d)
+    lines += [((f"+ action {name}", ADDED),) for name in diff.actions_added]
+    lines += [((f"- action {name}", REMOVED),) for name in diff.actions_removed]
+    lines.append(_summary(diff))
+    return tuple(lines)
+
+
+def to_text(diff: TheoryDiff) -> str:
+    """The report as plain text, one line per line, newline at the end."""
+    return "".join("".join(text for text, _ in line) + "\n" for line in report_lines(diff))
+
+
+def render(diff: TheoryDiff, console: Console) -> None:
+    """Print the coloured report into ``console`` (the only place this module prints).
+
+    Lines are built as :class:`rich.text.Text` with styles, never as markup, so
+    brackets in candidates (``['C' = 2]``) are printed as they are.
+    """
+    from rich.text import Text
+
+    for line in report_lines(diff):
+        text = Text()
+        for segment, style in line:
+            text.append(segment, style=style or None)
+        console.print(text, highlight=False, soft_wrap=True)
+
+
+def with_labels(diff: TheoryDiff, old: str, new: str) -> TheoryDiff:
+    """The same diff, naming the two sides differently."""
+    return replace(diff, old=old, new=new)
