@@ -1,0 +1,39 @@
+# EVOLT -- `make help` lists the targets.
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: help install run test bench examples golden wheel clean
+
+help: ## List the targets with what they do
+	@grep -E '^[a-z][a-z-]*:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "} {printf "  make %-10s %s\n", $$1, $$2}'
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test]'
+	@touch $(STAMP)
+
+install: $(STAMP) ## Create .venv and install EVOLT with its test tools (editable)
+
+run: $(STAMP) ## Learn the theory of the shipped robot example and print it
+	$(BIN)/evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
+
+test: $(STAMP) ## Run the whole test suite (doctests, property tests, goldens, SWI-Prolog checks if installed)
+	$(BIN)/python -m pytest
+
+bench: $(STAMP) ## Generate large synthetic logs and report throughput and peak memory
+	$(BIN)/python bench/run.py
+
+examples: $(STAMP) ## Regenerate the example logs in data/ from data/make_examples.py
+	$(BIN)/python data/make_examples.py
+
+golden: $(STAMP) ## Re-learn the expected theories in data/ (review the git diff before committing!)
+	$(BIN)/python tests/make_golden.py
+
+wheel: $(STAMP) ## Build the wheel into dist/
+	$(BIN)/pip wheel --quiet --no-deps -w dist .
+
+clean: ## Remove the virtualenv, build output and caches
+	rm -rf $(VENV) dist build *.egg-info .pytest_cache .hypothesis bench/out

@@ -1,0 +1,236 @@
+"""``evolt learn``: the whole method, from log files to a theory.
+
+The loop is the paper's, occurrence by occurrence, in (episode, time) order::
+
+    for each occurrence of action a:
+        Eff  = effects(pre, post)                        # step 1
+        Tr   = transitions(Eff, pre, post, params)       # step 2
+        H_i  = hypotheses(Tr)   (only survivors, once known)  # step 3
+        T_a  = refine(T_a, H_i)                          # step 4
+
+and at the end every action's evolving state becomes an
+:class:`~evolt_cli.theory.ActionTheory`.  Occurrences are processed in a
+canonical order and the theory is sorted when written, so the result never
+depends on the order in which files were given.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
+
+from .bk import BackgroundKnowledge, Relation, load_bk
+from .data import Log, read_logs
+from .engine import Context, Engine
+from .errors import EvoltError
+from .pipeline.effects import effects
+from .pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
+from .pipeline.occurrences import Occurrence, Skipped, pair_actions
+from .pipeline.refinement import Evolving, final_hypotheses, refine
+from .pipeline.transitions import transitions
+from .terms import Atom, Struct, Term, Var
+from .theory import ActionTheory, Candidate, Theory
+from .tolerance import Tolerance
+
+REFINE_MODES = ("intersect", "changed")
+
+
+@dataclass(frozen=True)
+class LearnOptions:
+    refine: str = "intersect"
+    min_support: float = 1.0
+    atol: float = 1e-9
+    rtol: float = 1e-9
+    max_steps: int = 100_000
+
+    @property
+    def tol(self) -> Tolerance:
+        return Tolerance(self.atol, self.rtol)
+
+
+@dataclass(frozen=True)
+class ActionSummary:
+    name: str
+    seen: int
+    used: int
+    skipped: int
+    changed: int  # features in action_changes
+    candidates: int  # surviving candidates
+
+
+@dataclass
+class LearnResult:
+    theory: Theory
+    summary: tuple[ActionSummary, ...]
+    inferred_keys: tuple[str, ...]
+    notes: list[str] = field(default_factory=list)
+    warnings: list[EvoltError] = field(default_factory=list)
+
+
+@dataclass
+class _ActionRun:
+    """What the learner keeps per action name while it folds occurrences."""
+
+    params: tuple[str, ...]
+    seen: int = 0
+    skipped: int = 0
+    state: Evolving = field(default_factory=Evolving)
+
+
+def _changed_mode_hypotheses(occ_trans, ctx, prover: Prover, run: _ActionRun, options: LearnOptions):
+    """``--refine changed``: re-check known features, prove new ones freely."""
+    state = run.state
+    support = state.support_of()
+    known = {h.feature for h in support}
+    fresh = tuple(t for t in occ_trans if t.feature not in known)
+    old = tuple(t for t in occ_trans if t.feature in known)
+    found = set(hypotheses(fresh, ctx, prover)) if fresh else set()
+    if old:
+        if options.min_support >= 1:
+            full = [h for h, n in support.items() if n == state.changed[h.feature]]
+            found |= hypotheses(old, ctx, prover, survivors=full)
+        else:
+            free = hypotheses(old, ctx, prover)
+            unmatched = [h for h in support if not any(same_hypothesis(h, g, prover.tol) for g in free)]
+            found |= free | hypotheses(old, ctx, prover, survivors=unmatched)
+    return frozenset(found)
+
+
+def _learn_occurrence(occ: Occurrence, log: Log, prover: Prover, run: _ActionRun, options: LearnOptions) -> None:
+    pre, post = log.features(occ.pre), log.features(occ.post)
+    eff = effects(pre, post, options.tol)
+    trans = transitions(eff, pre, post, occ.action.params)
+    ctx = Context(pre, post, occ.action.params)
+    if options.refine == "intersect":
+        survivors = run.state.survivors
+        if survivors is None:
+            found = hypotheses(trans, ctx, prover)
+        elif survivors:
+            found = hypotheses(trans, ctx, prover, survivors=survivors)
+        else:
+            found = frozenset()
+    else:
+        found = _changed_mode_hypotheses(trans, ctx, prover, run, options)
+    run.state = refine(run.state, eff, found, frozenset(pre), options.refine, options.tol)
+
+
+def learn_log(
+    log: Log,
+    bk: BackgroundKnowledge,
+    options: LearnOptions,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[dict[str, _ActionRun], Engine]:
+    engine = Engine(bk, options.tol, options.max_steps)
+    prover = Prover(engine, bk.types, bk.candidates, options.tol)
+    runs: dict[str, _ActionRun] = {}
+    for i, item in enumerate(pair_actions(log), start=1):
+        act = item.action
+        run = runs.setdefault(act.name, _ActionRun(tuple(p.type for p in act.params)))
+        run.seen += 1
+        if isinstance(item, Skipped):
+            run.skipped += 1
+        else:
+            _learn_occurrence(item, log, prover, run, options)
+        if progress is not None and i % 256 == 0:
+            progress(256)
+    return runs, engine
+
+
+# -- from evolving state to the theory ------------------------------------------
+
+
+def candidate_head(relation: Relation, param: int, param_types: Sequence[str]) -> Term:
+    """The relation's first head, the parameter slot replaced by ``Pi:ti``."""
+    head = relation.clauses[0].head
+    assert isinstance(head, Struct)
+    if param == 0:
+        return head
+    reserved = {f"P{i}" for i in range(1, len(param_types) + 1)}
+    renamed = _rename_vars(head, reserved)
+    slot = Struct(":", (Var(f"P{param}"), Atom(param_types[param - 1])))
+    args = list(renamed.args)
+    args[1] = slot
+    return Struct(head.name, tuple(args))
+
+
+def _rename_vars(term: Term, reserved: set[str]) -> Term:
+    if isinstance(term, Var):
+        if term.name in reserved:
+            name = term.name + "_"
+            while name in reserved:
+                name += "_"
+            return Var(name, term.serial)
+        return term
+    if isinstance(term, Struct):
+        return Struct(term.name, tuple(_rename_vars(a, reserved) for a in term.args))
+    return term
+
+
+def action_theory(name: str, run: _ActionRun, bk: BackgroundKnowledge, options: LearnOptions) -> ActionTheory:
+    state = run.state
+    used = state.used
+    survivors = final_hypotheses(state, options.refine, options.min_support)
+    relations: dict[Term, list[Candidate]] = {}
+    for h in survivors:
+        head = candidate_head(bk.candidates[h.relation], h.param, run.params)
+        relations.setdefault(h.feature, []).append(Candidate(head, h.constants))
+    ever = set(state.changed) | set(state.appeared) | set(state.disappeared)
+    preserves = tuple((state.in_every_pre or frozenset()) - ever)
+    changes = tuple(f for f, n in state.changed.items() if used and n == used)
+    if options.refine == "intersect":
+        adds = tuple(f for f, n in state.appeared.items() if n == used)
+        deletes = tuple(f for f, n in state.disappeared.items() if n == used)
+        support: tuple = ()
+    else:
+        adds = tuple(f for f, n in state.appeared.items() if n > 0)
+        deletes = tuple(f for f, n in state.disappeared.items() if n > 0)
+        total = state.changed + state.appeared + state.disappeared
+        support = tuple((f, n, used) for f, n in total.items() if n > 0)
+    return ActionTheory(
+        name=name,
+        params=run.params,
+        relations=tuple((f, tuple(c)) for f, c in relations.items()),
+        used=used,
+        seen=run.seen,
+        preserves=preserves,
+        changes=changes,
+        adds=adds,
+        deletes=deletes,
+        support=support,
+    )
+
+
+def learn(
+    files: Iterable[str],
+    bk_files: Sequence[str] = (),
+    use_std: bool = True,
+    options: LearnOptions = LearnOptions(),
+    progress: Callable[[int], None] | None = None,
+) -> LearnResult:
+    """Read, learn and build the theory; raises :class:`EvoltError` on bad input."""
+    bk = load_bk(list(bk_files), use_std=use_std)
+    files = tuple(files)
+    log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+    runs, engine = learn_log(log, bk, options, progress)
+    actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
+    theory = Theory(
+        actions=actions,
+        inputs=tuple(sorted(files)),
+        bk=tuple(bk.files),
+        refine=options.refine,
+        atol=options.atol,
+        rtol=options.rtol,
+        min_support=options.min_support,
+    )
+    summary = tuple(
+        ActionSummary(
+            a.name,
+            a.seen,
+            a.used,
+            runs[a.name].skipped,
+            len(a.changes),
+            sum(len(c) for _, c in a.relations),
+        )
+        for a in actions
+    )
+    return LearnResult(theory, summary, log.inferred_keys, list(bk.notes), list(engine.warnings))

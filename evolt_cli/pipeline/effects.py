@@ -1,0 +1,52 @@
+"""Step 1 of SPEC 6: the effects of one occurrence.
+
+``Eff`` is the set of features whose value differs between the pre- and the
+post-state (SPEC 4's tolerance decides "differs"): features present in both
+states with different values are *changed*; features absent before and present
+after *appeared*; present before and absent after *disappeared*.  The features
+present in both with equal values form the no-effect set.
+
+>>> from evolt_cli.terms import Atom, Num
+>>> from evolt_cli.types import Value
+>>> from evolt_cli.tolerance import Tolerance
+>>> x, y = Atom("x"), Atom("y")
+>>> e = effects({x: Value(Num(1), "num"), y: Value(Num(2), "num")},
+...             {x: Value(Num(1.0), "num"), y: Value(Num(3), "num")}, Tolerance())
+>>> e.changed, e.unchanged
+(frozenset({Atom(name='y')}), frozenset({Atom(name='x')}))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+from ..terms import Term
+from ..tolerance import Tolerance
+from ..types import Value
+
+
+@dataclass(frozen=True, slots=True)
+class Effects:
+    changed: frozenset[Term]
+    appeared: frozenset[Term]
+    disappeared: frozenset[Term]
+    unchanged: frozenset[Term]
+
+
+def same_value(a: Value, b: Value, tol: Tolerance) -> bool:
+    return a.type == b.type and (a.term == b.term or tol.terms_eq(a.term, b.term))
+
+
+def effects(pre: Mapping[Term, Value], post: Mapping[Term, Value], tol: Tolerance) -> Effects:
+    changed, unchanged, disappeared = [], [], []
+    for feature, before in pre.items():
+        after = post.get(feature)
+        if after is None:
+            disappeared.append(feature)
+        elif same_value(before, after, tol):
+            unchanged.append(feature)
+        else:
+            changed.append(feature)
+    appeared = [f for f in post if f not in pre]
+    return Effects(frozenset(changed), frozenset(appeared), frozenset(disappeared), frozenset(unchanged))
