@@ -104,7 +104,7 @@ def robot_script(noise: random.Random | None = None) -> Script:
     s = Script(world, noise=noise)
     s.snapshot()
     s.move(3)                      # 9 -> 15, the paper's example
-    s.grab("cup")
+    s.grab("ball")
     s.move(2)
     s.turn(90)
     s.turn(90)                     # heading west
@@ -122,7 +122,7 @@ def robot_script(noise: random.Random | None = None) -> Script:
     s.move(1)
     s.plain("wait")
     s.move(2)
-    s.grab("cup")
+    s.grab("ball")
     s.move(1)
     s.plain("recharge", replace(s.world, battery=s.world.battery + 20))
     s.turn(90)

@@ -200,6 +200,13 @@ def action_theory(name: str, run: _ActionRun, bk: BackgroundKnowledge, options: 
     )
 
 
+def prepare(files: Sequence[str], bk_files: Sequence[str], use_std: bool) -> tuple[BackgroundKnowledge, Log]:
+    """Load the background knowledge, then the logs validated against its types."""
+    bk = load_bk(list(bk_files), use_std=use_std)
+    log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+    return bk, log
+
+
 def learn(
     files: Iterable[str],
     bk_files: Sequence[str] = (),
@@ -208,9 +215,8 @@ def learn(
     progress: Callable[[int], None] | None = None,
 ) -> LearnResult:
     """Read, learn and build the theory; raises :class:`EvoltError` on bad input."""
-    bk = load_bk(list(bk_files), use_std=use_std)
     files = tuple(files)
-    log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+    bk, log = prepare(files, bk_files, use_std)
     runs, engine = learn_log(log, bk, options, progress)
     actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
     theory = Theory(

@@ -25,8 +25,8 @@ state_spec(35, [
     [r_orient, 0:angle],
     [r_battery, 97:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5.000000015421, 13.999999979336]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.000000015421, 13.999999979336]:pos],
     [obj_pos, [obst]:obj, [13.000000095251, 2.999999909317]:pos]
 ]).
 state_spec(37, [
@@ -34,8 +34,8 @@ state_spec(37, [
     [r_orient, 0:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [4.999999928851, 13.999999923558]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999928851, 13.999999923558]:pos],
     [obj_pos, [obst]:obj, [12.999999961696, 3.000000063225]:pos]
 ]).
 state_spec(39, [
@@ -43,8 +43,8 @@ state_spec(39, [
     [r_orient, 90:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5.000000027783, 13.99999997448]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.000000027783, 13.99999997448]:pos],
     [obj_pos, [obst]:obj, [13.000000009549, 2.999999912558]:pos]
 ]).
 state_spec(41, [
@@ -52,8 +52,8 @@ state_spec(41, [
     [r_orient, 180:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5.00000003608, 13.999999985518]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.00000003608, 13.999999985518]:pos],
     [obj_pos, [obst]:obj, [12.999999962829, 3.000000017112]:pos]
 ]).
 state_spec(43, [
@@ -61,8 +61,8 @@ state_spec(43, [
     [r_orient, 180:angle],
     [r_battery, 94:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5.000000058876, 14.000000039799]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.000000058876, 14.000000039799]:pos],
     [obj_pos, [obst]:obj, [12.999999948819, 3.000000014885]:pos]
 ]).
 state_spec(45, [
@@ -71,8 +71,8 @@ state_spec(45, [
     [r_battery, 94:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [5.000000045889, 13.999999957588]:pos],
-    [obj_pos, [cup]:obj, [17.000000096035, 13.999999923613]:pos],
+    [obj_pos, [ball]:obj, [17.000000045889, 13.999999957588]:pos],
+    [obj_pos, [cup]:obj, [21.000000096035, 13.999999923613]:pos],
     [obj_pos, [obst]:obj, [12.999999983625, 3.000000051428]:pos]
 ]).
 state_spec(47, [
@@ -81,8 +81,8 @@ state_spec(47, [
     [r_battery, 94:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [4.999999907841, 14.000000033643]:pos],
-    [obj_pos, [cup]:obj, [17.000000052914, 14.000000014605]:pos],
+    [obj_pos, [ball]:obj, [16.999999907841, 14.000000033643]:pos],
+    [obj_pos, [cup]:obj, [21.000000052914, 14.000000014605]:pos],
     [obj_pos, [obst]:obj, [13.000000075096, 2.99999996275]:pos]
 ]).
 state_spec(49, [
@@ -91,8 +91,8 @@ state_spec(49, [
     [r_battery, 90:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [5.000000015979, 13.999999991241]:pos],
-    [obj_pos, [cup]:obj, [17.000000067994, 14.000000088936]:pos],
+    [obj_pos, [ball]:obj, [17.000000015979, 13.999999991241]:pos],
+    [obj_pos, [cup]:obj, [21.000000067994, 14.000000088936]:pos],
     [obj_pos, [obst]:obj, [12.99999999482, 3.00000003283]:pos]
 ]).
 state_spec(51, [
@@ -101,7 +101,7 @@ state_spec(51, [
     [r_battery, 90:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17.000000029426, 14.000000098619]:pos],
+    [obj_pos, [cup]:obj, [21.000000029426, 14.000000098619]:pos],
     [obj_pos, [obst]:obj, [13.000000064385, 2.999999956919]:pos]
 ]).
 state_spec(53, [
@@ -110,7 +110,7 @@ state_spec(53, [
     [r_battery, 110:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [16.999999904513, 13.999999992339]:pos],
+    [obj_pos, [cup]:obj, [20.999999904513, 13.999999992339]:pos],
     [obj_pos, [obst]:obj, [12.99999993361, 2.999999923419]:pos]
 ]).
 state_spec(55, [
@@ -119,7 +119,7 @@ state_spec(55, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [16.999999925868, 13.999999949523]:pos],
+    [obj_pos, [cup]:obj, [20.999999925868, 13.999999949523]:pos],
     [obj_pos, [obst]:obj, [12.99999997819, 3.000000074284]:pos]
 ]).
 state_spec(57, [
@@ -128,7 +128,7 @@ state_spec(57, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17.000000009888, 14.000000076677]:pos],
+    [obj_pos, [cup]:obj, [21.000000009888, 14.000000076677]:pos],
     [obj_pos, [obst]:obj, [13.000000063856, 3.000000072797]:pos]
 ]).
 state_spec(59, [
@@ -137,7 +137,7 @@ state_spec(59, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [16.999999971754, 14.000000076839]:pos],
+    [obj_pos, [cup]:obj, [20.999999971754, 14.000000076839]:pos],
     [obj_pos, [obst]:obj, [13.000000091546, 2.999999930184]:pos]
 ]).
 state_spec(61, [
@@ -146,7 +146,7 @@ state_spec(61, [
     [r_battery, 105:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [16.999999946667, 13.999999996993]:pos],
+    [obj_pos, [cup]:obj, [20.999999946667, 13.999999996993]:pos],
     [obj_pos, [obst]:obj, [13.000000017825, 2.999999952549]:pos]
 ]).
 state_spec(63, [
@@ -156,7 +156,7 @@ state_spec(63, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [10.999999973851, 14.000000013268]:pos],
-    [obj_pos, [cup]:obj, [17.00000009062, 14.000000038099]:pos],
+    [obj_pos, [cup]:obj, [21.00000009062, 14.000000038099]:pos],
     [obj_pos, [obst]:obj, [13.000000003098, 3.000000023519]:pos]
 ]).
 state_spec(65, [
@@ -166,7 +166,7 @@ state_spec(65, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [11.000000079907, 14.000000055994]:pos],
-    [obj_pos, [cup]:obj, [17.000000074903, 14.000000059575]:pos],
+    [obj_pos, [cup]:obj, [21.000000074903, 14.000000059575]:pos],
     [obj_pos, [obst]:obj, [12.999999978476, 2.999999979796]:pos]
 ]).
 state_spec(67, [
@@ -176,7 +176,7 @@ state_spec(67, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [10.99999991245, 13.99999991347]:pos],
-    [obj_pos, [cup]:obj, [16.999999941753, 13.999999932461]:pos],
+    [obj_pos, [cup]:obj, [20.999999941753, 13.999999932461]:pos],
     [obj_pos, [obst]:obj, [12.999999968011, 2.999999910515]:pos]
 ]).
 state_spec(69, [
@@ -186,7 +186,7 @@ state_spec(69, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [10.999999920293, 13.999999972722]:pos],
-    [obj_pos, [cup]:obj, [16.9999999051, 14.000000074866]:pos],
+    [obj_pos, [cup]:obj, [20.9999999051, 14.000000074866]:pos],
     [obj_pos, [obst]:obj, [13.000000022814, 2.99999992971]:pos]
 ]).
 state_spec(71, [
@@ -194,8 +194,8 @@ state_spec(71, [
     [r_orient, 0:angle],
     [r_battery, 102:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [10.999999972833, 13.999999924568]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999972833, 13.999999924568]:pos],
     [obj_pos, [obst]:obj, [13.000000069787, 3.000000098621]:pos]
 ]).
 state_spec(73, [
@@ -203,8 +203,8 @@ state_spec(73, [
     [r_orient, 0:angle],
     [r_battery, 101:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [10.999999917177, 13.999999920438]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999917177, 13.999999920438]:pos],
     [obj_pos, [obst]:obj, [12.999999968527, 2.999999952951]:pos]
 ]).
 state_spec(75, [
@@ -212,8 +212,8 @@ state_spec(75, [
     [r_orient, 0:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [10.999999904619, 14.000000090197]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999904619, 14.000000090197]:pos],
     [obj_pos, [obst]:obj, [13.000000005651, 2.999999929321]:pos]
 ]).
 state_spec(77, [
@@ -221,8 +221,8 @@ state_spec(77, [
     [r_orient, 90:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11.000000005622, 14.0000000957]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.000000005622, 14.0000000957]:pos],
     [obj_pos, [obst]:obj, [13.000000072665, 3.000000039239]:pos]
 ]).
 state_spec(79, [
@@ -230,8 +230,8 @@ state_spec(79, [
     [r_orient, 180:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [10.999999933408, 14.000000054388]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999933408, 14.000000054388]:pos],
     [obj_pos, [obst]:obj, [13.000000006518, 3.000000055811]:pos]
 ]).
 state_spec(81, [
@@ -239,8 +239,8 @@ state_spec(81, [
     [r_orient, 180:angle],
     [r_battery, 116:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11.000000062302, 14.000000096985]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21.000000062302, 14.000000096985]:pos],
     [obj_pos, [obst]:obj, [13.000000070526, 3.000000061216]:pos]
 ]).
 state_spec(83, [
@@ -248,8 +248,8 @@ state_spec(83, [
     [r_orient, 180:angle],
     [r_battery, 114:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [10.999999945348, 14.000000003528]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [20.999999945348, 14.000000003528]:pos],
     [obj_pos, [obst]:obj, [12.999999971113, 2.999999905796]:pos]
 ]).
 state_spec(85, [
@@ -258,8 +258,8 @@ state_spec(85, [
     [r_battery, 114:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [10.999999951835, 14.000000038504]:pos],
-    [obj_pos, [cup]:obj, [5.000000091303, 13.999999989446]:pos],
+    [obj_pos, [ball]:obj, [4.999999951835, 14.000000038504]:pos],
+    [obj_pos, [cup]:obj, [21.000000091303, 13.999999989446]:pos],
     [obj_pos, [obst]:obj, [13.000000087404, 3.000000097608]:pos]
 ]).
 state_spec(87, [
@@ -268,7 +268,7 @@ state_spec(87, [
     [r_battery, 113:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [10.999999944092, 13.999999945369]:pos],
-    [obj_pos, [cup]:obj, [4.999999939341, 13.999999940875]:pos],
+    [obj_pos, [ball]:obj, [4.999999944092, 13.999999945369]:pos],
+    [obj_pos, [cup]:obj, [20.999999939341, 13.999999940875]:pos],
     [obj_pos, [obst]:obj, [13.000000024813, 3.000000080062]:pos]
 ]).

@@ -25,8 +25,8 @@ state_spec(35, [
     [r_orient, 0:angle],
     [r_battery, 97:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(37, [
@@ -34,8 +34,8 @@ state_spec(37, [
     [r_orient, 0:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(39, [
@@ -43,8 +43,8 @@ state_spec(39, [
     [r_orient, 90:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(41, [
@@ -52,8 +52,8 @@ state_spec(41, [
     [r_orient, 180:angle],
     [r_battery, 95:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(43, [
@@ -61,8 +61,8 @@ state_spec(43, [
     [r_orient, 180:angle],
     [r_battery, 94:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(45, [
@@ -71,8 +71,8 @@ state_spec(45, [
     [r_battery, 94:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [ball]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(47, [
@@ -81,8 +81,8 @@ state_spec(47, [
     [r_battery, 94:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [ball]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(49, [
@@ -91,8 +91,8 @@ state_spec(49, [
     [r_battery, 90:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [5, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [ball]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(51, [
@@ -101,7 +101,7 @@ state_spec(51, [
     [r_battery, 90:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(53, [
@@ -110,7 +110,7 @@ state_spec(53, [
     [r_battery, 110:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(55, [
@@ -119,7 +119,7 @@ state_spec(55, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(57, [
@@ -128,7 +128,7 @@ state_spec(57, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(59, [
@@ -137,7 +137,7 @@ state_spec(59, [
     [r_battery, 108:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(61, [
@@ -146,7 +146,7 @@ state_spec(61, [
     [r_battery, 105:num],
     [obj_num, 2:num],
     [obj_grab, [ball]:obj, 1:bool],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(63, [
@@ -156,7 +156,7 @@ state_spec(63, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(65, [
@@ -166,7 +166,7 @@ state_spec(65, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(67, [
@@ -176,7 +176,7 @@ state_spec(67, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(69, [
@@ -186,7 +186,7 @@ state_spec(69, [
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
     [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [17, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(71, [
@@ -194,8 +194,8 @@ state_spec(71, [
     [r_orient, 0:angle],
     [r_battery, 102:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(73, [
@@ -203,8 +203,8 @@ state_spec(73, [
     [r_orient, 0:angle],
     [r_battery, 101:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(75, [
@@ -212,8 +212,8 @@ state_spec(75, [
     [r_orient, 0:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(77, [
@@ -221,8 +221,8 @@ state_spec(77, [
     [r_orient, 90:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(79, [
@@ -230,8 +230,8 @@ state_spec(79, [
     [r_orient, 180:angle],
     [r_battery, 121:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(81, [
@@ -239,8 +239,8 @@ state_spec(81, [
     [r_orient, 180:angle],
     [r_battery, 116:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(83, [
@@ -248,8 +248,8 @@ state_spec(83, [
     [r_orient, 180:angle],
     [r_battery, 114:num],
     [obj_num, 2:num],
-    [obj_grab, [cup]:obj, 1:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
+    [obj_grab, [ball]:obj, 1:bool],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(85, [
@@ -258,8 +258,8 @@ state_spec(85, [
     [r_battery, 114:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [5, 14]:pos],
+    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).
 state_spec(87, [
@@ -268,7 +268,7 @@ state_spec(87, [
     [r_battery, 113:num],
     [obj_num, 3:num],
     [obj_grab, [none]:obj, 0:bool],
-    [obj_pos, [ball]:obj, [11, 14]:pos],
-    [obj_pos, [cup]:obj, [5, 14]:pos],
+    [obj_pos, [ball]:obj, [5, 14]:pos],
+    [obj_pos, [cup]:obj, [21, 14]:pos],
     [obj_pos, [obst]:obj, [13, 3]:pos]
 ]).

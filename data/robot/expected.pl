@@ -1,0 +1,49 @@
+% EVOLT theory. Do not edit: regenerate with `evolt learn`.
+% inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl
+% refine: intersect; atol: 1e-09; rtol: 1e-09
+action_theory(drop, [P1:obj], relation_is([
+    [obj_grab/1, [released(O:obj, none:obj)]],
+    [obj_grab/2, [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
+    [obj_num, [increased(X:num, Y:num), incremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 1]), where(scaled(X:num, Y:num), ['C' = 1.5])]]
+])).
+action_observed(drop, 3, 3).
+action_preserves(drop, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
+action_changes(drop, [obj_grab/1, obj_grab/2, obj_num]).
+action_adds(drop, [obj_pos(ball)]).
+
+action_theory(grab, [P1:obj], relation_is([
+    [obj_grab/1, [acquired(none:obj, O:obj), obj_set_to(_:obj, P1:obj, O:obj)]],
+    [obj_grab/2, [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
+    [obj_num, [decreased(X:num, Y:num), decremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = -1]), where(scaled(X:num, Y:num), ['C' = 0.666666667])]]
+])).
+action_observed(grab, 3, 3).
+action_preserves(grab, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
+action_changes(grab, [obj_grab/1, obj_grab/2, obj_num]).
+action_deletes(grab, [obj_pos(ball)]).
+
+action_theory(move_forward, [P1:dist], relation_is([
+    [r_battery, [decreased(X:num, Y:num), sub_from(X:num, P1:dist, Z:num), where(scaled_add(X:num, P1:dist, Z:num), ['C' = -1])]],
+    [r_pos, [moved_along_x([X1, Y]:pos, [X2, Y]:pos), where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]
+])).
+action_observed(move_forward, 12, 12).
+action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), obj_pos(obst), r_orient]).
+action_changes(move_forward, [r_battery, r_pos]).
+
+action_theory(recharge, [], relation_is([
+    [r_battery, [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 20])]]
+])).
+action_observed(recharge, 2, 2).
+action_preserves(recharge, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), obj_pos(obst), r_orient, r_pos]).
+action_changes(recharge, [r_battery]).
+
+action_theory(turn_left, [P1:angle], relation_is([
+    [r_orient, [rotated_by(A:angle, P1:angle, B:angle), where(rotated(A:angle, B:angle), ['C' = 90])]]
+])).
+action_observed(turn_left, 6, 6).
+action_preserves(turn_left, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), obj_pos(obst), r_battery, r_pos]).
+action_changes(turn_left, [r_orient]).
+
+action_theory(wait, [], relation_is([])).
+action_observed(wait, 2, 2).
+action_preserves(wait, [obj_grab/1, obj_grab/2, obj_num, obj_pos(ball), obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
+action_changes(wait, []).

@@ -1,0 +1,217 @@
+"""``evolt explain``: how one action's theory came about.
+
+The learner folds occurrences silently; ``explain`` replays the same fold for
+one action and keeps the story: for each occurrence, the features that changed
+(with their pre and post values), the transitions offered, every candidate the
+background knowledge proved there (with its constants), and -- the useful part
+-- each candidate that this occurrence *eliminated*, with the reason:
+
+* ``feature unchanged``: the feature kept its value (or appeared or
+  disappeared), so under ``intersect`` the candidate cannot explain it;
+* ``constant mismatch``: the relation holds here, but only with other constant
+  values than the ones solved earlier;
+* ``not proved``: the relation does not hold on this transition.
+
+The replay uses the pipeline modules themselves, so what it tells is what
+``evolt learn`` did.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Sequence
+
+from rich.console import Console
+from rich.table import Table
+
+from .engine import Context, Engine
+from .errors import UsageError
+from .learn import LearnOptions, candidate_head, prepare
+from .pipeline.effects import effects
+from .pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
+from .pipeline.occurrences import Skipped, pair_actions
+from .pipeline.refinement import Evolving, final_hypotheses, refine
+from .pipeline.transitions import transitions
+from .printer import term_to_text
+from .theory import Candidate, candidate_text, feature_text
+
+
+@dataclass(frozen=True)
+class Elimination:
+    candidate: str
+    reason: str
+
+
+@dataclass(frozen=True)
+class OccurrenceStory:
+    time: str
+    episode: str
+    where: str
+    skipped: str | None = None
+    changes: tuple[tuple[str, str, str], ...] = ()  # feature, before, after
+    appeared: tuple[str, ...] = ()
+    disappeared: tuple[str, ...] = ()
+    transitions: tuple[str, ...] = ()
+    proved: tuple[str, ...] = ()
+    eliminated: tuple[Elimination, ...] = ()
+
+
+@dataclass
+class Explanation:
+    action: str
+    params: tuple[str, ...]
+    refine: str
+    seen: int = 0
+    used: int = 0
+    skipped: int = 0
+    shown: int = 0
+    occurrences: list[OccurrenceStory] = field(default_factory=list)
+    surviving: tuple[str, ...] = ()
+    eliminated_total: int = 0
+
+
+def _value_text(value) -> str:
+    return f"{term_to_text(value.term)}:{value.type}"
+
+
+def _why(h: Hypothesis, eff, free: frozenset[Hypothesis], tol) -> str:
+    if h.feature not in eff.changed:
+        return "feature unchanged"
+    if any(g.feature == h.feature and g.relation == h.relation and g.param == h.param for g in free):
+        if not any(same_hypothesis(h, g, tol) for g in free):
+            return "constant mismatch"
+    return "not proved"
+
+
+def explain_action(
+    action: str,
+    files: Sequence[str],
+    bk_files: Sequence[str] = (),
+    use_std: bool = True,
+    options: LearnOptions = LearnOptions(),
+    limit: int | None = None,
+) -> Explanation:
+    bk, log = prepare(tuple(files), bk_files, use_std)
+    names = sorted({a.name for a in log.actions})
+    if action not in names:
+        raise UsageError(
+            f"no action '{action}' in the logs",
+            hint="actions in the logs: " + (", ".join(names) or "none"),
+        )
+    tol = options.tol
+    engine = Engine(bk, tol, options.max_steps)
+    prover = Prover(engine, bk.types, bk.candidates, tol)
+    params: tuple[str, ...] | None = None
+    state = Evolving()
+    story = Explanation(action, (), options.refine)
+
+    def show(h: Hypothesis) -> str:
+        head = candidate_head(bk.candidates[h.relation], h.param, params or ())
+        return f"{feature_text(h.feature)}: {candidate_text(Candidate(head, h.constants))}"
+
+    for item in pair_actions(log):
+        act = item.action
+        if act.name != action:
+            continue
+        params = params or tuple(p.type for p in act.params)
+        story.seen += 1
+        where = str(act.pos) if act.pos else "?"
+        base = dict(time=term_to_text_num(act.time), episode=act.episode, where=where)
+        if isinstance(item, Skipped):
+            story.skipped += 1
+            _append(story, OccurrenceStory(skipped=item.reason, **base), limit)
+            continue
+        pre, post = log.features(item.pre), log.features(item.post)
+        eff = effects(pre, post, tol)
+        trans = transitions(eff, pre, post, act.params)
+        ctx = Context(pre, post, act.params)
+        free = hypotheses(trans, ctx, prover)
+        previous = final_hypotheses(state, options.refine, options.min_support) if state.used else frozenset()
+        kept = hypotheses(trans, ctx, prover, survivors=previous) if state.used else free
+        found = kept if options.refine == "intersect" and state.used else free
+        eliminated = tuple(
+            Elimination(show(h), _why(h, eff, free, tol))
+            for h in sorted(previous - kept, key=show)
+            if options.refine == "intersect" or h.feature in eff.changed
+        )
+        state = refine(state, eff, found, frozenset(pre), options.refine, tol)
+        story.used += 1
+        story.eliminated_total += len(eliminated)
+        _append(
+            story,
+            OccurrenceStory(
+                changes=tuple(
+                    sorted((feature_text(f), _value_text(pre[f]), _value_text(post[f])) for f in eff.changed)
+                ),
+                appeared=tuple(sorted(feature_text(f) for f in eff.appeared)),
+                disappeared=tuple(sorted(feature_text(f) for f in eff.disappeared)),
+                transitions=tuple(sorted(_transition_text(t) for t in trans)),
+                proved=tuple(sorted(show(h) for h in free)),
+                eliminated=eliminated,
+                **base,
+            ),
+            limit,
+        )
+    story.params = params or ()
+    story.surviving = tuple(sorted(show(h) for h in final_hypotheses(state, options.refine, options.min_support)))
+    return story
+
+
+def term_to_text_num(value: int | float) -> str:
+    from .printer import format_number
+
+    return format_number(value)
+
+
+def _transition_text(t) -> str:
+    values = ", ".join(_value_text(v) for v in t.args)
+    kind = "pair" if t.value is None else f"P{t.param}"
+    return f"{feature_text(t.feature)} ({kind}): <{values}>"
+
+
+def _append(story: Explanation, occ: OccurrenceStory, limit: int | None) -> None:
+    if limit is None or story.shown < limit:
+        story.occurrences.append(occ)
+        story.shown += 1
+
+
+def explanation_to_json(story: Explanation) -> str:
+    return json.dumps(asdict(story), indent=2, sort_keys=True) + "\n"
+
+
+def render_explanation(story: Explanation, console: Console) -> None:
+    console.print(
+        f"[bold]{story.action}[/bold]({', '.join(f'P{i}:{t}' for i, t in enumerate(story.params, 1))})"
+        f"  refine={story.refine}  seen={story.seen} used={story.used} skipped={story.skipped}"
+    )
+    for occ in story.occurrences:
+        console.rule(f"t = {occ.time}  (episode {occ.episode}, {occ.where})", align="left")
+        if occ.skipped:
+            console.print(f"  [yellow]skipped[/yellow]: {occ.skipped}")
+            continue
+        if occ.changes:
+            table = Table(show_header=True, box=None, padding=(0, 2))
+            for col in ("feature", "before", "after"):
+                table.add_column(col)
+            for row in occ.changes:
+                table.add_row(*row)
+            console.print(table)
+        for label, items in (("appeared", occ.appeared), ("disappeared", occ.disappeared)):
+            if items:
+                console.print(f"  {label}: {', '.join(items)}", markup=False)
+        if not (occ.changes or occ.appeared or occ.disappeared):
+            console.print("  no effect")
+        for text in occ.proved:
+            console.print(f"  [green]proved[/green]  {text}", highlight=False)
+        for e in occ.eliminated:
+            console.print(f"  [red]eliminated[/red]  {e.candidate}  [dim]({e.reason})[/dim]", highlight=False)
+    console.rule("summary", align="left")
+    if story.shown < story.seen:
+        console.print(f"  showed {story.shown} of {story.seen} occurrences (--limit)")
+    console.print(f"  eliminated: {story.eliminated_total} candidate(s)")
+    if story.surviving:
+        for text in story.surviving:
+            console.print(f"  [bold green]survives[/bold green]  {text}", highlight=False)
+    else:
+        console.print("  no candidate survives")

@@ -1,0 +1,146 @@
+"""`evolt learn` end to end: the paper's results, options, and the output guarantees."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from evolt_cli.cli import main
+from evolt_cli.printer import term_to_text
+from evolt_cli.theory import candidate_text, feature_text, read_theory
+
+from golden import ROOT
+
+ROBOT = ["data/robot/states.pl", "data/robot/actions.pl", "--bk", "bk/robot.pl"]
+
+
+@pytest.fixture(autouse=True)
+def at_root(monkeypatch):
+    monkeypatch.chdir(ROOT)
+
+
+def run(*args: str):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+def theory_of(*args: str):
+    result = run("learn", *args, "-q")
+    assert result.exit_code == 0, result.output
+    return {a.name: a for a in read_theory(result.stdout).actions}
+
+
+def candidates(action, feature: str) -> set[str]:
+    for f, cands in action.relations:
+        if feature_text(f) == feature:
+            return {candidate_text(c) for c in cands}
+    return set()
+
+
+def test_paper_move_forward_is_travel_x_with_c_2():
+    acts = theory_of(*ROBOT)
+    assert "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])" in candidates(acts["move_forward"], "r_pos")
+    assert acts["move_forward"].used == acts["move_forward"].seen == 12
+
+
+def test_turn_left_rotates_by_its_parameter_and_keeps_position():
+    turn = theory_of(*ROBOT)["turn_left"]
+    assert "rotated_by(A:angle, P1:angle, B:angle)" in candidates(turn, "r_orient")
+    assert "r_pos" in {feature_text(f) for f in turn.preserves}
+
+
+def test_grab_and_drop_explain_the_gripper_and_move_objects_off_the_floor():
+    acts = theory_of(*ROBOT)
+    assert "acquired(none:obj, O:obj)" in candidates(acts["grab"], "obj_grab/1")
+    assert "obj_set_to(_:obj, P1:obj, O:obj)" in candidates(acts["grab"], "obj_grab/1")
+    assert "released(O:obj, none:obj)" in candidates(acts["drop"], "obj_grab/1")
+    assert [feature_text(f) for f in acts["grab"].deletes] == ["obj_pos(ball)"]
+    assert [feature_text(f) for f in acts["drop"].adds] == ["obj_pos(ball)"]
+
+
+def test_parameterless_actions():
+    acts = theory_of(*ROBOT)
+    assert acts["wait"].params == () and acts["wait"].relations == () and acts["wait"].changes == ()
+    assert "where(offset(X:num, Y:num), ['C' = 20])" in candidates(acts["recharge"], "r_battery")
+
+
+def test_blocked_robot_intersect_loses_position_changed_keeps_it():
+    blocked = ["data/blocked/states.pl", "data/blocked/actions.pl", "--bk", "bk/robot.pl"]
+    assert candidates(theory_of(*blocked)["move_forward"], "r_pos") == set()
+    changed = theory_of(*blocked, "--refine", "changed")["move_forward"]
+    assert "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])" in candidates(changed, "r_pos")
+    support = {feature_text(f): (n, used) for f, n, used in changed.support}
+    assert support["r_pos"] == (5, 7)
+
+
+def test_min_support_admits_noisy_candidates(tmp_path):
+    # one blocked move in five: travel_x explains 4/5 of the r_pos changes only
+    # if a bad observation is added; here a position jump by 7 that no C fits
+    states = (ROOT / "data/blocked/states.pl").read_text()
+    bad = states.replace("[r_pos, [4, 5]:pos]", "[r_pos, [4.5, 5]:pos]", 1)
+    assert bad != states
+    (tmp_path / "states.pl").write_text(bad)
+    args = [str(tmp_path / "states.pl"), "data/blocked/actions.pl", "--bk", "bk/robot.pl", "--refine", "changed"]
+    strict = theory_of(*args)["move_forward"]
+    loose = theory_of(*args, "--min-support", "0.6")["move_forward"]
+    travel = "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])"
+    assert travel not in candidates(strict, "r_pos")
+    assert travel in candidates(loose, "r_pos")
+
+
+def test_json_format_has_the_same_content():
+    result = run("learn", *ROBOT, "-q", "--format", "json")
+    data = json.loads(result.stdout)
+    assert result.exit_code == 0
+    assert "move_forward" in json.dumps(data)
+
+
+def test_output_file_and_summary(tmp_path):
+    out = tmp_path / "theory.pl"
+    result = run("learn", *ROBOT, "-o", str(out))
+    assert result.exit_code == 0
+    assert result.stdout == ""
+    assert "EVOLT summary" in result.stderr and "move_forward" in result.stderr
+    assert out.read_text() == (ROOT / "data/robot/expected.pl").read_text()
+
+
+def test_failed_run_keeps_existing_output(tmp_path):
+    out = tmp_path / "theory.pl"
+    out.write_text("precious\n")
+    bad = tmp_path / "bad.pl"
+    bad.write_text("state_spec(1, [[x, 1:num]]\n")
+    result = run("learn", str(bad), "-o", str(out))
+    assert result.exit_code == 2
+    assert out.read_text() == "precious\n"
+    assert "bad.pl:1:" in result.stderr and "error:" in result.stderr
+    assert list(tmp_path.iterdir()) == [bad, out] or sorted(tmp_path.iterdir()) == sorted([bad, out])
+
+
+def test_usage_errors_exit_2():
+    assert run("learn", *ROBOT, "--min-support", "0.5").exit_code == 2  # needs --refine changed
+    assert run("learn", *ROBOT, "--refine", "changed", "--min-support", "0").exit_code == 2
+    assert run("learn", *ROBOT, "--max-steps", "0").exit_code == 2
+
+
+def test_no_traceback_without_debug(tmp_path):
+    bad = tmp_path / "bad.pl"
+    bad.write_text("action(go, 1, [3:nosuchtype]).\n")
+    proc = subprocess.run([sys.executable, "-m", "evolt_cli", "learn", str(bad)], capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "unknown type 'nosuchtype'" in proc.stderr
+    debug = subprocess.run(
+        [sys.executable, "-m", "evolt_cli", "learn", str(bad), "--debug"], capture_output=True, text=True
+    )
+    assert "Traceback" in debug.stderr
+
+
+def test_every_command_has_help_with_an_example():
+    for name, command in main.commands.items():
+        result = run(name, "--help")
+        assert result.exit_code == 0, name
+        assert "Example:" in result.output, name
+    assert "Example:" in run("--help").output
