@@ -127,10 +127,12 @@ def _struct_text(term: Struct, priority: int) -> str:
         prec, kind = PREFIX[name]
         arg_max = prec if kind == "fy" else prec - 1
         arg = term_to_text(args[0], arg_max)
-        needs_space = name == "-" and isinstance(args[0], Num) or arg[:1] in _SYMBOL_CHARS or name.isalpha()
+        # `- 3` and `- 3**2` must not glue into the number -3
+        needs_space = name == "-" and arg[:1].isdigit() or arg[:1] in _SYMBOL_CHARS or name.isalpha()
         if arg.startswith("("):
             needs_space = name == "-"
         text = f"{name} {arg}" if needs_space or name != "-" else f"{name}{arg}"
         return f"({text})" if prec > priority else text
     inner = ", ".join(term_to_text(a, ARG_PRIORITY) for a in args)
-    return f"{quote_atom(name)}({inner})"
+    functor = "'[]'" if name == "[]" else quote_atom(name)  # `[](x)` is not a term
+    return f"{functor}({inner})"
