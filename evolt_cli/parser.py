@@ -265,13 +265,27 @@ def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
             return "unexpected end of file in the middle of a clause", offset, None
         return "the clause ends too early", offset, "an operator or ',' is missing its right-hand side"
     assert token is not None
-    if token.type in ("RPAR", "RSQB") and (opened is None or _MATCH[text[opened]] != token.value):
+    if token.type in ("RPAR", "RSQB") and opened is None:
         return f"unbalanced {token.value!r}", offset, "this bracket closes nothing that is open here"
+    if token.type in ("RPAR", "RSQB") and _MATCH[text[opened]] != token.value:
+        line, col = _line_col(text, opened)
+        return (
+            f"unbalanced {token.value!r}: the {text[opened]!r} opened at line {line}, column {col} is still open",
+            offset,
+            f"close the {text[opened]!r} with {_MATCH[text[opened]]!r} first",
+        )
     if "END" in expected and opened is None:
         prev = _end_of_previous_token(text, offset)
         if text.count("\n", prev, offset):
             return "missing '.' at the end of the clause", prev, "end every clause with '.'"
         return f"unexpected {token.value!r}: expected an operator, ',' or '.'", offset, None
+    if opened is not None:
+        line, col = _line_col(text, opened)
+        return (
+            f"unexpected {token.value!r}",
+            offset,
+            f"the {text[opened]!r} opened at line {line}, column {col} is still open here",
+        )
     return f"unexpected {token.value!r}", offset, None
 
 
