@@ -39,12 +39,11 @@ as ``evolt check`` promises.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from importlib.resources import files as package_files
-from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Iterable, Sequence
 
 from .engine import BUILTIN_PREDICATES
+from .resources import resource_path
 from .errors import BKError, ErrorList, EvoltError, Related
 from .parser import parse_text_collect, read_source
 from .terms import Atom, Num, Pos, Struct, Term, is_typed
@@ -85,12 +84,9 @@ class BackgroundKnowledge:
     notes: list[str] = field(default_factory=list)
 
 
-def std_bk_path() -> Traversable:
+def std_bk_path() -> Path:
     """``bk/std.pl``: package data in a wheel, the top-level ``bk/`` in a checkout."""
-    packaged = package_files("evolt_cli") / "bk" / "std.pl"
-    if packaged.is_file():
-        return packaged
-    return Path(__file__).resolve().parent.parent / "bk" / "std.pl"
+    return resource_path("bk", "std.pl")
 
 
 def load_bk(files: Sequence[str], use_std: bool = True) -> BackgroundKnowledge:

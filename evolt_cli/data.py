@@ -75,9 +75,16 @@ class Log:
         return self._times[episode]
 
     def features(self, snapshot: Snapshot) -> dict[Term, Value]:
-        """The feature map of a snapshot (computed once, then cached)."""
+        """The feature map of a snapshot.
+
+        Occurrences come in time order, so the post-state of one is usually
+        the pre-state of the next: a tiny cache of the latest maps saves half
+        the work without holding the whole log's features in memory.
+        """
         cached = self._features.get(id(snapshot))
         if cached is None:
+            if len(self._features) >= 8:
+                self._features.clear()
             cached = features_of(snapshot, self.keys)
             self._features[id(snapshot)] = cached
         return cached
@@ -193,6 +200,14 @@ class _Reader:
             )
             return None
         resolved = self.types.resolve(type_name)
+        if self.types.is_class(type_name):
+            members = ", ".join(sorted(self.types.classes[resolved]))  # type: ignore[index]
+            self.fail(
+                f"'{type_name}' is a class of types, not a type",
+                (type_term.pos if is_typed(term) else None) or term.pos,  # type: ignore[union-attr]
+                f"give the value one of its types: {members}",
+            )
+            return None
         if resolved is None or not self.types.is_type(type_name):
             self.fail(
                 f"unknown type '{type_name}'",

@@ -121,7 +121,7 @@ def learn_log(
     progress: Callable[[int], None] | None = None,
 ) -> tuple[dict[str, _ActionRun], Engine]:
     engine = Engine(bk, options.tol, options.max_steps)
-    prover = Prover(engine, bk.types, bk.candidates, options.tol)
+    prover = Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates)
     runs: dict[str, _ActionRun] = {}
     for i, item in enumerate(pair_actions(log), start=1):
         act = item.action
@@ -213,11 +213,18 @@ def learn(
     use_std: bool = True,
     options: LearnOptions = LearnOptions(),
     progress: Callable[[int], None] | None = None,
+    jobs: int = 1,
 ) -> LearnResult:
     """Read, learn and build the theory; raises :class:`EvoltError` on bad input."""
     files = tuple(files)
     bk, log = prepare(files, bk_files, use_std)
-    runs, engine = learn_log(log, bk, options, progress)
+    if jobs > 1 and len(log.snapshots) > 1:
+        from .parallel import learn_parallel
+
+        runs, warnings = learn_parallel(log, bk, options, jobs)
+    else:
+        runs, engine = learn_log(log, bk, options, progress)
+        warnings = list(engine.warnings)
     actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
     theory = Theory(
         actions=actions,
@@ -239,4 +246,4 @@ def learn(
         )
         for a in actions
     )
-    return LearnResult(theory, summary, log.inferred_keys, list(bk.notes), list(engine.warnings))
+    return LearnResult(theory, summary, log.inferred_keys, list(bk.notes), warnings)

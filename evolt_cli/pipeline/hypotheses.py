@@ -21,7 +21,7 @@ from typing import Iterable, Mapping
 
 from ..bk import Relation
 from ..engine import Context, Engine
-from ..terms import Term
+from ..terms import Atom, Struct, Term
 from ..tolerance import Tolerance
 from ..types import TypeSystem, Value
 from .transitions import Transition
@@ -43,6 +43,43 @@ def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
     )
 
 
+MEMO_LIMIT = 100_000
+"""Proofs remembered per run (then forgotten at once, so memory stays bounded)."""
+
+_CONTEXT = {("pre", 2), ("post", 2), ("param", 2)}
+
+
+def _goals(body: Term):
+    stack = [body]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, Struct):
+            yield (t.name, len(t.args))
+            stack.extend(a for a in t.args if isinstance(a, (Struct, Atom)))
+        elif isinstance(t, Atom):
+            yield (t.name, 0)
+
+
+def _reads_context(key: tuple[str, int], predicates: Mapping[tuple[str, int], tuple]) -> bool:
+    """Could proving ``key`` call pre/2, post/2 or param/2 (or an unknown goal)?
+
+    A proof of a context-free relation depends only on its arguments, so its
+    result can be remembered.  Goals built at run time (``call/N``) are not
+    supported by the engine, so walking the clause bodies is a complete check.
+    """
+    seen = {key}
+    todo = [key]
+    while todo:
+        for clause in predicates.get(todo.pop(), ()):
+            for goal in _goals(clause.body):
+                if goal in _CONTEXT:
+                    return True
+                if goal in predicates and goal not in seen:
+                    seen.add(goal)
+                    todo.append(goal)
+    return False
+
+
 def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
     """Equal but for constant values within the tolerance."""
     return (
@@ -61,7 +98,13 @@ class Prover:
     types: TypeSystem
     relations: Mapping[tuple[str, int], Relation]
     tol: Tolerance
+    predicates: Mapping[tuple[str, int], tuple] = field(default_factory=dict)
     _fits: dict[tuple[tuple[str, int], tuple[str, ...]], bool] = field(default_factory=dict)
+    _memo: dict[tuple, tuple[Constants, ...]] = field(default_factory=dict)
+    context_free: frozenset[tuple[str, int]] = frozenset()
+
+    def __post_init__(self) -> None:
+        self.context_free = frozenset(k for k in self.relations if not _reads_context(k, self.predicates))
 
     def fits(self, key: tuple[str, int], args: tuple[Value, ...]) -> bool:
         """Does some clause of the relation accept values of these types?"""
@@ -77,10 +120,23 @@ class Prover:
         return found
 
     def solutions(self, key, trans: Transition, ctx: Context, constants=None) -> tuple[Constants, ...]:
+        """Constants of every proof; memoised for relations that never read the context."""
+        memo_key = None
+        if key in self.context_free:
+            memo_key = (key, trans.args, tuple(sorted(constants.items())) if constants else ())
+            found = self._memo.get(memo_key)
+            if found is not None:
+                return found
         outcome = self.engine.prove(self.relations[key], trans.args, ctx, constants)
         if outcome.step_limited or outcome.error is not None:
-            return ()
-        return tuple(s.constants for s in outcome.solutions)
+            result: tuple[Constants, ...] = ()
+        else:
+            result = tuple(s.constants for s in outcome.solutions)
+        if memo_key is not None:
+            if len(self._memo) >= MEMO_LIMIT:
+                self._memo.clear()
+            self._memo[memo_key] = result
+        return result
 
 
 def hypotheses(

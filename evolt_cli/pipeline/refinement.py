@@ -127,3 +127,39 @@ def final_hypotheses(state: Evolving, mode: str, min_support: float) -> frozense
         for h, n in state.support
         if state.changed[h.feature] and n >= min_support * state.changed[h.feature] - 1e-12
     )
+
+
+def merge(first: Evolving, second: Evolving, mode: str, tol: Tolerance = Tolerance()) -> Evolving:
+    """Combine the states of two runs over consecutive parts of the log.
+
+    Intersection of survivors and sums of counts are associative, so episodes
+    can be learned apart and merged in episode order; the earlier part's
+    constant values are kept, as a sequential run would keep them.
+    """
+    if first.used == 0:
+        return second
+    if second.used == 0:
+        return first
+    if first.in_every_pre is None or second.in_every_pre is None:
+        every_pre = first.in_every_pre if second.in_every_pre is None else second.in_every_pre
+    else:
+        every_pre = first.in_every_pre & second.in_every_pre
+    merged = replace(
+        first,
+        used=first.used + second.used,
+        changed=first.changed + second.changed,
+        appeared=first.appeared + second.appeared,
+        disappeared=first.disappeared + second.disappeared,
+        in_every_pre=every_pre,
+    )
+    if mode == "intersect":
+        return replace(merged, survivors=_intersect(first.survivors or frozenset(), second.survivors or frozenset(), tol))
+    pool = list(first.support)
+    for h, n in second.support:
+        for i, (g, m) in enumerate(pool):
+            if _slot(g) == _slot(h) and constants_match(g.constants, h.constants, tol):
+                pool[i] = (g, m + n)
+                break
+        else:
+            pool.append((h, n))
+    return replace(merged, support=tuple(pool))

@@ -1,0 +1,45 @@
+"""`--jobs N` gives byte-identical theories to `--jobs 1`."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from evolt_cli.cli import main
+from evolt_cli.pipeline.refinement import Evolving, merge
+
+from golden import ROOT
+
+
+@pytest.fixture(scope="module")
+def log_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("jobs")
+    subprocess.run(
+        [sys.executable, str(ROOT / "bench/gen.py"), "--snapshots", "1200", "--episodes", "5", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    return out
+
+
+@pytest.mark.parametrize("refine", ["intersect", "changed"])
+def test_jobs_do_not_change_the_theory(log_dir, refine):
+    def learn(jobs: int) -> str:
+        args = ["learn", str(log_dir / "states.pl"), str(log_dir / "actions.pl"), "--bk", str(log_dir / "bk.pl")]
+        result = CliRunner().invoke(main, [*args, "--refine", refine, "--jobs", str(jobs), "-q"], catch_exceptions=False)
+        assert result.exit_code == 0, result.output
+        return result.stdout
+
+    one = learn(1)
+    assert "action_theory(move_forward" in one
+    assert learn(2) == one
+    assert learn(3) == one
+
+
+def test_merge_with_an_empty_part_is_identity():
+    state = Evolving(used=3)
+    assert merge(state, Evolving(), "intersect") is state
+    assert merge(Evolving(), state, "changed") is state
