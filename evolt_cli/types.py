@@ -162,7 +162,7 @@ class TypeSystem:
         return tuple(sorted(set(self.supertype) | set(self.aliases)))
 
     def closest(self, name: str) -> str | None:
-        names = list(self.known_types()) + sorted(self.classes)
+        names = [n for n in list(self.known_types()) + sorted(self.classes) if n != name]
         found = difflib.get_close_matches(name, names, n=1, cutoff=0.5)
         return found[0] if found else None
 
