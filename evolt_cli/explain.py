@@ -101,7 +101,7 @@ def explain_action(
         )
     tol = options.tol
     engine = Engine(bk, tol, options.max_steps)
-    prover = Prover(engine, bk.types, bk.candidates, tol)
+    prover = Prover(engine, bk.types, bk.candidates, tol, bk.predicates)
     params: tuple[str, ...] | None = None
     state = Evolving()
     story = Explanation(action, (), options.refine)
