@@ -140,9 +140,9 @@ class _Reader:
         except EvoltError as err:
             self.errors.append(err)
             return
-        clauses, errors = parse_text_collect(text, path)
-        self.errors.extend(errors)
-        self.read_clauses(clauses)
+        from .fastread import read_text  # the fast reader; Lark for anything unusual
+
+        read_text(self, text, path)
 
     def read_clauses(self, clauses: Iterable[Term], episode: str = DEFAULT_EPISODE) -> None:
         for clause in clauses:

@@ -1,0 +1,515 @@
+"""A fast reader for log files (issue 6): regular facts without Lark.
+
+Lark reads a log at well under 1 MB/s; robot logs are tens of megabytes of
+one very regular shape.  This module recognises that shape with regular
+expressions and builds :class:`~evolt_cli.data.Snapshot`,
+:class:`~evolt_cli.data.ActionFact` and episode markers directly, without a
+parse tree and without a :class:`~evolt_cli.terms.Term` per token.
+
+The Lark grammar stays the single source of truth.  The fast path accepts a
+fact only when it is sure the fact reads (and validates) without any problem;
+everything else -- comments inside a fact, quoted atoms, operators,
+variables, a type error, an unknown type, odd layout, ANY doubt -- is left in
+place as *gap* text, and all gap text of a file is parsed by Lark in one go,
+with every fast fact blanked out (newlines kept, so every line and column
+number is the one Lark would report for the whole file).  Lark's clauses are
+then read by the ordinary :meth:`_Reader.read_fact` and merged with the fast
+facts in file order, so episodes, order and error messages are exactly those
+of the pure Lark path.
+
+Why the merge is exact:
+
+* a fast fact starts a line (only blanks before it) and ends in ``.``
+  followed by layout, a comment or the end of the file -- the ``END`` token;
+* the gap text before an accepted fact must be *closed*: a light scanner
+  (the grammar's own regular expressions for layout, comments, quoted atoms
+  and ``END``) sees nothing after the gap's last ``END`` but layout and
+  comments, and no comment or quoted atom runs into the fact.  So Lark is at
+  the start of a clause when it reaches the fact, in the whole file exactly as
+  in the blanked text;
+* if Lark reports *any* syntax error in the blanked text, the fast result is
+  thrown away and the whole file is read by Lark, as before: error recovery
+  and the error limit then behave exactly as they always did.
+
+What the fast path builds differs from Lark's result in one invisible way:
+the terms inside a :class:`~evolt_cli.types.Value` carry no source position
+(``pos`` is ``None``) and equal values are shared.  Positions are excluded
+from term equality and nothing reads the position of a data value; the
+positions that are reported -- of snapshots, actions and entries -- are
+identical.
+
+Shapes handled (layout ``[ \\t\\r\\n]`` allowed between tokens)::
+
+    state_spec(T, [[name, C, ...], ...]).
+    state(T, [name-V, name-V:type, ...]).
+    action(name, T, [C, ...]).
+    episode(name).
+
+where ``T`` is a number and a component ``C`` (or a key-value ``V``) is a
+number, a plain atom or a flat list of numbers and plain atoms, optionally
+followed by ``:type`` with a plain atom type.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import TYPE_CHECKING
+
+from .parser import parse_text_collect
+from .printer import term_to_text
+from .terms import NIL, Atom, Num, Pos, Struct, Term
+from .types import Value
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .data import _Reader
+
+__all__ = ["read_text", "read_text_lark"]
+
+# -- lexical pieces (the grammar's terminals, restricted to ASCII) -----------
+
+_WS = r"[ \t\r\n]*"
+_NUM = r"-?(?:[0-9]+\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+[eE][+-]?[0-9]+|[0-9]+)"
+_ATOM = r"[a-z][A-Za-z0-9_]*"
+_SCALAR = rf"(?:{_NUM}|{_ATOM})"
+_END = r"\.(?=\s|%|/\*|$)"
+
+# Words the grammar also knows as operators: left to Lark.
+_OPWORDS = frozenset({"is", "mod", "rem"})
+
+# A fact candidate: at the start of a line, only blanks before it.
+_HEAD = re.compile(r"^[ \t]*(state_spec|action|episode|state)\(", re.M)
+
+# state_spec( / state(  -> time, then the entries list.
+_TIME_LIST = re.compile(rf"{_WS}({_NUM}){_WS},{_WS}\[")
+_EMPTY_TAIL = re.compile(rf"{_WS}\]{_WS}\){_END}")
+_TAIL = re.compile(rf"{_WS}\){_END}")
+
+# One state_spec entry: '[' name ... ']' with at most one level of brackets
+# inside, then ',' (another entry follows) or ']' (the list ends).  Its text
+# is checked strictly (and cached) by _Fast.entry.
+_ENTRY = re.compile(
+    rf"{_WS}(\[{_WS}({_ATOM})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){_WS}([,\]])"
+)
+_ENTRY_NAME = re.compile(rf"\[{_WS}({_ATOM}){_WS},")
+
+# One component: number | atom | flat list, optional :type, then ',' or ']'.
+_COMP = re.compile(
+    rf"{_WS}(?:({_NUM})|({_ATOM})|\[{_WS}({_SCALAR}(?:{_WS},{_WS}{_SCALAR})*){_WS}\])"
+    rf"(?:{_WS}:{_WS}({_ATOM}))?{_WS}([,\]])"
+)
+_SCALAR_ITEM = re.compile(rf"{_WS}(?:({_NUM})|({_ATOM})){_WS}(?:,|$)")
+
+# A key-value item of state/2: name - V [:type], then ',' or ']'.
+_KV_ITEM = re.compile(
+    rf"{_WS}({_ATOM}){_WS}-{_WS}(?:({_NUM})|({_ATOM})|\[{_WS}({_SCALAR}(?:{_WS},{_WS}{_SCALAR})*){_WS}\])"
+    rf"(?:{_WS}:{_WS}({_ATOM}))?{_WS}([,\]])"
+)
+
+# action( name, T, [ params ] ).
+_ACTION = re.compile(
+    rf"{_WS}({_ATOM}){_WS},{_WS}({_NUM}){_WS},{_WS}\[([^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*)\]{_WS}\){_END}"
+)
+_BLANK = re.compile(r"[ \t\r\n]*\Z")
+
+# episode( name ).
+_EPISODE = re.compile(rf"{_WS}({_ATOM}){_WS}\){_END}")
+
+# Gap text: layout only (the common case, no scanning needed).
+_LAYOUT = re.compile(r"[ \t\f\r\n]*")
+
+# The light scanner for gap text: the grammar's comment, quoted-atom and END
+# terminals; everything else is "other".
+_GAP_TOKEN = re.compile(
+    r"(?P<ws>[ \t\f\r\n]+)"
+    r"|(?P<com>%[^\n]*)"
+    r"|(?P<bc>/\*(?:[^*]|\*+[^*/])*\*+/)"
+    r"|(?P<q>'(?:[^'\\\n]|\\.|'')*')"
+    r"|(?P<end>\.(?=\s|%|/\*|$))"
+    r"|[^ \t\f\r\n%/'.]+|.",
+    re.S,
+)
+
+_CACHE_LIMIT = 200_000
+
+
+def _number(text: str) -> Num:
+    if "." in text or "e" in text or "E" in text:
+        return Num(float(text))
+    return Num(int(text))  # may raise ValueError (huge literals): caller rejects
+
+
+class _Fast:
+    """Fast recognition of one file's facts; no side effect on the reader."""
+
+    def __init__(self, reader: "_Reader", text: str, path: str) -> None:
+        self.reader = reader
+        self.types = reader.types
+        self.text = text
+        self.path = path
+        self._types: dict[str, str | None] = {}
+        self._values: dict[str, Value | None] = {}
+        self._kv_values: dict[str, Value | None] = {}
+        self._entries: dict[str, tuple | None] = {}
+        self._params: dict[str, tuple | None] = {}
+        self._episodes: dict[str, str] = {}
+
+    # -- values --------------------------------------------------------------
+    def _type(self, name: str) -> str | None:
+        try:
+            return self._types[name]
+        except KeyError:
+            pass
+        types = self.types
+        resolved = types.resolve(name)
+        if resolved is None or not types.is_type(name) or name in _OPWORDS:
+            resolved = None
+        self._types[name] = resolved
+        return resolved
+
+    def _value(self, num: str | None, atom: str | None, items: str | None, type_name: str | None) -> Value | None:
+        """A validated component, or None when Lark must have a look."""
+        try:
+            if num is not None:
+                content: Term = _number(num)
+                default = "num"
+            elif atom is not None:
+                if atom in _OPWORDS:
+                    return None
+                content = Atom(atom)
+                default = "obj"
+            else:
+                terms = []
+                for m in _SCALAR_ITEM.finditer(items):  # type: ignore[arg-type]
+                    if m.group(1) is not None:
+                        terms.append(_number(m.group(1)))
+                    elif m.group(2) in _OPWORDS:
+                        return None
+                    else:
+                        terms.append(Atom(m.group(2)))
+                content = NIL
+                for t in reversed(terms):
+                    content = Struct("[|]", (t, content))
+                default = None
+        except ValueError:
+            return None
+        if type_name is None:
+            type_name = default
+            if type_name is None:
+                return None  # an untyped list: Lark says it has no type
+        resolved = self._type(type_name)
+        if resolved is None:
+            return None
+        try:
+            normal = self.types.validate(content, resolved)
+        except ValueError:
+            return None
+        return Value(normal, resolved)
+
+    def _components(self, text: str, start: int, stop: int) -> tuple | None:
+        """Components ``C, C, ... ]`` from ``start``; must end exactly at ``stop``."""
+        values = []
+        cache = self._values
+        p = start
+        while True:
+            m = _COMP.match(text, p)
+            if m is None:
+                return None
+            key = m.group()
+            try:
+                value = cache[key]
+            except KeyError:
+                value = self._value(m.group(1), m.group(2), m.group(3), m.group(4))
+                if len(cache) > _CACHE_LIMIT:
+                    cache.clear()
+                cache[key] = value
+            if value is None:
+                return None
+            values.append(value)
+            p = m.end()
+            if m.group(5) == "]":
+                return tuple(values) if p == stop else None
+
+    def entry(self, text: str) -> tuple | None:
+        """``(name, components)`` for the text of one state_spec entry."""
+        m = _ENTRY_NAME.match(text)
+        if m is None or m.group(1) in _OPWORDS:
+            return None
+        comps = self._components(text, m.end(), len(text))
+        if comps is None:
+            return None
+        return (m.group(1), comps)
+
+    def params(self, text: str) -> tuple | None:
+        if _BLANK.match(text):
+            return ()
+        return self._components(text + "]", 0, len(text) + 1)
+
+    def episode_id(self, name: str) -> str:
+        found = self._episodes.get(name)
+        if found is None:
+            found = self._episodes[name] = term_to_text(Atom(name))
+        return found
+
+    # -- the scan --------------------------------------------------------------
+    def scan(self):
+        """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
+
+        ``facts``: Snapshot, ActionFact and episode ids (str), in file order.
+        ``gaps``: ``(index_in_facts, start, stop, stop_line, stop_col)`` for
+        every stretch of text Lark must read.
+        """
+        from .data import ActionFact, Entry, Snapshot
+
+        text, path = self.text, self.path
+        facts: list = []
+        gaps: list = []
+        episode = "default"
+        gap_start = 0  # where the current gap began (end of the last fast fact)
+        scan_pos = 0  # how far the gap scanner got
+        closed = True  # the scanned gap text ends at a clause boundary
+        significant = False  # the current gap holds more than layout/comments
+        line = 1  # line number at offset `counted`
+        counted = 0
+        entries_cache = self._entries
+        params_cache = self._params
+        for head in _HEAD.finditer(text):
+            s = head.start(1)
+            if s < scan_pos:
+                continue  # inside a comment or a rejected stretch already scanned
+            # Is the gap before this candidate closed?
+            if not (gap_start == s or _LAYOUT.fullmatch(text, gap_start, s)):
+                p = max(scan_pos, gap_start)
+                while p < s:
+                    m = _GAP_TOKEN.match(text, p)
+                    kind = m.lastgroup  # type: ignore[union-attr]
+                    if kind == "end":
+                        closed = True
+                        significant = True
+                    elif kind != "ws" and kind != "com" and kind != "bc":
+                        closed = False
+                        significant = True
+                    p = m.end()  # type: ignore[union-attr]
+                scan_pos = p
+                if p > s or not closed:
+                    continue
+            # The candidate fact.
+            kind = head.group(1)
+            line += text.count("\n", counted, s)
+            counted = s
+            line_start = head.start()
+            fact = None
+            e = -1
+            if kind == "state_spec" or kind == "state":
+                m = _TIME_LIST.match(text, head.end())
+                if m is None:
+                    continue
+                try:
+                    time = _number(m.group(1)).value
+                except ValueError:
+                    continue
+                p = m.end()
+                em = _EMPTY_TAIL.match(text, p)
+                entries: list = []
+                if em is not None:
+                    e = em.end()
+                elif kind == "state_spec":
+                    cur_line, cur_start, cur_off = line, line_start, s
+                    ok = True
+                    while True:
+                        em = _ENTRY.match(text, p)
+                        if em is None:
+                            ok = False
+                            break
+                        etext = em.group(1)
+                        try:
+                            cached = entries_cache[etext]
+                        except KeyError:
+                            cached = self.entry(etext)
+                            if len(entries_cache) > _CACHE_LIMIT:
+                                entries_cache.clear()
+                            entries_cache[etext] = cached
+                        if cached is None:
+                            ok = False
+                            break
+                        off = em.start(1)  # an entry is where its '[' is
+                        nl = text.count("\n", cur_off, off)
+                        if nl:
+                            cur_line += nl
+                            cur_start = text.rfind("\n", cur_off, off) + 1
+                        cur_off = off
+                        entries.append(Entry(cached[0], cached[1], Pos(path, cur_line, off - cur_start + 1)))
+                        p = em.end()
+                        if em.group(3) == "]":
+                            break
+                    if not ok:
+                        continue
+                    tm = _TAIL.match(text, p)
+                    if tm is None:
+                        continue
+                    e = tm.end()
+                else:  # state/2, key-value entries
+                    cur_line, cur_start, cur_off = line, line_start, s
+                    ok = True
+                    values = self._kv_values
+                    while True:
+                        km = _KV_ITEM.match(text, p)
+                        if km is None or km.group(1) in _OPWORDS:
+                            ok = False
+                            break
+                        key = km.group()[km.end(1) - km.start() :]
+                        try:
+                            value = values[key]
+                        except KeyError:
+                            value = self._value(km.group(2), km.group(3), km.group(4), km.group(5))
+                            if len(values) > _CACHE_LIMIT:
+                                values.clear()
+                            values[key] = value
+                        if value is None:
+                            ok = False
+                            break
+                        off = km.start(1)
+                        nl = text.count("\n", cur_off, off)
+                        if nl:
+                            cur_line += nl
+                            cur_start = text.rfind("\n", cur_off, off) + 1
+                        cur_off = off
+                        entries.append(Entry(km.group(1), (value,), Pos(path, cur_line, off - cur_start + 1)))
+                        p = km.end()
+                        if km.group(6) == "]":
+                            break
+                    if not ok:
+                        continue
+                    tm = _TAIL.match(text, p)
+                    if tm is None:
+                        continue
+                    e = tm.end()
+                fact = Snapshot(episode, time, tuple(entries), Pos(path, line, s - line_start + 1))
+            elif kind == "action":
+                m = _ACTION.match(text, head.end())
+                if m is None or m.group(1) in _OPWORDS:
+                    continue
+                ptext = m.group(3)
+                try:
+                    params = params_cache[ptext]
+                except KeyError:
+                    params = self.params(ptext)
+                    if len(params_cache) > _CACHE_LIMIT:
+                        params_cache.clear()
+                    params_cache[ptext] = params
+                if params is None:
+                    continue
+                try:
+                    time = _number(m.group(2)).value
+                except ValueError:
+                    continue
+                e = m.end()
+                fact = ActionFact(m.group(1), episode, time, params, Pos(path, line, s - line_start + 1))
+            else:  # episode
+                m = _EPISODE.match(text, head.end())
+                if m is None or m.group(1) in _OPWORDS:
+                    continue
+                e = m.end()
+                fact = episode = self.episode_id(m.group(1))
+            # Accepted: close the gap before it.
+            if significant:
+                gaps.append((len(facts), gap_start, s, (line, s - line_start + 1)))
+            facts.append(fact)
+            gap_start = scan_pos = e
+            closed = True
+            significant = False
+        # The text after the last fast fact.
+        n = len(text)
+        if gap_start < n and not _LAYOUT.fullmatch(text, gap_start, n):
+            p = max(scan_pos, gap_start)
+            while p < n:
+                m = _GAP_TOKEN.match(text, p)
+                if m.lastgroup not in ("ws", "com", "bc"):  # type: ignore[union-attr]
+                    significant = True
+                    break
+                p = m.end()  # type: ignore[union-attr]
+            if significant:
+                last = line + text.count("\n", counted, n)
+                gaps.append((len(facts), gap_start, n, (last, n - (text.rfind("\n", 0, n) + 1) + 1)))
+        return facts, gaps
+
+    def gap_text(self, gaps) -> str:
+        """The gaps in place, everything else blank (line and column kept)."""
+        text = self.text
+        pieces = []
+        prev = 0
+        for _, start, stop, _end in gaps:
+            nl = text.count("\n", prev, start)
+            if nl:
+                pieces.append("\n" * nl)
+                pieces.append(" " * (start - text.rfind("\n", prev, start) - 1))
+            else:
+                pieces.append(" " * (start - prev))
+            pieces.append(text[start:stop])
+            prev = stop
+        return "".join(pieces)
+
+
+def read_text_lark(reader: "_Reader", text: str, path: str) -> None:
+    """The pure Lark path: parse the whole text, read every clause."""
+    clauses, errors = parse_text_collect(text, path)
+    reader.errors.extend(errors)
+    reader.read_clauses(clauses)
+
+
+def read_text(reader: "_Reader", text: str, path: str) -> None:
+    """Read one file's text into ``reader``: fast where sure, Lark elsewhere."""
+    fast = _Fast(reader, text, path)
+    facts, gaps = fast.scan()
+    clauses: tuple = ()
+    if gaps:
+        clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
+        if errors or any(c.pos is None for c in clauses):
+            read_text_lark(reader, text, path)
+            return
+    _commit(reader, text, facts, gaps, clauses)
+
+
+def _commit(reader: "_Reader", text: str, facts: list, gaps: list, clauses) -> None:
+    from .data import ActionFact, Snapshot
+
+    snapshots = reader.snapshots
+    actions = reader.actions
+    if not gaps:
+        for fact in facts:
+            cls = type(fact)
+            if cls is Snapshot:
+                snapshots.append(fact)
+            elif cls is ActionFact:
+                actions.append(fact)
+        return
+    # Lark clauses belong to the gap whose text holds their position.
+    bounds = [(index, end) for index, _start, _stop, end in gaps]
+    episode = "default"
+    ci = 0
+    nclauses = len(clauses)
+    gi = 0
+    ngaps = len(bounds)
+    for i in range(len(facts) + 1):
+        while gi < ngaps and bounds[gi][0] == i:
+            stop = bounds[gi][1]
+            while ci < nclauses and (clauses[ci].pos.line, clauses[ci].pos.column) < stop:
+                episode = reader.read_fact(clauses[ci], episode)
+                ci += 1
+            gi += 1
+        if i == len(facts):
+            break
+        fact = facts[i]
+        cls = type(fact)
+        if cls is str:
+            episode = fact
+        elif cls is Snapshot:
+            if fact.episode != episode:
+                fact = Snapshot(episode, fact.time, fact.entries, fact.pos)
+            snapshots.append(fact)
+        else:
+            if fact.episode != episode:
+                fact = ActionFact(fact.name, episode, fact.time, fact.params, fact.pos)
+            actions.append(fact)
+    while ci < nclauses:  # cannot happen: every clause lies in some gap
+        episode = reader.read_fact(clauses[ci], episode)
+        ci += 1
