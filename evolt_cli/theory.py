@@ -314,13 +314,20 @@ def canonical(theory: Theory) -> Theory:
 # --------------------------------------------------------------------------
 
 _BARE_PATH = re.compile(r"[^\s'\\;]+\Z")
+_PATH_ESCAPES = {"\\": "\\\\", "'": "\\'", "\n": "\\n", "\t": "\\t"}
+
+
+def _escape_path_char(ch: str) -> str:
+    if ch in _PATH_ESCAPES:
+        return _PATH_ESCAPES[ch]
+    return ch if ch.isprintable() else f"\\x{ord(ch):x}\\"
 
 
 def _quote_path(path: str) -> str:
-    if _BARE_PATH.match(path):
+    """A path for the header: bare when safe, else quoted with Prolog escapes."""
+    if _BARE_PATH.match(path) and path.isprintable():
         return path
-    body = path.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n").replace("\t", "\\t")
-    return f"'{body}'"
+    return "'" + "".join(map(_escape_path_char, path)) + "'"
 
 
 def _header(theory: Theory) -> list[str]:
@@ -435,9 +442,16 @@ _SETTINGS_LINE = re.compile(
     r"%\s*refine:\s*(?P<refine>[^\s;]+)\s*;\s*atol:\s*(?P<atol>[^\s;]+)\s*;\s*rtol:\s*(?P<rtol>[^\s;]+)"
     r"(?:\s*;\s*min-support:\s*(?P<min_support>[^\s;]+))?\s*\Z"
 )
-_PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
-_UNESCAPE = re.compile(r"\\(.)")
+_PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\x[0-9a-fA-F]+\\|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
+_UNESCAPE = re.compile(r"\\x([0-9a-fA-F]+)\\|\\(.)")
 _UNESCAPES = {"n": "\n", "t": "\t"}
+
+
+def _unescape_path(body: str) -> str:
+    def one(m: re.Match[str]) -> str:
+        return chr(int(m[1], 16)) if m[1] else _UNESCAPES.get(m[2], m[2])
+
+    return _UNESCAPE.sub(one, body)
 
 
 def _leading_comments(text: str) -> list[tuple[int, str]]:
@@ -464,7 +478,7 @@ def _paths(rest: str, pos: Pos) -> tuple[tuple[str, ...], tuple[str, ...]]:
             current = 1
         elif match["quoted"]:
             body = match["quoted"][1:-1]
-            groups[current].append(_UNESCAPE.sub(lambda m: _UNESCAPES.get(m[1], m[1]), body))
+            groups[current].append(_unescape_path(body))
         else:
             groups[current].append(match["bare"])
     return tuple(groups[0]), tuple(groups[1])
