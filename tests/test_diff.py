@@ -387,3 +387,44 @@ def test_diff_files_errors_propagate(tmp_path):
     bad.write_text("action_theory(a, [\n")
     with pytest.raises(EvoltError):
         diff_files(good, bad)
+
+
+# -- the example in docs/theories-in-ci.md ------------------------------------------------
+
+DOC_OLD = """\
+action_theory(move_forward, [P1:dist], relation_is([
+    [r_pos, [where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]
+])).
+action_observed(move_forward, 12, 12).
+action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst), r_orient]).
+action_changes(move_forward, [r_pos]).
+action_theory(turn_left, [P1:angle], relation_is([
+    [r_orient, [rotated_by(A:angle, P1:angle, B:angle)]]
+])).
+action_observed(turn_left, 6, 6).
+action_preserves(turn_left, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst), r_pos]).
+action_changes(turn_left, [r_orient]).
+"""
+
+DOC_NEW = """\
+action_theory(move_forward, [P1:dist], relation_is([
+    [r_pos, [where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2.5])]]
+])).
+action_observed(move_forward, 14, 14).
+action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst), r_orient]).
+action_changes(move_forward, [r_pos]).
+action_theory(turn_left, [P1:angle], relation_is([])).
+action_observed(turn_left, 7, 7).
+action_preserves(turn_left, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst)]).
+action_changes(turn_left, [r_orient]).
+action_theory(wait, [], relation_is([])).
+action_observed(wait, 3, 3).
+action_preserves(wait, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst), r_orient, r_pos]).
+action_changes(wait, []).
+"""
+
+
+def test_the_report_in_the_ci_docs_is_what_the_code_prints():
+    doc = (Path(__file__).parent.parent / "docs" / "theories-in-ci.md").read_text()
+    report = to_text(diff(DOC_OLD, DOC_NEW))
+    assert f"$ evolt diff theory.pl new.pl\n{report}$ echo $?\n1\n" in doc
