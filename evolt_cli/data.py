@@ -68,6 +68,7 @@ class Log:
     files: tuple[str, ...]
     _times: dict[str, list[int | float]] = field(default_factory=dict, repr=False)
     _features: dict[int, dict[Term, Value]] = field(default_factory=dict, repr=False)
+    _ids: dict[tuple, Term] = field(default_factory=dict, repr=False)
 
     def times(self, episode: str) -> list[int | float]:
         if episode not in self._times:
@@ -85,7 +86,9 @@ class Log:
         if cached is None:
             if len(self._features) >= 8:
                 self._features.clear()
-            cached = features_of(snapshot, self.keys)
+            if len(self._ids) > 100_000:  # a log with unbounded object ids
+                self._ids.clear()
+            cached = features_of(snapshot, self.keys, self._ids)
             self._features[id(snapshot)] = cached
         return cached
 
@@ -105,18 +108,33 @@ def feature_base(name: str, key: tuple[Value, ...]) -> Term:
     return Struct(name, tuple(v.term for v in key))
 
 
-def features_of(snapshot: Snapshot, keys: Mapping[str, int]) -> dict[Term, Value]:
-    """Feature id -> value for one snapshot (SPEC 2.2)."""
+def features_of(
+    snapshot: Snapshot, keys: Mapping[str, int], ids: dict[tuple, Term] | None = None
+) -> dict[Term, Value]:
+    """Feature id -> value for one snapshot (SPEC 2.2).
+
+    ``ids`` interns feature ids across snapshots: the same few ids recur in
+    every snapshot, and building them once makes every later map cheaper.
+    """
+    ids = {} if ids is None else ids
     out: dict[Term, Value] = {}
     for entry in snapshot.entries:
         n = keys.get(entry.name, 0)
-        base = feature_base(entry.name, entry.components[:n])
-        rest = entry.components[n:]
+        comps = entry.components
+        key = (entry.name,) + tuple(v.term for v in comps[:n]) if n else (entry.name,)
+        rest = comps[n:]
         if len(rest) == 1:
-            out[base] = rest[0]
+            fid = ids.get(key)
+            if fid is None:
+                fid = ids[key] = feature_base(entry.name, comps[:n])
+            out[fid] = rest[0]
         else:
             for i, value in enumerate(rest, start=1):
-                out[Struct("/", (base, Num(i)))] = value
+                sub = key + (i,)
+                fid = ids.get(sub)
+                if fid is None:
+                    fid = ids[sub] = Struct("/", (feature_base(entry.name, comps[:n]), Num(i)))
+                out[fid] = value
     return out
 
 
@@ -311,7 +329,8 @@ def _decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tupl
     for snap in snapshots:
         seen: set[str] = set()
         for entry in snap.entries:
-            if entry.name in seen and entry.name not in keys:
+            # a single-component entry cannot be keyed: its repeat is a plain duplicate
+            if entry.name in seen and entry.name not in keys and len(entry.components) > 1:
                 inferred.add(entry.name)
             seen.add(entry.name)
     for name in inferred:

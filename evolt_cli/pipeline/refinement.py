@@ -37,8 +37,10 @@ from .effects import Effects
 from .hypotheses import Hypothesis, constants_match
 
 
-@dataclass(frozen=True)
+@dataclass
 class Evolving:
+    """The accumulator of the fold: what the final theory is decided from."""
+
     used: int = 0
     survivors: frozenset[Hypothesis] | None = None  # intersect
     support: tuple[tuple[Hypothesis, int], ...] = ()  # changed: representative, count
@@ -49,12 +51,6 @@ class Evolving:
 
     def support_of(self) -> dict[Hypothesis, int]:
         return dict(self.support)
-
-
-def _count(counter: Counter, features: frozenset[Term]) -> Counter:
-    new = counter.copy()
-    new.update(features)
-    return new
 
 
 def merge_support(
@@ -91,20 +87,26 @@ def refine(
     mode: str,
     tol: Tolerance = Tolerance(),
 ) -> Evolving:
-    """Fold one used occurrence (its effects and hypotheses) into the theory."""
-    every_pre = pre_features if state.in_every_pre is None else state.in_every_pre & pre_features
-    new = replace(
-        state,
-        used=state.used + 1,
-        changed=_count(state.changed, eff.changed),
-        appeared=_count(state.appeared, eff.appeared),
-        disappeared=_count(state.disappeared, eff.disappeared),
-        in_every_pre=every_pre,
-    )
+    """Fold one used occurrence (its effects and hypotheses) into the theory.
+
+    The accumulator is updated in place (and returned): a log has millions of
+    occurrences, and copying the counters for each would dominate the cost.
+    """
+    if state.in_every_pre is None:
+        state.in_every_pre = pre_features
+    elif not state.in_every_pre <= pre_features:
+        state.in_every_pre = state.in_every_pre & pre_features
+    state.used += 1
+    state.changed.update(eff.changed)
+    if eff.appeared:
+        state.appeared.update(eff.appeared)
+    if eff.disappeared:
+        state.disappeared.update(eff.disappeared)
     if mode == "intersect":
-        survivors = found if state.survivors is None else _intersect(state.survivors, found, tol)
-        return replace(new, survivors=survivors)
-    return replace(new, support=merge_support(state.support, found, tol))
+        state.survivors = found if state.survivors is None else _intersect(state.survivors, found, tol)
+    else:
+        state.support = merge_support(state.support, found, tol)
+    return state
 
 
 def _intersect(old: frozenset[Hypothesis], found: frozenset[Hypothesis], tol: Tolerance) -> frozenset[Hypothesis]:
