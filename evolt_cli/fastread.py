@@ -52,6 +52,8 @@ followed by ``:type`` with a plain atom type.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import re
 from typing import TYPE_CHECKING
 
@@ -112,6 +114,8 @@ _ACTION = re.compile(
 _BLANK = re.compile(r"[ \t\r\n]*\Z")
 
 # episode( name ).
+_END_AT = re.compile(_END)
+
 _EPISODE = re.compile(rf"{_WS}({_ATOM}){_WS}\){_END}")
 
 # Gap text: layout only (the common case, no scanning needed).
@@ -132,6 +136,49 @@ _GAP_TOKEN = re.compile(
 _CACHE_LIMIT = 200_000
 
 
+def _builder(cls):
+    """A constructor for a frozen, slotted dataclass that skips its ``__init__``.
+
+    Frozen dataclasses set every field through ``object.__setattr__``; setting
+    the slots directly builds the very same object about twice as fast.  Used
+    only when the class is plain data (slots, no ``__post_init__``); otherwise
+    the class itself is returned.
+    """
+    if not dataclasses.is_dataclass(cls) or hasattr(cls, "__post_init__") or not hasattr(cls, "__slots__"):
+        return cls
+    names = [f.name for f in dataclasses.fields(cls)]
+    if any(f.init is False for f in dataclasses.fields(cls)):
+        return cls
+    scope: dict = {"_new": object.__new__, "_cls": cls}
+    params = []
+    for i, f in enumerate(dataclasses.fields(cls)):
+        scope[f"_set{i}"] = cls.__dict__[f.name].__set__
+        if f.default is not dataclasses.MISSING:
+            scope[f"_default{i}"] = f.default
+            params.append(f"{f.name}=_default{i}")
+        elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+            return cls
+        else:
+            params.append(f.name)
+    body = "".join(f"    _set{i}(o, {n})\n" for i, n in enumerate(names))
+    exec(f"def build({', '.join(params)}):\n    o = _new(_cls)\n{body}    return o\n", scope)  # noqa: S102
+    return scope["build"]
+
+
+_make_pos = _builder(Pos)
+
+
+@functools.cache
+def _list_pos_at_bracket() -> bool:
+    """Does Lark place a list at its '[' (else at its first element)?
+
+    An entry's position is its list's position; ask the grammar's reader
+    rather than assume.
+    """
+    clauses, _ = parse_text_collect("[a].", "<probe>")
+    return bool(clauses) and clauses[0].pos is not None and clauses[0].pos.column == 1
+
+
 def _number(text: str) -> Num:
     if "." in text or "e" in text or "E" in text:
         return Num(float(text))
@@ -150,6 +197,7 @@ class _Fast:
         self._values: dict[str, Value | None] = {}
         self._kv_values: dict[str, Value | None] = {}
         self._entries: dict[str, tuple | None] = {}
+        self._bodies: dict[str, tuple | None] = {}
         self._params: dict[str, tuple | None] = {}
         self._episodes: dict[str, str] = {}
 
@@ -239,6 +287,44 @@ class _Fast:
             return None
         return (m.group(1), comps)
 
+    def body(self, body: str) -> tuple | None:
+        """The entries of a state_spec list, ``body`` being the text inside its brackets.
+
+        Returns ``(name, components, lines_down, k)`` per entry, where the
+        entry's '[' is ``lines_down`` lines below the body's start, at column
+        ``k`` of its line, or, on the body's first line, ``k`` columns after
+        the body's start.
+        """
+        if _BLANK.match(body):
+            return ()
+        text = body + "]"
+        stop = len(text)
+        cache = self._entries
+        group = 1 if _list_pos_at_bracket() else 2  # where Lark puts the entry
+        out = []
+        p = 0
+        while True:
+            em = _ENTRY.match(text, p)
+            if em is None:
+                return None
+            etext = em.group(1)
+            try:
+                cached = cache[etext]
+            except KeyError:
+                cached = self.entry(etext)
+                if len(cache) > _CACHE_LIMIT:
+                    cache.clear()
+                cache[etext] = cached
+            if cached is None:
+                return None
+            off = em.start(group)
+            dl = text.count("\n", 0, off)
+            k = off - text.rfind("\n", 0, off) if dl else off
+            out.append((cached[0], cached[1], dl, k))
+            p = em.end()
+            if em.group(3) == "]":
+                return tuple(out) if p == stop else None
+
     def params(self, text: str) -> tuple | None:
         if _BLANK.match(text):
             return ()
@@ -260,6 +346,10 @@ class _Fast:
         """
         from .data import ActionFact, Entry, Snapshot
 
+        make_entry = _builder(Entry)
+        make_snapshot = _builder(Snapshot)
+        make_action = _builder(ActionFact)
+        make_pos = _make_pos
         text, path = self.text, self.path
         facts: list = []
         gaps: list = []
@@ -270,7 +360,7 @@ class _Fast:
         significant = False  # the current gap holds more than layout/comments
         line = 1  # line number at offset `counted`
         counted = 0
-        entries_cache = self._entries
+        bodies = self._bodies
         params_cache = self._params
         for head in _HEAD.finditer(text):
             s = head.start(1)
@@ -308,45 +398,29 @@ class _Fast:
                 except ValueError:
                     continue
                 p = m.end()
-                em = _EMPTY_TAIL.match(text, p)
                 entries: list = []
-                if em is not None:
-                    e = em.end()
-                elif kind == "state_spec":
-                    cur_line, cur_start, cur_off = line, line_start, s
-                    ok = True
-                    while True:
-                        em = _ENTRY.match(text, p)
-                        if em is None:
-                            ok = False
-                            break
-                        etext = em.group(1)
-                        try:
-                            cached = entries_cache[etext]
-                        except KeyError:
-                            cached = self.entry(etext)
-                            if len(entries_cache) > _CACHE_LIMIT:
-                                entries_cache.clear()
-                            entries_cache[etext] = cached
-                        if cached is None:
-                            ok = False
-                            break
-                        off = em.start(1)  # an entry is where its '[' is
-                        nl = text.count("\n", cur_off, off)
-                        if nl:
-                            cur_line += nl
-                            cur_start = text.rfind("\n", cur_off, off) + 1
-                        cur_off = off
-                        entries.append(Entry(cached[0], cached[1], Pos(path, cur_line, off - cur_start + 1)))
-                        p = em.end()
-                        if em.group(3) == "]":
-                            break
-                    if not ok:
+                if kind == "state_spec":
+                    q = text.find("]).", p)
+                    if q < 0 or _END_AT.match(text, q + 2) is None:
                         continue
-                    tm = _TAIL.match(text, p)
-                    if tm is None:
+                    body = text[p:q]
+                    try:
+                        layout = bodies[body]
+                    except KeyError:
+                        layout = self.body(body)
+                        if len(bodies) > _CACHE_LIMIT:
+                            bodies.clear()
+                        bodies[body] = layout
+                    if layout is None:
                         continue
-                    e = tm.end()
+                    e = q + 3
+                    base = p - line_start + 1
+                    entries = [
+                        make_entry(name, comps, make_pos(path, line + dl, k if dl else base + k))
+                        for name, comps, dl, k in layout
+                    ]
+                elif _EMPTY_TAIL.match(text, p) is not None:
+                    e = _EMPTY_TAIL.match(text, p).end()  # type: ignore[union-attr]
                 else:  # state/2, key-value entries
                     cur_line, cur_start, cur_off = line, line_start, s
                     ok = True
@@ -373,7 +447,7 @@ class _Fast:
                             cur_line += nl
                             cur_start = text.rfind("\n", cur_off, off) + 1
                         cur_off = off
-                        entries.append(Entry(km.group(1), (value,), Pos(path, cur_line, off - cur_start + 1)))
+                        entries.append(make_entry(km.group(1), (value,), make_pos(path, cur_line, off - cur_start + 1)))
                         p = km.end()
                         if km.group(6) == "]":
                             break
@@ -383,7 +457,7 @@ class _Fast:
                     if tm is None:
                         continue
                     e = tm.end()
-                fact = Snapshot(episode, time, tuple(entries), Pos(path, line, s - line_start + 1))
+                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1))
             elif kind == "action":
                 m = _ACTION.match(text, head.end())
                 if m is None or m.group(1) in _OPWORDS:
@@ -403,7 +477,7 @@ class _Fast:
                 except ValueError:
                     continue
                 e = m.end()
-                fact = ActionFact(m.group(1), episode, time, params, Pos(path, line, s - line_start + 1))
+                fact = make_action(m.group(1), episode, time, params, make_pos(path, line, s - line_start + 1))
             else:  # episode
                 m = _EPISODE.match(text, head.end())
                 if m is None or m.group(1) in _OPWORDS:
