@@ -30,20 +30,27 @@ Output
 ------
 :func:`render` prints a coloured report into a rich console (rich drops the
 colours when the console is not a terminal); :func:`to_text` is the same report
-as plain text; :func:`report_lines` gives the styled lines themselves.  An
-example::
+as plain text; :func:`report_lines` gives the styled lines themselves and
+:func:`render_text` the same as :class:`rich.text.Text` objects.  Changed
+actions come first (by name), then added and removed ones, then a summary::
 
     --- theory.pl
     +++ new.pl
     action move_forward
       r_pos:
-        ~ travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos): C 2 -> 3
+        ~ travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos): C 2 -> 2.5
+      observed: used 12 -> 14, seen 12 -> 14
+    action turn_left
       r_orient:
         - rotated_by(A:angle, P1:angle, B:angle)
-      observed: used 12 -> 11
-      changes: - r_orient
+      observed: used 6 -> 7, seen 6 -> 7
+      preserves: - r_pos
     + action wait
-    2 actions differ (1 added, 0 removed, 1 changed).
+    3 actions differ (1 added, 0 removed, 2 changed).
+
+Within an action: parameter changes, then features of ``relation_is`` (``+``
+added, ``-`` removed, ``~`` changed constants), ``observed``, the four feature
+lists, and ``effect_support`` as ``changed/used`` (``none`` when absent).
 
 JSON schema (:func:`diff_to_json`, keys sorted, 2-space indent, newline at the
 end; every key is always present)::
@@ -95,6 +102,8 @@ import json
 import os
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Iterable, Sequence
+
+from rich.text import Text
 
 from .printer import format_number, term_to_text
 from .terms import Term
@@ -503,18 +512,24 @@ def to_text(diff: TheoryDiff) -> str:
     return "".join("".join(text for text, _ in line) + "\n" for line in report_lines(diff))
 
 
-def render(diff: TheoryDiff, console: Console) -> None:
-    """Print the coloured report into ``console`` (the only place this module prints).
+def render_text(diff: TheoryDiff) -> tuple[Text, ...]:
+    """The report as rich :class:`~rich.text.Text` lines.
 
-    Lines are built as :class:`rich.text.Text` with styles, never as markup, so
-    brackets in candidates (``['C' = 2]``) are printed as they are.
+    Built with styles, never as markup, so brackets in candidates
+    (``['C' = 2]``, ``[P1:dist]``) are shown as they are.
     """
-    from rich.text import Text
-
+    out = []
     for line in report_lines(diff):
         text = Text()
         for segment, style in line:
             text.append(segment, style=style or None)
+        out.append(text)
+    return tuple(out)
+
+
+def render(diff: TheoryDiff, console: Console) -> None:
+    """Print the coloured report into ``console`` (the only place this module prints)."""
+    for text in render_text(diff):
         console.print(text, highlight=False, soft_wrap=True)
 
 

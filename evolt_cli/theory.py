@@ -26,7 +26,11 @@ same bytes.  The writer therefore never trusts the order it is given:
 
 :func:`canonical` applies exactly these rules to a model, so
 ``read_theory(to_prolog(t)) == canonical(t)`` for every theory ``t``, and
-``read_theory(to_prolog(t)) == t`` when ``t`` is already canonical.
+``read_theory(to_prolog(t)) == t`` when ``t`` is already canonical
+(``canonical(t) == t``).  Rounding is not always idempotent: a value rounded to
+the edge of the tolerance can, rarely, round once more to fewer digits when it
+is written again.  The learner writes from solved values, so the same inputs
+still give the same bytes, and ``evolt diff`` compares with a tolerance.
 
 The layout::
 
@@ -112,6 +116,7 @@ import os
 import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Callable, Iterable, Sequence
 
 from .errors import DataError, Related
@@ -314,7 +319,7 @@ def canonical(theory: Theory) -> Theory:
 # --------------------------------------------------------------------------
 
 _BARE_PATH = re.compile(r"[^\s'\\;]+\Z")
-_PATH_ESCAPES = {"\\": "\\\\", "'": "\\'", "\n": "\\n", "\t": "\\t"}
+_PATH_ESCAPES = MappingProxyType({"\\": "\\\\", "'": "\\'", "\n": "\\n", "\t": "\\t"})
 
 
 def _escape_path_char(ch: str) -> str:
@@ -444,7 +449,7 @@ _SETTINGS_LINE = re.compile(
 )
 _PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\x[0-9a-fA-F]+\\|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
 _UNESCAPE = re.compile(r"\\x([0-9a-fA-F]+)\\|\\(.)")
-_UNESCAPES = {"n": "\n", "t": "\t"}
+_UNESCAPES = MappingProxyType({"n": "\n", "t": "\t"})
 
 
 def _unescape_path(body: str) -> str:
@@ -529,7 +534,7 @@ def read_header(text: str, file: str = "<string>") -> Header:
 # Reading: the facts
 # --------------------------------------------------------------------------
 
-_FACTS = {
+_FACTS = MappingProxyType({
     ("action_theory", 3): "action_theory(Name, [P1:Type, ...], relation_is([[Feature, [Candidate, ...]], ...]))",
     ("action_observed", 3): "action_observed(Name, Used, Seen)",
     ("action_preserves", 2): "action_preserves(Name, [Feature, ...])",
@@ -537,7 +542,7 @@ _FACTS = {
     ("action_adds", 2): "action_adds(Name, [Feature, ...])",
     ("action_deletes", 2): "action_deletes(Name, [Feature, ...])",
     ("effect_support", 4): "effect_support(Name, Feature, Changed, Used)",
-}
+})
 _KNOWN_FACTS = ", ".join(f"{n}/{a}" for n, a in _FACTS)
 
 

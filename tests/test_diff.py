@@ -428,3 +428,10 @@ def test_the_report_in_the_ci_docs_is_what_the_code_prints():
     doc = (Path(__file__).parent.parent / "docs" / "theories-in-ci.md").read_text()
     report = to_text(diff(DOC_OLD, DOC_NEW))
     assert f"$ evolt diff theory.pl new.pl\n{report}$ echo $?\n1\n" in doc
+
+
+def test_render_text_gives_rich_text_lines(full):
+    from evolt_cli.diff import render_text
+
+    lines = render_text(full)
+    assert "".join(t.plain + "\n" for t in lines) == to_text(full)
