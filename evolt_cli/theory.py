@@ -709,9 +709,14 @@ def _check_clause(clause: Term) -> Struct:
         raise _fail("a theory file holds only facts, not rules or directives", clause, _regenerate_hint())
     ind = (clause.name, len(clause.args)) if isinstance(clause, Struct) else (getattr(clause, "name", "?"), 0)
     if ind not in _FACTS:
-        raise _fail(f"unknown fact {ind[0]}/{ind[1]} in a theory file", clause, _regenerate_hint())
+        hint = _LOG_HINT if ind in _LOG_FACTS else _regenerate_hint()
+        raise _fail(f"unknown fact {ind[0]}/{ind[1]} in a theory file", clause, hint)
     assert isinstance(clause, Struct)
     return clause
+
+
+_LOG_FACTS = frozenset({("state_spec", 2), ("state", 2), ("action", 3), ("episode", 1)})
+_LOG_HINT = "this looks like a log file; `evolt diff` compares theory files written by `evolt learn`"
 
 
 def _regenerate_hint() -> str:

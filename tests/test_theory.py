@@ -353,6 +353,7 @@ def test_a_relation_called_where_is_not_mistaken_for_constants():
 
 BAD = [
     ("foo(bar).", 1, 1, "unknown fact foo/1", "regenerate"),
+    ("action(move, 32, [3:dist]).", 1, 1, "unknown fact action/3", "looks like a log file"),
     ("action_observed(a, 1, 1) :- true.", 1, 1, "only facts", "regenerate"),
     (":- dynamic(foo/1).", 1, 4, "only facts", None),
     ("action_theory(a, [], relation_is([])).\naction_observed(a, -1, 1).", 2, 20, "Used must be an integer", "action_observed(Name, Used, Seen)"),
