@@ -389,7 +389,7 @@ def test_diff_files_errors_propagate(tmp_path):
         diff_files(good, bad)
 
 
-# -- the example in docs/theories-in-ci.md ------------------------------------------------
+# -- the example in README.md ("Theories in CI") ------------------------------------------------
 
 DOC_OLD = """\
 action_theory(move_forward, [P1:dist], relation_is([
@@ -425,7 +425,7 @@ action_changes(wait, []).
 
 
 def test_the_report_in_the_ci_docs_is_what_the_code_prints():
-    doc = (Path(__file__).parent.parent / "docs" / "theories-in-ci.md").read_text()
+    doc = (Path(__file__).parent.parent / "README.md").read_text()
     report = to_text(diff(DOC_OLD, DOC_NEW))
     assert f"$ evolt diff theory.pl new.pl\n{report}$ echo $?\n1\n" in doc
 
