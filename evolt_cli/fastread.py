@@ -414,9 +414,13 @@ class _Fast:
                     if layout is None:
                         continue
                     e = q + 3
-                    base = p - line_start + 1
+                    hl = text.count("\n", s, p)  # layout before the '[' may span lines
+                    if hl:
+                        bline, base = line + hl, p - text.rfind("\n", s, p)
+                    else:
+                        bline, base = line, p - line_start + 1
                     entries = [
-                        make_entry(name, comps, make_pos(path, line + dl, k if dl else base + k))
+                        make_entry(name, comps, make_pos(path, bline + dl, k if dl else base + k))
                         for name, comps, dl, k in layout
                     ]
                 elif _EMPTY_TAIL.match(text, p) is not None:
