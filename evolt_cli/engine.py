@@ -91,6 +91,34 @@ Proving a candidate relation against typed values:
 (Solution(constants=(), clause=0),)
 >>> engine.prove(add_to, vals[:2] + (Value(Num(6), "num"),), Context()).solutions
 ()
+
+A theory constant is solved from the data, and must hold again when a later
+observation is proved with it bound:
+
+>>> robot = knowledge_from_terms(parse_text('''
+...     travel_x([X1, Y]:pos, D:dist, [X2, Y]:pos) :- orientation_we(Z), X2 =:= X1 + Z * C * D.
+...     orientation_we(1) :- pre(r_orient, 0).
+...     orientation_we(-1) :- pre(r_orient, 180).
+... ''', "robot.pl"))
+>>> travel_x = robot.candidates[("travel_x", 3)]
+>>> def pos(x, y): return Value(mklist([Num(x), Num(y)]), "pos")
+>>> west = Context(pre={Atom("r_orient"): Value(Num(180), "angle")})
+>>> r = Engine(robot)
+>>> r.prove(travel_x, (pos(15, 14), Value(Num(3), "dist"), pos(9, 14)), west).solutions
+(Solution(constants=(('C', 2),), clause=0),)
+>>> r.prove(travel_x, (pos(9, 14), Value(Num(1), "dist"), pos(7, 14)), west, constants={"C": 2}).proved
+True
+>>> r.prove(travel_x, (pos(9, 14), Value(Num(1), "dist"), pos(6, 14)), west, constants={"C": 2}).proved
+False
+
+A loop runs into the step limit, never into Python's recursion limit:
+
+>>> looping = knowledge_from_terms(parse_text("spin(X:num, Y:num) :- spin(Y, X).", "loop.pl"))
+>>> l = Engine(looping, max_steps=1000)
+>>> l.prove(looping.candidates[("spin", 2)], vals[:2], Context())
+Outcome(solutions=(), step_limited=True, error=None)
+>>> print(l.warnings[0].message)
+proving spin/2 exceeded the step limit (1000 steps); the proof fails
 """
 
 from __future__ import annotations
@@ -303,9 +331,14 @@ def _text(term: Any) -> str:
         from .printer import term_to_text
     except ImportError:  # pragma: no cover - the printer ships with the package
         return repr(term)
-    if isinstance(term, (Atom, Num, Var, Struct)):
-        return term_to_text(term)
-    return repr(term)
+    if not isinstance(term, (Atom, Num, Var, Struct)):
+        return repr(term)
+    try:
+        text = term_to_text(term)
+    except RecursionError:  # a term built at run time can be arbitrarily deep
+        name = term.name if isinstance(term, Struct) else "?"
+        return f"{name}/{len(term.args) if isinstance(term, Struct) else 0}(...)"
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 # ---------------------------------------------------------------------------
@@ -516,8 +549,11 @@ class _Machine:
     # -- bindings -----------------------------------------------------------
     def deref(self, t: Term) -> Term:
         b = self.bindings
-        while type(t) is Var and t in b:
-            t = b[t]
+        while type(t) is Var:
+            bound = b.get(t)
+            if bound is None:
+                return t
+            t = bound
         return t
 
     def bind(self, v: Var, t: Term) -> None:
@@ -789,6 +825,17 @@ class _Machine:
         t = self.deref(term)
         if type(t) is Num:
             return t.value
+        if type(t) is Struct:  # fast path: a function of numbers
+            fn = _FUNCTIONS.get((t.name, len(t.args)))
+            if fn is not None:
+                vals = []
+                for a in t.args:
+                    a = self.deref(a)
+                    if type(a) is not Num:
+                        break
+                    vals.append(a.value)
+                else:
+                    return _apply(fn, vals, t)
         return self.eval_tree(t, False)
 
     def eval_tree(self, term: Term, linear: bool) -> Any:

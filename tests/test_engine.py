@@ -123,6 +123,12 @@ def test_calling_an_unbound_goal_is_an_instantiation_error():
         list(E.solve(goal("call(G)"), {}, Context()))
 
 
+def test_error_message_for_a_very_deep_goal_does_not_crash():
+    e = engine_for("deep(0, a). deep(N, f(T)) :- N > 0, M is N - 1, deep(M, T).", max_steps=10**6)
+    with pytest.raises(BKError, match="type error"):
+        list(e.solve(goal("deep(5000, T), length(T, _)"), {}, Context()))
+
+
 def test_unknown_predicate_is_an_error():
     with pytest.raises(BKError, match="unknown procedure nope/1"):
         list(E.solve(goal("nope(1)"), {}, Context()))
@@ -320,8 +326,7 @@ CTX = Context(
 
 
 def test_pre_post_plain_and_typed():
-    e = engine_for()
-    e.types = __import__("evolt_cli.types", fromlist=["TypeSystem"]).TypeSystem.standard_core()
+    e = engine_for()  # knowledge_from_terms assumes the paper's type table
     assert answers(e, "pre(r_orient, A)", "A", CTX) == [Num(90)]
     assert answers(e, "post(r_orient, A)", "A", CTX) == [Num(180)]
     assert answers(e, "pre(r_orient, A:angle)", "A", CTX) == [Num(90)]
@@ -563,7 +568,6 @@ def test_non_finite_constant_is_a_failure():
 
 def test_type_mismatch_skips_the_clause():
     e = engine_for("r(X:dist, Y:num) :- Y =:= X. r(X:num, Y:num) :- Y =:= X + 1.")
-    e.types = __import__("evolt_cli.types", fromlist=["TypeSystem"]).TypeSystem.standard_core()
     rel = e.bk.candidates[("r", 2)]
     out = e.prove(rel, (Value(Num(1), "num"), Value(Num(2), "num")), Context())
     assert [s.clause for s in out.solutions] == [1]
@@ -607,10 +611,14 @@ def test_solved_constants_satisfy_their_equation(x, y, z):
     assert ADD.prove(ADD.bk.candidates[("lin", 3)], _vals(x, y, z), Context(), constants={"C": c}).solutions
 
 
+magnitudes = st.floats(min_value=1, max_value=1e9) | st.floats(min_value=-1e9, max_value=-1)
+clear_noise = st.floats(-4e-10, 4e-10) | st.floats(3e-9, 1e-3) | st.floats(-1e-3, -3e-9)
+
+
 @settings(max_examples=300)
-@given(st.floats(min_value=1e-6, max_value=1e9) | st.floats(min_value=-1e9, max_value=-1e-6), st.floats(-1e-8, 1e-8))
+@given(magnitudes, clear_noise)
 def test_tolerance_is_symmetric_for_ordinary_magnitudes(a, rel_noise):
     b = a * (1 + rel_noise)
-    t = Tolerance()
-    assert t.eq(a, b) == t.eq(b, a) or abs(abs(a - b) - (t.atol + t.rtol * min(abs(a), abs(b)))) < 1e-12 * abs(a)
-    assert holds(E, f"{a!r} =:= {b!r}") == holds(E, f"{b!r} =:= {a!r}") or abs(a - b) > 0.9e-9 * abs(a)
+    assert Tolerance().eq(a, b) == Tolerance().eq(b, a) == (abs(rel_noise) < 1e-9)
+    assert holds(E, f"{a!r} =:= {b!r}") == holds(E, f"{b!r} =:= {a!r}") == (abs(rel_noise) < 1e-9)
+    assert holds(E, f"{a!r} = {b!r}") == holds(E, f"{b!r} = {a!r}")
