@@ -126,11 +126,13 @@ class _ToTerms(Transformer):
     def list(self, lsqb: Token, items: tuple[Term, ...], tail: Term = NIL) -> Term:
         pos = self._pos(lsqb)
         result = tail
-        for item in reversed(items):
+        for i in range(len(items) - 1, -1, -1):
+            item = items[i]
             depth = max(1 + _depth(item), _depth(result))
             if depth > MAX_DEPTH:
                 raise self._too_deep(pos)
-            result = Struct("[|]", (item, result), item.pos or pos, depth)
+            # the whole list starts at its '[' (where a caret should point)
+            result = Struct("[|]", (item, result), pos if i == 0 else item.pos or pos, depth)
         return result
 
     def args(self, *items: Term) -> tuple[Term, ...]:
@@ -277,7 +279,7 @@ def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
     if "END" in expected and opened is None:
         prev = _end_of_previous_token(text, offset)
         if text.count("\n", prev, offset):
-            return "missing '.' at the end of the clause", prev, "end every clause with '.'"
+            return _MISSING_END, prev, "end every clause with '.'"
         return f"unexpected {token.value!r}: expected an operator, ',' or '.'", offset, None
     if opened is not None:
         line, col = _line_col(text, opened)
@@ -290,6 +292,7 @@ def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
 
 
 _MATCH = {"(": ")", "[": "]"}
+_MISSING_END = "missing '.' at the end of the clause"
 
 
 def _open_bracket(text: str, start: int, stop: int) -> int | None:
@@ -368,6 +371,8 @@ def parse_text_collect(text: str, file: str) -> tuple[tuple[Term, ...], list[Evo
             return (), errors
         start = _clause_start(text, offset)
         stop = _recovery_point(text, lark_err, offset) if lark_err else _END_RE.search(text, offset)
+        if lark_err is not None and errors[-1].message == _MISSING_END and offset > start:
+            stop = offset  # the clause that lacks its '.' ends where the next one starts
         if hasattr(stop, "end"):
             stop = stop.end()  # type: ignore[union-attr]
         if stop is None:
