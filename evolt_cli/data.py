@@ -21,6 +21,7 @@ reports them all; :func:`read_logs` raises them together as an
 from __future__ import annotations
 
 import bisect
+import re
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
@@ -31,6 +32,16 @@ from .terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
 from .types import TypeSystem, Value
 
 DEFAULT_EPISODE = "default"
+
+
+def episode_key(episode: str) -> tuple:
+    """Natural order of episode ids: ``run2`` before ``run10``.
+
+    >>> sorted(["run10", "run2", "default"], key=episode_key)
+    ['default', 'run2', 'run10']
+    """
+    parts = re.split(r"(\d+)", episode)
+    return tuple((1, int(p), "") if i % 2 else (0, 0, p) for i, p in enumerate(parts)) + ((-1, 0, episode),)
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,8 +78,7 @@ class Log:
     inferred_keys: tuple[str, ...]
     files: tuple[str, ...]
     _times: dict[str, list[int | float]] = field(default_factory=dict, repr=False)
-    _features: dict[int, dict[Term, Value]] = field(default_factory=dict, repr=False)
-    _ids: dict[tuple, Term] = field(default_factory=dict, repr=False)
+    _cache: "FeatureCache | None" = field(default=None, repr=False)
 
     def times(self, episode: str) -> list[int | float]:
         if episode not in self._times:
@@ -76,21 +86,10 @@ class Log:
         return self._times[episode]
 
     def features(self, snapshot: Snapshot) -> dict[Term, Value]:
-        """The feature map of a snapshot.
-
-        Occurrences come in time order, so the post-state of one is usually
-        the pre-state of the next: a tiny cache of the latest maps saves half
-        the work without holding the whole log's features in memory.
-        """
-        cached = self._features.get(id(snapshot))
-        if cached is None:
-            if len(self._features) >= 8:
-                self._features.clear()
-            if len(self._ids) > 100_000:  # a log with unbounded object ids
-                self._ids.clear()
-            cached = features_of(snapshot, self.keys, self._ids)
-            self._features[id(snapshot)] = cached
-        return cached
+        """The feature map of a snapshot (see :class:`FeatureCache`)."""
+        if self._cache is None:
+            self._cache = FeatureCache(self.keys)
+        return self._cache(snapshot)
 
     def around(self, episode: str, time: int | float) -> tuple[int | None, int | None]:
         """Indices of the pre-state (latest <= time) and post-state (earliest > time)."""
@@ -136,6 +135,35 @@ def features_of(
                     fid = ids[sub] = Struct("/", (feature_base(entry.name, comps[:n]), Num(i)))
                 out[fid] = value
     return out
+
+
+class FeatureCache:
+    """Feature maps of the latest few snapshots, and interned feature ids.
+
+    Occurrences come in time order, so the post-state of one is usually the
+    pre-state of the next: remembering the last maps saves half the work
+    without holding the whole log's features in memory.  The cache keeps a
+    reference to each snapshot it holds, so an ``id`` is never reused while
+    it is cached.
+    """
+
+    def __init__(self, keys: Mapping[str, int], size: int = 8) -> None:
+        self.keys = keys
+        self.size = size
+        self._maps: dict[int, tuple[Snapshot, dict[Term, Value]]] = {}
+        self._ids: dict[tuple, Term] = {}
+
+    def __call__(self, snapshot: Snapshot) -> dict[Term, Value]:
+        hit = self._maps.get(id(snapshot))
+        if hit is not None and hit[0] is snapshot:
+            return hit[1]
+        if len(self._maps) >= self.size:
+            self._maps.clear()
+        if len(self._ids) > 100_000:  # a log with unbounded object ids
+            self._ids.clear()
+        found = features_of(snapshot, self.keys, self._ids)
+        self._maps[id(snapshot)] = (snapshot, found)
+        return found
 
 
 # -- pass 1: facts -------------------------------------------------------------
@@ -427,11 +455,11 @@ def build_log(
     keys, inferred = _decide_keys(snapshots, declared_keys)
     _check_entries(snapshots, keys, declared_keys, fail)
     by_episode = _check_times(snapshots, fail)
-    actions = sorted(actions, key=lambda a: (a.episode, a.time, a.name, _pos_key(a.pos)))
+    actions = sorted(actions, key=lambda a: (episode_key(a.episode), a.time, a.name, _pos_key(a.pos)))
     _check_params(actions, fail)
     if errors:
         raise errors[0] if len(errors) == 1 else ErrorList(errors)
-    return Log(dict(sorted(by_episode.items())), actions, keys, inferred, files)
+    return Log(dict(sorted(by_episode.items(), key=lambda kv: episode_key(kv[0]))), actions, keys, inferred, files)
 
 
 def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[str, int]) -> Log:

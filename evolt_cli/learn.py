@@ -16,11 +16,13 @@ depends on the order in which files were given.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Sequence
 
 from .bk import BackgroundKnowledge, Relation, load_bk
-from .data import Log, read_logs
+from .data import FeatureCache, Log, Snapshot, read_logs
+from .stream import STREAM_ABOVE_BYTES, NotStreamable, merged_facts, pair_stream, survey
 from .engine import Context, Engine
 from .errors import EvoltError
 from .pipeline.effects import effects
@@ -96,8 +98,8 @@ def _changed_mode_hypotheses(occ_trans, ctx, prover: Prover, run: _ActionRun, op
     return frozenset(found)
 
 
-def _learn_occurrence(occ: Occurrence, log: Log, prover: Prover, run: _ActionRun, options: LearnOptions) -> None:
-    pre, post = log.features(occ.pre), log.features(occ.post)
+def _learn_occurrence(occ: Occurrence, features, prover: Prover, run: _ActionRun, options: LearnOptions) -> None:
+    pre, post = features(occ.pre), features(occ.post)
     eff = effects(pre, post, options.tol)
     trans = transitions(eff, pre, post, occ.action.params)
     ctx = Context(pre, post, occ.action.params)
@@ -114,26 +116,38 @@ def _learn_occurrence(occ: Occurrence, log: Log, prover: Prover, run: _ActionRun
     run.state = refine(run.state, eff, found, frozenset(pre), options.refine, options.tol)
 
 
-def learn_log(
-    log: Log,
+def learn_items(
+    items: Iterable[Occurrence | Skipped],
+    features: Callable[[Snapshot], dict],
     bk: BackgroundKnowledge,
     options: LearnOptions,
     progress: Callable[[int], None] | None = None,
 ) -> tuple[dict[str, _ActionRun], Engine]:
+    """Fold paired occurrences, in order, into per-action states."""
     engine = Engine(bk, options.tol, options.max_steps)
     prover = Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates)
     runs: dict[str, _ActionRun] = {}
-    for i, item in enumerate(pair_actions(log), start=1):
+    for i, item in enumerate(items, start=1):
         act = item.action
         run = runs.setdefault(act.name, _ActionRun(tuple(p.type for p in act.params)))
         run.seen += 1
         if isinstance(item, Skipped):
             run.skipped += 1
         else:
-            _learn_occurrence(item, log, prover, run, options)
+            _learn_occurrence(item, features, prover, run, options)
         if progress is not None and i % 256 == 0:
             progress(256)
     return runs, engine
+
+
+def learn_log(
+    log: Log,
+    bk: BackgroundKnowledge,
+    options: LearnOptions,
+    progress: Callable[[int], None] | None = None,
+) -> tuple[dict[str, _ActionRun], Engine]:
+    """Learn from a log held in memory."""
+    return learn_items(pair_actions(log), log.features, bk, options, progress)
 
 
 # -- from evolving state to the theory ------------------------------------------
@@ -200,6 +214,26 @@ def action_theory(name: str, run: _ActionRun, bk: BackgroundKnowledge, options: 
     )
 
 
+def _input_bytes(files: Sequence[str]) -> int:
+    total = 0
+    for f in files:
+        try:
+            total += os.path.getsize(f)
+        except OSError:
+            pass
+    return total
+
+
+def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: LearnOptions, progress):
+    """Two passes over the files, holding only a window of the log (stream.py)."""
+    declared = {k: v[0] for k, v in bk.keys.items()}
+    found = survey(files, bk.types, declared)
+    facts = merged_facts(files, bk.types, found.episodes)
+    features = FeatureCache(found.keys)
+    runs, engine = learn_items(pair_stream(facts, found.keys), features, bk, options, progress)
+    return runs, list(engine.warnings), found.inferred
+
+
 def prepare(files: Sequence[str], bk_files: Sequence[str], use_std: bool) -> tuple[BackgroundKnowledge, Log]:
     """Load the background knowledge, then the logs validated against its types."""
     bk = load_bk(list(bk_files), use_std=use_std)
@@ -214,17 +248,36 @@ def learn(
     options: LearnOptions = LearnOptions(),
     progress: Callable[[int], None] | None = None,
     jobs: int = 1,
+    stream: bool | None = None,
 ) -> LearnResult:
-    """Read, learn and build the theory; raises :class:`EvoltError` on bad input."""
-    files = tuple(files)
-    bk, log = prepare(files, bk_files, use_std)
-    if jobs > 1 and len(log.snapshots) > 1:
-        from .parallel import learn_parallel
+    """Read, learn and build the theory; raises :class:`EvoltError` on bad input.
 
-        runs, warnings = learn_parallel(log, bk, options, jobs)
+    ``stream``: True streams the logs with bounded memory (falling back to
+    memory, with a note, when they are not sorted by time), False never
+    streams, None (the default) streams logs larger than
+    :data:`~evolt_cli.stream.STREAM_ABOVE_BYTES`.
+    """
+    files = tuple(files)
+    bk = load_bk(list(bk_files), use_std=use_std)
+    notes = list(bk.notes)
+    streamed = None
+    if jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
+        try:
+            streamed = _learn_streaming(files, bk, options, progress)
+        except NotStreamable as why:
+            notes.append(f"learned in memory, not streaming: {why}")
+    if streamed is not None:
+        runs, warnings, inferred = streamed
     else:
-        runs, engine = learn_log(log, bk, options, progress)
-        warnings = list(engine.warnings)
+        log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+        inferred = log.inferred_keys
+        if jobs > 1 and len(log.snapshots) > 1:
+            from .parallel import learn_parallel
+
+            runs, warnings = learn_parallel(log, bk, options, jobs)
+        else:
+            runs, engine = learn_log(log, bk, options, progress)
+            warnings = list(engine.warnings)
     actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
     theory = Theory(
         actions=actions,
@@ -246,4 +299,4 @@ def learn(
         )
         for a in actions
     )
-    return LearnResult(theory, summary, log.inferred_keys, list(bk.notes), warnings)
+    return LearnResult(theory, summary, inferred, notes, warnings)

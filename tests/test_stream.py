@@ -1,0 +1,119 @@
+"""Streaming (bounded memory) learns exactly what learning in memory learns."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from evolt_cli import stream
+from evolt_cli.data import ActionFact, Log, Snapshot, build_log
+from evolt_cli.errors import EvoltError
+from evolt_cli.learn import LearnOptions, learn
+from evolt_cli.pipeline.occurrences import Occurrence, pair_actions
+from evolt_cli.terms import Num
+from evolt_cli.theory import to_prolog
+from evolt_cli.types import Value
+
+from golden import ROOT, goldens
+
+
+def both(files, bk, **options):
+    opts = LearnOptions(**options)
+    memory = learn(files, bk, options=opts, stream=False)
+    streamed = learn(files, bk, options=opts, stream=True)
+    return memory, streamed
+
+
+@pytest.mark.parametrize("golden", goldens(), ids=lambda g: g.id)
+def test_examples_stream_to_the_same_theory(golden, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 700)  # many chunks, cut everywhere
+    args = golden.args()
+    atol = float(args[args.index("--atol") + 1]) if "--atol" in args else 1e-9
+    memory, streamed = both(golden.inputs(), ["bk/robot.pl"], refine=golden.mode, atol=atol)
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.summary == memory.summary
+    assert not any("not streaming" in n for n in streamed.notes)
+
+
+@pytest.fixture(scope="module")
+def bench_log(tmp_path_factory):
+    out = tmp_path_factory.mktemp("stream")
+    cmd = [sys.executable, str(ROOT / "bench/gen.py"), "--snapshots", "900", "--episodes", "3", "--out", str(out)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    return out
+
+
+@pytest.mark.parametrize("refine", ["intersect", "changed"])
+def test_multi_episode_log_streams_to_the_same_theory(bench_log, monkeypatch, refine):
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 4096)
+    files = [str(bench_log / "states.pl"), str(bench_log / "actions.pl")]
+    memory, streamed = both(files, [str(bench_log / "bk.pl")], refine=refine)
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+
+
+def test_unsorted_log_is_learned_in_memory_with_a_note(tmp_path):
+    text = (ROOT / "data/robot/states.pl").read_text()
+    blocks = text.split("state_spec(")
+    shuffled = blocks[0] + "state_spec(" + "state_spec(".join(reversed(blocks[1:]))
+    shuffled = shuffled.replace("]).state_spec(", "]).\nstate_spec(")
+    (tmp_path / "states.pl").write_text(shuffled + "\n")
+    files = [str(tmp_path / "states.pl"), str(ROOT / "data/robot/actions.pl")]
+    memory, streamed = both(files, [str(ROOT / "bk/robot.pl")])
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert any("not streaming" in n and "time stamps decrease" in n for n in streamed.notes)
+
+
+def test_bad_input_reports_the_same_errors_when_streaming(tmp_path):
+    bad = tmp_path / "bad.pl"
+    bad.write_text("state_spec(1, [[x, 1:num]]).\naction(go, 2, [3:nosuch]).\nstate_spec(3, [[x, 2:num]).\n")
+    messages = []
+    for mode in (False, True):
+        with pytest.raises(EvoltError) as err:
+            learn([str(bad)], stream=mode)
+        messages.append(str(err.value))
+    assert messages[0] == messages[1] and "nosuch" in messages[0]
+
+
+# -- the streaming pairing automaton against the in-memory pairing -------------
+
+times = st.lists(st.integers(0, 30), max_size=12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from(["a", "b"]), times, times), min_size=1, max_size=3))
+def test_pair_stream_agrees_with_pair_actions(episodes):
+    snapshots, actions = [], []
+    for episode, state_times, action_times in episodes:
+        for t in sorted(set(state_times)):
+            snapshots.append(Snapshot(episode, t, ()))
+        for i, t in enumerate(action_times):
+            actions.append(ActionFact(f"act{i % 2}", episode, t, (Value(Num(t), "num"),)))
+    try:
+        log = build_log(snapshots, actions, {}, (), [])
+    except EvoltError:
+        return  # e.g. the same episode listed twice with clashing times
+    rank = {e: i for i, e in enumerate(log.snapshots)}
+    every = [*(s for ss in log.snapshots.values() for s in ss), *log.actions]
+    states_first = sorted(every, key=lambda f: (rank.get(f.episode, -1), f.time, isinstance(f, ActionFact)))
+    actions_first = sorted(every, key=lambda f: (rank.get(f.episode, -1), f.time, isinstance(f, Snapshot)))
+    if any(a.episode not in log.snapshots for a in log.actions):
+        return  # actions in an episode without states: covered by the example tests
+
+    def summary(items):
+        out = []
+        for item in items:
+            a = item.action
+            if isinstance(item, Occurrence):
+                out.append((a.episode, a.time, a.name, "used", item.pre.time, item.post.time))
+            else:
+                out.append((a.episode, a.time, a.name, item.reason))
+        return sorted(out)
+
+    expected = summary(pair_actions(log))
+    assert summary(stream.pair_stream(states_first, {})) == expected
+    assert summary(stream.pair_stream(actions_first, {})) == expected
