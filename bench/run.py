@@ -6,7 +6,7 @@ the harness
 1. generates the synthetic logs with ``bench/gen.py`` (cached under
    ``--out``/data, keyed by size, seed, episodes and a hash of ``gen.py``);
 2. measures the **parse throughput** of ``states.pl`` in MB/s: the call
-   ``evolt_cli.fastread.read_file(path)`` when that module exists, else
+   ``evolt_cli.fastread.read_file(path)`` (the reader `evolt learn` uses), else
    ``evolt_cli.parser.parse_file(path)``, timed inside a worker process
    (``run.py --parse-worker``) so that the parsed terms of one size never
    weigh on the next measurement and an out-of-memory parse is a failed cell,

@@ -591,3 +591,19 @@ def _commit(reader: "_Reader", text: str, facts: list, gaps: list, clauses) -> N
     while ci < nclauses:  # cannot happen: every clause lies in some gap
         episode = reader.read_fact(clauses[ci], episode)
         ci += 1
+
+
+def read_file(path: str) -> list:
+    """Read one log file (standard types) and return its facts, in file order.
+
+    The entry point ``make bench`` times: the same work ``evolt learn`` does
+    to read a log, without the learning.
+    """
+    from .bk import load_bk
+    from .data import _Reader
+
+    reader = _Reader(load_bk([]).types)
+    reader.read_file(path)
+    if reader.errors:
+        raise reader.errors[0]
+    return reader.snapshots + reader.actions

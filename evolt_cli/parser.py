@@ -43,6 +43,9 @@ from .terms import NIL, Atom, Num, Pos, Struct, Term, Var, mklist
 MAX_DEPTH = 256
 """Deepest nesting of compound terms accepted (list tails do not count)."""
 
+MAX_DIGITS = 4000
+"""Longest integer literal accepted (CPython converts at most 4300 digits)."""
+
 MAX_ERRORS = 50
 """Errors reported per file before giving up on it."""
 
@@ -104,6 +107,12 @@ class _ToTerms(Transformer):
         value: int | float
         if "." in text or "e" in text or "E" in text:
             value = float(text)
+        elif len(text) > MAX_DIGITS:  # Python refuses to convert longer ones
+            raise ParseError(
+                f"integer with {len(text)} digits: more than EVOLT reads ({MAX_DIGITS})",
+                self._pos(tok),
+                "write it as a float (with a '.') if it really is that large",
+            )
         else:
             value = int(text)
         return Num(value, self._pos(tok))

@@ -339,19 +339,15 @@ def test_tricky_layouts(text):
     assert_same(text)
 
 
-def test_huge_integer_literal_behaves_as_lark():
-    # Lark's reader itself fails on integers beyond Python's 4300-digit
-    # conversion limit; the fast path hands such a literal to Lark, so it
-    # fails in exactly the same way rather than differently.
+def test_huge_integer_literal_is_a_located_error_on_both_paths():
+    # Python refuses to convert integers beyond 4300 digits; the parser turns
+    # that into an ordinary located error, and the fast path hands such a
+    # literal to Lark, so both paths report it the same way.
     text = "state_spec(1, [[a, " + "9" * 5000 + ":num]]).\n"
-    outcomes = []
-    for read in (fastread.read_text, fastread.read_text_lark):
-        try:
-            read(_Reader(TYPES), text, "log.pl")
-            outcomes.append(None)
-        except Exception as exc:  # noqa: BLE001 - comparing whatever happens
-            outcomes.append(type(exc))
-    assert outcomes[0] == outcomes[1]
+    assert_same(text)
+    reader = _Reader(TYPES)
+    fastread.read_text(reader, text, "log.pl")
+    assert [str(e) for e in reader.errors] == ["log.pl:1:20: integer with 5000 digits: more than EVOLT reads (4000)"]
 
 
 def test_many_errors_stop_identically():
