@@ -22,7 +22,7 @@ from typing import Callable, Iterable, Sequence
 
 from .bk import BackgroundKnowledge, Relation, load_bk
 from .data import FeatureCache, Log, Snapshot, read_logs
-from .stream import STREAM_ABOVE_BYTES, NotStreamable, merged_facts, pair_stream, survey
+from .stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, pair_stream, peek, survey
 from .engine import Context, Engine
 from .errors import EvoltError
 from .pipeline.effects import effects
@@ -225,13 +225,20 @@ def _input_bytes(files: Sequence[str]) -> int:
 
 
 def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: LearnOptions, progress):
-    """Two passes over the files, holding only a window of the log (stream.py)."""
+    """Learn while reading, holding only a window of the log (stream.py)."""
     declared = {k: v[0] for k, v in bk.keys.items()}
-    found = survey(files, bk.types, declared)
-    facts = merged_facts(files, bk.types, found.episodes)
-    features = FeatureCache(found.keys)
-    runs, engine = learn_items(pair_stream(facts, found.keys), features, bk, options, progress)
-    return runs, list(engine.warnings), found.inferred
+    watch = peek(files, bk.types, declared)
+    try:
+        return _stream_once(files, bk, options, progress, watch)
+    except KeysChanged:
+        return _stream_once(files, bk, options, progress, survey(files, bk.types, declared))
+
+
+def _stream_once(files, bk, options, progress, watch):
+    watch.strict = True
+    facts = merged_facts(files, bk.types, watch)
+    runs, engine = learn_items(pair_stream(facts, watch.keys), FeatureCache(watch.keys), bk, options, progress)
+    return runs, list(engine.warnings), tuple(sorted(watch.inferred))
 
 
 def prepare(files: Sequence[str], bk_files: Sequence[str], use_std: bool) -> tuple[BackgroundKnowledge, Log]:

@@ -5,15 +5,18 @@ gigabytes as Python objects, yet the method only ever looks at two adjacent
 snapshots of an episode at a time.  For logs sorted by time within each
 episode, EVOLT therefore streams:
 
-1. **Pass 1** reads every file in chunks of a few megabytes and keeps only
-   what the whole input decides: which names are keyed (a name that repeats
-   within one snapshot), each name's number of components, each action's
-   parameter types, and, per file, the order of its episodes and whether time
-   stamps never decrease.  Snapshots are dropped as soon as they are read.
-2. **Pass 2** reads the files again and merges their facts by
-   ``(episode, time)`` with :func:`heapq.merge`.  A small pairing automaton
-   (:func:`pair_stream`) gives each action its pre- and post-state exactly as
-   SPEC 2.5 does in memory, and the ordinary learner folds the occurrences.
+1. The files are read in chunks of a few megabytes and their facts merged by
+   ``(episode, time)`` with :func:`heapq.merge`; each file must already be in
+   that order (episodes in their natural order, times never decreasing).
+   A small pairing automaton (:func:`pair_stream`) gives each action its pre-
+   and post-state exactly as SPEC 2.5 does in memory, and the ordinary
+   learner folds the occurrences.  Snapshots are dropped once they are past.
+2. Which names are keyed is decided by the *whole* input (a name repeating
+   within some snapshot).  :func:`peek` reads the first chunk of every file
+   for that, which almost always settles it.  If a name first repeats later,
+   :class:`KeysChanged` stops the learner, :func:`survey` reads everything
+   once just for the keys, and learning starts again: two passes, still in
+   bounded memory.
 
 Anything unusual -- an error of any kind, a file whose episodes or times are
 out of order, a repeated time stamp or key -- raises :class:`NotStreamable`,
@@ -36,6 +39,9 @@ from .types import TypeSystem
 
 CHUNK_BYTES = 4 << 20
 """Text read per step of a pass; memory use grows with it, not with the log."""
+
+PEEK_BYTES = 256 << 10
+"""How much of each file :func:`peek` reads to decide the keys."""
 
 STREAM_ABOVE_BYTES = 64 << 20
 """``learn`` streams automatically when the logs together are larger."""
@@ -129,15 +135,43 @@ def _final_episode(piece: str, episode: str, last_fact) -> str:
     return found
 
 
+class KeysChanged(NotStreamable):
+    """A name turned out to be keyed after some of its snapshots were learned."""
+
+
 @dataclass
-class Survey:
-    """What pass 1 learns about the whole input."""
+class Watch:
+    """What the whole input decides, gathered chunk by chunk.
+
+    ``keys`` are the keys in force.  With ``strict``, a name found repeating
+    in a snapshot that is not keyed yet raises :class:`KeysChanged`: the
+    features of earlier snapshots were computed without that key, so the
+    learner must start again with the full survey.
+    """
 
     keys: dict[str, int]
-    inferred: tuple[str, ...]
-    episodes: list[str]
+    strict: bool = False
+    inferred: set[str] = field(default_factory=set)
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def chunk(self, reader: _Reader) -> None:
+        _, names = _decide_keys(reader.snapshots, self.keys)
+        if names:
+            if self.strict:
+                raise KeysChanged("a name is keyed only later in the log")
+            self.inferred.update(names)
+            self.keys.update({name: 1 for name in names})
+        counts = self.counts
+        for snap in reader.snapshots:
+            for entry in snap.entries:
+                if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
+                    raise NotStreamable("inconsistent entries")
+        params = self.params
+        for act in reader.actions:
+            types_of = tuple(p.type for p in act.params)
+            if params.setdefault(act.name, types_of) != types_of:
+                raise NotStreamable("inconsistent parameters")
 
 
 def _facts_in_order(reader: _Reader) -> list:
@@ -146,57 +180,42 @@ def _facts_in_order(reader: _Reader) -> list:
     return facts
 
 
-def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Survey:
-    """Pass 1: keys, consistency and order, without keeping snapshots."""
-    inferred: set[str] = set()
-    counts: dict[str, int] = {}
-    params: dict[str, tuple[str, ...]] = {}
-    order: dict[str, list[str]] = {}
-    for path in files:
-        episodes: list[str] = order.setdefault(path, [])
-        last: tuple[str, float] | None = None
-        for reader in read_chunks(path, types):
-            _, names = _decide_keys(reader.snapshots, declared)
-            inferred.update(names)
-            for snap in reader.snapshots:
-                for entry in snap.entries:
-                    if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
-                        raise NotStreamable("inconsistent entries")
-            for act in reader.actions:
-                types_of = tuple(p.type for p in act.params)
-                if params.setdefault(act.name, types_of) != types_of:
-                    raise NotStreamable("inconsistent parameters")
-            for fact in _facts_in_order(reader):
-                if not episodes or episodes[-1] != fact.episode:
-                    if fact.episode in episodes:
-                        raise NotStreamable("an episode comes back later in a file")
-                    episodes.append(fact.episode)
-                    last = None
-                if last is not None and fact.time < last[1]:
-                    raise NotStreamable("time stamps decrease within an episode")
-                last = (fact.episode, fact.time)
-    all_episodes = sorted({e for eps in order.values() for e in eps}, key=episode_key)
-    rank = {e: i for i, e in enumerate(all_episodes)}
-    for eps in order.values():
-        if [rank[e] for e in eps] != sorted(rank[e] for e in eps):
-            raise NotStreamable("episodes are not in order")
-    keys = dict(declared)
-    keys.update({name: 1 for name in inferred if name not in keys})
-    return Survey(keys, tuple(sorted(inferred)), all_episodes, counts, params)
-
-
-def _stream_file(path: str, types: TypeSystem, rank: Mapping[str, int], index: int) -> Iterator[tuple]:
+def _file_facts(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[tuple]:
+    """One file's facts as merge items, checking that they are sorted."""
+    last = None
     seq = 0
-    for reader in read_chunks(path, types):
+    for reader in read_chunks(path, types, chunk_bytes):
+        watch.chunk(reader)
         for fact in _facts_in_order(reader):
+            key = (episode_key(fact.episode), fact.time)
+            if last is not None and key < last:
+                raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
+            last = key
             seq += 1
-            yield (rank[fact.episode], fact.time, index, seq, fact)
+            yield (key[0], key[1], index, seq, fact)
 
 
-def merged_facts(files: Iterable[str], types: TypeSystem, episodes: list[str]) -> Iterator[Snapshot | ActionFact]:
-    """Pass 2: every fact of every file, in (episode, time) order."""
-    rank = {e: i for i, e in enumerate(episodes)}
-    streams = [_stream_file(p, types, rank, i) for i, p in enumerate(files)]
+def peek(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
+    """Keys from the first few hundred kilobytes of every file (usually all of them)."""
+    watch = Watch(dict(declared))
+    for i, path in enumerate(files):
+        for _ in _file_facts(path, types, i, watch, chunk_bytes=PEEK_BYTES):
+            break
+    return watch
+
+
+def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
+    """A whole pass that only gathers keys and checks consistency and order."""
+    watch = Watch(dict(declared))
+    for i, path in enumerate(files):
+        for _ in _file_facts(path, types, i, watch):
+            pass
+    return watch
+
+
+def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Iterator[Snapshot | ActionFact]:
+    """Every fact of every file, in (episode, time) order, read lazily."""
+    streams = [_file_facts(p, types, i, watch) for i, p in enumerate(files)]
     for *_, fact in heapq.merge(*streams, key=lambda item: item[:4]):
         yield fact
 

@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from evolt_cli import learn as learn_module
 from evolt_cli import stream
 from evolt_cli.data import ActionFact, Log, Snapshot, build_log
 from evolt_cli.errors import EvoltError
@@ -117,3 +118,41 @@ def test_pair_stream_agrees_with_pair_actions(episodes):
     expected = summary(pair_actions(log))
     assert summary(stream.pair_stream(states_first, {})) == expected
     assert summary(stream.pair_stream(actions_first, {})) == expected
+
+
+def test_a_name_keyed_only_late_in_the_log_restarts_with_the_right_keys(tmp_path, monkeypatch):
+    lines = []
+    for t in range(1, 80, 2):
+        objects = "[obj_pos, [o1]:obj, [1, 2]:pos]" if t < 60 else "[obj_pos, [o1]:obj, [1, 2]:pos], [obj_pos, [o2]:obj, [5, 5]:pos]"
+        lines.append(f"state_spec({t}, [[x, {t}:num], {objects}]).")
+        lines.append(f"action(tick, {t + 1}, []).")
+    (tmp_path / "log.pl").write_text("\n".join(lines) + "\n")
+    monkeypatch.setattr(stream, "PEEK_BYTES", 200)
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 300)
+    surveys = []
+    real_survey = learn_module.survey
+    monkeypatch.setattr(learn_module, "survey", lambda *a: surveys.append(1) or real_survey(*a))
+    memory, streamed = both([str(tmp_path / "log.pl")], [])
+    assert surveys == [1]  # the keys changed mid-stream: one full survey, then a clean pass
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.inferred_keys == memory.inferred_keys == ("obj_pos",)
+    assert "obj_pos(o1)" in to_prolog(streamed.theory)
+
+
+def test_context_free_relations_are_recognised():
+    from evolt_cli.bk import knowledge_from_terms
+    from evolt_cli.parser import parse_text
+    from evolt_cli.pipeline.hypotheses import _reads_context
+
+    bk = knowledge_from_terms(
+        parse_text(
+            "r1(X:num, Y:num) :- h(X, Y).\nh(X, Y) :- Y > X.\n"
+            "r2(X:num, Y:num) :- g(X), Y > X.\ng(X) :- pre(x, X).\n"
+            "r3(X:num, Y:num) :- G = true, call(G), Y > X.\n",
+            "t.pl",
+        ),
+        "t.pl",
+    )
+    assert not _reads_context(("r1", 2), bk.predicates)
+    assert _reads_context(("r2", 2), bk.predicates)
+    assert _reads_context(("r3", 2), bk.predicates)

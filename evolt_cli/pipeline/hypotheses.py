@@ -64,16 +64,16 @@ def _reads_context(key: tuple[str, int], predicates: Mapping[tuple[str, int], tu
     """Could proving ``key`` call pre/2, post/2 or param/2 (or an unknown goal)?
 
     A proof of a context-free relation depends only on its arguments, so its
-    result can be remembered.  Goals built at run time (``call/N``) are not
-    supported by the engine, so walking the clause bodies is a complete check.
+    result can be remembered.  A body that uses ``call/N`` could build any goal
+    at run time, so it counts as reading the context.
     """
     seen = {key}
     todo = [key]
     while todo:
         for clause in predicates.get(todo.pop(), ()):
             for goal in _goals(clause.body):
-                if goal in _CONTEXT:
-                    return True
+                if goal in _CONTEXT or (goal[0] == "call" and goal[1] >= 1):
+                    return True  # call/N may build any goal at run time
                 if goal in predicates and goal not in seen:
                     seen.add(goal)
                     todo.append(goal)
