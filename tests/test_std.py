@@ -11,6 +11,7 @@ from evolt_cli.engine import Context, Engine
 from evolt_cli.terms import Atom, Num, mklist
 from evolt_cli.tolerance import Tolerance
 from evolt_cli.types import Value
+from values import ang, b, n, o, pos  # noqa: F401
 
 BK = load_bk([])
 ENGINE = Engine(BK)
@@ -23,26 +24,6 @@ SPEC9 = [
     ("became_true", 2), ("became_false", 2), ("toggled", 2), ("acquired", 2), ("released", 2),
     ("left_of", 2),
 ]  # fmt: skip
-
-
-def n(x):
-    return Value(Num(x), "num")
-
-
-def ang(x):
-    return Value(Num(x), "angle")
-
-
-def pos(x, y):
-    return Value(mklist([Num(x), Num(y)]), "pos")
-
-
-def b(x):
-    return Value(Num(x), "bool")
-
-
-def o(name):
-    return Value(Atom(name), "obj")
 
 
 def prove(name: str, *args: Value):

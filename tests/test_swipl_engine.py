@@ -19,29 +19,10 @@ from evolt_cli.engine import Context, Engine
 from evolt_cli.printer import term_to_text
 from evolt_cli.terms import Atom, Num, Struct, mklist
 from evolt_cli.types import Value
+from values import ang, b, n, o, pos  # noqa: F401
 
 SWIPL = shutil.which("swipl")
 pytestmark = pytest.mark.skipif(SWIPL is None, reason="swipl is not installed")
-
-
-def n(x):
-    return Value(Num(x), "num")
-
-
-def ang(x):
-    return Value(Num(x), "angle")
-
-
-def pos(x, y):
-    return Value(mklist([Num(x), Num(y)]), "pos")
-
-
-def b(x):
-    return Value(Num(x), "bool")
-
-
-def o(name):
-    return Value(Atom(name), "obj")
 
 
 NUMS = [0, 1, 2, 3, -4, 2.5, 0.5, 7]
