@@ -224,7 +224,7 @@ def check(files, bk_files, no_std) -> None:
     from .check import check_inputs
 
     summary = check_inputs(files, bk_files, use_std=not no_std)
-    _stderr().print(summary, markup=False)
+    _stderr().print(summary, markup=False, soft_wrap=True)
 
 
 # -- diff --------------------------------------------------------------------

@@ -368,12 +368,16 @@ def _decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tupl
 
 def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail) -> None:
     arity: dict[str, tuple[int, Pos | None]] = {}
+    short: set[str] = set()
     for snap in snapshots:
         ids: dict[tuple, Entry] = {}
         for entry in snap.entries:
             n = keys.get(entry.name, 0)
             count = len(entry.components)
             if count <= n:
+                if entry.name in short:
+                    continue  # reported once per name: a big log would repeat it thousands of times
+                short.add(entry.name)
                 fail(
                     f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
                     entry.pos,
@@ -393,7 +397,7 @@ def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared:
                 other = ids[key]
                 hint = None
                 if entry.name not in declared:
-                    hint = f"if more components identify a {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
+                    hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
                 fail(
                     f"a second {entry.name} entry with the same key in one snapshot",
                     entry.pos,

@@ -193,28 +193,32 @@ class TypeSystem:
         components = self.products[product]
         items = list_items(term)
         if items is None or len(items) != len(components):
-            raise ValueError(f"a {shown} value is a list of {len(components)} ({', '.join(components)})")
+            raise ValueError(f"{_article(shown)} {shown} value is a list of {len(components)} ({', '.join(components)})")
         return _rebuild_list(tuple(self.validate(i, c) for i, c in zip(items, components)))
 
     def _validate_base(self, term: Term, root: str, shown: str) -> Term:
         if root == "num":
             if not isinstance(term, Num):
-                raise ValueError(f"a {shown} value must be a number")
+                raise ValueError(f"{_article(shown)} {shown} value must be a number")
             return term
         if root == "bool":
             if not (isinstance(term, Num) and term.value in (0, 1)):
-                raise ValueError(f"a {shown} value must be 0 or 1")
+                raise ValueError(f"{_article(shown)} {shown} value must be 0 or 1")
             return Num(int(term.value), term.pos)
         if root == "obj":
             items = list_items(term)
             if items is not None and len(items) == 1:
                 term = items[0]
             if not isinstance(term, Atom) or term.name == "[]":
-                raise ValueError(f"a {shown} value must be an atom (an object identifier)")
+                raise ValueError(f"{_article(shown)} {shown} value must be an atom (an object identifier)")
             return term
         if _has_var(term):
-            raise ValueError(f"a {shown} value must not contain variables")
+            raise ValueError(f"{_article(shown)} {shown} value must not contain variables")
         return term
+
+
+def _article(word: str) -> str:
+    return "an" if word[:1].lower() in "aeiou" else "a"
 
 
 def _rebuild_list(items: tuple[Term, ...]) -> Term:

@@ -197,7 +197,7 @@ def test_repeated_key_in_one_snapshot(tmp_path):
     block = only_report(result, path)
     assert_report(block, f"{path}:3:3", "a second obj_pos entry with the same key in one snapshot",
                   "  [obj_pos, ball, [3, 4]:pos]",
-                  "if more components identify a obj_pos entry, declare key(obj_pos, N). in the background knowledge",
+                  "if more components identify one obj_pos entry, declare key(obj_pos, N). in the background knowledge",
                   notes=("the first one is here",))
     assert block[3] == f"{path}:2:3: note: the first one is here"
 

@@ -292,7 +292,7 @@ def test_repeated_key_in_one_snapshot_without_declared_key(tmp_path):
     assert (err.pos.line, err.pos.column) == (4, 3)
     (related,) = err.related
     assert (related.pos.line, related.pos.column) == (2, 3)
-    assert err.hint == "if more components identify a o entry, declare key(o, N). in the background knowledge"
+    assert err.hint == "if more components identify one o entry, declare key(o, N). in the background knowledge"
 
 
 def test_repeated_key_with_declared_key_has_no_key_hint(tmp_path):
