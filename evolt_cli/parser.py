@@ -354,10 +354,21 @@ def _recovery_point(text: str, err: UnexpectedInput, offset: int) -> int | None:
         return None  # an unterminated comment swallows the rest of the file
     search_from = offset
     if text.startswith("'", offset):
+        # The rest of the line is garbled; resume at the next line that starts
+        # a clause in column 1 (a fact or rule name), else at the next end.
         newline = text.find("\n", offset)
-        search_from = len(text) if newline < 0 else newline
+        if newline < 0:
+            return None
+        match = _END_RE.search(text, newline)
+        fresh = _CLAUSE_START_RE.search(text, newline)
+        if fresh and (match is None or fresh.start() < match.end()):
+            return fresh.start() + 1
+        return match.end() if match else None
     match = _END_RE.search(text, search_from)
     return match.end() if match else None
+
+
+_CLAUSE_START_RE = re.compile(r"\n(?=[a-z][A-Za-z0-9_]*(?:\(|\.\s|\s*:-)|:-)")
 
 
 def parse_text_collect(text: str, file: str) -> tuple[tuple[Term, ...], list[EvoltError]]:

@@ -435,3 +435,11 @@ def test_every_error_of_a_file_is_reported_and_good_clauses_kept():
     with pytest.raises(ErrorList) as info:
         parse_text(text, "t.pl")
     assert len(info.value.errors) == 3
+
+
+def test_unterminated_quote_keeps_the_next_clause():
+    from evolt_cli.parser import parse_text_collect
+
+    clauses, errors = parse_text_collect("p('abc).\nq.\nr(1).\n", "t.pl")
+    assert [str(e) for e in errors] == ["t.pl:1:3: unterminated quoted atom"]
+    assert len(clauses) == 2
