@@ -194,6 +194,23 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
         console.print(_summary_table(result))
 
 
+class _Bar:
+    """The learner's progress as a rich bar: one task per stage."""
+
+    def __init__(self, bar) -> None:
+        self.bar = bar
+        self.task = None
+
+    def stage(self, description: str, total: int | None) -> None:
+        if self.task is not None:
+            self.bar.remove_task(self.task)
+        self.task = self.bar.add_task(description, total=total)
+
+    def advance(self, n: int) -> None:
+        if self.task is not None:
+            self.bar.advance(self.task, n)
+
+
 def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console, quiet: bool):
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if jobs > 1:
@@ -203,8 +220,7 @@ def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, consol
     from rich.progress import Progress
 
     with Progress(console=console, transient=True) as bar:
-        task = bar.add_task("learning", total=None)
-        return run_learn(files, progress=lambda n: bar.advance(task, n), **kwargs)
+        return run_learn(files, progress=_Bar(bar), **kwargs)
 
 
 # -- check -------------------------------------------------------------------

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Sequence
+from typing import Callable, Iterable, Protocol, Sequence
 
 from .bk import BackgroundKnowledge, Relation, load_bk
 from .data import FeatureCache, Log, Snapshot, read_logs
@@ -35,6 +35,14 @@ from .theory import ActionTheory, Candidate, Theory
 from .tolerance import Tolerance
 
 REFINE_MODES = ("intersect", "changed")
+
+
+class Progress(Protocol):
+    """What ``learn`` reports while it works (the CLI shows it as a bar)."""
+
+    def stage(self, description: str, total: int | None) -> None: ...
+
+    def advance(self, n: int) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -121,7 +129,7 @@ def learn_items(
     features: Callable[[Snapshot], dict],
     bk: BackgroundKnowledge,
     options: LearnOptions,
-    progress: Callable[[int], None] | None = None,
+    progress: "Progress | None" = None,
 ) -> tuple[dict[str, _ActionRun], Engine]:
     """Fold paired occurrences, in order, into per-action states."""
     engine = Engine(bk, options.tol, options.max_steps)
@@ -136,7 +144,7 @@ def learn_items(
         else:
             _learn_occurrence(item, features, prover, run, options)
         if progress is not None and i % 256 == 0:
-            progress(256)
+            progress.advance(256)
     return runs, engine
 
 
@@ -144,7 +152,7 @@ def learn_log(
     log: Log,
     bk: BackgroundKnowledge,
     options: LearnOptions,
-    progress: Callable[[int], None] | None = None,
+    progress: "Progress | None" = None,
 ) -> tuple[dict[str, _ActionRun], Engine]:
     """Learn from a log held in memory."""
     return learn_items(pair_actions(log), log.features, bk, options, progress)
@@ -253,7 +261,7 @@ def learn(
     bk_files: Sequence[str] = (),
     use_std: bool = True,
     options: LearnOptions = LearnOptions(),
-    progress: Callable[[int], None] | None = None,
+    progress: "Progress | None" = None,
     jobs: int = 1,
     stream: bool | None = None,
 ) -> LearnResult:
@@ -270,14 +278,20 @@ def learn(
     streamed = None
     if jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
         try:
+            if progress is not None:
+                progress.stage("learning (streaming)", None)
             streamed = _learn_streaming(files, bk, options, progress)
         except NotStreamable as why:
             notes.append(f"learned in memory, not streaming: {why}")
     if streamed is not None:
         runs, warnings, inferred = streamed
     else:
+        if progress is not None:
+            progress.stage("reading logs", None)
         log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
         inferred = log.inferred_keys
+        if progress is not None:
+            progress.stage("learning", len(log.actions))
         if jobs > 1 and len(log.snapshots) > 1:
             from .parallel import learn_parallel
 

@@ -144,3 +144,22 @@ def test_every_command_has_help_with_an_example():
         assert result.exit_code == 0, name
         assert "Example:" in result.output, name
     assert "Example:" in run("--help").output
+
+
+def test_progress_reports_stages_and_counts():
+    from evolt_cli.learn import learn
+
+    class Recorder:
+        def __init__(self):
+            self.events = []
+
+        def stage(self, description, total):
+            self.events.append((description, total))
+
+        def advance(self, n):
+            self.events.append(("advance", n))
+
+    rec = Recorder()
+    learn(ROBOT[:2], ["bk/robot.pl"], progress=rec)
+    assert rec.events[0] == ("reading logs", None)
+    assert rec.events[1] == ("learning", 28)  # every action of the robot log
