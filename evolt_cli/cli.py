@@ -260,7 +260,8 @@ def diff(old, new, fmt, atol, rtol) -> None:
 
     \b
     Example:
-      evolt learn data/robot/*.pl --bk bk/robot.pl -o new.pl && evolt diff theory.pl new.pl
+      evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl -o new.pl
+      evolt diff theory.pl new.pl
     """
     from .diff import diff_files, diff_to_json, render
     from .tolerance import Tolerance

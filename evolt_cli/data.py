@@ -33,6 +33,11 @@ from .types import TypeSystem, Value
 
 DEFAULT_EPISODE = "default"
 
+_THEORY_FACTS = {
+    "action_theory", "action_observed", "action_preserves", "action_changes",
+    "action_adds", "action_deletes", "effect_support",
+}  # fmt: skip
+
 
 def episode_key(episode: str) -> tuple:
     """Natural order of episode ids: ``run2`` before ``run10``.
@@ -176,6 +181,7 @@ class _Reader:
     snapshots: list[Snapshot] = field(default_factory=list)
     actions: list[ActionFact] = field(default_factory=list)
     _validators: dict[str, Callable[[Term], Term]] = field(default_factory=dict)
+    _unexpected_seen: dict[tuple[str, str], list] = field(default_factory=dict)
 
     def fail(self, message: str, pos: Pos | None, hint: str | None = None, related=()) -> None:
         self.errors.append(DataError(message, pos, hint, tuple(related)))
@@ -209,14 +215,32 @@ class _Reader:
         elif name == ":-" and arity == 1:
             pass  # a directive (e.g. discontiguous/1) is for Prolog, not for us
         else:
-            shown = term_to_text(clause) if name is None else f"{name}/{arity}"
-            self.fail(
-                f"unexpected fact {shown} in a log file",
-                clause.pos,
-                "log files hold state_spec/2, state/2, action/3 and episode/1 facts; "
-                "background knowledge goes into a --bk file",
-            )
+            self._unexpected(clause, name, arity)
         return episode
+
+    def _unexpected(self, clause: Term, name: str | None, arity: int) -> None:
+        """One error per kind of unexpected fact and file, counting the rest."""
+        shown = term_to_text(clause) if name is None else f"{name}/{arity}"
+        file = clause.pos.file if clause.pos else ""
+        theory = name in _THEORY_FACTS
+        kind = "a theory fact" if theory else f"fact {shown}"
+        first = self._unexpected_seen.get((file, kind))
+        if first is not None:
+            first[1] += 1
+            first[0].message = f"{first[2]} ({first[1]} such facts in this file)"
+            return
+        if theory:
+            message = "this looks like a theory file, not a log"
+            hint = "theories are written by `evolt learn`; compare two with `evolt diff`"
+        else:
+            message = f"unexpected fact {shown} in a log file"
+            hint = (
+                "log files hold state_spec/2, state/2, action/3 and episode/1 facts; "
+                "background knowledge goes into a --bk file"
+            )
+        error = DataError(message, clause.pos, hint)
+        self.errors.append(error)
+        self._unexpected_seen[(file, kind)] = [error, 1, message]
 
     # -- values ------------------------------------------------------------
     def value(self, term: Term, where: str) -> Value | None:

@@ -440,3 +440,26 @@ def test_shipped_examples_read_cleanly(example):
     assert any(str(f).startswith("Struct(name='obj_pos'") for f in feats)
     reversed_log = read_logs([str(folder / "actions.pl"), str(folder / "states.pl")], bk.types, keys)
     assert reversed_log.snapshots == log.snapshots and reversed_log.actions == log.actions
+
+
+def test_theory_file_given_as_log_is_one_error_per_file(tmp_path):
+    from evolt_cli.errors import flatten
+
+    root = Path(__file__).resolve().parent.parent
+    with pytest.raises(EvoltError) as info:
+        read_logs([str(root / "data/robot/expected.pl"), str(root / "data/robot/states.pl")], TYPES, {})
+    errors = flatten(info.value)
+    assert len(errors) == 1
+    assert errors[0].message.startswith("this looks like a theory file, not a log (")
+    assert "evolt diff" in errors[0].hint
+
+
+def test_repeated_unknown_facts_are_counted_not_repeated(tmp_path):
+    from evolt_cli.errors import flatten
+
+    log = tmp_path / "log.pl"
+    log.write_text("foo(1).\nfoo(2).\nbar.\nfoo(3).\n")
+    with pytest.raises(EvoltError) as info:
+        read_logs([str(log)], TYPES, {})
+    messages = [e.message for e in flatten(info.value)]
+    assert messages == ["unexpected fact foo/1 in a log file (3 such facts in this file)", "unexpected fact bar/0 in a log file"]
