@@ -7,8 +7,9 @@ the parent merges the per-action states in episode order with
 of counts), which is what a sequential run over the same episodes computes.
 The theory is therefore byte-identical for any number of jobs.
 
-Workers are forked, so they inherit the parsed log instead of receiving a
-pickled copy; only the small per-action states travel back.
+Workers are forked processes that get the parsed log as arguments (a fork
+inherits it instead of pickling a copy); only the small per-action states
+travel back, through a pipe.
 """
 
 from __future__ import annotations
@@ -20,41 +21,56 @@ from .bk import BackgroundKnowledge
 from .data import Log
 from .pipeline.refinement import merge
 
-_SHARED: dict[str, object] = {}  # set once in each forked worker by _init
 
-
-def _init(log: Log, bk: BackgroundKnowledge, options) -> None:
-    _SHARED.update(log=log, bk=bk, options=options)
-
-
-def _learn_part(episodes: tuple[str, ...]):
+def _learn_part(log: Log, bk: BackgroundKnowledge, options, episodes: tuple[str, ...], conn) -> None:
+    """Worker: learn a share of the episodes and send the states back."""
     from .learn import learn_log
 
-    log: Log = _SHARED["log"]  # type: ignore[assignment]
-    part = Log(
-        {e: log.snapshots[e] for e in episodes},
-        [a for a in log.actions if a.episode in set(episodes)],
-        log.keys,
-        log.inferred_keys,
-        log.files,
-    )
-    runs, engine = learn_log(part, _SHARED["bk"], _SHARED["options"])  # type: ignore[arg-type]
-    return runs, list(engine.warnings)
+    try:
+        wanted = set(episodes)
+        part = Log(
+            {e: log.snapshots[e] for e in episodes},
+            [a for a in log.actions if a.episode in wanted],
+            log.keys,
+            log.inferred_keys,
+            log.files,
+        )
+        runs, engine = learn_log(part, bk, options)
+        conn.send((runs, list(engine.warnings)))
+    except BaseException as exc:  # reported by the parent
+        conn.send(exc)
+    finally:
+        conn.close()
 
 
 def _split(episodes: list[str], jobs: int) -> list[tuple[str, ...]]:
-    """Consecutive chunks, one or more per job, keeping episode order."""
-    n = min(len(episodes), jobs * 4)
+    """``jobs`` consecutive chunks of about equal size, keeping episode order."""
+    n = min(len(episodes), jobs)
     size = -(-len(episodes) // n)
     return [tuple(episodes[i : i + size]) for i in range(0, len(episodes), size)]
 
 
-def learn_parallel(log: Log, bk: BackgroundKnowledge, options, jobs: int):
-    episodes = list(log.snapshots)
-    chunks = _split(episodes, jobs)
+def _run_workers(log: Log, bk: BackgroundKnowledge, options, chunks) -> list:
     ctx = multiprocessing.get_context("fork")
-    with ctx.Pool(min(jobs, len(chunks)), initializer=_init, initargs=(log, bk, options)) as pool:
-        parts = pool.map(_learn_part, chunks)
+    workers = []
+    for chunk in chunks:
+        receive, send = ctx.Pipe(duplex=False)
+        proc = ctx.Process(target=_learn_part, args=(log, bk, options, chunk, send), daemon=True)
+        proc.start()
+        send.close()
+        workers.append((proc, receive))
+    parts = []
+    for proc, receive in workers:
+        result = receive.recv()
+        proc.join()
+        if isinstance(result, BaseException):
+            raise result
+        parts.append(result)
+    return parts
+
+
+def learn_parallel(log: Log, bk: BackgroundKnowledge, options, jobs: int):
+    parts = _run_workers(log, bk, options, _split(list(log.snapshots), jobs))
     runs: dict = {}
     warnings: list = []
     seen_warnings: set[str] = set()
