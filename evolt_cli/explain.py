@@ -33,7 +33,7 @@ from .pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
 from .pipeline.occurrences import Skipped, pair_actions
 from .pipeline.refinement import Evolving, final_hypotheses, refine
 from .pipeline.transitions import transitions
-from .printer import term_to_text
+from .printer import format_number, term_to_text
 from .theory import Candidate, candidate_text, feature_text
 
 
@@ -117,7 +117,7 @@ def explain_action(
         params = params or tuple(p.type for p in act.params)
         story.seen += 1
         where = str(act.pos) if act.pos else "?"
-        base = dict(time=term_to_text_num(act.time), episode=act.episode, where=where)
+        base = dict(time=format_number(act.time), episode=act.episode, where=where)
         if isinstance(item, Skipped):
             story.skipped += 1
             _append(story, OccurrenceStory(skipped=item.reason, **base), limit)
@@ -156,12 +156,6 @@ def explain_action(
     story.params = params or ()
     story.surviving = tuple(sorted(show(h) for h in final_hypotheses(state, options.refine, options.min_support)))
     return story
-
-
-def term_to_text_num(value: int | float) -> str:
-    from .printer import format_number
-
-    return format_number(value)
 
 
 def _transition_text(t) -> str:
