@@ -34,7 +34,7 @@ from .pipeline.occurrences import Skipped, pair_actions
 from .pipeline.refinement import Evolving, final_hypotheses, refine
 from .pipeline.transitions import transitions
 from .printer import format_number, term_to_text
-from .theory import Candidate, candidate_text, feature_text
+from .theory import Candidate, candidate_text, constant_value, feature_text
 
 
 @dataclass(frozen=True)
@@ -108,7 +108,8 @@ def explain_action(
 
     def show(h: Hypothesis) -> str:
         head = candidate_head(bk.candidates[h.relation], h.param, params or ())
-        return f"{feature_text(h.feature)}: {candidate_text(Candidate(head, h.constants))}"
+        constants = tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in h.constants)
+        return f"{feature_text(h.feature)}: {candidate_text(Candidate(head, constants))}"
 
     for item in pair_actions(log):
         act = item.action
