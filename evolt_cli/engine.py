@@ -1240,8 +1240,11 @@ BUILTIN_PREDICATES: frozenset[tuple[str, int]] = frozenset(_CONTROL) | frozenset
 class Engine:
     """Proves goals and candidate relations against one background knowledge."""
 
-    def __init__(self, bk: "BackgroundKnowledge", tol: Tolerance = Tolerance(), max_steps: int = 100_000) -> None:
+    def __init__(
+        self, bk: "BackgroundKnowledge", tol: Tolerance = Tolerance(), max_steps: int = 100_000, compile: bool = True
+    ) -> None:
         self.bk = bk
+        self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.compile)
         self.tol = tol
         self.max_steps = max_steps
         self.types = getattr(bk, "types", None)
@@ -1249,6 +1252,7 @@ class Engine:
         self._serial = itertools.count(1)
         self._compiled: dict[tuple[str, int], tuple[_Compiled, ...] | None] = {}
         self._relations: dict[int, tuple[Any, tuple[_Compiled, ...]]] = {}
+        self._fast: dict[int, tuple[Any, tuple[Any, ...]]] = {}
         self._matches: dict[tuple[str, str], bool] = {}
         self._warned: set[tuple[str, str]] = set()
 
@@ -1267,6 +1271,15 @@ class Engine:
         if entry is None or entry[0] is not relation.clauses:
             compiled = tuple(compile_clause(c.head, c.body, c.pos) for c in relation.clauses)
             entry = self._relations[id(relation.clauses)] = (relation.clauses, compiled)
+        return entry[1]
+
+    def _fast_clauses(self, relation: "Relation", compiled: tuple[_Compiled, ...]) -> tuple[Any, ...]:
+        """The relation's clauses compiled to closures (None where the interpreter proves one)."""
+        entry = self._fast.get(id(relation.clauses))
+        if entry is None or entry[0] is not relation.clauses:
+            from .compile import compile_relation
+
+            entry = self._fast[id(relation.clauses)] = (relation.clauses, compile_relation(self, compiled))
         return entry[1]
 
     def type_matches(self, value_type: str, declared: str) -> bool:
@@ -1309,13 +1322,17 @@ class Engine:
         recorded once per relation in :attr:`warnings`.
         """
         compiled = self._relation_clauses(relation)
+        fast = self._fast_clauses(relation, compiled) if self.compile else ()
         budget = [self.max_steps]
         found: list[Solution] = []
         try:
             for index, clause in enumerate(compiled):
                 if not all(self.type_matches(v.type, d) for v, d in zip(args, relation.head_types[index])):
                     continue
-                for consts in self._prove_clause(clause, args, ctx, budget, constants or {}):
+                solutions = fast[index].run(self, args, ctx, budget, constants or {}) if fast and fast[index] else None
+                if solutions is None:  # not compiled, or the compiled form declined: interpret
+                    solutions = self._prove_clause(clause, args, ctx, budget, constants or {})
+                for consts in solutions:
                     self._add_distinct(found, Solution(consts, index))
         except _StepLimit:
             self._warn(relation, "steps", self._step_warning(relation))

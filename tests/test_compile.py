@@ -1,0 +1,247 @@
+"""Compiled candidate clauses (evolt_cli.compile) against the interpreter.
+
+The differential tests prove every relation of bk/std.pl and bk/robot.pl, and
+some hand-written BK, on random typed values, with and without pre-bound
+theory constants, once with ``Engine(compile=False)`` and once with the
+compiler, and require the same :class:`Outcome`: solutions in order, their
+constants, the step-limit flag and the error text.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from evolt_cli.bk import knowledge_from_terms, load_bk
+from evolt_cli.compile import compile_relation
+from evolt_cli.engine import Context, Engine
+from evolt_cli.parser import parse_text
+from evolt_cli.terms import Atom, Num, mklist
+from evolt_cli.tolerance import Tolerance
+from evolt_cli.types import Value
+
+ROOT = Path(__file__).resolve().parent.parent
+STD = load_bk([])
+ROBOT = load_bk([str(ROOT / "bk" / "robot.pl")])
+
+EXTRA_TEXT = """
+type(num). type(angle, num). type(pos, [num, num]). type(obj). type(bool).
+% must fall back: control constructs
+sign_step(X:num, Y:num) :- ( X < Y -> D = 1 ; D = -1 ), Y =:= X + D * C.
+either(X:num, Y:num) :- ( Y =:= X + 1 ; Y =:= X - 1 ).
+not_same(X:num, Y:num) :- \\+ X =:= Y.
+in_list(X:num, Y:num) :- member(Y, [X, 0, 1]).
+% compile: helpers, `is`, `=`, pre/post/param, several clauses
+via_norm(A:angle, B:angle) :- norm(B - A, N), C =:= N.
+norm(X, N) :- N is X - 360 * floor(X / 360).
+head_fact(X:num, Y:num) :- pick(K), Y =:= X + K.
+pick(1). pick(2). pick(1.0000000001).
+two(X:num, Y:num) :- Y =:= X * 2.
+two(X:num, Y:num) :- Y =:= X * C.
+bound(X:num, Y:num) :- Z is X + 1, Y = Z.
+unify_list([X, Y]:pos, P:pos) :- P = [Q, Y], Q =:= X + C.
+ratio(X:num, Y:num) :- Y =:= X / C.
+inverse(X:num, Y:num) :- Y =:= 1 / X.
+with_pre(X:num, Y:num) :- pre(speed, S:num), Y =:= X + S * C.
+with_post(X:num, Y:num) :- post(speed, S), Y =:= X + S.
+with_param(X:num, Y:num) :- param(1, P), Y =:= X + P.
+same_obj(O:obj, P:obj) :- O == P.
+diff_obj(O:obj, P:obj) :- O \\== P.
+twice_solved(X:num, Y:num) :- Y =:= X + C, Y =:= X + C.
+two_unknowns(X:num, Y:num) :- Y =:= X + C * D.
+nonlinear(X:num, Y:num) :- Y =:= X + C * C.
+sqrt_of(X:num, Y:num) :- Y =:= sqrt(X).
+sq(X:num, Y:num) :- Y is X ** 2.
+flo(X:num, Y:num) :- Y =:= floor(X) + C.
+ordering(X:num, Y:num) :- X =< Y, Y >= X, X =\\= Y + 1.
+heading(X:num, Y:num) :- dir(Z), Y =:= X + Z * C.
+dir(1) :- pre(orient, 0).
+dir(-1) :- pre(orient, 180).
+dir(0) :- pre(orient, 90), fail.
+out_arg(X:num, Y:num) :- plus_one(X, Z), Y =:= Z.
+plus_one(A, B) :- B is A + 1.
+unbound_out(X:num, Y:num) :- leave(Z), Y =:= X + Z.
+leave(_).
+typo(X:num, Y:num) :- Y =:= X + foo.
+unknown_helper(X:num, Y:num) :- nosuch(X, Y).
+spin_helper(X:num, Y:num) :- spin(X, Y).
+spin(A, B) :- spin(B, A).
+"""
+EXTRA = knowledge_from_terms(parse_text(EXTRA_TEXT, "extra.pl"))
+
+SMALL_INTS = st.integers(min_value=-4, max_value=4)
+NUMBERS = st.one_of(
+    SMALL_INTS,
+    st.sampled_from([0.0, 0.5, 1.0000000001, 180, 360, 1e300, -1e300, 3.0]),
+    st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity=False),
+)
+OBJECTS = st.sampled_from(["none", "a", "b"])
+
+
+def _value(type_name: str, draw) -> Value:
+    if type_name == "pos":
+        return Value(mklist([Num(draw(NUMBERS)), Num(draw(NUMBERS))]), "pos")
+    if type_name == "obj":
+        return Value(Atom(draw(OBJECTS)), "obj")
+    if type_name == "bool":
+        return Value(Num(draw(st.sampled_from([0, 1, 2]))), "bool")
+    return Value(Num(draw(NUMBERS)), type_name)
+
+
+@st.composite
+def contexts(draw) -> Context:
+    pre = {
+        Atom("r_orient"): Value(Num(draw(st.sampled_from([0, 180, 90, 0.0]))), "angle"),
+        Atom("orient"): Value(Num(draw(st.sampled_from([0, 180, 90]))), "angle"),
+        Atom("speed"): Value(Num(draw(NUMBERS)), draw(st.sampled_from(["num", "angle", "obj"]))),
+    }
+    post = {Atom("speed"): Value(Num(draw(NUMBERS)), "num")} if draw(st.booleans()) else {}
+    params = tuple(Value(Num(draw(NUMBERS)), "num") for _ in range(draw(st.integers(0, 2))))
+    return Context(pre=pre, post=post, params=params)
+
+
+def _constants(draw) -> dict[str, int | float] | None:
+    names = draw(st.lists(st.sampled_from(["C", "CX", "CY", "D", "X", "N"]), max_size=2, unique=True))
+    return {name: draw(NUMBERS) for name in names} or None
+
+
+def _same(a, b) -> None:
+    assert a.solutions == b.solutions
+    assert [s.constants for s in a.solutions] == [s.constants for s in b.solutions]
+    assert [[type(v) for _, v in s.constants] for s in a.solutions] == [
+        [type(v) for _, v in s.constants] for s in b.solutions
+    ]
+    assert a.step_limited == b.step_limited
+    assert (a.error is None) == (b.error is None)
+    if a.error is not None:
+        assert str(a.error) == str(b.error)
+        assert a.error.pos == b.error.pos
+
+
+def _differential(bk, data, max_steps: int = 100_000) -> None:
+    tol = data.draw(st.sampled_from([Tolerance(), Tolerance(atol=1e-3, rtol=0.1)]))
+    plain = Engine(bk, tol=tol, max_steps=max_steps, compile=False)
+    fast = Engine(bk, tol=tol, max_steps=max_steps)
+    for _ in range(4):
+        key = data.draw(st.sampled_from(sorted(bk.candidates)))
+        relation = bk.candidates[key]
+        head = data.draw(st.sampled_from(relation.head_types))
+        args = tuple(_value(t, data.draw) for t in head)
+        ctx = data.draw(contexts())
+        constants = _constants(data.draw)
+        expected = plain.prove(relation, args, ctx, constants)
+        got = fast.prove(relation, args, ctx, constants)
+        _same(expected, got)
+    assert [str(w) for w in plain.warnings] == [str(w) for w in fast.warnings]
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.data())
+def test_std_relations_match_the_interpreter(data):
+    _differential(STD, data)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.data())
+def test_robot_relations_match_the_interpreter(data):
+    _differential(ROBOT, data)
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.data())
+def test_extra_bk_matches_the_interpreter(data):
+    _differential(EXTRA, data)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.data(), st.integers(min_value=0, max_value=8))
+def test_step_limit_matches_the_interpreter(data, max_steps):
+    _differential(data.draw(st.sampled_from([EXTRA, ROBOT, STD])), data, max_steps=max_steps)
+
+
+def _compiled(bk, key):
+    engine = Engine(bk)
+    relation = bk.candidates[key]
+    return engine, relation, compile_relation(engine, engine._relation_clauses(relation))
+
+
+COMPILED = [
+    "via_norm", "head_fact", "two", "bound", "unify_list", "ratio", "with_pre", "with_post", "with_param",
+    "same_obj", "diff_obj", "heading", "out_arg", "ordering", "sq", "flo", "twice_solved",
+]  # fmt: skip
+FALLS_BACK = ["sign_step", "either", "not_same", "in_list", "unknown_helper", "spin_helper", "typo"]
+
+
+@pytest.mark.parametrize("name", COMPILED)
+def test_simple_clauses_compile(name):
+    _, _, fast = _compiled(EXTRA, (name, 2))
+    assert fast and all(f is not None for f in fast)
+
+
+@pytest.mark.parametrize("name", FALLS_BACK)
+def test_other_clauses_stay_with_the_interpreter(name):
+    _, _, fast = _compiled(EXTRA, (name, 2))
+    assert fast == (None,)
+
+
+def test_std_compiles_all_but_the_angle_relations_with_if_then_else():
+    engine = Engine(STD)
+    left = {
+        key
+        for key, relation in STD.candidates.items()
+        if None in compile_relation(engine, engine._relation_clauses(relation))
+    }
+    assert left == {("rotated_by", 3), ("rotated_by_neg", 3)}
+
+
+def _run(bk, key, args, ctx=Context(), constants=None):
+    engine, relation, fast = _compiled(bk, key)
+    return fast[0].run(engine, args, ctx, [engine.max_steps], constants or {})
+
+
+def num(x):
+    return Value(Num(x), "num")
+
+
+def test_the_compiled_form_answers_without_the_interpreter():
+    def pos(x, y):
+        return Value(mklist([Num(x), Num(y)]), "pos")
+
+    west = Context(pre={Atom("r_orient"): Value(Num(180), "angle")})
+    travel = (pos(15, 14), Value(Num(3), "dist"), pos(9, 14))
+    assert _run(ROBOT, ("travel_x", 3), travel, west) == [(("C", 2),)]
+    assert _run(ROBOT, ("travel_x", 3), travel, west, {"C": 2}) == [(("C", 2),)]
+    assert _run(ROBOT, ("travel_x", 3), travel, west, {"C": 3}) == []
+    assert _run(STD, ("add_to", 3), (num(2), num(3), num(5))) == [()]
+    assert _run(STD, ("scaled", 2), (num(0), num(0))) == [()]  # zero coefficient: C stays unbound
+    assert _run(STD, ("scaled", 2), (num(0), num(1))) == []
+    assert _run(EXTRA, ("head_fact", 2), (num(1), num(2))) == [(), ()]  # pick(1) and pick(1.0000000001)
+    assert _run(STD, ("scaled_add", 3), (num(1), num(0), num(1))) == [()]  # zero coefficient holds
+    assert _run(STD, ("scaled_add", 3), (num(1), num(0), num(2))) == []
+    assert _run(EXTRA, ("via_norm", 2), (Value(Num(350), "angle"), Value(Num(10), "angle"))) == [(("C", 20),)]
+
+
+def test_doubt_hands_the_clause_to_the_interpreter():
+    assert _run(EXTRA, ("two_unknowns", 2), (num(1), num(2))) is None  # an instantiation error
+    assert _run(EXTRA, ("nonlinear", 2), (num(1), num(2))) is None
+    assert _run(EXTRA, ("ratio", 2), (num(0), num(1))) is None  # division by the unknown: not linear
+    assert _run(EXTRA, ("inverse", 2), (num(0), num(2))) is None  # division by zero
+    assert _run(EXTRA, ("unbound_out", 2), (num(0), num(2))) is None
+    outcome = Engine(EXTRA).prove(EXTRA.candidates[("two_unknowns", 2)], (num(1), num(2)), Context())
+    assert outcome.error is not None and "instantiation" in str(outcome.error)
+
+
+def test_the_step_limit_counts_as_the_interpreter_does():
+    west = Context(pre={Atom("r_orient"): Value(Num(180), "angle")})
+    args = (Value(mklist([Num(15), Num(14)]), "pos"), Value(Num(3), "dist"), Value(mklist([Num(9), Num(14)]), "pos"))
+    relation = ROBOT.candidates[("travel_x", 3)]
+    for steps in range(8):
+        plain = Engine(ROBOT, max_steps=steps, compile=False).prove(relation, args, west)
+        fast = Engine(ROBOT, max_steps=steps).prove(relation, args, west)
+        assert plain == fast
+    # orientation_we(Z), pre (fails), retry of the second clause, pre, =:=: five steps
+    assert not Engine(ROBOT, max_steps=5).prove(relation, args, west).step_limited
+    assert Engine(ROBOT, max_steps=4).prove(relation, args, west).step_limited
