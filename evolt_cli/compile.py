@@ -220,6 +220,98 @@ def _match_head(pats: tuple[Any, ...], terms: tuple[Any, ...], env: Env, eq: Cal
     return True
 
 
+def _head_matcher(pats: tuple[Any, ...], eq: Callable) -> Callable[[tuple[Any, ...], Env], bool]:
+    """:func:`_match_head` for one fixed head, unrolled into closures (a fresh environment).
+
+    Whether a variable is met for the first time is known statically, in the
+    head's left-to-right order; a typed pattern whose type part has variables
+    keeps the generic matcher.
+    """
+    seen: set[int] = set()
+    parts = tuple(_arg_matcher(p, eq, seen) for p in pats)
+    if None in parts:
+        return lambda terms, env: _match_head(pats, terms, env, eq)
+    n = len(parts)
+
+    def match(terms: tuple[Any, ...], env: Env) -> bool:
+        for i in range(n):
+            if not parts[i](terms[i], env):
+                return False
+        return True
+
+    return match
+
+
+def _arg_matcher(p: Any, eq: Callable, seen: set[int]) -> Callable[[Any, Env], bool] | None:
+    tp = type(p)
+    if tp is _Slot:
+        return _slot_matcher(p.index, eq, p.index in seen or seen.add(p.index))  # type: ignore[func-returns-value]
+    if _is_typed(p):
+        if _slot_occurrences((p.args[1],)):
+            return None
+        inner = _arg_matcher(p.args[0], eq, seen)
+        plain = _struct_matcher(p, eq, set(seen)) if tp is _PStruct else None
+        return None if inner is None else _typed_matcher(p, inner, plain, eq)
+    if tp is _PStruct:
+        return _struct_matcher(p, eq, seen)
+    return _ground_matcher(p, eq)
+
+
+def _slot_matcher(i: int, eq: Callable, again: bool) -> Callable[[Any, Env], bool]:
+    def first(t: Any, env: Env) -> bool:
+        if type(t) is Var:
+            raise _Doubt()
+        env[i] = t
+        return True
+
+    def later(t: Any, env: Env) -> bool:
+        if type(t) is Var:
+            raise _Doubt()
+        return _ground_eq(env[i], t, eq)
+
+    return later if again else first
+
+
+def _ground_matcher(p: Any, eq: Callable) -> Callable[[Any, Env], bool]:
+    def match(t: Any, env: Env) -> bool:
+        if type(t) is Var:
+            raise _Doubt()
+        return _ground_eq(p, t, eq)
+
+    return match
+
+
+def _typed_matcher(p: Any, inner: Callable, plain: Callable | None, eq: Callable) -> Callable[[Any, Env], bool]:
+    def match(t: Any, env: Env) -> bool:
+        if type(t) is Struct and t.name == ":" and len(t.args) == 2:
+            if plain is None:
+                return _ground_eq(p, t, eq)
+            return plain(t, env)
+        return inner(t, env)
+
+    return match
+
+
+def _struct_matcher(p: Any, eq: Callable, seen: set[int]) -> Callable[[Any, Env], bool] | None:
+    parts = tuple(_arg_matcher(a, eq, seen) for a in p.args)
+    if None in parts:
+        return None
+    name, n = p.name, len(p.args)
+
+    def match(t: Any, env: Env) -> bool:
+        if type(t) is not Struct or t.name != name or len(t.args) != n:
+            if type(t) is Var:
+                raise _Doubt()
+            return False
+        args = t.args
+        for i in range(n):
+            if not parts[i](args[i], env):
+                return False
+        return True
+
+    return match
+
+
 def _match_eq(p: Any, t: Any, env: Env, st: _State, eq: Callable, left: bool) -> bool:
     """The machine's ``unify`` of pattern ``p`` with ground ``t`` (``p`` on the left when ``left``)."""
     stack = [(p, t)]
@@ -713,7 +805,7 @@ class FastClause:
     __slots__ = ("head", "goals", "size", "names", "slot_of", "eq")
 
     def __init__(self, c: _Compiled, goals: tuple[Any, ...], eq: Callable) -> None:
-        self.head = c.head_args
+        self.head = _head_matcher(c.head_args, eq)
         self.goals = goals
         self.size = len(c.names)
         self.names = c.names
@@ -745,7 +837,7 @@ class FastClause:
         self, env: Env, st: _State, args: tuple["Value", ...], constants: Mapping[str, int | float]
     ) -> list[tuple[tuple[str, int | float], ...]]:
         found: list[tuple[tuple[str, int | float], ...]] = []
-        if not _match_head(self.head, tuple(v.term for v in args), env, self.eq):
+        if not self.head(tuple(v.term for v in args), env):
             return found
         fixed: list[tuple[str, int | float]] = []
         for name, value in constants.items():
