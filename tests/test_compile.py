@@ -245,3 +245,16 @@ def test_the_step_limit_counts_as_the_interpreter_does():
     # orientation_we(Z), pre (fails), retry of the second clause, pre, =:=: five steps
     assert not Engine(ROBOT, max_steps=5).prove(relation, args, west).step_limited
     assert Engine(ROBOT, max_steps=4).prove(relation, args, west).step_limited
+
+
+def test_typed_terms_as_data_meet_typed_heads_as_in_the_interpreter():
+    from evolt_cli.terms import Struct
+
+    typed = Value(Struct(":", (Num(1), Atom("num"))), "num")
+    other = Value(Struct(":", (Num(1), Atom("obj"))), "num")
+    for bk, key in ((STD, ("add_to", 3)), (STD, ("became_true", 2)), (EXTRA, ("unify_list", 2))):
+        relation = bk.candidates[key]
+        for arg in (typed, other, num(1)):
+            args = (arg,) * relation.arity
+            expected = Engine(bk, compile=False).prove(relation, args, Context())
+            _same(expected, Engine(bk).prove(relation, args, Context()))
