@@ -163,3 +163,14 @@ def test_progress_reports_stages_and_counts():
     learn(ROBOT[:2], ["bk/robot.pl"], progress=rec)
     assert rec.events[0] == ("reading logs", None)
     assert rec.events[1] == ("learning", 28)  # every action of the robot log
+
+
+def test_a_looping_bk_relation_never_hangs_a_run(tmp_path):
+    bk = tmp_path / "loop.pl"
+    bk.write_text("spin(X:num, Y:num) :- spin(X, Y).\n")
+    result = run("learn", "data/robot/states.pl", "data/robot/actions.pl", "--bk", "bk/robot.pl", "--bk", str(bk), "--max-steps", "2000")
+    assert result.exit_code == 0
+    assert "spin" in result.stderr and "warning" in result.stderr
+    acts = {a.name: a for a in read_theory(result.stdout).actions}
+    assert "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])" in candidates(acts["move_forward"], "r_pos")
+    assert not any("spin" in c for f, cs in acts["move_forward"].relations for c in map(candidate_text, cs))
