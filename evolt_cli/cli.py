@@ -126,17 +126,18 @@ def _summary_table(result) -> Table:
 
 def _print_notes(result, console: Console) -> None:
     for note in result.notes:
-        console.print(f"note: {note}", markup=False)
+        console.print(f"note: {note}", markup=False, soft_wrap=True)
     if result.inferred_keys:
         console.print(
             "note: keyed by their first component (they occur more than once in a snapshot): "
             + ", ".join(result.inferred_keys),
             markup=False,
+            soft_wrap=True,
         )
     sources = SourceCache()
     for warning in result.warnings:
         text = format_error(warning, sources).replace(": error: ", ": warning: ", 1)
-        console.print(text, markup=False)
+        console.print(text, markup=False, soft_wrap=True)
 
 
 @main.command()
