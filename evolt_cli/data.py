@@ -394,7 +394,7 @@ def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared:
     arity: dict[str, tuple[int, Pos | None]] = {}
     short: set[str] = set()
     for snap in snapshots:
-        ids: dict[tuple, Entry] = {}
+        ids: dict[tuple | str, Entry] = {}
         for entry in snap.entries:
             n = keys.get(entry.name, 0)
             count = len(entry.components)
@@ -408,15 +408,17 @@ def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared:
                     f"an entry needs its key and at least one value; check key({entry.name}, {n})",
                 )
                 continue
-            first = arity.setdefault(entry.name, (count, entry.pos))
-            if first[0] != count:
+            first = arity.get(entry.name)
+            if first is None:
+                first = arity[entry.name] = (count, entry.pos)
+            elif first[0] != count:
                 fail(
                     f"{entry.name} has {count} components here but {first[0]} elsewhere",
                     entry.pos,
                     "every entry of a name needs the same components",
                     [Related(first[1], "first seen here")] if first[1] else [],
                 )
-            key = (entry.name,) + tuple((v.type, v.term) for v in entry.components[:n])
+            key = (entry.name,) + tuple((v.type, v.term) for v in entry.components[:n]) if n else entry.name
             if key in ids:
                 other = ids[key]
                 hint = None

@@ -44,9 +44,9 @@ def effects(pre: Mapping[Term, Value], post: Mapping[Term, Value], tol: Toleranc
         after = post.get(feature)
         if after is None:
             disappeared.append(feature)
-        elif same_value(before, after, tol):
+        elif before is after or same_value(before, after, tol):  # the reader shares equal values
             unchanged.append(feature)
         else:
             changed.append(feature)
-    appeared = [f for f in post if f not in pre]
+    appeared = [f for f in post if f not in pre] if len(post) != len(pre) - len(disappeared) else []
     return Effects(frozenset(changed), frozenset(appeared), frozenset(disappeared), frozenset(unchanged))
