@@ -73,3 +73,9 @@ def test_swipl_consults_golden(golden: Golden):
     )
     assert proc.returncode == 0, proc.stderr
     assert "ERROR" not in proc.stderr
+
+
+def test_readme_quotes_the_real_robot_theory():
+    readme = (ROOT / "README.md").read_text()
+    quoted = readme.split("give, among others (`data/robot/expected.pl`):\n\n```prolog\n", 1)[1].split("```", 1)[0]
+    assert quoted.strip() and quoted in (ROOT / "data/robot/expected.pl").read_text()
