@@ -243,33 +243,53 @@ def _clause_vars(terms: tuple[Term, ...]) -> list[Var]:
     return list(seen)
 
 
-def _to_pattern(term: Term, slots: Mapping[Var, int]) -> Any:
-    """``term`` with variables replaced by slots; ground subterms stay as they are."""
-    # iterative post-order: ("enter", t) / ("leave", t)
+def _rebuild(term: Term, leaf: Callable[[Term], Any], node: Callable[[Struct, tuple[Any, ...]], Any]) -> Any:
+    """Rebuild ``term`` bottom-up (iterative post-order).
+
+    ``leaf`` maps every subterm on the way down: a Struct it returns is
+    entered, anything else is the result for that place; ``node(s, args)``
+    gives the result for the compound ``s`` from its arguments' results.
+    """
     out: list[Any] = []
-    stack: list[tuple[bool, Term]] = [(False, term)]
+    stack: list[tuple[bool, Any]] = [(False, term)]
     while stack:
         leaving, t = stack.pop()
-        if isinstance(t, Var):
-            out.append(_Slot(slots[t]))
-        elif not isinstance(t, Struct):
-            out.append(t)
-        elif not leaving:
-            stack.append((True, t))
-            stack.extend((False, a) for a in reversed(t.args))
-        else:
+        if leaving:
             n = len(t.args)
             args = tuple(out[len(out) - n :])
             del out[len(out) - n :]
-            if any(type(a) in (_Slot, _PStruct) for a in args):
-                code: list[Any] = []
-                for a in args:
-                    code.extend(a.code if type(a) is _PStruct else (a,))
-                code.append(_Mk(t.name, n, t.pos))
-                out.append(_PStruct(t.name, args, tuple(code)))
-            else:
-                out.append(t)
+            out.append(node(t, args))
+            continue
+        t = leaf(t)
+        if type(t) is Struct:
+            stack.append((True, t))
+            stack.extend((False, a) for a in reversed(t.args))
+        else:
+            out.append(t)
     return out[0]
+
+
+def _to_pattern(term: Term, slots: Mapping[Var, int]) -> Any:
+    """``term`` with variables replaced by slots; ground subterms stay as they are."""
+
+    def leaf(t: Term) -> Any:
+        return _Slot(slots[t]) if type(t) is Var else t
+
+    return _rebuild(term, leaf, _pattern_node)
+
+
+def _pattern_node(t: Struct, args: tuple[Any, ...]) -> Any:
+    if any(type(a) in (_Slot, _PStruct) for a in args):
+        code: list[Any] = []
+        for a in args:
+            code.extend(a.code if type(a) is _PStruct else (a,))
+        code.append(_Mk(t.name, len(args), t.pos))
+        return _PStruct(t.name, args, tuple(code))
+    return t
+
+
+def _resolved_node(t: Struct, args: tuple[Term, ...]) -> Term:
+    return t if all(a is b for a, b in zip(args, t.args)) else Struct(t.name, args, t.pos)
 
 
 def _conjuncts(body: Term) -> list[Term]:
@@ -607,23 +627,10 @@ class _Machine:
 
     def resolve(self, term: Term) -> Term:
         """``term`` with every bound variable replaced by its value."""
-        out: list[Term] = []
-        stack: list[tuple[bool, Term]] = [(False, term)]
-        while stack:
-            leaving, t = stack.pop()
-            t = self.deref(t)
-            if type(t) is not Struct:
-                out.append(t)
-            elif not leaving:
-                stack.append((True, t))
-                stack.extend((False, a) for a in reversed(t.args))
-            else:
-                n = len(t.args)
-                args = tuple(out[len(out) - n :])
-                del out[len(out) - n :]
-                same = all(a is b for a, b in zip(args, t.args))
-                out.append(t if same else Struct(t.name, args, t.pos))
-        return out[0]
+        t = self.deref(term)
+        if type(t) is not Struct:
+            return t
+        return _rebuild(t, self.deref, _resolved_node)
 
     def unbound_vars(self, terms: tuple[Term, ...]) -> list[Var]:
         """Unbound variables of ``terms`` in order, with repetitions."""
