@@ -55,7 +55,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import re
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from .parser import parse_text_collect
 from .printer import term_to_text
@@ -134,6 +134,14 @@ _GAP_TOKEN = re.compile(
 )
 
 _CACHE_LIMIT = 200_000
+
+
+def _remember(cache: dict, key: Any, value: Any) -> Any:
+    """Store ``value`` under ``key`` in a bounded cache (emptied when it grows too large); return it."""
+    if len(cache) > _CACHE_LIMIT:
+        cache.clear()
+    cache[key] = value
+    return value
 
 
 def _builder(cls):
@@ -266,10 +274,7 @@ class _Fast:
             try:
                 value = cache[key]
             except KeyError:
-                value = self._value(m.group(1), m.group(2), m.group(3), m.group(4))
-                if len(cache) > _CACHE_LIMIT:
-                    cache.clear()
-                cache[key] = value
+                value = _remember(cache, key, self._value(m.group(1), m.group(2), m.group(3), m.group(4)))
             if value is None:
                 return None
             values.append(value)
@@ -311,10 +316,7 @@ class _Fast:
             try:
                 cached = cache[etext]
             except KeyError:
-                cached = self.entry(etext)
-                if len(cache) > _CACHE_LIMIT:
-                    cache.clear()
-                cache[etext] = cached
+                cached = _remember(cache, etext, self.entry(etext))
             if cached is None:
                 return None
             off = em.start(group)
@@ -407,10 +409,7 @@ class _Fast:
                     try:
                         layout = bodies[body]
                     except KeyError:
-                        layout = self.body(body)
-                        if len(bodies) > _CACHE_LIMIT:
-                            bodies.clear()
-                        bodies[body] = layout
+                        layout = _remember(bodies, body, self.body(body))
                     if layout is None:
                         continue
                     e = q + 3
@@ -438,10 +437,7 @@ class _Fast:
                         try:
                             value = values[key]
                         except KeyError:
-                            value = self._value(km.group(2), km.group(3), km.group(4), km.group(5))
-                            if len(values) > _CACHE_LIMIT:
-                                values.clear()
-                            values[key] = value
+                            value = _remember(values, key, self._value(km.group(2), km.group(3), km.group(4), km.group(5)))
                         if value is None:
                             ok = False
                             break
@@ -470,10 +466,7 @@ class _Fast:
                 try:
                     params = params_cache[ptext]
                 except KeyError:
-                    params = self.params(ptext)
-                    if len(params_cache) > _CACHE_LIMIT:
-                        params_cache.clear()
-                    params_cache[ptext] = params
+                    params = _remember(params_cache, ptext, self.params(ptext))
                 if params is None:
                     continue
                 try:
