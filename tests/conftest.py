@@ -1,5 +1,16 @@
+import os
 import sys
 from pathlib import Path
 
-# tests/ holds small shared helpers (golden.py, strategies.py) imported by name.
+from hypothesis import settings
+
+# tests/ holds small shared helpers (golden.py, strategies.py, values.py) imported by name.
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+# A property holds or fails whatever one example takes, and CI machines are
+# shared and sometimes slow: no per-example deadline.  In CI the examples are
+# also derandomised, so a red run is reproducible; locally they stay random
+# and keep exploring.
+settings.register_profile("local", deadline=None)
+settings.register_profile("ci", deadline=None, derandomize=True)
+settings.load_profile("ci" if os.environ.get("CI") else "local")
