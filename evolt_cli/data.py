@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
 from .errors import DataError, ErrorList, EvoltError, Related
-from .parser import parse_text_collect, read_source
+from .parser import read_source
 from .printer import term_to_text
 from .terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
 from .types import TypeSystem, Value

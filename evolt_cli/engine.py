@@ -133,7 +133,7 @@ from .terms import CONS, NIL, Atom, Num, Pos, Struct, Term, Var, mklist
 from .tolerance import Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .bk import BackgroundKnowledge, Clause, Relation
+    from .bk import BackgroundKnowledge, Relation
     from .types import Value
 
 Subst = dict[Var, Term]

@@ -26,7 +26,7 @@ from .stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts
 from .engine import Context, Engine
 from .errors import EvoltError
 from .pipeline.effects import effects
-from .pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
+from .pipeline.hypotheses import Prover, hypotheses, same_hypothesis
 from .pipeline.occurrences import Occurrence, Skipped, pair_actions
 from .pipeline.refinement import Evolving, final_hypotheses, refine
 from .pipeline.transitions import transitions

@@ -34,11 +34,11 @@ from pathlib import Path
 from typing import Iterable
 
 from lark import Lark, Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from . import resources
 from .errors import ErrorList, EvoltError, ParseError
-from .terms import NIL, Atom, Num, Pos, Struct, Term, Var, mklist
+from .terms import NIL, Atom, Num, Pos, Struct, Term, Var
 
 MAX_DEPTH = 256
 """Deepest nesting of compound terms accepted (list tails do not count)."""

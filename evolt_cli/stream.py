@@ -32,7 +32,9 @@ from dataclasses import dataclass, field
 from typing import Iterable, Iterator, Mapping
 
 from .data import DEFAULT_EPISODE, ActionFact, Snapshot, _check_entries, _decide_keys, _Reader, episode_key
+from .errors import EvoltError
 from .fastread import read_text
+from .parser import parse_text
 from .pipeline.occurrences import Occurrence, Skipped
 from .printer import term_to_text
 from .types import TypeSystem
@@ -114,24 +116,21 @@ def _final_episode(piece: str, episode: str, last_fact) -> str:
     enough to be learned in memory.
     """
     at = piece.rfind("\nepisode(")
-    if piece.startswith("episode(") and at < 0:
-        at = -1
-        start = 0
-    elif at < 0:
-        return episode if last_fact is None else last_fact.episode
-    else:
+    if at >= 0:
         start = at + 1
+    elif piece.startswith("episode("):
+        start = 0
+    else:
+        return episode if last_fact is None else last_fact.episode
     end = piece.find("\n", start)
-    from .parser import parse_text
-
     try:
         clause = parse_text(piece[start : end if end >= 0 else len(piece)] + "\n", "<episode>")[0]
         found = term_to_text(clause.args[0])  # type: ignore[union-attr]
-    except Exception:
+    except (EvoltError, IndexError, AttributeError):
         raise NotStreamable("an unusual episode marker") from None
-    if last_fact is not None and last_fact.pos and last_fact.pos.line > piece.count("\n", 0, start) + 1:
-        if last_fact.episode != found:
-            raise NotStreamable("an unusual episode marker")
+    marker_line = piece.count("\n", 0, start) + 1
+    if last_fact is not None and last_fact.pos and last_fact.pos.line > marker_line and last_fact.episode != found:
+        raise NotStreamable("an unusual episode marker")
     return found
 
 

@@ -25,7 +25,7 @@ RUN_PATH = REPO / "bench" / "run.py"
 
 NUM = r"-?\d+(?:\.\d+)?"
 STATE_RE = re.compile(
-    rf"^state_spec\((?P<t>\d+), \[\[r_pos, \[(?P<x>-?\d+\.\d\d), (?P<y>-?\d+)\]:pos\], "
+    r"^state_spec\((?P<t>\d+), \[\[r_pos, \[(?P<x>-?\d+\.\d\d), (?P<y>-?\d+)\]:pos\], "
     r"\[r_orient, (?P<a>0|180):angle\], \[obj_num, (?P<k>\d+):num\], "
     r"\[obj_grab, (?P<g>none|o\d+):obj\]"
     r"(?P<objs>(?:, \[obj_pos, \[o\d+\]:obj, \[-?\d+,-?\d+\]:pos\])+)\]\)\.$"

@@ -10,7 +10,6 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.printer import term_to_text
 from evolt_cli.theory import candidate_text, feature_text, read_theory
 
 from golden import ROOT

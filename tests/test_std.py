@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from evolt_cli.bk import load_bk
 from evolt_cli.engine import Context, Engine
-from evolt_cli.terms import Atom, Num, mklist
+from evolt_cli.terms import Num
 from evolt_cli.tolerance import Tolerance
 from evolt_cli.types import Value
 from values import ang, b, n, o, pos  # noqa: F401

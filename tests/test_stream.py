@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from evolt_cli import learn as learn_module
 from evolt_cli import stream
-from evolt_cli.data import ActionFact, Log, Snapshot, build_log
+from evolt_cli.data import ActionFact, Snapshot, build_log
 from evolt_cli.errors import EvoltError
 from evolt_cli.learn import LearnOptions, learn
 from evolt_cli.pipeline.occurrences import Occurrence, pair_actions

@@ -17,7 +17,7 @@ import pytest
 from evolt_cli.bk import load_bk, std_bk_path
 from evolt_cli.engine import Context, Engine
 from evolt_cli.printer import term_to_text
-from evolt_cli.terms import Atom, Num, Struct, mklist
+from evolt_cli.terms import Atom, Struct
 from evolt_cli.types import Value
 from values import ang, b, n, o, pos  # noqa: F401
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from evolt_cli.bk import load_bk
 from evolt_cli.parser import parse_text
-from evolt_cli.terms import NIL, Atom, Num, Var, mklist
+from evolt_cli.terms import Atom, Num, mklist
 from evolt_cli.types import TypeSystem, Value
 
 
