@@ -6,8 +6,8 @@ the harness
 1. generates the synthetic logs with ``bench/gen.py`` (cached under
    ``--out``/data, keyed by size, seed, episodes and a hash of ``gen.py``);
 2. measures the **parse throughput** of ``states.pl`` in MB/s: the call
-   ``evolt_cli.fastread.read_file(path)`` (the reader `evolt learn` uses), else
-   ``evolt_cli.parser.parse_file(path)``, timed inside a worker process
+   ``evolt_cli.logs.fastread.read_file(path)`` (the reader `evolt learn` uses), else
+   ``evolt_cli.syntax.parser.parse_file(path)``, timed inside a worker process
    (``run.py --parse-worker``) so that the parsed terms of one size never
    weigh on the next measurement and an out-of-memory parse is a failed cell,
    not a dead harness.  Files larger than ``--parse-max-mb`` are measured on
@@ -236,14 +236,14 @@ def find_reader():
     import importlib.util
     if str(REPO) not in sys.path:
         sys.path.insert(0, str(REPO))
-    for module, func in (("evolt_cli.fastread", "read_file"), ("evolt_cli.parser", "parse_file")):
+    for module, func in (("evolt_cli.logs.fastread", "read_file"), ("evolt_cli.syntax.parser", "parse_file")):
         try:
             found = importlib.util.find_spec(module) is not None
         except ModuleNotFoundError:
             found = False
         if found:
             return f"{module}.{func}", getattr(importlib.import_module(module), func)
-    return None, ("neither evolt_cli.fastread.read_file nor evolt_cli.parser.parse_file "
+    return None, ("neither evolt_cli.logs.fastread.read_file nor evolt_cli.syntax.parser.parse_file "
                   "exists yet (the parser is not written)")
 
 

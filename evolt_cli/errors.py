@@ -17,7 +17,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .terms import Pos
+
+@dataclass(frozen=True, slots=True)
+class Pos:
+    """Where a term starts: file name, 1-based line and column."""
+
+    file: str
+    line: int
+    column: int
+
+    def __str__(self) -> str:
+        if self.line <= 0:  # the whole file (it cannot be read, say)
+            return self.file
+        return f"{self.file}:{self.line}:{self.column}"
 
 
 @dataclass

@@ -20,14 +20,6 @@ def in_package(folder: str, name: str) -> bool:
     return (files(PACKAGE) / folder / name).is_file()
 
 
-def resource_text(folder: str, name: str) -> str:
-    """The text of a shipped resource (package data or checkout)."""
-    packaged = files(PACKAGE) / folder / name
-    if packaged.is_file():
-        return packaged.read_text(encoding="utf-8")
-    return (_CHECKOUT / folder / name).read_text(encoding="utf-8")
-
-
 def resource_path(folder: str, name: str) -> Path:
     """A filesystem path to a shipped resource (for tools such as swipl)."""
     packaged = files(PACKAGE) / folder / name

@@ -17,7 +17,7 @@ import string
 
 from hypothesis import strategies as st
 
-from evolt_cli.terms import CONS, NIL, Atom, Num, Struct, Term, Var
+from evolt_cli.syntax.terms import CONS, NIL, Atom, Num, Struct, Term, Var
 
 INFIX_OPS = (
     ":-", ";", "->", ",",

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from evolt_cli.bk import STD_NAME, BackgroundKnowledge, load_bk, std_bk_path
+from evolt_cli.knowledge.bk import STD_NAME, BackgroundKnowledge, load_bk, std_bk_path
 from evolt_cli.errors import BKError, ErrorList, EvoltError, flatten
 
 

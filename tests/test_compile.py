@@ -1,4 +1,4 @@
-"""Compiled candidate clauses (evolt_cli.compile) against the interpreter.
+"""Compiled candidate clauses (evolt_cli.knowledge.compile) against the interpreter.
 
 The differential tests prove every relation of bk/std.pl and bk/robot.pl, and
 some hand-written BK, on random typed values, with and without pre-bound
@@ -15,13 +15,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.bk import knowledge_from_terms, load_bk
-from evolt_cli.compile import compile_relation
-from evolt_cli.engine import Context, Engine
-from evolt_cli.parser import parse_text
-from evolt_cli.terms import Atom, Num, mklist
-from evolt_cli.tolerance import Tolerance
-from evolt_cli.types import Value
+from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
+from evolt_cli.knowledge.compile import compile_relation
+from evolt_cli.knowledge.engine import Context, Engine
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, mklist
+from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.knowledge.types import Value
 
 ROOT = Path(__file__).resolve().parent.parent
 STD = load_bk([])
@@ -248,7 +248,7 @@ def test_the_step_limit_counts_as_the_interpreter_does():
 
 
 def test_typed_terms_as_data_meet_typed_heads_as_in_the_interpreter():
-    from evolt_cli.terms import Struct
+    from evolt_cli.syntax.terms import Struct
 
     typed = Value(Struct(":", (Num(1), Atom("num"))), "num")
     other = Value(Struct(":", (Num(1), Atom("obj"))), "num")

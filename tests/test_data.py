@@ -7,12 +7,12 @@ from pathlib import Path
 
 import pytest
 
-from evolt_cli.bk import load_bk
-from evolt_cli.data import DEFAULT_EPISODE, features_of, read_logs
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.logs.read import DEFAULT_EPISODE, features_of, read_logs
 from evolt_cli.errors import DataError, ErrorList, EvoltError, ParseError, flatten, format_error
-from evolt_cli.parser import parse_text
-from evolt_cli.terms import Atom, Num, Pos, mklist
-from evolt_cli.types import TypeSystem, Value
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, Pos, mklist
+from evolt_cli.knowledge.types import TypeSystem, Value
 
 REPO = Path(__file__).resolve().parent.parent
 TYPES = TypeSystem.standard_core()

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from evolt_cli.diff import (
+from evolt_cli.commands.diff import (
     ActionDiff,
     Change,
     ConstantChange,
@@ -25,8 +25,8 @@ from evolt_cli.diff import (
     to_text,
 )
 from evolt_cli.errors import DataError, EvoltError, ParseError
-from evolt_cli.theory import read_theory, to_prolog
-from evolt_cli.tolerance import Tolerance
+from evolt_cli.theory.model import read_theory, to_prolog
+from evolt_cli.knowledge.tolerance import Tolerance
 
 GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("EVOLT_UPDATE_GOLDEN") == "1"
@@ -431,7 +431,7 @@ def test_the_report_in_the_ci_docs_is_what_the_code_prints():
 
 
 def test_render_text_gives_rich_text_lines(full):
-    from evolt_cli.diff import render_text
+    from evolt_cli.commands.diff import render_text
 
     lines = render_text(full)
     assert "".join(t.plain + "\n" for t in lines) == to_text(full)

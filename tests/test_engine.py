@@ -8,13 +8,13 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.bk import knowledge_from_terms
-from evolt_cli.engine import Context, Engine, Outcome, StepLimitExceeded
+from evolt_cli.knowledge.bk import knowledge_from_terms
+from evolt_cli.knowledge.engine import Context, Engine, Outcome, StepLimitExceeded
 from evolt_cli.errors import BKError
-from evolt_cli.parser import parse_text
-from evolt_cli.terms import Atom, Num, Struct, Term, Var, list_items, mklist
-from evolt_cli.tolerance import Tolerance
-from evolt_cli.types import Value
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, Struct, Term, Var, list_items, mklist
+from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.knowledge.types import Value
 
 
 def engine_for(text: str = "", **kwargs) -> Engine:

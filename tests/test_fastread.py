@@ -1,6 +1,6 @@
 """The fast log reader against the pure Lark path (issue 6).
 
-``evolt_cli.fastread.read_text`` must give exactly what
+``evolt_cli.logs.fastread.read_text`` must give exactly what
 ``read_text_lark`` (parse the whole file with Lark, read every clause) gives:
 the same snapshots, actions and episodes in the same order, the same
 positions of snapshots, entries and actions, and the same errors.  Data values
@@ -20,10 +20,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import prologish_text, strict
 
-from evolt_cli import fastread
-from evolt_cli.bk import load_bk
-from evolt_cli.data import _Reader, read_logs
-from evolt_cli.parser import read_source
+from evolt_cli.logs import fastread
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.logs.read import _Reader, read_logs
+from evolt_cli.syntax.parser import read_source
 
 ROOT = Path(__file__).resolve().parent.parent
 TYPES = load_bk([], True).types

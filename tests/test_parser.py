@@ -17,8 +17,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.errors import ErrorList, EvoltError, ParseError, flatten, format_error
-from evolt_cli.parser import MAX_DEPTH, MAX_ERRORS, parse_file, parse_text, parse_text_collect, read_source
-from evolt_cli.terms import NIL, Atom, Num, Pos, Struct, Var, list_items, mklist
+from evolt_cli.syntax.parser import MAX_DEPTH, MAX_ERRORS, parse_file, parse_text, parse_text_collect, read_source
+from evolt_cli.syntax.terms import NIL, Atom, Num, Pos, Struct, Var, list_items, mklist
 
 from strategies import prologish_text, strict
 
@@ -438,7 +438,7 @@ def test_every_error_of_a_file_is_reported_and_good_clauses_kept():
 
 
 def test_unterminated_quote_keeps_the_next_clause():
-    from evolt_cli.parser import parse_text_collect
+    from evolt_cli.syntax.parser import parse_text_collect
 
     clauses, errors = parse_text_collect("p('abc).\nq.\nr(1).\n", "t.pl")
     assert [str(e) for e in errors] == ["t.pl:1:3: unterminated quoted atom"]

@@ -15,9 +15,9 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.parser import parse_file, parse_text
-from evolt_cli.printer import format_float, quote_atom, term_to_text
-from evolt_cli.terms import NIL, Atom, Num, Struct, Var
+from evolt_cli.syntax.parser import parse_file, parse_text
+from evolt_cli.syntax.printer import format_float, quote_atom, term_to_text
+from evolt_cli.syntax.terms import NIL, Atom, Num, Struct, Var
 
 from strategies import atom_names, floats, operator_terms, strict, terms
 

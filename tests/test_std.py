@@ -6,11 +6,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from evolt_cli.bk import load_bk
-from evolt_cli.engine import Context, Engine
-from evolt_cli.terms import Num
-from evolt_cli.tolerance import Tolerance
-from evolt_cli.types import Value
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.knowledge.engine import Context, Engine
+from evolt_cli.syntax.terms import Num
+from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.knowledge.types import Value
 from values import ang, b, n, o, pos  # noqa: F401
 
 BK = load_bk([])

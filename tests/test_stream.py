@@ -9,15 +9,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli import learn as learn_module
-from evolt_cli import stream
-from evolt_cli.data import ActionFact, Snapshot, build_log
+from evolt_cli.commands import learn as learn_module
+from evolt_cli.logs import stream
+from evolt_cli.logs.read import ActionFact, Snapshot, build_log
 from evolt_cli.errors import EvoltError
-from evolt_cli.learn import LearnOptions, learn
-from evolt_cli.pipeline.occurrences import Occurrence, pair_actions
-from evolt_cli.terms import Num
-from evolt_cli.theory import to_prolog
-from evolt_cli.types import Value
+from evolt_cli.commands.learn import LearnOptions, learn
+from evolt_cli.pipeline.occurrences import Occurrence, pair_actions, pair_stream
+from evolt_cli.syntax.terms import Num
+from evolt_cli.theory.model import to_prolog
+from evolt_cli.knowledge.types import Value
 
 from golden import ROOT, goldens
 
@@ -116,8 +116,8 @@ def test_pair_stream_agrees_with_pair_actions(episodes):
         return sorted(out)
 
     expected = summary(pair_actions(log))
-    assert summary(stream.pair_stream(states_first, {})) == expected
-    assert summary(stream.pair_stream(actions_first, {})) == expected
+    assert summary(pair_stream(states_first)) == expected
+    assert summary(pair_stream(actions_first)) == expected
 
 
 def test_a_name_keyed_only_late_in_the_log_restarts_with_the_right_keys(tmp_path, monkeypatch):
@@ -140,8 +140,8 @@ def test_a_name_keyed_only_late_in_the_log_restarts_with_the_right_keys(tmp_path
 
 
 def test_context_free_relations_are_recognised():
-    from evolt_cli.bk import knowledge_from_terms
-    from evolt_cli.parser import parse_text
+    from evolt_cli.knowledge.bk import knowledge_from_terms
+    from evolt_cli.syntax.parser import parse_text
     from evolt_cli.pipeline.hypotheses import _reads_context
 
     bk = knowledge_from_terms(

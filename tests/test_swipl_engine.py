@@ -14,11 +14,11 @@ import subprocess
 
 import pytest
 
-from evolt_cli.bk import load_bk, std_bk_path
-from evolt_cli.engine import Context, Engine
-from evolt_cli.printer import term_to_text
-from evolt_cli.terms import Atom, Struct
-from evolt_cli.types import Value
+from evolt_cli.knowledge.bk import load_bk, std_bk_path
+from evolt_cli.knowledge.engine import Context, Engine
+from evolt_cli.syntax.printer import term_to_text
+from evolt_cli.syntax.terms import Atom, Struct
+from evolt_cli.knowledge.types import Value
 from values import ang, b, n, o, pos  # noqa: F401
 
 SWIPL = shutil.which("swipl")

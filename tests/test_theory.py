@@ -12,9 +12,9 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.errors import DataError, EvoltError, ParseError
-from evolt_cli.parser import parse_text
-from evolt_cli.terms import Atom, Num, Struct, Term, Var, mklist
-from evolt_cli.theory import (
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, Struct, Term, Var, mklist
+from evolt_cli.theory.model import (
     ActionTheory,
     Candidate,
     Theory,

@@ -6,10 +6,10 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from evolt_cli.bk import load_bk
-from evolt_cli.parser import parse_text
-from evolt_cli.terms import Atom, Num, mklist
-from evolt_cli.types import TypeSystem, Value
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, mklist
+from evolt_cli.knowledge.types import TypeSystem, Value
 
 
 def term(text: str):

@@ -63,7 +63,7 @@ def test_wheel_contains_grammar_and_standard_bk(wheel):
         names = set(zf.namelist())
         assert "evolt_cli/grammar/evolt.lark" in names
         assert "evolt_cli/bk/std.pl" in names
-        assert "evolt_cli/cli.py" in names and "evolt_cli/parser.py" in names
+        assert "evolt_cli/cli.py" in names and "evolt_cli/syntax/parser.py" in names
         assert zf.read("evolt_cli/grammar/evolt.lark") == (REPO / "grammar" / "evolt.lark").read_bytes()
         assert zf.read("evolt_cli/bk/std.pl") == (REPO / "bk" / "std.pl").read_bytes()
         entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))

@@ -1,7 +1,7 @@
 """Short constructors for typed data values, shared by the engine and std tests."""
 
-from evolt_cli.terms import Atom, Num, mklist
-from evolt_cli.types import Value
+from evolt_cli.syntax.terms import Atom, Num, mklist
+from evolt_cli.knowledge.types import Value
 
 
 def n(x):

@@ -6,9 +6,9 @@ states with different values are *changed*; features absent before and present
 after *appeared*; present before and absent after *disappeared*.  The features
 present in both with equal values form the no-effect set.
 
->>> from evolt_cli.terms import Atom, Num
->>> from evolt_cli.types import Value
->>> from evolt_cli.tolerance import Tolerance
+>>> from evolt_cli.syntax.terms import Atom, Num
+>>> from evolt_cli.knowledge.types import Value
+>>> from evolt_cli.knowledge.tolerance import Tolerance
 >>> x, y = Atom("x"), Atom("y")
 >>> e = effects({x: Value(Num(1), "num"), y: Value(Num(2), "num")},
 ...             {x: Value(Num(1.0), "num"), y: Value(Num(3), "num")}, Tolerance())
@@ -21,9 +21,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
-from ..terms import Term
-from ..tolerance import Tolerance
-from ..types import Value
+from ..syntax.terms import Term
+from ..knowledge.tolerance import Tolerance
+from ..knowledge.types import Value
 
 
 @dataclass(frozen=True, slots=True)

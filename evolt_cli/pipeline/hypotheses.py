@@ -19,11 +19,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping
 
-from ..bk import Relation
-from ..engine import Context, Engine
-from ..terms import Atom, Struct, Term
-from ..tolerance import Tolerance
-from ..types import TypeSystem, Value
+from ..knowledge.bk import Relation
+from ..knowledge.engine import Context, Engine
+from ..syntax.terms import Atom, Struct, Term
+from ..knowledge.tolerance import Tolerance
+from ..knowledge.types import TypeSystem, Value
 from .transitions import Transition
 
 Constants = tuple[tuple[str, "int | float"], ...]

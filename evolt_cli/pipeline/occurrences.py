@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass
-from typing import Iterator
+from typing import Callable, Iterable, Iterator
 
-from ..data import ActionFact, Log, Snapshot
+from ..logs.read import ActionFact, Log, Snapshot
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,3 +48,45 @@ def pair_actions(log: Log) -> Iterator[Occurrence | Skipped]:
         else:
             states = log.snapshots[act.episode]
             yield Occurrence(act, states[before], states[after])
+
+
+def pair_stream(
+    facts: Iterable[Snapshot | ActionFact],
+    check: Callable[[Snapshot | None, Snapshot], None] | None = None,
+) -> Iterator[Occurrence | Skipped]:
+    """SPEC 2.5 on a sorted stream: pre-state latest <= t, post-state earliest > t.
+
+    Actions wait in ``pending`` until a state later than them arrives; the
+    ones that share a span between two states are skipped together, exactly
+    as the in-memory pairing does.  ``check(prev, snapshot)`` sees every
+    snapshot before it is used (streaming validates there).
+    """
+    episode: str | None = None
+    prev: Snapshot | None = None
+    pending: list[ActionFact] = []
+    for fact in facts:
+        if fact.episode != episode:
+            yield from _unpaired(pending, prev)
+            episode, prev, pending = fact.episode, None, []
+        if isinstance(fact, ActionFact):
+            pending.append(fact)
+            continue
+        if check is not None:
+            check(prev, fact)
+        ready = [a for a in pending if a.time < fact.time]
+        pending = [a for a in pending if a.time >= fact.time]
+        if prev is None:
+            for a in ready:
+                yield Skipped(a, "no pre-state")
+        elif len(ready) == 1:
+            yield Occurrence(ready[0], prev, fact)
+        else:
+            for a in ready:
+                yield Skipped(a, "shares its states with another action")
+        prev = fact
+    yield from _unpaired(pending, prev)
+
+
+def _unpaired(pending: list[ActionFact], prev: Snapshot | None) -> Iterator[Skipped]:
+    for a in pending:
+        yield Skipped(a, "no pre-state" if prev is None else "no post-state")

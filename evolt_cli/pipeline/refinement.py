@@ -17,7 +17,7 @@ present in every pre-state, are kept alongside, for ``action_changes``,
 ``action_preserves``, ``action_adds``, ``action_deletes`` and
 ``effect_support``.
 
->>> from evolt_cli.terms import Atom
+>>> from evolt_cli.syntax.terms import Atom
 >>> h = Hypothesis(Atom("x"), ("add_to", 3), 1)
 >>> e = Effects(frozenset({Atom("x")}), frozenset(), frozenset(), frozenset())
 >>> s = refine(Evolving(), e, frozenset({h}), frozenset({Atom("x")}), "intersect")
@@ -31,8 +31,8 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field, replace
 
-from ..terms import Term
-from ..tolerance import Tolerance
+from ..syntax.terms import Term
+from ..knowledge.tolerance import Tolerance
 from .effects import Effects
 from .hypotheses import Hypothesis, constants_match
 

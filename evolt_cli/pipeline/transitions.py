@@ -12,8 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
-from ..terms import Term
-from ..types import Value
+from ..syntax.terms import Term
+from ..knowledge.types import Value
 from .effects import Effects
 
 

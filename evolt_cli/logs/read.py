@@ -5,7 +5,7 @@ paper's key-value ``state(T, [x-V:num, ...])``), ``action(Name, T, Params)``
 commands and ``episode(Id)`` markers.  Reading happens in two passes:
 
 1. every fact is checked and turned into a :class:`Snapshot` or an
-   :class:`ActionFact` of typed, validated :class:`~evolt_cli.types.Value` s;
+   :class:`ActionFact` of typed, validated :class:`~evolt_cli.knowledge.types.Value` s;
    each file starts in episode ``default`` (markers never leak into the next
    file, so file order cannot change the result);
 2. once the whole input is known, *keys* are decided: ``key(Name, N)`` from
@@ -25,11 +25,11 @@ import re
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
-from .errors import DataError, ErrorList, EvoltError, Related
-from .parser import read_source
-from .printer import term_to_text
-from .terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
-from .types import TypeSystem, Value
+from ..errors import DataError, ErrorList, EvoltError, Related
+from ..syntax.parser import read_source
+from ..syntax.printer import term_to_text
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
+from ..knowledge.types import TypeSystem, Value
 
 DEFAULT_EPISODE = "default"
 

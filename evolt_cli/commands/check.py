@@ -10,9 +10,9 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from .bk import load_bk
-from .data import read_logs
-from .errors import ErrorList, EvoltError, flatten
+from ..knowledge.bk import load_bk
+from ..logs.read import read_logs
+from ..errors import ErrorList, EvoltError, flatten
 
 
 def check_inputs(files: Sequence[str], bk_files: Sequence[str], use_std: bool = True) -> str:

@@ -2,7 +2,7 @@
 
 A theory lives in git and is re-learned in CI; ``git diff`` shows bytes, this
 module shows meaning.  Both files are read into the model of
-:mod:`evolt_cli.theory`, so comments, layout and the order of facts, features
+:mod:`evolt_cli.theory.model`, so comments, layout and the order of facts, features
 and candidates cannot make a difference: they are gone before the comparison
 starts.  The header lines (inputs, bk, refine, tolerance) are comments too and
 are not compared; what they influence shows up in the facts.
@@ -100,18 +100,14 @@ from __future__ import annotations
 
 import json
 import os
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
 
-from rich.text import Text
+from ..syntax.printer import format_number, term_to_text
+from ..syntax.terms import Term
+from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
+from ..knowledge.tolerance import Tolerance
 
-from .printer import format_number, term_to_text
-from .terms import Term
-from .theory import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
-from .tolerance import Tolerance
-
-if TYPE_CHECKING:  # pragma: no cover
-    from rich.console import Console
 
 JSON_VERSION = 1
 Number = int | float
@@ -510,29 +506,3 @@ def report_lines(diff: TheoryDiff) -> tuple[Line, ...]:
 def to_text(diff: TheoryDiff) -> str:
     """The report as plain text, one line per line, newline at the end."""
     return "".join("".join(text for text, _ in line) + "\n" for line in report_lines(diff))
-
-
-def render_text(diff: TheoryDiff) -> tuple[Text, ...]:
-    """The report as rich :class:`~rich.text.Text` lines.
-
-    Built with styles, never as markup, so brackets in candidates
-    (``['C' = 2]``, ``[P1:dist]``) are shown as they are.
-    """
-    out = []
-    for line in report_lines(diff):
-        text = Text()
-        for segment, style in line:
-            text.append(segment, style=style or None)
-        out.append(text)
-    return tuple(out)
-
-
-def render(diff: TheoryDiff, console: Console) -> None:
-    """Print the coloured report into ``console`` (the only place this module prints)."""
-    for text in render_text(diff):
-        console.print(text, highlight=False, soft_wrap=True)
-
-
-def with_labels(diff: TheoryDiff, old: str, new: str) -> TheoryDiff:
-    """The same diff, naming the two sides differently."""
-    return replace(diff, old=old, new=new)

@@ -9,7 +9,7 @@ The loop is the paper's, occurrence by occurrence, in (episode, time) order::
         T_a  = refine(T_a, H_i)                          # step 4
 
 and at the end every action's evolving state becomes an
-:class:`~evolt_cli.theory.ActionTheory`.  Occurrences are processed in a
+:class:`~evolt_cli.theory.model.ActionTheory`.  Occurrences are processed in a
 canonical order and the theory is sorted when written, so the result never
 depends on the order in which files were given.
 """
@@ -20,19 +20,19 @@ import os
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Protocol, Sequence
 
-from .bk import BackgroundKnowledge, Relation, load_bk
-from .data import FeatureCache, Log, Snapshot, read_logs
-from .stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, pair_stream, peek, survey
-from .engine import Context, Engine
-from .errors import EvoltError
-from .pipeline.effects import effects
-from .pipeline.hypotheses import Prover, hypotheses, same_hypothesis
-from .pipeline.occurrences import Occurrence, Skipped, pair_actions
-from .pipeline.refinement import Evolving, final_hypotheses, refine
-from .pipeline.transitions import transitions
-from .terms import Atom, Struct, Term, Var
-from .theory import ActionTheory, Candidate, Theory
-from .tolerance import Tolerance
+from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
+from ..logs.read import FeatureCache, Log, Snapshot, read_logs
+from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
+from ..knowledge.engine import Context, Engine
+from ..errors import EvoltError
+from ..pipeline.effects import effects
+from ..pipeline.hypotheses import Prover, hypotheses, same_hypothesis
+from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_stream
+from ..pipeline.refinement import Evolving, final_hypotheses, refine
+from ..pipeline.transitions import transitions
+from ..syntax.terms import Atom, Struct, Term, Var
+from ..theory.model import ActionTheory, Candidate, Theory
+from ..knowledge.tolerance import Tolerance
 
 REFINE_MODES = ("intersect", "changed")
 
@@ -245,7 +245,7 @@ def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: Lea
 def _stream_once(files, bk, options, progress, watch):
     watch.strict = True
     facts = merged_facts(files, bk.types, watch)
-    runs, engine = learn_items(pair_stream(facts, watch.keys), FeatureCache(watch.keys), bk, options, progress)
+    runs, engine = learn_items(pair_stream(facts, snapshot_check(watch.keys)), FeatureCache(watch.keys), bk, options, progress)
     return runs, list(engine.warnings), tuple(sorted(watch.inferred))
 
 
@@ -270,7 +270,7 @@ def learn(
     ``stream``: True streams the logs with bounded memory (falling back to
     memory, with a note, when they are not sorted by time), False never
     streams, None (the default) streams logs larger than
-    :data:`~evolt_cli.stream.STREAM_ABOVE_BYTES`.
+    :data:`~evolt_cli.logs.stream.STREAM_ABOVE_BYTES`.
     """
     files = tuple(files)
     bk = load_bk(list(bk_files), use_std=use_std)

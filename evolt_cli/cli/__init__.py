@@ -21,8 +21,8 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from . import __version__
-from .errors import EvoltError, SourceCache, UsageError, flatten, format_error
+from .. import __version__
+from ..errors import EvoltError, SourceCache, UsageError, flatten, format_error
 
 EXIT_OK, EXIT_DIFFERENT, EXIT_BAD = 0, 1, 2
 
@@ -170,9 +170,9 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl -o theory.pl
       evolt learn logs/*.pl --refine changed --min-support 0.8 --atol 1e-6
     """
-    from .learn import LearnOptions
-    from .learn import learn as run_learn
-    from .theory import to_json, to_prolog
+    from ..commands.learn import LearnOptions
+    from ..commands.learn import learn as run_learn
+    from ..theory.model import to_json, to_prolog
 
     if not 0 < min_support <= 1:
         raise UsageError(f"--min-support must be in (0, 1], not {min_support}")
@@ -238,7 +238,7 @@ def check(files, bk_files, no_std) -> None:
     Example:
       evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
     """
-    from .check import check_inputs
+    from ..commands.check import check_inputs
 
     summary = check_inputs(files, bk_files, use_std=not no_std)
     _stderr().print(summary, markup=False, soft_wrap=True)
@@ -264,14 +264,15 @@ def diff(old, new, fmt, atol, rtol) -> None:
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl -o new.pl
       evolt diff theory.pl new.pl
     """
-    from .diff import diff_files, diff_to_json, render
-    from .tolerance import Tolerance
+    from ..commands.diff import diff_files, diff_to_json
+    from .render import render_diff
+    from ..knowledge.tolerance import Tolerance
 
     result = diff_files(old, new, Tolerance(atol, rtol))
     if fmt == "json":
         click.echo(diff_to_json(result), nl=False)
     else:
-        render(result, Console(highlight=False))
+        render_diff(result, Console(highlight=False))
     sys.exit(EXIT_OK if result.equal else EXIT_DIFFERENT)
 
 
@@ -299,8 +300,9 @@ def explain(action, files, bk_files, no_std, refine, atol, rtol, max_steps, limi
     Example:
       evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
     """
-    from .explain import explain_action, render_explanation, explanation_to_json
-    from .learn import LearnOptions
+    from ..commands.explain import explain_action, explanation_to_json
+    from .render import render_explanation
+    from ..commands.learn import LearnOptions
 
     options = LearnOptions(refine, 1.0, atol, rtol, max_steps)
     result = explain_action(action, files, bk_files, use_std=not no_std, options=options, limit=limit)

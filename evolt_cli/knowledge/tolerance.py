@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .terms import Atom, Num, Struct, Term, Var
+from ..syntax.terms import Atom, Num, Struct, Term, Var
 
 
 @dataclass(frozen=True, slots=True)

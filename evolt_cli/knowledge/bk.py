@@ -5,7 +5,7 @@ Background knowledge is a sequence of files: ``bk/std.pl`` first (unless
 parsed and its clauses are sorted into three piles:
 
 * **declarations** -- ``type/1``, ``type/2``, ``alias/2``, ``class/2`` facts go
-  to the :class:`~evolt_cli.types.TypeSystem`; ``key(Name, N)`` facts to
+  to the :class:`~evolt_cli.knowledge.types.TypeSystem`; ``key(Name, N)`` facts to
   :attr:`BackgroundKnowledge.keys`.  Declarations add up across files;
 * **predicates** -- every other clause, grouped by name and arity in file
   order.  A predicate defined again in a *later* file replaces the earlier
@@ -22,7 +22,7 @@ Errors do not stop the loading: every file is read to the end and all the
 errors found are raised together (an :class:`~evolt_cli.errors.ErrorList`),
 as ``evolt check`` promises.
 
->>> from evolt_cli.parser import parse_text
+>>> from evolt_cli.syntax.parser import parse_text
 >>> bk = knowledge_from_terms(parse_text('''
 ...     key(obj_pos, 1).
 ...     inc(X:num, Y:num) :- Y =:= X + 1.
@@ -43,10 +43,10 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from .engine import BUILTIN_PREDICATES
-from .resources import resource_path
-from .errors import BKError, ErrorList, EvoltError, Related
-from .parser import parse_text_collect, read_source
-from .terms import Atom, Num, Pos, Struct, Term, is_typed
+from ..resources import resource_path
+from ..errors import BKError, ErrorList, EvoltError, Related
+from ..syntax.parser import parse_text_collect, read_source
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed
 from .types import TypeSystem
 
 STD_NAME = "bk/std.pl"

@@ -8,7 +8,7 @@ episode, EVOLT therefore streams:
 1. The files are read in chunks of a few megabytes and their facts merged by
    ``(episode, time)`` with :func:`heapq.merge`; each file must already be in
    that order (episodes in their natural order, times never decreasing).
-   A small pairing automaton (:func:`pair_stream`) gives each action its pre-
+   A small pairing automaton (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action its pre-
    and post-state exactly as SPEC 2.5 does in memory, and the ordinary
    learner folds the occurrences.  Snapshots are dropped once they are past.
 2. Which names are keyed is decided by the *whole* input (a name repeating
@@ -29,15 +29,14 @@ from __future__ import annotations
 
 import heapq
 from dataclasses import dataclass, field
-from typing import Iterable, Iterator, Mapping
+from typing import Callable, Iterable, Iterator, Mapping
 
-from .data import DEFAULT_EPISODE, ActionFact, Snapshot, _check_entries, _decide_keys, _Reader, episode_key
-from .errors import EvoltError
+from .read import DEFAULT_EPISODE, ActionFact, Snapshot, _check_entries, _decide_keys, _Reader, episode_key
+from ..errors import EvoltError
 from .fastread import read_text
-from .parser import parse_text
-from .pipeline.occurrences import Occurrence, Skipped
-from .printer import term_to_text
-from .types import TypeSystem
+from ..syntax.parser import parse_text
+from ..syntax.printer import term_to_text
+from ..knowledge.types import TypeSystem
 
 CHUNK_BYTES = 4 << 20
 """Text read per step of a pass; memory use grows with it, not with the log."""
@@ -219,43 +218,20 @@ def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Itera
         yield fact
 
 
-def pair_stream(facts: Iterable[Snapshot | ActionFact], keys: Mapping[str, int]) -> Iterator[Occurrence | Skipped]:
-    """SPEC 2.5 on a sorted stream: pre-state latest <= t, post-state earliest > t.
+def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapshot], None]:
+    """What the in-memory reader would have refused, checked snapshot by snapshot.
 
-    Actions wait in ``pending`` until a state later than them arrives; the
-    ones that share a span between two states are skipped together, exactly
-    as the in-memory pairing does.
+    Given to :func:`~evolt_cli.pipeline.occurrences.pair_stream`: a repeated
+    time stamp or key raises :class:`NotStreamable`, so the caller learns in
+    memory and reports the error with its full context.
     """
-    episode: str | None = None
-    prev: Snapshot | None = None
-    pending: list[ActionFact] = []
-    for fact in facts:
-        if fact.episode != episode:
-            yield from _unpaired(pending, prev)
-            episode, prev, pending = fact.episode, None, []
-        if isinstance(fact, ActionFact):
-            pending.append(fact)
-            continue
+
+    def check(prev: Snapshot | None, fact: Snapshot) -> None:
         if prev is not None and fact.time == prev.time:
             raise NotStreamable("a repeated time stamp")
         problems: list = []
         _check_entries([fact], keys, {}, lambda *args: problems.append(args))
         if problems:
             raise NotStreamable("a repeated key")
-        ready = [a for a in pending if a.time < fact.time]
-        pending = [a for a in pending if a.time >= fact.time]
-        if prev is None:
-            for a in ready:
-                yield Skipped(a, "no pre-state")
-        elif len(ready) == 1:
-            yield Occurrence(ready[0], prev, fact)
-        else:
-            for a in ready:
-                yield Skipped(a, "shares its states with another action")
-        prev = fact
-    yield from _unpaired(pending, prev)
 
-
-def _unpaired(pending: list[ActionFact], prev: Snapshot | None) -> Iterator[Skipped]:
-    for a in pending:
-        yield Skipped(a, "no pre-state" if prev is None else "no post-state")
+    return check

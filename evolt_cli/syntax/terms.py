@@ -31,19 +31,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Iterable, Union
 
-
-@dataclass(frozen=True, slots=True)
-class Pos:
-    """Where a term starts: file name, 1-based line and column."""
-
-    file: str
-    line: int
-    column: int
-
-    def __str__(self) -> str:
-        if self.line <= 0:  # the whole file (it cannot be read, say)
-            return self.file
-        return f"{self.file}:{self.line}:{self.column}"
+from ..errors import Pos
 
 
 @dataclass(frozen=True, slots=True)
@@ -81,7 +69,6 @@ Term = Union[Atom, Num, Var, Struct]
 
 NIL = Atom("[]")
 CONS = "[|]"
-TRUE = Atom("true")
 
 
 def mklist(items: Iterable[Term], tail: Term = NIL) -> Term:
@@ -107,15 +94,3 @@ def is_typed(term: Term) -> bool:
     """``Value:Type`` -- the postfix typed-value notation."""
     return isinstance(term, Struct) and term.name == ":" and len(term.args) == 2
 
-
-def position(term: Term) -> Pos | None:
-    return term.pos
-
-
-def indicator(term: Term) -> tuple[str, int] | None:
-    """The predicate indicator ``(name, arity)`` of a callable term."""
-    if isinstance(term, Atom):
-        return (term.name, 0)
-    if isinstance(term, Struct):
-        return (term.name, len(term.args))
-    return None

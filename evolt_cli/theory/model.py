@@ -119,11 +119,11 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Iterable, Sequence
 
-from .errors import DataError, Related
-from .parser import parse_text, read_source
-from .printer import format_number, quote_atom, term_to_text
-from .terms import Atom, Num, Pos, Struct, Term, Var, list_items, mklist
-from .tolerance import Tolerance
+from ..errors import DataError, Related
+from ..syntax.parser import parse_text, read_source
+from ..syntax.printer import format_number, quote_atom, term_to_text
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, list_items, mklist
+from ..knowledge.tolerance import Tolerance
 
 BANNER = "% EVOLT theory. Do not edit: regenerate with `evolt learn`."
 REFINE_MODES = ("intersect", "changed")

@@ -31,13 +31,12 @@ import functools
 import re
 import threading
 from pathlib import Path
-from typing import Iterable
 
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
-from . import resources
-from .errors import ErrorList, EvoltError, ParseError
+from .. import resources
+from ..errors import ErrorList, EvoltError, ParseError
 from .terms import NIL, Atom, Num, Pos, Struct, Term, Var
 
 MAX_DEPTH = 256
@@ -453,7 +452,3 @@ def read_source(path: str | Path) -> str:
 def parse_file(path: str | Path) -> tuple[Term, ...]:
     """Read and parse one file."""
     return parse_text(read_source(path), str(path))
-
-
-def parse_files(paths: Iterable[str | Path]) -> dict[str, tuple[Term, ...]]:
-    return {str(p): parse_file(p) for p in paths}

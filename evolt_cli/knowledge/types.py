@@ -32,7 +32,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass, field
 
-from .terms import Atom, Num, Pos, Struct, Term, Var, list_items
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, list_items
 
 
 @dataclass(frozen=True, slots=True)

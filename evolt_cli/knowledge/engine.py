@@ -59,8 +59,8 @@ small trail of its own, from which a solution reads its constants.
 
 A small knowledge base, proved goal by goal:
 
->>> from evolt_cli.parser import parse_text
->>> from evolt_cli.bk import knowledge_from_terms
+>>> from evolt_cli.syntax.parser import parse_text
+>>> from evolt_cli.knowledge.bk import knowledge_from_terms
 >>> bk = knowledge_from_terms(parse_text('''
 ...     add_to(X:num, Y:num, Z:num) :- Z =:= X + Y.
 ...     twice(X, Y) :- Y is 2 * X.
@@ -84,7 +84,7 @@ Numbers meet within the tolerance:
 
 Proving a candidate relation against typed values:
 
->>> from evolt_cli.types import Value
+>>> from evolt_cli.knowledge.types import Value
 >>> add_to = bk.candidates[("add_to", 3)]
 >>> vals = (Value(Num(2), "num"), Value(Num(3), "num"), Value(Num(5), "num"))
 >>> engine.prove(add_to, vals, Context()).solutions
@@ -128,8 +128,8 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, Iterator, Mapping
 
-from .errors import BKError, EvoltError, Related
-from .terms import CONS, NIL, Atom, Num, Pos, Struct, Term, Var, mklist
+from ..errors import BKError, EvoltError, Related
+from ..syntax.terms import CONS, NIL, Atom, Num, Pos, Struct, Term, Var, mklist
 from .tolerance import Tolerance
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -225,10 +225,6 @@ class _Compiled:
     slot_of: Mapping[str, int]
     pos: Pos | None
     indicator: str
-
-
-def _split_clause(clause: Any) -> tuple[Term, Term]:
-    return clause.head, clause.body
 
 
 def _clause_vars(terms: tuple[Term, ...]) -> list[Var]:
@@ -348,7 +344,7 @@ def _type_error(expected: str, culprit: Any) -> _EvalError:
 
 def _text(term: Any) -> str:
     try:
-        from .printer import term_to_text
+        from ..syntax.printer import term_to_text
     except ImportError:  # pragma: no cover - the printer ships with the package
         return repr(term)
     if not isinstance(term, (Atom, Num, Var, Struct)):
@@ -1251,7 +1247,7 @@ class Engine:
         self, bk: "BackgroundKnowledge", tol: Tolerance = Tolerance(), max_steps: int = 100_000, compile: bool = True
     ) -> None:
         self.bk = bk
-        self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.compile)
+        self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.knowledge.compile)
         self.tol = tol
         self.max_steps = max_steps
         self.types = getattr(bk, "types", None)

@@ -22,19 +22,16 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Sequence
 
-from rich.console import Console
-from rich.table import Table
-
-from .engine import Context, Engine
-from .errors import UsageError
+from ..knowledge.engine import Context, Engine
+from ..errors import UsageError
 from .learn import LearnOptions, candidate_head, prepare
-from .pipeline.effects import effects
-from .pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
-from .pipeline.occurrences import Skipped, pair_actions
-from .pipeline.refinement import Evolving, final_hypotheses, refine
-from .pipeline.transitions import transitions
-from .printer import format_number, term_to_text
-from .theory import Candidate, candidate_text, constant_value, feature_text
+from ..pipeline.effects import effects
+from ..pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
+from ..pipeline.occurrences import Skipped, pair_actions
+from ..pipeline.refinement import Evolving, final_hypotheses, refine
+from ..pipeline.transitions import transitions
+from ..syntax.printer import format_number, term_to_text
+from ..theory.model import Candidate, candidate_text, constant_value, feature_text
 
 
 @dataclass(frozen=True)
@@ -173,40 +170,3 @@ def _append(story: Explanation, occ: OccurrenceStory, limit: int | None) -> None
 
 def explanation_to_json(story: Explanation) -> str:
     return json.dumps(asdict(story), indent=2, sort_keys=True) + "\n"
-
-
-def render_explanation(story: Explanation, console: Console) -> None:
-    console.print(
-        f"[bold]{story.action}[/bold]({', '.join(f'P{i}:{t}' for i, t in enumerate(story.params, 1))})"
-        f"  refine={story.refine}  seen={story.seen} used={story.used} skipped={story.skipped}"
-    )
-    for occ in story.occurrences:
-        console.rule(f"t = {occ.time}  (episode {occ.episode}, {occ.where})", align="left")
-        if occ.skipped:
-            console.print(f"  [yellow]skipped[/yellow]: {occ.skipped}")
-            continue
-        if occ.changes:
-            table = Table(show_header=True, box=None, padding=(0, 2))
-            for col in ("feature", "before", "after"):
-                table.add_column(col)
-            for row in occ.changes:
-                table.add_row(*row)
-            console.print(table)
-        for label, items in (("appeared", occ.appeared), ("disappeared", occ.disappeared)):
-            if items:
-                console.print(f"  {label}: {', '.join(items)}", markup=False)
-        if not (occ.changes or occ.appeared or occ.disappeared):
-            console.print("  no effect")
-        for text in occ.proved:
-            console.print(f"  [green]proved[/green]  {text}", highlight=False)
-        for e in occ.eliminated:
-            console.print(f"  [red]eliminated[/red]  {e.candidate}  [dim]({e.reason})[/dim]", highlight=False)
-    console.rule("summary", align="left")
-    if story.shown < story.seen:
-        console.print(f"  showed {story.shown} of {story.seen} occurrences (--limit)")
-    console.print(f"  eliminated: {story.eliminated_total} candidate(s)")
-    if story.surviving:
-        for text in story.surviving:
-            console.print(f"  [bold green]survives[/bold green]  {text}", highlight=False)
-    else:
-        console.print("  no candidate survives")

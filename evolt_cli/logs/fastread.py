@@ -2,9 +2,9 @@
 
 Lark reads a log at well under 1 MB/s; robot logs are tens of megabytes of
 one very regular shape.  This module recognises that shape with regular
-expressions and builds :class:`~evolt_cli.data.Snapshot`,
-:class:`~evolt_cli.data.ActionFact` and episode markers directly, without a
-parse tree and without a :class:`~evolt_cli.terms.Term` per token.
+expressions and builds :class:`~evolt_cli.logs.read.Snapshot`,
+:class:`~evolt_cli.logs.read.ActionFact` and episode markers directly, without a
+parse tree and without a :class:`~evolt_cli.syntax.terms.Term` per token.
 
 The Lark grammar stays the single source of truth.  The fast path accepts a
 fact only when it is sure the fact reads (and validates) without any problem;
@@ -32,7 +32,7 @@ Why the merge is exact:
   and the error limit then behave exactly as they always did.
 
 What the fast path builds differs from Lark's result in one invisible way:
-the terms inside a :class:`~evolt_cli.types.Value` carry no source position
+the terms inside a :class:`~evolt_cli.knowledge.types.Value` carry no source position
 (``pos`` is ``None``) and equal values are shared.  Positions are excluded
 from term equality and nothing reads the position of a data value; the
 positions that are reported -- of snapshots, actions and entries -- are
@@ -57,13 +57,13 @@ import functools
 import re
 from typing import TYPE_CHECKING, Any
 
-from .parser import parse_text_collect
-from .printer import term_to_text
-from .terms import NIL, Atom, Num, Pos, Struct, Term
-from .types import Value
+from ..syntax.parser import parse_text_collect
+from ..syntax.printer import term_to_text
+from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
+from ..knowledge.types import Value
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .data import _Reader
+    from .read import _Reader
 
 __all__ = ["read_text", "read_text_lark"]
 
@@ -346,7 +346,7 @@ class _Fast:
         ``gaps``: ``(index_in_facts, start, stop, stop_line, stop_col)`` for
         every stretch of text Lark must read.
         """
-        from .data import ActionFact, Entry, Snapshot
+        from .read import ActionFact, Entry, Snapshot
 
         make_entry = _builder(Entry)
         make_snapshot = _builder(Snapshot)
@@ -541,7 +541,7 @@ def read_text(reader: "_Reader", text: str, path: str) -> None:
 
 
 def _commit(reader: "_Reader", text: str, facts: list, gaps: list, clauses) -> None:
-    from .data import ActionFact, Snapshot
+    from .read import ActionFact, Snapshot
 
     snapshots = reader.snapshots
     actions = reader.actions
@@ -592,8 +592,8 @@ def read_file(path: str) -> list:
     The entry point ``make bench`` times: the same work ``evolt learn`` does
     to read a log, without the learning.
     """
-    from .bk import load_bk
-    from .data import _Reader
+    from ..knowledge.bk import load_bk
+    from .read import _Reader
 
     reader = _Reader(load_bk([]).types)
     reader.read_file(path)

@@ -3,7 +3,7 @@
 The learner proves the same few candidate relations on every transition of a
 long log, and most of them are a line of arithmetic: ``add_to(X:num, Y:num,
 Z:num) :- Z =:= X + Y``.  Running such a body through the SLD machine of
-:mod:`evolt_cli.engine` means building goal terms, pushing frames and
+:mod:`evolt_cli.knowledge.engine` means building goal terms, pushing frames and
 dereferencing variables on every proof.  This module translates a clause, once,
 into Python closures that do only the arithmetic.
 
@@ -75,7 +75,7 @@ from .engine import (
     _Slot,
     _StepLimit,
 )
-from .terms import Atom, Num, Struct, Var
+from ..syntax.terms import Atom, Num, Struct, Var
 
 if TYPE_CHECKING:  # pragma: no cover
     from .engine import Context, Engine

@@ -17,9 +17,9 @@ from __future__ import annotations
 import multiprocessing
 from dataclasses import replace
 
-from .bk import BackgroundKnowledge
-from .data import Log
-from .pipeline.refinement import merge
+from ..knowledge.bk import BackgroundKnowledge
+from ..logs.read import Log
+from ..pipeline.refinement import merge
 
 
 def _learn_part(log: Log, bk: BackgroundKnowledge, options, episodes: tuple[str, ...], conn) -> None:

@@ -1,0 +1,1 @@
+"""The commands above the pipeline: learn, check, diff, explain."""

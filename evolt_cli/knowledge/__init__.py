@@ -1,0 +1,1 @@
+"""Background knowledge: types, tolerance, loading BK, the interpreter and the compiler."""

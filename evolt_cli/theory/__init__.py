@@ -1,0 +1,1 @@
+"""Theory files (SPEC 7): the model, the Prolog writer and reader, JSON."""
