@@ -10,6 +10,8 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
+from evolt_cli.cli.render import render_diff as render
+
 from evolt_cli.commands.diff import (
     ActionDiff,
     Change,
@@ -20,7 +22,6 @@ from evolt_cli.commands.diff import (
     diff_files,
     diff_theories,
     diff_to_json,
-    render,
     report_lines,
     to_text,
 )
@@ -431,7 +432,7 @@ def test_the_report_in_the_ci_docs_is_what_the_code_prints():
 
 
 def test_render_text_gives_rich_text_lines(full):
-    from evolt_cli.commands.diff import render_text
+    from evolt_cli.cli.render import render_text
 
     lines = render_text(full)
     assert "".join(t.plain + "\n" for t in lines) == to_text(full)
