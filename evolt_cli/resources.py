@@ -1,8 +1,9 @@
-"""Where the grammar and the standard background knowledge live.
+"""Where the grammar, the standard background knowledge and the examples live.
 
 In an installed wheel they are package data (``evolt_cli/grammar/``,
-``evolt_cli/bk/``, mapped there at build time); in a source checkout they are
-the top-level ``grammar/`` and ``bk/`` folders.  Both layouts must work, so
+``evolt_cli/bk/``, ``evolt_cli/data/``, mapped there at build time); in a
+source checkout they are the top-level ``grammar/``, ``bk/`` and ``data/``
+folders.  Both layouts must work, so
 every lookup tries the package first and the checkout second.
 """
 
@@ -26,3 +27,11 @@ def resource_path(folder: str, name: str) -> Path:
     if packaged.is_file():
         return Path(str(packaged))
     return _CHECKOUT / folder / name
+
+
+def resource_folder(folder: str) -> Path:
+    """A filesystem path to a shipped folder (``data`` for the examples, ``bk``)."""
+    packaged = files(PACKAGE) / folder
+    if packaged.is_dir():
+        return Path(str(packaged))
+    return _CHECKOUT / folder

@@ -1,74 +1,99 @@
-"""Rich rendering of reports (diff, explain): the CLI's view of them.
+"""Rich rendering of reports (diff, explain, bk): the CLI's view of them.
 
-The commands build plain data (styled line segments, explanation records);
-this module turns them into rich renderables.  Text from data is appended as
-``Text`` segments, never as markup, so brackets in candidates are shown as
-they are.
+The commands build plain data (styled line segments, explanation records,
+the loaded background knowledge); this module turns them into lines of
+:class:`rich.text.Text`.  Text from data is appended as ``Text`` segments,
+never parsed as markup or emoji codes, so ``['C' = 2]`` and
+``states.pl:100:23`` are shown as they are.  Every line is printed with
+``soft_wrap=True``: a terminal wraps long lines, a pipe receives them whole
+-- no table or rule is cut to the console width, and no location is
+shortened with an ellipsis.
 """
 
 from __future__ import annotations
 
+from typing import Iterable
+
 from rich.console import Console
-from rich.table import Table
 from rich.text import Text
 
 from ..commands.diff import TheoryDiff, report_lines
 from ..commands.explain import Explanation
 
 
-def render_text(diff: TheoryDiff) -> tuple[Text, ...]:
-    """The report as rich :class:`~rich.text.Text` lines.
+def _line(*segments: tuple[str, str | None]) -> Text:
+    text = Text()
+    for segment, style in segments:
+        text.append(segment, style=style or None)
+    return text
 
-    Built with styles, never as markup, so brackets in candidates
-    (``['C' = 2]``, ``[P1:dist]``) are shown as they are.
-    """
-    out = []
-    for line in report_lines(diff):
-        text = Text()
-        for segment, style in line:
-            text.append(segment, style=style or None)
-        out.append(text)
-    return tuple(out)
+
+def _print(console: Console, lines: Iterable[Text]) -> None:
+    for text in lines:
+        console.print(text, markup=False, emoji=False, highlight=False, soft_wrap=True)
+
+
+# -- diff ----------------------------------------------------------------------------
+
+
+def render_text(diff: TheoryDiff) -> tuple[Text, ...]:
+    """The report as rich :class:`~rich.text.Text` lines (styles, never markup)."""
+    return tuple(_line(*line) for line in report_lines(diff))
 
 
 def render_diff(diff: TheoryDiff, console: Console) -> None:
-    """Print the coloured report into ``console`` (the only place this module prints)."""
-    for text in render_text(diff):
-        console.print(text, highlight=False, soft_wrap=True)
+    """Print the coloured report into ``console``."""
+    _print(console, render_text(diff))
+
+
+# -- explain -------------------------------------------------------------------------
+
+
+def _columns(rows: list[tuple[str, ...]], indent: str = "  ") -> list[str]:
+    """Rows padded to aligned columns (no width limit, nothing cut)."""
+    widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
+    return [indent + "  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
+
+
+def explanation_lines(story: Explanation) -> list[Text]:
+    params = ", ".join(f"P{i}:{t}" for i, t in enumerate(story.params, 1))
+    out = [_line((f"{story.action}({params})", "bold"),
+                 (f"  refine={story.refine}  seen={story.seen} used={story.used} skipped={story.skipped}", None))]
+    for occ in story.occurrences:
+        out.append(_line((f"-- t = {occ.time}  (episode {occ.episode}, {occ.where})", "cyan")))
+        if occ.skipped:
+            out.append(_line(("  skipped", "yellow"), (f": {occ.skipped}", None)))
+            continue
+        if occ.changes:
+            out += [_line((row, None)) for row in _columns([("feature", "before", "after"), *occ.changes])]
+        for label, items in (("appeared", occ.appeared), ("disappeared", occ.disappeared)):
+            if items:
+                out.append(_line((f"  {label}: {', '.join(items)}", None)))
+        if not (occ.changes or occ.appeared or occ.disappeared):
+            out.append(_line(("  no effect", None)))
+        out += [_line(("  proved", "green"), (f"  {text}", None)) for text in occ.proved]
+        out += [_line(("  eliminated", "red"), (f"  {e.candidate}", None), (f"  ({e.reason})", "dim"))
+                for e in occ.eliminated]
+    out.append(_line(("-- summary", "cyan")))
+    if story.shown < story.seen:
+        left = story.seen - story.shown
+        out.append(_line((f"  showed {story.shown} of {story.seen} occurrences; {left} not shown "
+                          f"(--limit N shows more, --limit 0 all)", "yellow")))
+    out.append(_line((f"  eliminated: {story.eliminated_total} candidate(s)", None)))
+    if story.surviving:
+        out += [_line(("  survives", "bold green"), (f"  {text}", None)) for text in story.surviving]
+    else:
+        out.append(_line(("  no candidate survives", None)))
+    return out
 
 
 def render_explanation(story: Explanation, console: Console) -> None:
-    console.print(
-        f"[bold]{story.action}[/bold]({', '.join(f'P{i}:{t}' for i, t in enumerate(story.params, 1))})"
-        f"  refine={story.refine}  seen={story.seen} used={story.used} skipped={story.skipped}"
-    )
-    for occ in story.occurrences:
-        console.rule(f"t = {occ.time}  (episode {occ.episode}, {occ.where})", align="left")
-        if occ.skipped:
-            console.print(f"  [yellow]skipped[/yellow]: {occ.skipped}")
-            continue
-        if occ.changes:
-            table = Table(show_header=True, box=None, padding=(0, 2))
-            for col in ("feature", "before", "after"):
-                table.add_column(col)
-            for row in occ.changes:
-                table.add_row(*row)
-            console.print(table)
-        for label, items in (("appeared", occ.appeared), ("disappeared", occ.disappeared)):
-            if items:
-                console.print(f"  {label}: {', '.join(items)}", markup=False)
-        if not (occ.changes or occ.appeared or occ.disappeared):
-            console.print("  no effect")
-        for text in occ.proved:
-            console.print(f"  [green]proved[/green]  {text}", highlight=False)
-        for e in occ.eliminated:
-            console.print(f"  [red]eliminated[/red]  {e.candidate}  [dim]({e.reason})[/dim]", highlight=False)
-    console.rule("summary", align="left")
-    if story.shown < story.seen:
-        console.print(f"  showed {story.shown} of {story.seen} occurrences (--limit)")
-    console.print(f"  eliminated: {story.eliminated_total} candidate(s)")
-    if story.surviving:
-        for text in story.surviving:
-            console.print(f"  [bold green]survives[/bold green]  {text}", highlight=False)
-    else:
-        console.print("  no candidate survives")
+    _print(console, explanation_lines(story))
+
+
+# -- bk ------------------------------------------------------------------------------
+
+
+def render_lines(lines: Iterable[tuple[tuple[str, str | None], ...]], console: Console) -> None:
+    """Print plain styled lines (``(text, style)`` segments) built by a command."""
+    _print(console, (_line(*segments) for segments in lines))

@@ -1,22 +1,63 @@
-"""``evolt check``: parse and validate everything, report every error.
+"""``evolt check``: parse and validate everything, report every error, warn
+about what ``evolt learn`` would silently ignore.
 
 Background knowledge is loaded first (its type declarations are needed to
 validate the data).  If it has errors, they are kept and the data is still
 checked against the standard knowledge alone, so one run shows the problems
 of every file.
+
+When everything parses, :func:`lint` looks at the loaded knowledge and the
+log for mistakes that are not errors but make a relation silently useless:
+
+* a body calls a predicate that is defined nowhere (nor a built-in): the
+  call can only fail, so the relation never holds;
+* a predicate whose every head argument is typed, but of arity 4 or more:
+  only arity 2 and 3 are candidate relations (arity 1 is a condition
+  relation, kept for conditions);
+* a predicate of arity 2 or 3 with some typed and some untyped head
+  arguments: one untyped argument makes it a helper, never a candidate;
+* an untyped number in the log (read as ``num``) where the same feature is
+  typed elsewhere (so it looks changed), or an untyped action parameter while
+  candidate relations declare subtypes of ``num`` (``dist``, ``angle``) that
+  then never apply: writing the value typed would change the theory.
+
+:func:`bk_given_as_log` rewrites the errors of a log file that is really
+background knowledge (its "unexpected fact" errors, and what follows from
+them) into one error with the fix: give the file after ``--bk``.
 """
 
 from __future__ import annotations
 
-from typing import Sequence
+from dataclasses import dataclass, field
+from typing import Iterable, Sequence
 
-from ..knowledge.bk import load_bk
+from ..errors import ErrorList, EvoltError, UsageError, flatten
+from ..knowledge.bk import BackgroundKnowledge, load_bk
+from ..knowledge.engine import BUILTIN_PREDICATES
 from ..logs.read import read_logs
-from ..errors import ErrorList, EvoltError, flatten
+from ..syntax.parser import parse_text_collect, read_source
+from ..syntax.terms import Atom, Num, Struct, Term, is_typed, list_items
+
+
+class Warning_(EvoltError):
+    """Something that is allowed but almost certainly not meant."""
+
+    kind = "warning"
+
+
+@dataclass
+class CheckReport:
+    summary: str
+    warnings: list[EvoltError] = field(default_factory=list)
 
 
 def check_inputs(files: Sequence[str], bk_files: Sequence[str], use_std: bool = True) -> str:
     """A one-line summary when all is well; raises every error otherwise."""
+    return check_all(files, bk_files, use_std).summary
+
+
+def check_all(files: Sequence[str], bk_files: Sequence[str], use_std: bool = True) -> CheckReport:
+    """Validate every file; the summary and the warnings of :func:`lint`."""
     errors: list[EvoltError] = []
     try:
         bk = load_bk(list(bk_files), use_std=use_std)
@@ -29,12 +70,205 @@ def check_inputs(files: Sequence[str], bk_files: Sequence[str], use_std: bool = 
     except EvoltError as err:
         errors.extend(flatten(err))
     if errors:
+        errors = bk_given_as_log(errors, files)
         raise errors[0] if len(errors) == 1 else ErrorList(errors)
     assert log is not None
     snapshots = sum(len(s) for s in log.snapshots.values())
     episodes = len(log.snapshots)
     relations = len(bk.candidates)
-    return (
+    summary = (
         f"ok: {len(files)} log file(s), {snapshots} snapshots in {episodes} episode(s), "
         f"{len(log.actions)} actions; {len(bk.files)} bk file(s), {relations} candidate relations"
     )
+    return CheckReport(summary, lint(bk, files))
+
+
+# -- the background knowledge ---------------------------------------------------------
+
+_CONTROL = {(",", 2), (";", 2), ("->", 2), ("*->", 2), ("\\+", 1), ("call", 1)}
+
+
+def _goals(body: Term) -> Iterable[Term]:
+    """The goals a body calls, through the control constructs."""
+    if isinstance(body, Struct) and (body.name, len(body.args)) in _CONTROL:
+        for arg in body.args:
+            yield from _goals(arg)
+    elif isinstance(body, (Atom, Struct)):
+        yield body
+
+
+def _indicator(goal: Term) -> tuple[str, int]:
+    if isinstance(goal, Atom):
+        return goal.name, 0
+    assert isinstance(goal, Struct)
+    return goal.name, len(goal.args)
+
+
+def _closest(name: str, arity: int, known: Iterable[tuple[str, int]]) -> str | None:
+    import difflib
+
+    names = sorted({n for n, a in known if a == arity})
+    found = difflib.get_close_matches(name, names, n=1)
+    return f"{found[0]}/{arity}" if found else None
+
+
+def lint_bk(bk: BackgroundKnowledge) -> list[EvoltError]:
+    """Warnings about predicates that can never take part (module docs)."""
+    out: list[EvoltError] = []
+    defined = set(bk.predicates) | set(BUILTIN_PREDICATES)
+    for (name, arity), clauses in sorted(bk.predicates.items()):
+        for clause in clauses:
+            for goal in _goals(clause.body):
+                key = _indicator(goal)
+                if key in defined:
+                    continue
+                guess = _closest(key[0], key[1], defined)
+                hint = f"did you mean {guess}? " if guess else ""
+                out.append(Warning_(
+                    f"{name}/{arity} calls {key[0]}/{key[1]}, which is defined nowhere: this call always fails",
+                    goal.pos or clause.pos,
+                    hint + "define it in a --bk file (or check the spelling and the number of arguments)",
+                ))
+        heads = [c.head for c in clauses if isinstance(c.head, Struct)]
+        if not heads or (name, arity) in bk.candidates:
+            continue
+        typed = [[is_typed(a) for a in h.args] for h in heads]
+        if arity >= 4 and all(all(row) for row in typed):
+            out.append(Warning_(
+                f"{name}/{arity} is typed like a candidate relation, but has {arity} arguments: it is never a candidate",
+                clauses[0].pos,
+                "candidate relations have 2 arguments (before, after) or 3 (before, parameter, after); "
+                "read other features with pre/2 and parameters with param/2",
+            ))
+        elif arity in (2, 3) and any(any(row) for row in typed):
+            for clause, row in zip(clauses, typed):
+                if not all(row):
+                    i = row.index(False) + 1
+                    out.append(Warning_(
+                        f"argument {i} of {name}/{arity} has no type: {name}/{arity} is a helper, never a candidate",
+                        clause.head.args[i - 1].pos or clause.pos,  # type: ignore[union-attr]
+                        "type every head argument of every clause (X:num) to make it a candidate relation",
+                    ))
+                    break
+    return out
+
+
+# -- untyped values in the log -----------------------------------------------------------
+
+
+def _num_subtypes(bk: BackgroundKnowledge) -> dict[str, list[str]]:
+    """Declared head types that an untyped number (num) does not match -> relations."""
+    out: dict[str, list[str]] = {}
+    ts = bk.types
+    for (name, arity), relation in sorted(bk.candidates.items()):
+        for row in relation.head_types:
+            for declared in row:
+                if ts.matches("num", declared):
+                    continue
+                if ts.is_type(declared) and "num" in ts.ancestors(declared):
+                    rel = f"{name}/{arity}"
+                    if rel not in out.setdefault(declared, []):
+                        out[declared].append(rel)
+    return out
+
+
+def _components(clause: Term) -> Iterable[tuple[str, Term]]:
+    """``(what, component)`` for every component of a log fact (keys included)."""
+    if not isinstance(clause, Struct):
+        return
+    if clause.name == "state_spec" and len(clause.args) == 2:
+        for entry in list_items(clause.args[1]) or ():
+            items = list_items(entry) or ()
+            if items and isinstance(items[0], Atom):
+                for i, comp in enumerate(items[1:], 1):
+                    yield f"component {i} of {items[0].name}", comp
+    elif clause.name == "action" and len(clause.args) == 3 and isinstance(clause.args[0], Atom):
+        for i, param in enumerate(list_items(clause.args[2]) or (), 1):
+            yield f"parameter {i} of {clause.args[0].name}", param
+
+
+def lint_log(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltError]:
+    """Untyped numbers that make a difference: one warning per feature or parameter.
+
+    * written typed elsewhere (``90:angle`` here, ``90`` there): the untyped
+      one is a ``num``, a value of another type, so the feature looks changed;
+    * an action parameter always untyped while candidate relations declare
+      subtypes of ``num`` (``dist``, ``angle``): those relations never apply
+      to it (features are left alone: an untyped counter is common and fine).
+    """
+    subtypes = _num_subtypes(bk)
+    untyped: dict[str, Num] = {}
+    typed: dict[str, str] = {}
+    for path in files:
+        try:
+            clauses, _ = parse_text_collect(read_source(path), path)
+        except EvoltError:
+            continue
+        for clause in clauses:
+            for what, comp in _components(clause):
+                if isinstance(comp, Num):
+                    untyped.setdefault(what, comp)
+                elif is_typed(comp) and isinstance(comp.args[1], Atom):  # type: ignore[union-attr]
+                    typed.setdefault(what, comp.args[1].name)  # type: ignore[union-attr]
+    out: list[EvoltError] = []
+    offered = "; ".join(f"{t}: {', '.join(rels[:3])}{', ...' if len(rels) > 3 else ''}"
+                        for t, rels in sorted(subtypes.items()))
+    for what, number in untyped.items():
+        if what in typed and bk.types.resolve(typed[what]) != "num":
+            out.append(Warning_(
+                f"the {what} is written untyped here ({number.value}, a num) and typed "
+                f"{typed[what]} elsewhere: values of different types differ, so it looks changed",
+                number.pos,
+                f"write every value of it typed: {number.value}:{typed[what]}",
+            ))
+        elif what not in typed and subtypes and what.startswith("parameter"):
+            out.append(Warning_(
+                f"the {what} is written untyped ({number.value}), so it is a num: relations declared for "
+                f"subtypes of num never apply to it ({offered})",
+                number.pos,
+                f"if it is one of those, write it typed, e.g. {number.value}:{sorted(subtypes)[0]}",
+            ))
+    return out
+
+
+def lint(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltError]:
+    return lint_bk(bk) + lint_log(bk, files)
+
+
+# -- background knowledge given as a log -------------------------------------------------
+
+
+def _holds_clauses(path: str) -> bool:
+    """True when ``path`` parses and holds at least one rule or declaration."""
+    try:
+        clauses, errors = parse_text_collect(read_source(path), path)
+    except EvoltError:
+        return False
+    if errors or not clauses:
+        return False
+    log_facts = {("state_spec", 2), ("state", 2), ("action", 3), ("episode", 1)}
+    rules = [c for c in clauses if isinstance(c, Struct) and c.name == ":-" and len(c.args) == 2]
+    other = [c for c in clauses if isinstance(c, (Atom, Struct)) and _indicator(c) not in log_facts]
+    return bool(rules) or len(other) > len(clauses) // 2
+
+
+def bk_given_as_log(errors: list[EvoltError], files: Sequence[str]) -> list[EvoltError]:
+    """Replace the errors of log files that are really background knowledge by one each."""
+    suspects = {
+        e.pos.file for e in errors
+        if e.pos is not None and e.message.startswith("unexpected fact") and e.pos.file in set(files)
+    }
+    bk_files = {f for f in suspects if _holds_clauses(f)}
+    if not bk_files:
+        return errors
+    out: list[EvoltError] = []
+    for f in sorted(bk_files):
+        first = next(e for e in errors if e.pos is not None and e.pos.file == f)
+        out.append(UsageError(
+            f"{f} holds clauses, not log facts: it is background knowledge given as a log",
+            first.pos,
+            f"give it after --bk: --bk {f}",
+        ))
+    out += [e for e in errors if not (e.pos is not None and e.pos.file in bk_files)]
+    return out
+

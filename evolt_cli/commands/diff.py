@@ -4,8 +4,13 @@ A theory lives in git and is re-learned in CI; ``git diff`` shows bytes, this
 module shows meaning.  Both files are read into the model of
 :mod:`evolt_cli.theory.model`, so comments, layout and the order of facts, features
 and candidates cannot make a difference: they are gone before the comparison
-starts.  The header lines (inputs, bk, refine, tolerance) are comments too and
-are not compared; what they influence shows up in the facts.
+starts.  The header lines (inputs, bk, refine, tolerance) are not compared;
+what they influence shows up in the facts -- but when the learning options
+(refine, min-support, atol, rtol, max-steps) differ, the report says so in a
+note, since a changed option explains a changed meaning.  With
+``ignore_counts`` (``--ignore-counts``) the occurrence counts (``used``,
+``seen``, the numbers of ``effect_support``) are not compared, so adding logs
+alone is no difference.
 
 The comparison, per action name:
 
@@ -62,6 +67,10 @@ end; every key is always present)::
       "equal": false,
       "actions_added": ["wait"],             # names, sorted
       "actions_removed": [],
+      "ignore_counts": false,                # --ignore-counts: used/seen/support numbers not compared
+      "settings": [                          # header options that differ (never part of "equal")
+        {"name": "refine", "old": "intersect", "new": "changed"}
+      ],
       "actions": [                           # actions in both that differ, by name
         {
           "name": "move_forward",
@@ -207,6 +216,15 @@ class ActionDiff:
 
 
 @dataclass(frozen=True, slots=True)
+class SettingChange:
+    """A learning option recorded in the headers that differs (informative only)."""
+
+    name: str  # refine, min-support, atol, rtol, max-steps
+    old: object
+    new: object
+
+
+@dataclass(frozen=True, slots=True)
 class TheoryDiff:
     """The semantic difference between two theories."""
 
@@ -216,6 +234,8 @@ class TheoryDiff:
     tolerance: Tolerance = field(default_factory=Tolerance)
     old: str = "old"
     new: str = "new"
+    settings: tuple[SettingChange, ...] = ()  # header options that differ; never part of ``equal``
+    ignore_counts: bool = False
 
     @property
     def equal(self) -> bool:
@@ -300,13 +320,14 @@ def _set_diff(old: Iterable[Term], new: Iterable[Term]) -> SetDiff:
     return SetDiff(tuple(sorted(news - olds)), tuple(sorted(olds - news)))
 
 
-def _support(old: ActionTheory, new: ActionTheory) -> tuple[SupportChange, ...]:
+def _support(old: ActionTheory, new: ActionTheory, ignore_counts: bool = False) -> tuple[SupportChange, ...]:
     olds = {feature_text(f): (c, u) for f, c, u in old.support}
     news = {feature_text(f): (c, u) for f, c, u in new.support}
+    differ = (lambda a, b: (a is None) != (b is None)) if ignore_counts else (lambda a, b: a != b)
     return tuple(
         SupportChange(f, olds.get(f), news.get(f))
         for f in sorted(olds.keys() | news.keys())
-        if olds.get(f) != news.get(f)
+        if differ(olds.get(f), news.get(f))
     )
 
 
@@ -314,30 +335,56 @@ def _change(old: object, new: object) -> Change | None:
     return None if old == new else Change(old, new)
 
 
-def diff_actions(old: ActionTheory, new: ActionTheory, tol: Tolerance = Tolerance()) -> ActionDiff:
-    """Everything that differs between two theories of the same action."""
+def diff_actions(
+    old: ActionTheory, new: ActionTheory, tol: Tolerance = Tolerance(), ignore_counts: bool = False
+) -> ActionDiff:
+    """Everything that differs between two theories of the same action.
+
+    ``ignore_counts``: ``used``/``seen`` and the numbers of ``effect_support``
+    are not compared (only whether a feature has support at all), so adding
+    logs alone is no difference.
+    """
     return ActionDiff(
         name=new.name,
         params=_change(tuple(old.params), tuple(new.params)),
-        used=_change(old.used, new.used),
-        seen=_change(old.seen, new.seen),
+        used=None if ignore_counts else _change(old.used, new.used),
+        seen=None if ignore_counts else _change(old.seen, new.seen),
         relations=_relations(old, new, tol),
         preserves=_set_diff(old.preserves, new.preserves),
         changes=_set_diff(old.changes, new.changes),
         adds=_set_diff(old.adds, new.adds),
         deletes=_set_diff(old.deletes, new.deletes),
-        support=_support(old, new),
+        support=_support(old, new, ignore_counts),
     )
 
 
+_SETTINGS = (("refine", "refine"), ("min-support", "min_support"), ("atol", "atol"), ("rtol", "rtol"),
+             ("max-steps", "max_steps"))
+
+
+def settings_changes(old: Theory, new: Theory) -> tuple[SettingChange, ...]:
+    """The learning options of the two headers that differ (absent ones are skipped)."""
+    out = []
+    for label, attr in _SETTINGS:
+        a, b = getattr(old, attr, None), getattr(new, attr, None)
+        if a is not None and b is not None and a != b:
+            out.append(SettingChange(label, a, b))
+    return tuple(out)
+
+
 def diff_theories(
-    old: Theory, new: Theory, tol: Tolerance = Tolerance(), old_label: str = "old", new_label: str = "new"
+    old: Theory,
+    new: Theory,
+    tol: Tolerance = Tolerance(),
+    old_label: str = "old",
+    new_label: str = "new",
+    ignore_counts: bool = False,
 ) -> TheoryDiff:
     """The semantic difference between ``old`` and ``new`` (module docs)."""
     olds = {a.name: a for a in old.actions}
     news = {a.name: a for a in new.actions}
     common = sorted(olds.keys() & news.keys())
-    diffs = (diff_actions(olds[name], news[name], tol) for name in common)
+    diffs = (diff_actions(olds[name], news[name], tol, ignore_counts) for name in common)
     return TheoryDiff(
         actions_added=tuple(sorted(news.keys() - olds.keys())),
         actions_removed=tuple(sorted(olds.keys() - news.keys())),
@@ -345,16 +392,21 @@ def diff_theories(
         tolerance=tol,
         old=old_label,
         new=new_label,
+        settings=settings_changes(old, new),
+        ignore_counts=ignore_counts,
     )
 
 
 def diff_files(
-    old_path: str | os.PathLike[str], new_path: str | os.PathLike[str], tol: Tolerance = Tolerance()
+    old_path: str | os.PathLike[str],
+    new_path: str | os.PathLike[str],
+    tol: Tolerance = Tolerance(),
+    ignore_counts: bool = False,
 ) -> TheoryDiff:
-    """Read two theory files and compare them; read errors propagate as ``EvoltError``."""
+    """Read two theory files (Prolog or JSON) and compare them; read errors propagate."""
     old = read_theory_file(old_path)
     new = read_theory_file(new_path)
-    return diff_theories(old, new, tol, str(old_path), str(new_path))
+    return diff_theories(old, new, tol, str(old_path), str(new_path), ignore_counts)
 
 
 # --------------------------------------------------------------------------
@@ -417,6 +469,8 @@ def diff_to_json(diff: TheoryDiff) -> str:
         "actions_added": list(diff.actions_added),
         "actions_removed": list(diff.actions_removed),
         "actions": [_action_json(a) for a in diff.actions],
+        "ignore_counts": diff.ignore_counts,
+        "settings": [{"name": c.name, "old": c.old, "new": c.new} for c in diff.settings],
     }
     return json.dumps(document, sort_keys=True, indent=2, allow_nan=False) + "\n"
 
@@ -495,6 +549,8 @@ def _summary(diff: TheoryDiff) -> Line:
 def report_lines(diff: TheoryDiff) -> tuple[Line, ...]:
     """The report as styled lines: each a tuple of ``(text, rich style)`` segments."""
     lines: list[Line] = [((f"--- {diff.old}", REMOVED),), ((f"+++ {diff.new}", ADDED),)]
+    for c in diff.settings:
+        lines.append(((f"note: learned with other options: {c.name} {_num(c.old)} -> {_num(c.new)}", DIM),))
     for d in diff.actions:
         lines += _action_lines(d)
     lines += [((f"+ action {name}", ADDED),) for name in diff.actions_added]

@@ -1,0 +1,171 @@
+"""``evolt bk`` and ``evolt example``: looking around before learning.
+
+``bk`` loads the background knowledge exactly as ``learn`` would and lists
+it in three groups -- candidate relations (typed, arity 2 or 3: the
+hypothesis space), condition relations (typed, arity 1) and helpers
+(everything else) -- each with its declared types, where it is defined and
+its first clause; the types, classes and keys come first.
+
+``example NAME DIR`` unpacks a shipped example (``data/NAME``: the logs, the
+expected theories, ``options.txt``) and the background knowledge files its
+options name, keeping the checkout's layout (``DIR/data/NAME/...``,
+``DIR/bk/...``), so every ``Example:`` of ``evolt --help`` runs in ``DIR``
+after ``pip install evolt``.  Files that exist with other content are kept
+unless ``--force``.
+"""
+
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+
+import click
+
+from ..errors import UsageError
+from .options import bk_options, handles_errors
+from .output import say, stderr_console, stdout_console
+
+
+@click.command(name="bk")
+@bk_options
+@handles_errors
+def bk_command(bk_files, no_std) -> None:
+    """List the relations of the loaded background knowledge.
+
+    Candidate relations (typed heads, arity 2 or 3), condition relations
+    (typed, arity 1) and helpers, each with its types, its place and its
+    first clause.
+
+    \b
+    Example:
+      evolt bk --bk bk/robot.pl
+      evolt bk --no-std --bk bk/robot.pl
+    """
+    from ..knowledge.bk import load_bk
+    from .render import render_lines
+
+    bk = load_bk(list(bk_files), use_std=not no_std)
+    render_lines(bk_listing(bk), stdout_console())
+
+
+def _clause_text(clause) -> str:
+    from ..syntax.printer import term_to_text
+    from ..syntax.terms import Atom, Struct
+
+    if isinstance(clause.body, Atom) and clause.body.name == "true":
+        return term_to_text(clause.head) + "."
+    return term_to_text(Struct(":-", (clause.head, clause.body))) + "."
+
+
+def _declared(head) -> str:
+    from ..syntax.printer import term_to_text
+    from ..syntax.terms import is_typed
+
+    return ", ".join(term_to_text(a.args[1]) if is_typed(a) else "?" for a in getattr(head, "args", ()))
+
+
+def bk_listing(bk) -> list[tuple[tuple[str, str | None], ...]]:
+    """The listing as styled lines (see :func:`evolt_cli.cli.render.render_lines`)."""
+    from ..syntax.terms import is_typed
+
+    lines: list[tuple[tuple[str, str | None], ...]] = []
+    ts = bk.types
+    lines.append(((f"files: {' '.join(bk.files) or '(none)'}", None),))
+    lines.append(((f"types: {', '.join(ts.known_types())}", None),))
+    if bk.keys:
+        lines.append((("keys: " + ", ".join(f"key({n}, {k[0]})" for n, k in sorted(bk.keys.items())), None),))
+    groups: dict[str, list] = {"candidate relations": [], "condition relations": [], "helpers": []}
+    for key, clauses in sorted(bk.predicates.items()):
+        heads = [c.head for c in clauses]
+        if key in bk.candidates:
+            group = "candidate relations"
+        elif key[1] == 1 and all(all(is_typed(a) for a in getattr(h, "args", ())) for h in heads):
+            group = "condition relations"
+        else:
+            group = "helpers"
+        groups[group].append((key, clauses))
+    for title, members in groups.items():
+        lines.append(((f"{title} ({len(members)})", "bold"),))
+        for (name, arity), clauses in members:
+            first = clauses[0]
+            types = _declared(first.head) if title != "helpers" else ""
+            more = f", {len(clauses)} clauses" if len(clauses) > 1 else ""
+            where = f"{first.pos}" if first.pos else "?"
+            lines.append(((f"  {name}/{arity}", "green" if title != "helpers" else None),
+                          (f"  {types}" if types else "", "cyan"), (f"  {where}{more}", "dim")))
+            lines.append(((f"      {_clause_text(first)}", None),))
+    return lines
+
+
+# -- example -------------------------------------------------------------------------
+
+
+def _examples() -> dict[str, Path]:
+    from ..resources import resource_folder
+
+    root = resource_folder("data")
+    if not root.is_dir():
+        return {}
+    return {p.name: p for p in sorted(root.iterdir()) if (p / "states.pl").is_file()}
+
+
+def _bk_files_of(options: Path) -> list[str]:
+    words = shlex.split(options.read_text(encoding="utf-8")) if options.is_file() else []
+    return [words[i + 1] for i, w in enumerate(words[:-1]) if w == "--bk"]
+
+
+@click.command()
+@click.argument("name")
+@click.argument("folder", type=click.Path(file_okay=False))
+@click.option("--force", is_flag=True, help="Overwrite files that exist with other content.")
+@click.option("-q", "--quiet", is_flag=True, help="Do not list the files written.")
+@handles_errors
+def example(name, folder, force, quiet) -> None:
+    """Unpack the shipped example NAME (logs, background knowledge) into FOLDER.
+
+    The files keep the repository's layout: FOLDER/data/NAME/states.pl,
+    actions.pl, the expected theories, options.txt, and the bk files it needs
+    under FOLDER/bk/. Examples: robot, robot-noisy, blocked.
+
+    \b
+    Example:
+      evolt example robot .
+      evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
+    """
+    from ..resources import resource_path
+
+    examples = _examples()
+    if name not in examples:
+        raise UsageError(f"no example named '{name}'", hint="examples: " + (", ".join(examples) or "none shipped"))
+    source = examples[name]
+    plan: list[tuple[Path, bytes]] = []
+    target = Path(folder)
+    for path in sorted(source.iterdir()):
+        if path.is_file() and path.suffix in (".pl", ".txt"):
+            plan.append((target / "data" / name / path.name, path.read_bytes()))
+    for bk in _bk_files_of(source / "options.txt"):
+        rel = Path(bk)
+        if rel.parts[:1] != ("bk",) or len(rel.parts) != 2:
+            continue
+        plan.append((target / rel, resource_path("bk", rel.name).read_bytes()))
+    clashes = [str(p) for p, data in plan if p.exists() and (not p.is_file() or p.read_bytes() != data)]
+    if clashes and not force:
+        raise UsageError("these files exist with other content: " + ", ".join(clashes),
+                         hint="choose another folder, or give --force to overwrite them")
+    console = stderr_console()
+    for path, data in plan:
+        if path.is_file() and path.read_bytes() == data:
+            continue
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_bytes(data)
+        except OSError as err:
+            raise UsageError(f"cannot write {path}: {err.strerror}") from None
+        if not quiet:
+            say(console, f"wrote {path}")
+    if not quiet:
+        opts = " ".join(shlex.quote(w) for w in shlex.split((source / "options.txt").read_text(encoding="utf-8"))) \
+            if (source / "options.txt").is_file() else ""
+        base = Path("data") / name
+        where = "" if target.resolve() == Path.cwd().resolve() else f"cd {shlex.quote(folder)} && "
+        say(console, f"next: {where}evolt learn {base / 'states.pl'} {base / 'actions.pl'} {opts}".rstrip())

@@ -1,0 +1,208 @@
+"""``evolt learn`` and ``evolt check``: from the files to a theory, or to a verdict.
+
+``learn`` resolves its options (explicit ones win over ``--like THEORY``'s
+recorded header, which wins over the defaults), checks the output path
+before any work, reads ``-`` as standard input, passes input paths relative
+to the working directory (so the theory header does not depend on where a
+checkout lives), learns with a progress bar on a terminal, and then prints:
+warnings always, notes and the summary table unless ``--quiet``.  With
+``--strict`` a warning fails the run (exit 2, nothing written), for CI.
+
+``check`` validates everything, reports every error (``--max-errors``), and
+warns about what ``learn`` would silently ignore (see
+:mod:`evolt_cli.commands.check`); ``--strict`` makes the warnings fail it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+
+import click
+from rich.console import Console
+from rich.table import Table
+
+from ..errors import EvoltError, UsageError
+from .options import Jobs, bk_options, handles_errors, learn_options
+from .output import (
+    EXIT_BAD,
+    check_output,
+    read_inputs,
+    relative,
+    report_warnings,
+    say,
+    stderr_console,
+    write_output,
+)
+
+DEFAULTS = dict(refine="intersect", min_support=1.0, atol=1e-9, rtol=1e-9, max_steps=100_000)
+
+
+def resolve_options(like: str | None, **given):
+    """LearnOptions from explicit options, then ``--like``'s header, then defaults."""
+    from ..commands.learn import LearnOptions
+    from ..theory.model import read_theory_file
+
+    base = dict(DEFAULTS)
+    if like:
+        theory = read_theory_file(like)
+        base.update(refine=theory.refine, min_support=theory.min_support, atol=theory.atol, rtol=theory.rtol)
+        steps = getattr(theory, "max_steps", None)
+        if steps:
+            base["max_steps"] = steps
+    if given.get("refine") == "intersect" and given.get("min_support") is None:
+        base["min_support"] = 1.0
+    values = {k: (v if v is not None else base[k]) for k, v in given.items()}
+    if not 0 < values["min_support"] <= 1:
+        raise UsageError(f"--min-support must be in (0, 1], not {values['min_support']}")
+    if values["min_support"] < 1 and values["refine"] != "changed":
+        raise UsageError("--min-support below 1 needs --refine changed",
+                         hint="add --refine changed, or leave --min-support out")
+    return LearnOptions(**values)
+
+
+def _fail_on_warnings(count: int) -> None:
+    say(stderr_console(), f"evolt: error: {count} warning{'s' if count != 1 else ''} and --strict: failing")
+    sys.exit(EXIT_BAD)
+
+
+# -- learn -------------------------------------------------------------------
+
+
+@click.command()
+@click.argument("files", nargs=-1, required=True)
+@bk_options
+@click.option("-o", "--output", metavar="FILE",
+              help="Write the theory here (atomically; '-' is stdout; a device is written in place).")
+@learn_options
+@click.option("--like", metavar="THEORY", type=click.Path(dir_okay=False),
+              help="Use the options recorded in THEORY's header (refine, min-support, atol, rtol, max-steps); "
+                   "options given explicitly win.")
+@click.option("--jobs", type=Jobs(), default=1, show_default=True,
+              help="Worker processes, or 'auto' for one per CPU (the output is identical for any value).")
+@click.option("--format", "fmt", type=click.Choice(["prolog", "json"]), default="prolog", show_default=True)
+@click.option("-q", "--quiet", is_flag=True, help="No summary, notes or progress (warnings and errors still print).")
+@click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 and write nothing (for CI).")
+@handles_errors
+def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, like, jobs, fmt, quiet,
+          strict) -> None:
+    """Learn a theory for every action in the logs.
+
+    FILES are state and action logs in any order (states and actions may share
+    a file; '-' reads standard input). The theory goes to stdout, or to -o
+    FILE; a failed run leaves an existing FILE untouched.
+
+    \b
+    Example:
+      evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl -o theory.pl
+      evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --refine changed --min-support 0.8 -o changed.pl
+      evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --like theory.pl -o again.pl
+    """
+    from ..commands.learn import learn as run_learn
+    from ..theory.model import to_json, to_prolog
+
+    options = resolve_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
+                              max_steps=max_steps)
+    check_output(output, list(files) + list(bk_files))
+    inputs = read_inputs([relative(f) for f in files])
+    console = stderr_console()
+    try:
+        result = _run_with_progress(run_learn, inputs.files, [relative(b) for b in bk_files], no_std, options,
+                                    jobs, console, quiet)
+    except EvoltError as err:
+        err.rename = inputs.rename  # type: ignore[attr-defined]
+        raise
+    finally:
+        inputs.close()
+    theory = result.theory
+    if inputs.rename:
+        theory = dataclasses.replace(theory, inputs=tuple(sorted(inputs.rename.get(f, f) for f in theory.inputs)))
+    count = report_warnings(result.warnings, console, inputs.rename)
+    if strict and count:
+        _fail_on_warnings(count)
+    text = to_json(theory) if fmt == "json" else to_prolog(theory)
+    write_output(output, text)
+    if not quiet:
+        for note in result.notes:
+            say(console, f"note: {note}")
+        if result.inferred_keys:
+            say(console, "note: keyed by their first component (they occur more than once in a snapshot): "
+                + ", ".join(result.inferred_keys))
+        console.print(_summary_table(result))
+
+
+def _summary_table(result) -> Table:
+    table = Table(title="EVOLT summary", title_justify="left")
+    for col in ("action", "seen", "used", "skipped", "changes", "candidates"):
+        table.add_column(col, justify="left" if col == "action" else "right", overflow="fold")
+    for s in result.summary:
+        table.add_row(s.name, str(s.seen), str(s.used), str(s.skipped), str(s.changed), str(s.candidates))
+    return table
+
+
+class _Bar:
+    """The learner's progress as a rich bar: one task per stage."""
+
+    def __init__(self, bar) -> None:
+        self.bar = bar
+        self.task = None
+
+    def stage(self, description: str, total: int | None) -> None:
+        if self.task is not None:
+            self.bar.remove_task(self.task)
+        self.task = self.bar.add_task(description, total=total)
+
+    def advance(self, n: int) -> None:
+        if self.task is not None:
+            self.bar.advance(self.task, n)
+
+
+def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console, quiet: bool):
+    kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
+    if jobs > 1:
+        kwargs["jobs"] = jobs
+    if quiet or not console.is_terminal:
+        return run_learn(files, **kwargs)
+    from rich.progress import Progress
+
+    with Progress(console=console, transient=True) as bar:
+        return run_learn(files, progress=_Bar(bar), **kwargs)
+
+
+# -- check -------------------------------------------------------------------
+
+
+@click.command()
+@click.argument("files", nargs=-1, required=True)
+@bk_options
+@click.option("-q", "--quiet", is_flag=True, help="No summary line (warnings and errors still print).")
+@click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 (for CI).")
+@handles_errors
+def check(files, bk_files, no_std, quiet, strict) -> None:
+    """Parse and validate logs and background knowledge; report every error.
+
+    Also warns about what learn would silently ignore: calls to undefined
+    helpers, typed relations that can never be candidates, untyped values
+    that change the theory.
+
+    \b
+    Example:
+      evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
+      evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --strict
+    """
+    from ..commands.check import check_all
+
+    inputs = read_inputs(list(files))
+    try:
+        report = check_all(inputs.files, bk_files, use_std=not no_std)
+    except EvoltError as err:
+        err.rename = inputs.rename  # type: ignore[attr-defined]
+        raise
+    finally:
+        inputs.close()
+    console = stderr_console()
+    count = report_warnings(report.warnings, console, inputs.rename)
+    if strict and count:
+        _fail_on_warnings(count)
+    if not quiet:
+        say(console, report.summary + (f" ({count} warning{'s' if count != 1 else ''})" if count else ""))
