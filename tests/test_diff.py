@@ -20,10 +20,10 @@ from evolt_cli.commands.diff import (
     diff_files,
     diff_theories,
     diff_to_json,
-    render,
     report_lines,
     to_text,
 )
+from evolt_cli.cli.render import render_diff as render, render_text
 from evolt_cli.errors import DataError, EvoltError, ParseError
 from evolt_cli.theory.model import read_theory, to_prolog
 from evolt_cli.knowledge.tolerance import Tolerance
@@ -275,6 +275,7 @@ def test_text_report(full):
     assert to_text(full) == """\
 --- theory.pl
 +++ new.pl
+note: learned with other options: refine changed -> intersect
 action move_forward
   obj_num:
     + incremented(X:num, Y:num)
@@ -340,8 +341,10 @@ def test_json_golden_constants():
 def test_json_schema(full):
     doc = json.loads(diff_to_json(full))
     assert set(doc) == {
-        "format", "version", "old", "new", "atol", "rtol", "equal", "actions_added", "actions_removed", "actions"
+        "format", "version", "old", "new", "atol", "rtol", "equal", "actions_added", "actions_removed", "actions",
+        "ignore_counts", "settings",
     }
+    assert doc["settings"] == [{"name": "refine", "old": "changed", "new": "intersect"}]
     assert (doc["format"], doc["version"], doc["equal"]) == ("evolt-diff", 1, False)
     for act in doc["actions"]:
         assert set(act) == {
@@ -354,7 +357,12 @@ def test_json_schema(full):
 def test_json_is_stable():
     rewritten_old = to_prolog(read(OLD_REORDERED))
     rewritten_new = to_prolog(read(NEW))
-    assert diff_to_json(diff(OLD, NEW)) == diff_to_json(diff(rewritten_old, rewritten_new))
+    def meaning(text: str) -> dict:  # the settings note compares headers, which the rewrite changes
+        doc = json.loads(text)
+        del doc["settings"]
+        return doc
+
+    assert meaning(diff_to_json(diff(OLD, NEW))) == meaning(diff_to_json(diff(rewritten_old, rewritten_new)))
 
 
 def test_values_are_reported_as_written():
@@ -431,7 +439,6 @@ def test_the_report_in_the_ci_docs_is_what_the_code_prints():
 
 
 def test_render_text_gives_rich_text_lines(full):
-    from evolt_cli.commands.diff import render_text
 
     lines = render_text(full)
     assert "".join(t.plain + "\n" for t in lines) == to_text(full)

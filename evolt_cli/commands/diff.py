@@ -33,10 +33,9 @@ sorted order; what is left over is added or removed.
 
 Output
 ------
-:func:`render` prints a coloured report into a rich console (rich drops the
-colours when the console is not a terminal); :func:`to_text` is the same report
-as plain text; :func:`report_lines` gives the styled lines themselves and
-:func:`render_text` the same as :class:`rich.text.Text` objects.  Changed
+:func:`report_lines` gives the report as styled lines (text and a style name
+per segment; the CLI turns them into coloured rich text, plain when piped);
+:func:`to_text` is the same report as plain text.  Changed
 actions come first (by name), then added and removed ones, then a summary::
 
     --- theory.pl
