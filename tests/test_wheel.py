@@ -1,8 +1,12 @@
-"""The wheel is self-contained (issue 2): grammar and bk/std.pl ship inside it.
+"""The wheel is self-contained (issues 2 and 14): grammar, bk/ and the examples ship inside it.
 
 Builds the wheel from the checkout (no network, no build isolation), checks
 its contents, installs it into a fresh virtual environment and runs
-``evolt check`` on the shipped data from a directory outside the checkout.
+``evolt check`` on the shipped data from a directory outside the checkout;
+then, as a new user with nothing but the installed wheel would, unpacks
+``evolt example robot .`` in an empty folder and runs every ``Example:`` line
+of ``evolt --help`` and of each command's ``--help``, in order: each must
+exit 0.
 
 The fresh venv has no pip and no site packages of its own; lark, click and
 rich come from the outer venv through a ``.pth`` line naming its
@@ -63,7 +67,14 @@ def test_wheel_contains_grammar_and_standard_bk(wheel):
         names = set(zf.namelist())
         assert "evolt_cli/grammar/evolt.lark" in names
         assert "evolt_cli/bk/std.pl" in names
-        assert "evolt_cli/cli.py" in names and "evolt_cli/syntax/parser.py" in names
+        assert "evolt_cli/cli/__init__.py" in names and "evolt_cli/syntax/parser.py" in names
+        for example in ("robot", "robot-noisy", "blocked"):
+            for part in ("states.pl", "actions.pl", "options.txt", "expected.pl"):
+                assert f"evolt_cli/data/{example}/{part}" in names
+        assert zf.read("evolt_cli/data/robot/states.pl") == (REPO / "data" / "robot" / "states.pl").read_bytes()
+        assert "evolt_cli/bk/robot.pl" in names
+        licence = [n for n in names if n.endswith("/LICENSE") and ".dist-info/" in n]
+        assert licence and zf.read(licence[0]) == (REPO / "LICENSE").read_bytes()
         assert zf.read("evolt_cli/grammar/evolt.lark") == (REPO / "grammar" / "evolt.lark").read_bytes()
         assert zf.read("evolt_cli/bk/std.pl") == (REPO / "bk" / "std.pl").read_bytes()
         entry_points = next(n for n in names if n.endswith(".dist-info/entry_points.txt"))
@@ -106,3 +117,51 @@ def test_installed_evolt_reports_errors_without_traceback(venv, tmp_path):
     assert result.returncode == 2
     assert "bad.pl:1:22: error: unknown type 'dst'" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+COMMANDS = ("learn", "check", "diff", "explain", "bk", "example")
+
+
+def help_examples(help_text: str) -> list[str]:
+    """The command lines of the ``Example:`` block of a ``--help`` text."""
+    lines = help_text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.strip() == "Example:")
+    out = []
+    for line in lines[start + 1:]:
+        if not line.strip().startswith("evolt "):
+            break
+        out.append(line.strip())
+    return out
+
+
+def test_help_examples_parse():
+    assert help_examples("Usage: x\n\n  Example:\n    evolt a b\n    evolt c\n\nOptions:\n") == ["evolt a b", "evolt c"]
+
+
+def test_every_help_example_runs_after_evolt_example(venv, tmp_path):
+    import shlex
+
+    evolt = venv / "bin" / "evolt"
+    work = tmp_path / "newcomer"
+    work.mkdir()
+    result = _run([evolt, "example", "robot", "."], cwd=work)
+    assert result.returncode == 0, result.stderr
+    assert (work / "data" / "robot" / "states.pl").is_file() and (work / "bk" / "robot.pl").is_file()
+    ran = []
+    for command in ("", *COMMANDS):
+        helped = _run([evolt, *([command] if command else []), "--help"], cwd=work)
+        assert helped.returncode == 0, helped.stderr
+        examples = help_examples(helped.stdout)
+        assert examples, f"evolt {command} --help has no Example: block"
+        for line in examples:
+            words = shlex.split(line)
+            assert words[0] == "evolt"
+            result = _run([evolt, *words[1:]], cwd=work)
+            assert result.returncode == 0, f"{line}\n{result.stdout}\n{result.stderr}"
+            assert "Traceback" not in result.stderr
+            ran.append(line)
+    assert len(ran) >= 12
+    assert (work / "theory.pl").is_file()
+    # the header records paths relative to the folder, not where it lives
+    assert "% inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl" in (
+        work / "theory.pl").read_text()

@@ -39,7 +39,7 @@ def bk_command(bk_files, no_std) -> None:
     \b
     Example:
       evolt bk --bk bk/robot.pl
-      evolt bk --no-std --bk bk/robot.pl
+      evolt bk
     """
     from ..knowledge.bk import load_bk
     from .render import render_lines
