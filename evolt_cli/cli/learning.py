@@ -22,7 +22,7 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from ..errors import EvoltError, UsageError
+from ..errors import ErrorList, EvoltError, UsageError, flatten
 from .options import Jobs, bk_options, handles_errors, learn_options
 from .output import (
     EXIT_BAD,
@@ -59,6 +59,17 @@ def resolve_options(like: str | None, **given):
         raise UsageError("--min-support below 1 needs --refine changed",
                          hint="add --refine changed, or leave --min-support out")
     return LearnOptions(**values)
+
+
+def located(err: EvoltError, inputs) -> EvoltError:
+    """The error as reported: a log file that is really BK becomes one error with the
+    fix, and the temporary file standing for stdin is named ``-``."""
+    from ..commands.check import bk_given_as_log
+
+    errors = bk_given_as_log(flatten(err), inputs.files)
+    out = errors[0] if len(errors) == 1 else ErrorList(errors)
+    out.rename = inputs.rename  # type: ignore[attr-defined]
+    return out
 
 
 def _fail_on_warnings(count: int) -> None:
@@ -110,8 +121,7 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
         result = _run_with_progress(run_learn, inputs.files, [relative(b) for b in bk_files], no_std, options,
                                     jobs, console, quiet)
     except EvoltError as err:
-        err.rename = inputs.rename  # type: ignore[attr-defined]
-        raise
+        raise located(err, inputs) from None
     finally:
         inputs.close()
     theory = result.theory
@@ -196,8 +206,7 @@ def check(files, bk_files, no_std, quiet, strict) -> None:
     try:
         report = check_all(inputs.files, bk_files, use_std=not no_std)
     except EvoltError as err:
-        err.rename = inputs.rename  # type: ignore[attr-defined]
-        raise
+        raise located(err, inputs) from None
     finally:
         inputs.close()
     console = stderr_console()

@@ -15,6 +15,7 @@ import sys
 
 import click
 
+from ..errors import EvoltError
 from .options import bk_options, handles_errors, learn_options, tolerance_options
 from .output import EXIT_DIFFERENT, EXIT_OK, read_inputs, stdout_console, write_output
 
@@ -77,7 +78,7 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
       evolt explain turn_left data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
     """
     from ..commands.explain import explain_action, explanation_to_json
-    from .learning import resolve_options
+    from .learning import located, resolve_options
     from .render import render_explanation
 
     options = resolve_options(None, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
@@ -86,6 +87,8 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
     try:
         result = explain_action(action, inputs.files, bk_files, use_std=not no_std, options=options,
                                 limit=limit or None)
+    except EvoltError as err:
+        raise located(err, inputs) from None
     finally:
         inputs.close()
     if fmt == "json":

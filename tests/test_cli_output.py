@@ -1,0 +1,117 @@
+"""Issue 11, CLI output safety: every bad ``-o`` is exit 2 with a message, before learning
+where it can be, and an existing output is kept."""
+
+from __future__ import annotations
+
+import errno
+import os
+import stat
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+import evolt_cli.cli.output as output
+from evolt_cli.cli import main
+
+REPO = Path(__file__).resolve().parent.parent
+STATES = str(REPO / "data" / "robot" / "states.pl")
+ACTIONS = str(REPO / "data" / "robot" / "actions.pl")
+ROBOT_BK = str(REPO / "bk" / "robot.pl")
+
+
+def learn(*args: str):
+    return CliRunner().invoke(main, ["learn", STATES, ACTIONS, "--bk", ROBOT_BK, "-q", *args],
+                              catch_exceptions=False)
+
+
+@pytest.fixture
+def no_learning(monkeypatch):
+    """Fail the test if learning starts: the checks must come first."""
+    import evolt_cli.commands.learn as module
+
+    def boom(*args, **kwargs):
+        raise AssertionError("learned before checking the output")
+
+    monkeypatch.setattr(module, "learn", boom)
+
+
+def test_folder_that_does_not_exist(tmp_path, no_learning):
+    result = learn("-o", str(tmp_path / "nope" / "t.pl"))
+    assert result.exit_code == 2
+    assert "does not exist" in result.stderr and "mkdir -p" in result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_path_that_is_a_folder(tmp_path, no_learning):
+    result = learn("-o", str(tmp_path))
+    assert result.exit_code == 2 and "is a folder" in result.stderr
+
+
+def test_read_only_folder(tmp_path, no_learning, monkeypatch):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    existing = folder / "t.pl"
+    existing.write_text("kept\n")
+    if os.geteuid() == 0:  # root writes anywhere: simulate the refusal
+        def refuse(*args, **kwargs):
+            raise PermissionError(errno.EACCES, "Permission denied")
+
+        monkeypatch.setattr(output.tempfile, "mkstemp", refuse)
+    else:
+        folder.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        result = learn("-o", str(existing))
+    finally:
+        folder.chmod(0o755)
+    assert result.exit_code == 2
+    assert f"cannot write into {folder}: Permission denied" in result.stderr
+    assert existing.read_text() == "kept\n"
+
+
+def test_full_disk_keeps_the_existing_output(tmp_path, monkeypatch):
+    existing = tmp_path / "t.pl"
+    existing.write_text("kept\n")
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(output.os, "replace", full)
+    result = learn("-o", str(existing))
+    assert result.exit_code == 2
+    assert "cannot write: the disk is full" in result.stderr
+    assert existing.read_text() == "kept\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["t.pl"]  # no temporary file left
+
+
+@pytest.mark.parametrize("which", ["states", "bk"])
+def test_output_that_is_an_input(tmp_path, no_learning, which):
+    states = tmp_path / "states.pl"
+    states.write_bytes(Path(STATES).read_bytes())
+    bk = tmp_path / "robot.pl"
+    bk.write_bytes(Path(ROBOT_BK).read_bytes())
+    target = states if which == "states" else bk
+    before = target.read_bytes()
+    # the same file by another name: a relative path and a symbolic link
+    link = tmp_path / "link.pl"
+    link.symlink_to(target)
+    for name in (str(target), os.path.relpath(target), str(link)):
+        result = CliRunner().invoke(main, ["learn", str(states), ACTIONS, "--bk", str(bk), "-o", name],
+                                    catch_exceptions=False)
+        assert result.exit_code == 2, name
+        assert "is also an input" in result.stderr
+    assert target.read_bytes() == before
+
+
+def test_device_is_written_to_not_replaced():
+    if not os.path.exists("/dev/null"):
+        pytest.skip("no /dev/null")
+    result = learn("-o", "/dev/null")
+    assert result.exit_code == 0, result.stderr
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_a_good_output_is_written(tmp_path):
+    out = tmp_path / "t.pl"
+    assert learn("-o", str(out)).exit_code == 0
+    assert out.read_text().startswith("% EVOLT theory")
