@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: help install run test bench examples golden wheel clean
+.PHONY: help install run test docs bench examples golden wheel clean
 
 help: ## List the targets with what they do
 	@grep -E '^[a-z][a-z-]*:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "} {printf "  make %-10s %s\n", $$1, $$2}'
@@ -22,6 +22,9 @@ run: $(STAMP) ## Learn the theory of the shipped robot example and print it
 
 test: $(STAMP) ## Run the whole test suite (doctests, property tests, goldens, SWI-Prolog checks if installed)
 	$(BIN)/python -m pytest
+
+docs: $(STAMP) ## Regenerate the table in docs/std.md from bk/std.pl and check the links of README.md and docs/
+	EVOLT_UPDATE_GOLDEN=1 $(BIN)/python -m pytest -q tests/test_docs.py
 
 bench: $(STAMP) ## Generate large synthetic logs and report throughput and peak memory
 	$(BIN)/python bench/run.py

@@ -1,4 +1,4 @@
-"""`evolt check` end to end (SPEC 8, issue 2): every common mistake, as the user sees it.
+"""`evolt check` end to end (issue 2): every common mistake, as the user sees it.
 
 Each mistake is one test that pins the whole report: ``file:line:col: error:
 message``, the offending source line, a caret under the column, related

@@ -1,4 +1,4 @@
-"""``evolt diff`` (SPEC 8): every kind of difference, equality despite layout, tolerance, JSON golden files."""
+"""``evolt diff``: every kind of difference, equality despite layout, tolerance, JSON golden files."""
 
 from __future__ import annotations
 
@@ -397,7 +397,7 @@ def test_diff_files_errors_propagate(tmp_path):
         diff_files(good, bad)
 
 
-# -- the example in README.md ("Theories in CI") ------------------------------------------------
+# -- the example in docs/ci.md ------------------------------------------------
 
 DOC_OLD = """\
 action_theory(move_forward, [P1:dist], relation_is([
@@ -433,7 +433,7 @@ action_changes(wait, []).
 
 
 def test_the_report_in_the_ci_docs_is_what_the_code_prints():
-    doc = (Path(__file__).parent.parent / "README.md").read_text()
+    doc = (Path(__file__).parent.parent / "docs" / "ci.md").read_text()
     report = to_text(diff(DOC_OLD, DOC_NEW))
     assert f"$ evolt diff theory.pl new.pl\n{report}$ echo $?\n1\n" in doc
 

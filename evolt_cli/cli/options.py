@@ -148,10 +148,11 @@ def bk_options(func: Callable) -> Callable:
 
 def tolerance_options(func: Callable, defaults: bool = True) -> Callable:
     default = 1e-9 if defaults else None
+    note = "" if defaults else "  [default: 1e-09]"
     func = click.option("--rtol", type=TOLERANCE, default=default, show_default=defaults,
-                        help="Relative tolerance (finite, >= 0).")(func)
+                        help="Relative tolerance (finite, >= 0)." + note)(func)
     return click.option("--atol", type=TOLERANCE, default=default, show_default=defaults,
-                        help="Absolute tolerance (finite, >= 0).")(func)
+                        help="Absolute tolerance (finite, >= 0)." + note)(func)
 
 
 def learn_options(func: Callable) -> Callable:

@@ -1,4 +1,4 @@
-"""``evolt diff``: what changed in the *meaning* of two theories (SPEC 8).
+"""``evolt diff``: what changed in the *meaning* of two theories.
 
 A theory lives in git and is re-learned in CI; ``git diff`` shows bytes, this
 module shows meaning.  Both files are read into the model of
@@ -26,7 +26,7 @@ A candidate's identity is its head text plus the names of its constants, so
 ``where(travel_x(...), ['C' = 2])`` and ``where(travel_x(...), ['C' = 3])`` are
 one candidate whose constant changed, not a removal and an addition.  Two
 values are the same when ``|new - old| <= atol + rtol * |old|`` (the
-tolerance given to :func:`diff_theories`, SPEC 4).  When one feature holds
+tolerance given to :func:`diff_theories`).  When one feature holds
 several candidates of the same identity (two solutions of one relation), the
 ones equal within the tolerance are matched first, the rest pairwise in
 sorted order; what is left over is added or removed.
