@@ -222,8 +222,9 @@ def test_check_warns_about_untyped_values_that_change_the_theory(tmp_path):
                    "action(turn, 2, [90]).\n", encoding="utf-8")
     result = run("check", str(log))
     assert result.exit_code == 0
-    assert f"{log}:2:27: warning: the component 1 of r_orient is written untyped here (90, a num)" in result.stderr
-    assert f"{log}:3:18: warning: the parameter 1 of turn is written untyped (90)" in result.stderr
+    assert (f"{log}:2:16: warning: component 1 of r_orient has type num here but angle at {log}:1:16: "
+            "values of different types differ") in result.stderr
+    assert f"{log}:3:18: warning: parameter 1 of turn is written untyped (90)" in result.stderr
     assert "rotated_by/3" in result.stderr
 
 

@@ -16,10 +16,16 @@ log for mistakes that are not errors but make a relation silently useless:
   relation, kept for conditions);
 * a predicate of arity 2 or 3 with some typed and some untyped head
   arguments: one untyped argument makes it a helper, never a candidate;
-* an untyped number in the log (read as ``num``) where the same feature is
-  typed elsewhere (so it looks changed), or an untyped action parameter while
-  candidate relations declare subtypes of ``num`` (``dist``, ``angle``) that
-  then never apply: writing the value typed would change the theory.
+* a component of one entry name logged with different types -- typically
+  ``90:angle`` in one snapshot and an untyped ``90`` (a ``num``) in another:
+  values of different types differ, so the feature looks changed (read from
+  the validated log, no second parse);
+* an action parameter written as an untyped number while candidate relations
+  declare subtypes of ``num`` (``dist``, ``angle``) that then never apply to
+  it (a regular-expression scan of the ``action/3`` facts).  Features are
+  left alone: an untyped counter is common and fine.
+
+Writing such a value typed would change the theory.
 
 :func:`bk_given_as_log` rewrites the errors of a log file that is really
 background knowledge (its "unexpected fact" errors, and what follows from
@@ -28,15 +34,16 @@ them) into one error with the fix: give the file after ``--bk``.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Iterable, Sequence
 
 from ..errors import ErrorList, EvoltError, UsageError, flatten
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..knowledge.engine import BUILTIN_PREDICATES
-from ..logs.read import read_logs
+from ..logs.read import Entry, Log, read_logs
 from ..syntax.parser import parse_text_collect, read_source
-from ..syntax.terms import Atom, Num, Struct, Term, is_typed, list_items
+from ..syntax.terms import Atom, Pos, Struct, Term, is_typed
 
 
 class Warning_(EvoltError):
@@ -80,7 +87,7 @@ def check_all(files: Sequence[str], bk_files: Sequence[str], use_std: bool = Tru
         f"ok: {len(files)} log file(s), {snapshots} snapshots in {episodes} episode(s), "
         f"{len(log.actions)} actions; {len(bk.files)} bk file(s), {relations} candidate relations"
     )
-    return CheckReport(summary, lint(bk, files))
+    return CheckReport(summary, lint(bk, log, files))
 
 
 # -- the background knowledge ---------------------------------------------------------
@@ -172,67 +179,78 @@ def _num_subtypes(bk: BackgroundKnowledge) -> dict[str, list[str]]:
     return out
 
 
-def _components(clause: Term) -> Iterable[tuple[str, Term]]:
-    """``(what, component)`` for every component of a log fact (keys included)."""
-    if not isinstance(clause, Struct):
-        return
-    if clause.name == "state_spec" and len(clause.args) == 2:
-        for entry in list_items(clause.args[1]) or ():
-            items = list_items(entry) or ()
-            if items and isinstance(items[0], Atom):
-                for i, comp in enumerate(items[1:], 1):
-                    yield f"component {i} of {items[0].name}", comp
-    elif clause.name == "action" and len(clause.args) == 3 and isinstance(clause.args[0], Atom):
-        for i, param in enumerate(list_items(clause.args[2]) or (), 1):
-            yield f"parameter {i} of {clause.args[0].name}", param
-
-
-def lint_log(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltError]:
-    """Untyped numbers that make a difference: one warning per feature or parameter.
-
-    * written typed elsewhere (``90:angle`` here, ``90`` there): the untyped
-      one is a ``num``, a value of another type, so the feature looks changed;
-    * an action parameter always untyped while candidate relations declare
-      subtypes of ``num`` (``dist``, ``angle``): those relations never apply
-      to it (features are left alone: an untyped counter is common and fine).
-    """
-    subtypes = _num_subtypes(bk)
-    untyped: dict[str, Num] = {}
-    typed: dict[str, str] = {}
-    for path in files:
-        try:
-            clauses, _ = parse_text_collect(read_source(path), path)
-        except EvoltError:
-            continue
-        for clause in clauses:
-            for what, comp in _components(clause):
-                if isinstance(comp, Num):
-                    untyped.setdefault(what, comp)
-                elif is_typed(comp) and isinstance(comp.args[1], Atom):  # type: ignore[union-attr]
-                    typed.setdefault(what, comp.args[1].name)  # type: ignore[union-attr]
+def lint_types(log: Log) -> list[EvoltError]:
+    """Components of one name logged with different types (``90:angle`` here,
+    ``90`` -- a num -- there): values of different types differ, so the feature
+    looks changed.  One warning per component, at the first minority value."""
+    seen: dict[tuple[str, int], dict[str, Entry]] = {}
+    for snapshots in log.snapshots.values():
+        for snapshot in snapshots:
+            for entry in snapshot.entries:
+                for i, value in enumerate(entry.components, 1):
+                    seen.setdefault((entry.name, i), {}).setdefault(value.type, entry)
     out: list[EvoltError] = []
-    offered = "; ".join(f"{t}: {', '.join(rels[:3])}{', ...' if len(rels) > 3 else ''}"
-                        for t, rels in sorted(subtypes.items()))
-    for what, number in untyped.items():
-        if what in typed and bk.types.resolve(typed[what]) != "num":
+    for (name, i), by_type in sorted(seen.items()):
+        if len(by_type) < 2:
+            continue
+        ordered = sorted(by_type.items(), key=lambda kv: _pos_key(kv[1].pos))
+        (first_type, first), rest = ordered[0], ordered[1:]
+        for other_type, entry in rest:
             out.append(Warning_(
-                f"the {what} is written untyped here ({number.value}, a num) and typed "
-                f"{typed[what]} elsewhere: values of different types differ, so it looks changed",
-                number.pos,
-                f"write every value of it typed: {number.value}:{typed[what]}",
-            ))
-        elif what not in typed and subtypes and what.startswith("parameter"):
-            out.append(Warning_(
-                f"the {what} is written untyped ({number.value}), so it is a num: relations declared for "
-                f"subtypes of num never apply to it ({offered})",
-                number.pos,
-                f"if it is one of those, write it typed, e.g. {number.value}:{sorted(subtypes)[0]}",
+                f"component {i} of {name} has type {other_type} here but {first_type} at {first.pos}: "
+                "values of different types differ, so the feature looks changed",
+                entry.pos,
+                f"write every value of it with one type (an untyped number is a num), e.g. as {first_type}",
             ))
     return out
 
 
-def lint(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltError]:
-    return lint_bk(bk) + lint_log(bk, files)
+_ACTION_FACT = re.compile(r"^[ \t]*action\([ \t]*([a-z][A-Za-z0-9_]*)[ \t]*,[^,\n]*,[ \t]*\[([^\]\[\n]*)\]", re.M)
+_BARE_NUMBER = re.compile(r"[ \t]*(-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)[ \t]*\Z")
+
+
+def lint_params(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltError]:
+    """An action parameter written as an untyped number (a num) while candidate
+    relations declare subtypes of num (dist, angle): those never apply to it.
+    One warning per action and position; a quick scan of the action facts."""
+    subtypes = _num_subtypes(bk)
+    if not subtypes:
+        return []
+    offered = "; ".join(f"{t}: {', '.join(rels[:3])}{', ...' if len(rels) > 3 else ''}"
+                        for t, rels in sorted(subtypes.items()))
+    done: set[tuple[str, int]] = set()
+    out: list[EvoltError] = []
+    for path in files:
+        try:
+            text = read_source(path)
+        except EvoltError:
+            continue
+        for match in _ACTION_FACT.finditer(text):
+            offset = match.start(2)
+            for i, item in enumerate(match[2].split(","), 1):
+                number = _BARE_NUMBER.match(item)
+                if number and (match[1], i) not in done:
+                    done.add((match[1], i))
+                    at = offset + number.start(1)
+                    line = text.count("\n", 0, at) + 1
+                    column = at - (text.rfind("\n", 0, at) + 1) + 1
+                    out.append(Warning_(
+                        f"parameter {i} of {match[1]} is written untyped ({number[1]}), so it is a num: relations "
+                        f"declared for subtypes of num never apply to it ({offered})",
+                        Pos(path, line, column),
+                        f"if it is one of those, write it typed, e.g. {number[1]}:{sorted(subtypes)[0]}",
+                    ))
+                offset += len(item) + 1
+    return out
+
+
+def _pos_key(pos: Pos | None) -> tuple:
+    return (pos.file, pos.line, pos.column) if pos else ("", 0, 0)
+
+
+def lint(bk: BackgroundKnowledge, log: Log, files: Sequence[str]) -> list[EvoltError]:
+    """Every warning of ``evolt check`` (module docs)."""
+    return lint_bk(bk) + lint_types(log) + lint_params(bk, files)
 
 
 # -- background knowledge given as a log -------------------------------------------------
