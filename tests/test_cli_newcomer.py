@@ -321,9 +321,10 @@ def test_learn_like_reuses_the_recorded_options_explicit_ones_win(tmp_path):
 
 def test_header_paths_are_relative_to_the_working_directory(monkeypatch):
     monkeypatch.chdir(REPO)
-    result = run("learn", *ROBOT, "-q")
-    assert result.stdout.splitlines()[1] == (
-        "% inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl")
+    header = "% inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl"
+    assert run("learn", *ROBOT, "-q").stdout.splitlines()[1] == header  # absolute paths below the folder
+    dotted = run("learn", "./data/robot/states.pl", "data/robot/actions.pl", "--bk", "./bk/robot.pl", "-q")
+    assert dotted.stdout.splitlines()[1] == header
 
 
 # -- new commands: bk and example -----------------------------------------------------------

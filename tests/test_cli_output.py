@@ -103,9 +103,24 @@ def test_output_that_is_an_input(tmp_path, no_learning, which):
     assert target.read_bytes() == before
 
 
-def test_device_is_written_to_not_replaced():
-    if not os.path.exists("/dev/null"):
-        pytest.skip("no /dev/null")
+def test_special_file_is_written_to_not_replaced(tmp_path):
+    import threading
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    result = learn("-o", str(fifo))
+    reader.join(timeout=60)
+    assert result.exit_code == 0, result.stderr
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)  # still the FIFO, not a file put in its place
+    assert got and got[0].startswith(b"% EVOLT theory")
+
+
+def test_dev_null_stays_a_device():
+    if not stat.S_ISCHR(os.stat("/dev/null").st_mode):
+        pytest.skip("/dev/null is not a character device on this machine")
     result = learn("-o", "/dev/null")
     assert result.exit_code == 0, result.stderr
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)

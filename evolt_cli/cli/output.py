@@ -140,8 +140,10 @@ def relative(path: str) -> str:
     Theory headers record the inputs; relative paths make the bytes the same
     wherever a checkout lives.
     """
-    if path == "-" or not os.path.isabs(path):
+    if path == "-":
         return path
+    if not os.path.isabs(path):
+        return os.path.normpath(path) if path.startswith("./") else path
     try:
         rel = os.path.relpath(path)
     except ValueError:  # another drive on Windows

@@ -10,6 +10,7 @@ left out.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 
@@ -91,10 +92,19 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
         raise located(err, inputs) from None
     finally:
         inputs.close()
+    if inputs.rename:  # name standard input '-' where the story says where an action was
+        result.occurrences = [_renamed(occ, inputs.rename) for occ in result.occurrences]
     if fmt == "json":
         write_output(None, _explain_json(explanation_to_json(result)))
     else:
         render_explanation(result, stdout_console())
+
+
+def _renamed(occ, rename: dict[str, str]):
+    where = occ.where
+    for old, new in rename.items():
+        where = where.replace(old, new)
+    return dataclasses.replace(occ, where=where)
 
 
 def _explain_json(text: str) -> str:
