@@ -7,7 +7,6 @@ pipe or process matters (``| head -1``, stdin), through ``python -m evolt_cli``.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -26,12 +25,6 @@ ROBOT = [STATES, ACTIONS, "--bk", ROBOT_BK]
 
 def run(*args: str, input: str | None = None):
     return CliRunner().invoke(main, list(args), catch_exceptions=False, input=input)
-
-
-def process(*args: str, **kwargs) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if k != "COLUMNS"}
-    return subprocess.run([sys.executable, "-m", "evolt_cli", *args], capture_output=True, text=True,
-                          timeout=120, env=env, **kwargs)
 
 
 # -- 1. locations never turn into emoji; data is never markup --------------------------
@@ -53,7 +46,11 @@ def test_emoji_codes_and_markup_in_data_are_printed_verbatim(tmp_path):
     acts.write_text("\n" * 99 + "action(':1234:', 1, []).\naction('[bold]b[/bold]', 3, []).\n", encoding="utf-8")
     result = run("learn", str(states), str(acts))
     assert result.exit_code == 0
-    assert ":1234:" in result.stderr and "[bold]b[/bold]" in result.stderr  # the summary table
+    assert ":1234:" in result.stderr and "[bold]b[/bold]" in result.stderr  # the summary
+    summary = result.stderr.splitlines()
+    assert summary[summary.index("EVOLT summary") + 1].split() == ["action", "seen", "used", "skipped", "changes",
+                                                                  "candidates"]
+    assert "[bold]b[/bold]  1     1     0" in result.stderr
     story = run("explain", ":1234:", str(states), str(acts))
     assert story.exit_code == 0
     assert f"{acts}:100:1" in story.stdout  # the occurrence header

@@ -138,16 +138,30 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
         if result.inferred_keys:
             say(console, "note: keyed by their first component (they occur more than once in a snapshot): "
                 + ", ".join(result.inferred_keys))
-        console.print(_summary_table(result))
+        print_summary(result, console)
 
 
-def _summary_table(result) -> Table:
+_COLUMNS = ("action", "seen", "used", "skipped", "changes", "candidates")
+
+
+def print_summary(result, console: Console) -> None:
+    """The per-action summary: a rich table on a terminal, aligned plain lines
+    otherwise (so a long action name is never folded or cut)."""
+    rows = [(s.name, str(s.seen), str(s.used), str(s.skipped), str(s.changed), str(s.candidates))
+            for s in result.summary]
+    if not console.is_terminal:
+        from .render import columns
+
+        say(console, "EVOLT summary")
+        for line in columns([_COLUMNS, *rows], indent=""):
+            say(console, line)
+        return
     table = Table(title="EVOLT summary", title_justify="left")
-    for col in ("action", "seen", "used", "skipped", "changes", "candidates"):
+    for col in _COLUMNS:
         table.add_column(col, justify="left" if col == "action" else "right", overflow="fold")
-    for s in result.summary:
-        table.add_row(s.name, str(s.seen), str(s.used), str(s.skipped), str(s.changed), str(s.candidates))
-    return table
+    for row in rows:
+        table.add_row(*row)
+    console.print(table)
 
 
 class _Bar:

@@ -49,7 +49,7 @@ def render_diff(diff: TheoryDiff, console: Console) -> None:
 # -- explain -------------------------------------------------------------------------
 
 
-def _columns(rows: list[tuple[str, ...]], indent: str = "  ") -> list[str]:
+def columns(rows: list[tuple[str, ...]], indent: str = "  ") -> list[str]:
     """Rows padded to aligned columns (no width limit, nothing cut)."""
     widths = [max(len(row[i]) for row in rows) for i in range(len(rows[0]))]
     return [indent + "  ".join(cell.ljust(w) for cell, w in zip(row, widths)).rstrip() for row in rows]
@@ -65,7 +65,7 @@ def explanation_lines(story: Explanation) -> list[Text]:
             out.append(_line(("  skipped", "yellow"), (f": {occ.skipped}", None)))
             continue
         if occ.changes:
-            out += [_line((row, None)) for row in _columns([("feature", "before", "after"), *occ.changes])]
+            out += [_line((row, None)) for row in columns([("feature", "before", "after"), *occ.changes])]
         for label, items in (("appeared", occ.appeared), ("disappeared", occ.disappeared)):
             if items:
                 out.append(_line((f"  {label}: {', '.join(items)}", None)))
