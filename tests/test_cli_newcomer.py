@@ -58,6 +58,15 @@ def test_emoji_codes_and_markup_in_data_are_printed_verbatim(tmp_path):
     assert "\N{HUNDRED POINTS SYMBOL}" not in story.stdout + result.stderr
 
 
+def test_markup_in_an_error_is_printed_verbatim(tmp_path):
+    log = tmp_path / "log.pl"
+    log.write_text("state_spec(1, [[x, '[red]x:smile:':dst]]).\n", encoding="utf-8")
+    result = run("check", str(log))
+    assert result.exit_code == 2
+    assert "    state_spec(1, [[x, '[red]x:smile:':dst]])." in result.stderr
+    assert "\N{SMILING FACE WITH SMILING EYES}" not in result.stderr and "\N{SMILE}" not in result.stderr
+
+
 # -- 2. --quiet hides notes and the summary, never warnings --------------------------------
 
 

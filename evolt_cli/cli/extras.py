@@ -114,7 +114,7 @@ def _bk_files_of(options: Path) -> list[str]:
     return [words[i + 1] for i, w in enumerate(words[:-1]) if w == "--bk"]
 
 
-@click.command()
+@click.command(short_help="Unpack a shipped example (logs and background knowledge).")
 @click.argument("name")
 @click.argument("folder", type=click.Path(file_okay=False))
 @click.option("--force", is_flag=True, help="Overwrite files that exist with other content.")

@@ -196,7 +196,7 @@ def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, consol
 # -- check -------------------------------------------------------------------
 
 
-@click.command()
+@click.command(short_help="Validate logs and background knowledge: every error and warning.")
 @click.argument("files", nargs=-1, required=True)
 @bk_options
 @click.option("-q", "--quiet", is_flag=True, help="No summary line (warnings and errors still print).")

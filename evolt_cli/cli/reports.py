@@ -23,7 +23,7 @@ from .output import EXIT_DIFFERENT, EXIT_OK, read_inputs, stdout_console, write_
 DEFAULT_LIMIT = 20
 
 
-@click.command()
+@click.command(short_help="Compare two theories by meaning (exit 0 equal, 1 different).")
 @click.argument("old", type=click.Path(dir_okay=True))
 @click.argument("new", type=click.Path(dir_okay=True))
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
