@@ -234,6 +234,15 @@ def test_check_warns_about_untyped_values_that_change_the_theory(tmp_path):
     assert "rotated_by/3" in result.stderr
 
 
+def test_check_quiet_keeps_warnings_drops_the_summary(tmp_path):
+    bk = _bk(tmp_path, "grew(X:num, Y:num) :- bigger(Y, X).\n")
+    result = run("check", STATES, ACTIONS, "--bk", bk, "-q")
+    assert result.exit_code == 0
+    assert "warning: grew/2 calls bigger/2" in result.stderr and "ok:" not in result.stderr
+    loud = run("check", STATES, ACTIONS, "--bk", bk)
+    assert loud.stderr.splitlines()[-1].startswith("ok: ") and loud.stderr.endswith("(1 warning)\n")
+
+
 def test_shipped_examples_have_no_warnings():
     for example in ("robot", "robot-noisy", "blocked"):
         data = REPO / "data" / example

@@ -48,6 +48,14 @@ def test_path_that_is_a_folder(tmp_path, no_learning):
     assert result.exit_code == 2 and "is a folder" in result.stderr
 
 
+def test_folder_that_is_a_file(tmp_path, no_learning):
+    plain = tmp_path / "file.pl"
+    plain.write_text("x.\n")
+    result = learn("-o", str(plain / "t.pl"))
+    assert result.exit_code == 2 and f"{plain} is not a folder" in result.stderr
+    assert plain.read_text() == "x.\n"
+
+
 def test_read_only_folder(tmp_path, no_learning, monkeypatch):
     folder = tmp_path / "ro"
     folder.mkdir()
