@@ -46,7 +46,7 @@ from ..syntax.parser import parse_text_collect, read_source
 from ..syntax.terms import Atom, Pos, Struct, Term, is_typed
 
 
-class Warning_(EvoltError):
+class CheckWarning(EvoltError):
     """Something that is allowed but almost certainly not meant."""
 
     kind = "warning"
@@ -131,7 +131,7 @@ def lint_bk(bk: BackgroundKnowledge) -> list[EvoltError]:
                     continue
                 guess = _closest(key[0], key[1], defined)
                 hint = f"did you mean {guess}? " if guess else ""
-                out.append(Warning_(
+                out.append(CheckWarning(
                     f"{name}/{arity} calls {key[0]}/{key[1]}, which is defined nowhere: this call always fails",
                     goal.pos or clause.pos,
                     hint + "define it in a --bk file (or check the spelling and the number of arguments)",
@@ -141,7 +141,7 @@ def lint_bk(bk: BackgroundKnowledge) -> list[EvoltError]:
             continue
         typed = [[is_typed(a) for a in h.args] for h in heads]
         if arity >= 4 and all(all(row) for row in typed):
-            out.append(Warning_(
+            out.append(CheckWarning(
                 f"{name}/{arity} is typed like a candidate relation, but has {arity} arguments: it is never a candidate",
                 clauses[0].pos,
                 "candidate relations have 2 arguments (before, after) or 3 (before, parameter, after); "
@@ -151,7 +151,7 @@ def lint_bk(bk: BackgroundKnowledge) -> list[EvoltError]:
             for clause, row in zip(clauses, typed):
                 if not all(row):
                     i = row.index(False) + 1
-                    out.append(Warning_(
+                    out.append(CheckWarning(
                         f"argument {i} of {name}/{arity} has no type: {name}/{arity} is a helper, never a candidate",
                         clause.head.args[i - 1].pos or clause.pos,  # type: ignore[union-attr]
                         "type every head argument of every clause (X:num) to make it a candidate relation",
@@ -196,7 +196,7 @@ def lint_types(log: Log) -> list[EvoltError]:
         ordered = sorted(by_type.items(), key=lambda kv: _pos_key(kv[1].pos))
         (first_type, first), rest = ordered[0], ordered[1:]
         for other_type, entry in rest:
-            out.append(Warning_(
+            out.append(CheckWarning(
                 f"component {i} of {name} has type {other_type} here but {first_type} at {first.pos}: "
                 "values of different types differ, so the feature looks changed",
                 entry.pos,
@@ -234,7 +234,7 @@ def lint_params(bk: BackgroundKnowledge, files: Sequence[str]) -> list[EvoltErro
                     at = offset + number.start(1)
                     line = text.count("\n", 0, at) + 1
                     column = at - (text.rfind("\n", 0, at) + 1) + 1
-                    out.append(Warning_(
+                    out.append(CheckWarning(
                         f"parameter {i} of {match[1]} is written untyped ({number[1]}), so it is a num: relations "
                         f"declared for subtypes of num never apply to it ({offered})",
                         Pos(path, line, column),
