@@ -165,3 +165,19 @@ def test_every_help_example_runs_after_evolt_example(venv, tmp_path):
     # the header records paths relative to the folder, not where it lives
     assert "% inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl" in (
         work / "theory.pl").read_text()
+
+
+def test_sdist_carries_the_licence_and_the_user_guide(tmp_path):
+    import re
+    import tarfile
+
+    result = _run([sys.executable, "-m", "build", "--sdist", "--no-isolation", "--outdir", tmp_path, REPO], cwd=REPO)
+    assert result.returncode == 0, result.stdout + result.stderr
+    (sdist,) = tmp_path.glob("evolt-*.tar.gz")
+    with tarfile.open(sdist) as tf:
+        names = {n.split("/", 1)[1] for n in tf.getnames() if "/" in n}
+        readme = tf.extractfile(next(m for m in tf.getmembers() if m.name.endswith("/README.md")
+                                     and m.name.count("/") == 1)).read().decode()
+    assert "LICENSE" in names and "docs/std.md" in names and "docs/DESIGN.md" in names
+    for target in re.findall(r"\]\(([^)#\s:]+)(?:#[^)]*)?\)", readme):
+        assert target in names, f"README links to {target}, which the sdist lacks"
