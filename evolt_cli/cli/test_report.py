@@ -1,0 +1,134 @@
+"""The text report of ``evolt test``: a rich table on a terminal, plain text when piped.
+
+:func:`report_lines` builds the plain report (the one piped output, CI logs
+and ``data/robot-heldout/expected-test.txt`` hold, byte for byte)::
+
+    theory: data/robot/expected.pl; inputs: a.pl b.pl; bk: bk/std.pl bk/robot.pl
+    action        seen  tested  consistent  changes  ...  requires  skipped
+    move_forward     5       5           4        0  ...         0        0
+
+    move_forward: 1 refuted claim, 1 shown
+      relation r_pos where(travel_x(...), ['C' = 2]): not proved
+        before [9, 14]  after [18, 14]  params [3]
+        at logs/a.pl:5:1 (episode default, time 40)
+
+    9 tested, 8 consistent (88.9%), 0 skipped, 1 unknown; required 100%: FAIL
+
+:func:`render_report` prints the same on a terminal with the table as a
+rich :class:`~rich.table.Table`.  Text from data (features, candidates,
+values) is never read as markup.
+"""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from ..commands.claims import CLAIMS
+from ..commands.tester import ActionReport, Failure, TestReport
+from ..syntax.printer import term_to_text
+from ..theory.model import candidate_text, feature_text
+
+COLUMNS = ("action", "seen", "tested", "consistent") + CLAIMS + ("skipped",)
+
+
+def _rows(report: TestReport) -> list[tuple[str, ...]]:
+    return [
+        (a.name, str(a.seen), str(a.tested), str(a.consistent), *(str(a.failed.get(k, 0)) for k in CLAIMS), str(a.skipped))
+        for a in report.actions
+    ]
+
+
+def _plain_table(report: TestReport) -> list[str]:
+    rows = [COLUMNS] + _rows(report)
+    widths = [max(len(r[i]) for r in rows) for i in range(len(COLUMNS))]
+    out = []
+    for r in rows:
+        cells = [r[0].ljust(widths[0])] + [c.rjust(w) for c, w in zip(r[1:], widths[1:])]
+        out.append("  ".join(cells).rstrip())
+    return out
+
+
+def _value(v) -> str:
+    return "absent" if v is None else term_to_text(v.term)
+
+
+def failure_lines(f: Failure) -> list[str]:
+    """One failure: the claim, the values, the place of the action fact."""
+    r = f.refutation
+    subject = []
+    if r.feature is not None:
+        subject.append(feature_text(r.feature))
+    if r.candidate is not None:
+        subject.append(candidate_text(r.candidate))
+    if r.tests:
+        tests = ", ".join(term_to_text(t) for t in r.tests)
+        subject.append(f"[{tests}]" if r.claim == "when" else tests)
+    head = f"  {r.claim} {' '.join(subject)}: {r.reason}"
+    values = []
+    if r.feature is not None:
+        values += [f"before {_value(r.before)}", f"after {_value(r.after)}"]
+    values.append("params [" + ", ".join(term_to_text(p.term) for p in f.params) + "]")
+    where = str(f.pos) if f.pos is not None else "unknown place"
+    return [head, "    " + "  ".join(values), f"    at {where} (episode {f.episode}, time {f.time})"]
+
+
+def _action_failures(a: ActionReport) -> list[str]:
+    plural = "" if a.refutations == 1 else "s"
+    out = ["", f"{a.name}: {a.refutations} refuted claim{plural} in {a.tested - a.consistent} of {a.tested} occurrences, {len(a.failures)} shown"]
+    for f in a.failures:
+        out.extend(failure_lines(f))
+    return out
+
+
+def summary_line(report: TestReport) -> str:
+    unknown = sum(n for _, n in report.unknown)
+    verdict = "PASS" if report.passed else "FAIL"
+    required = f"required {report.min_accuracy * 100:g}%"
+    if not report.tested:
+        return f"nothing tested: 0 occurrences of the theory's actions could be paired ({report.skipped} skipped, {unknown} unknown); {required}: {verdict}"
+    share = f"{report.accuracy * 100:.1f}%"  # type: ignore[operator]
+    return (
+        f"{report.tested} tested, {report.consistent} consistent ({share}), "
+        f"{report.skipped} skipped, {unknown} unknown; {required}: {verdict}"
+    )
+
+
+def _header(report: TestReport) -> str:
+    return f"theory: {report.theory}; inputs: {' '.join(report.inputs)}; bk: {' '.join(report.bk)}"
+
+
+def _unknown_line(report: TestReport) -> list[str]:
+    if not report.unknown:
+        return []
+    return ["unknown actions (not in the theory): " + ", ".join(f"{n} ({c})" for n, c in report.unknown)]
+
+
+def _failures(report: TestReport) -> list[str]:
+    return [line for a in report.actions if a.refutations for line in _action_failures(a)]
+
+
+def report_lines(report: TestReport, quiet: bool = False) -> list[str]:
+    """The plain text report, line by line (``quiet``: the summary line only)."""
+    if quiet:
+        return [summary_line(report)]
+    return [_header(report)] + _plain_table(report) + _unknown_line(report) + _failures(report) + ["", summary_line(report)]
+
+
+def render_report(report: TestReport, console: Console, quiet: bool = False) -> None:
+    """Print the report to ``console``: the table as a rich Table, the rest as plain text."""
+    if quiet:
+        console.print(Text(summary_line(report)), soft_wrap=True)
+        return
+    console.print(Text(_header(report)), soft_wrap=True)
+    table = Table(title="EVOLT test", title_justify="left")
+    for col in COLUMNS:
+        table.add_column(col, justify="left" if col == "action" else "right")
+    for row in _rows(report):
+        table.add_row(*(Text(c) for c in row))
+    console.print(table)
+    for line in _unknown_line(report) + _failures(report) + [""]:
+        console.print(Text(line), soft_wrap=True)
+    style = "bold green" if report.passed else "bold red"
+    console.print(Text(summary_line(report), style=style), soft_wrap=True)

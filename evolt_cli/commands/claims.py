@@ -1,0 +1,249 @@
+"""The claims of a learned theory, checked on one occurrence (``evolt test``).
+
+A theory says, for every action, what happens whenever it is taken.  Each of
+those sentences is a *claim* that one paired occurrence (pre-state, action,
+post-state) confirms or refutes:
+
+``changes``
+    every feature of ``action_changes`` has its value changed (present in
+    both states, different values under the tolerance);
+``adds`` / ``deletes``
+    every feature of ``action_adds`` appears (absent before, present after),
+    every one of ``action_deletes`` disappears;
+``preserves``
+    every feature of ``action_preserves`` that is present in the pre-state
+    keeps its value (disappearing is a change too);
+``relation``
+    for every feature of ``relation_is`` that changed, every candidate is
+    proved again with its theory constants bound (SPEC 5.3);
+``when``
+    for every ``action_when(A, F, Tests)``, ``F`` has an effect (changed,
+    appeared or disappeared) exactly when all of ``Tests`` hold;
+``requires``
+    every test of ``action_requires`` holds.
+
+Nothing here re-implements the learner: effects come from
+:func:`~evolt_cli.pipeline.effects.effects`, transitions from
+:func:`~evolt_cli.pipeline.transitions.transitions`, and a candidate is
+re-proved by :func:`~evolt_cli.pipeline.hypotheses.hypotheses` with the
+candidate as its only survivor -- exactly the check ``learn`` applies to an
+action's second and later occurrences, so a theory always holds on the log it
+was learned from.
+
+Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
+``F = V``, ``F \\= V`` (true when ``F`` is absent), ``F >= V``, ``F =< V``
+(numbers, exact comparison), ``present(F)``, ``absent(F)``, ``R(F)`` and
+``\\+ R(F)``, where ``F`` is a feature id or ``param(I)`` and ``R`` a
+*condition relation*: an arity-1 BK predicate whose clause heads are typed,
+proved with the feature's pre-value in a context whose post-state is empty,
+so ``post/2`` fails inside it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+from ..knowledge.bk import BackgroundKnowledge, Relation
+from ..knowledge.engine import Context, Engine
+from ..knowledge.tolerance import Tolerance
+from ..knowledge.types import Value
+from ..pipeline.effects import Effects, effects
+from ..pipeline.hypotheses import Hypothesis, Prover, hypotheses
+from ..pipeline.transitions import transitions
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
+from ..theory.model import ActionTheory, Candidate
+
+CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
+"""The claim kinds, in the order reports list them."""
+
+_COMPARISONS = ("=", "\\=", ">=", "=<")
+
+
+@dataclass(frozen=True, slots=True)
+class Refutation:
+    """One claim an occurrence refutes."""
+
+    claim: str  # one of CLAIMS
+    reason: str
+    feature: Term | None = None
+    candidate: Candidate | None = None
+    hypothesis: Hypothesis | None = None  # the candidate mapped onto the BK
+    tests: tuple[Term, ...] = ()  # the tests of a `when` or `requires` claim
+    before: Value | None = None
+    after: Value | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ActionClaims:
+    """An action's theory with every candidate mapped to its BK relation."""
+
+    theory: ActionTheory
+    relations: tuple[tuple[Term, tuple[tuple[Candidate, Hypothesis], ...]], ...]
+    when: tuple[tuple[Term, tuple[Term, ...]], ...] = ()
+    requires: tuple[Term, ...] = ()
+
+
+def test_term(test: Any) -> Term:
+    """A test as a term: theories may hold terms, or records with a ``term``."""
+    return test if isinstance(test, (Atom, Num, Struct, Var)) else test.term
+
+
+def condition_relations(bk: BackgroundKnowledge) -> Mapping[str, Relation]:
+    """The condition relations of ``bk`` by name: arity 1, every head typed.
+
+    Uses ``bk.conditions`` when the loader provides it; otherwise finds them
+    among the predicates (a typed head whose type is not known is skipped).
+    """
+    known = getattr(bk, "conditions", None)
+    if known is not None:
+        return {key[0] if isinstance(key, tuple) else key: rel for key, rel in dict(known).items()}
+    out = {}
+    for (name, arity), clauses in bk.predicates.items():
+        if arity != 1 or not all(is_typed(c.head.args[0]) for c in clauses):  # type: ignore[union-attr]
+            continue
+        rows = []
+        for c in clauses:
+            declared = c.head.args[0].args[1]  # type: ignore[union-attr]
+            resolved = bk.types.resolve(declared.name) if hasattr(declared, "name") else None
+            if resolved is None:
+                break
+            rows.append((resolved,))
+        else:
+            out[name] = Relation(name, 1, clauses, tuple(rows))
+    return out
+
+
+def is_param(term: Term) -> bool:
+    return (
+        isinstance(term, Struct)
+        and term.name == "param"
+        and len(term.args) == 1
+        and isinstance(term.args[0], Num)
+        and isinstance(term.args[0].value, int)
+    )
+
+
+def test_relation(test: Term) -> str | None:
+    """The condition relation a test calls (``R`` of ``R(F)`` / ``\\+ R(F)``), if any."""
+    if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+        test = test.args[0]
+    if not isinstance(test, Struct) or len(test.args) != 1 or test.name in ("present", "absent"):
+        return None
+    return test.name
+
+
+class Checker:
+    """Checks occurrences against claims; one engine for the whole run."""
+
+    def __init__(self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int) -> None:
+        self.tol = tol
+        self.engine = Engine(bk, tol, max_steps)
+        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates)
+        self.conditions = condition_relations(bk)
+
+    # -- tests (SPEC 11.1) ---------------------------------------------------------
+    def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
+        if is_param(term):
+            i = term.args[0].value  # type: ignore[union-attr]
+            return params[i - 1] if 1 <= i <= len(params) else None
+        return pre.get(term)
+
+    def holds(self, test: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> bool:
+        """Is the test true in this pre-state with these parameters?"""
+        if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+            return not self.holds(test.args[0], pre, params)
+        if not isinstance(test, Struct):
+            raise ValueError(f"not a test: {test!r}")
+        if test.name in _COMPARISONS and len(test.args) == 2:
+            value = self.subject(test.args[0], pre, params)
+            wanted = test.args[1]
+            if test.name in ("=", "\\="):
+                same = value is not None and (value.term == wanted or self.tol.terms_eq(value.term, wanted))
+                return same if test.name == "=" else not same
+            if value is None or not isinstance(value.term, Num) or not isinstance(wanted, Num):
+                return False
+            a, b = value.term.value, wanted.value
+            return a >= b if test.name == ">=" else a <= b
+        if len(test.args) == 1 and test.name in ("present", "absent"):
+            present = self.subject(test.args[0], pre, params) is not None
+            return present if test.name == "present" else not present
+        if len(test.args) == 1:
+            value = self.subject(test.args[0], pre, params)
+            relation = self.conditions.get(test.name)
+            if value is None or relation is None:
+                return False
+            return self.engine.prove(relation, (value,), Context(pre, {}, params)).proved
+        raise ValueError(f"not a test: {test!r}")
+
+    # -- one occurrence ------------------------------------------------------------
+    def check(
+        self,
+        claims: ActionClaims,
+        pre: Mapping[Term, Value],
+        post: Mapping[Term, Value],
+        params: tuple[Value, ...],
+    ) -> list[Refutation]:
+        """Every claim of ``claims`` this occurrence refutes (empty: consistent)."""
+        eff = effects(pre, post, self.tol)
+        theory = claims.theory
+        out: list[Refutation] = []
+
+        def refute(claim: str, reason: str, feature: Term | None = None, **more) -> None:
+            if feature is not None:
+                more.setdefault("before", pre.get(feature))
+                more.setdefault("after", post.get(feature))
+            out.append(Refutation(claim, reason, feature, **more))
+
+        for f in theory.changes:
+            if f not in eff.changed:
+                refute("changes", _no_change(f, pre, post, eff), f)
+        for f in theory.adds:
+            if f not in eff.appeared:
+                refute("adds", "was present before" if f in pre else "did not appear", f)
+        for f in theory.deletes:
+            if f not in eff.disappeared:
+                refute("deletes", "was absent before" if f not in pre else "did not disappear", f)
+        for f in theory.preserves:
+            if f in pre and f not in eff.unchanged:
+                refute("preserves", "disappeared" if f not in post else "changed", f)
+        out.extend(self._relations(claims, eff, pre, post, params))
+        for f, tests in claims.when:
+            had_effect = f in eff.changed or f in eff.appeared or f in eff.disappeared
+            condition = all(self.holds(t, pre, params) for t in tests)
+            if had_effect != condition:
+                why = "had an effect although its condition is false" if had_effect else (
+                    "had no effect although its condition holds"
+                )
+                refute("when", why, f, tests=tests)
+        for t in claims.requires:
+            if not self.holds(t, pre, params):
+                refute("requires", "does not hold in the pre-state", tests=(t,))
+        return out
+
+    def _relations(self, claims, eff: Effects, pre, post, params) -> list[Refutation]:
+        wanted = [(f, cands) for f, cands in claims.relations if f in eff.changed]
+        if not wanted:
+            return []
+        changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
+        trans = transitions(changed, pre, post, params)
+        survivors = [h for _, cands in wanted for _, h in cands]
+        kept = hypotheses(trans, Context(pre, post, params), self.prover, survivors=survivors)
+        out = []
+        for f, cands in wanted:
+            for candidate, h in cands:
+                if h not in kept:
+                    out.append(
+                        Refutation("relation", "not proved", f, candidate, h, before=pre.get(f), after=post.get(f))
+                    )
+        return out
+
+
+def _no_change(f: Term, pre, post, eff: Effects) -> str:
+    if f not in pre and f not in post:
+        return "is absent"
+    if f in eff.appeared:
+        return "appeared (absent before)"
+    if f in eff.disappeared:
+        return "disappeared"
+    return "kept its value"
