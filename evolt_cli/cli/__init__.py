@@ -341,7 +341,7 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
       evolt test theory.pl logs/*.pl --bk bk/robot.pl
       evolt test theory.pl new/states.pl new/actions.pl --bk bk/robot.pl --min-accuracy 0.95 --format json
     """
-    from ..commands.tester import TestOptions, report_to_json, test_theory
+    from ..commands.tester import TesterOptions, report_to_json, check_theory
     from .test_report import render_report, report_lines
 
     if not 0 <= min_accuracy <= 1:
@@ -350,16 +350,16 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
         raise UsageError("--max-steps must be at least 1 and --limit at least 0")
     if (atol is not None and atol < 0) or (rtol is not None and rtol < 0):
         raise UsageError("tolerances must not be negative")
-    options = TestOptions(atol, rtol, max_steps, min_accuracy, limit)
+    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit)
     err = _stderr()
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if quiet or not err.is_terminal:
-        report = test_theory(theory, files, **kwargs)
+        report = check_theory(theory, files, **kwargs)
     else:
         from rich.progress import Progress
 
         with Progress(console=err, transient=True) as bar:
-            report = test_theory(theory, files, progress=_Bar(bar), **kwargs)
+            report = check_theory(theory, files, progress=_Bar(bar), **kwargs)
     if not quiet:
         for note in report.notes:
             err.print(f"note: {note}", markup=False, soft_wrap=True)

@@ -26,21 +26,21 @@ from rich.table import Table
 from rich.text import Text
 
 from ..commands.claims import CLAIMS
-from ..commands.tester import ActionReport, Failure, TestReport
+from ..commands.tester import ActionReport, Failure, TesterReport
 from ..syntax.printer import term_to_text
 from ..theory.model import candidate_text, feature_text
 
 COLUMNS = ("action", "seen", "tested", "consistent") + CLAIMS + ("skipped",)
 
 
-def _rows(report: TestReport) -> list[tuple[str, ...]]:
+def _rows(report: TesterReport) -> list[tuple[str, ...]]:
     return [
         (a.name, str(a.seen), str(a.tested), str(a.consistent), *(str(a.failed.get(k, 0)) for k in CLAIMS), str(a.skipped))
         for a in report.actions
     ]
 
 
-def _plain_table(report: TestReport) -> list[str]:
+def _plain_table(report: TesterReport) -> list[str]:
     rows = [COLUMNS] + _rows(report)
     widths = [max(len(r[i]) for r in rows) for i in range(len(COLUMNS))]
     out = []
@@ -82,7 +82,7 @@ def _action_failures(a: ActionReport) -> list[str]:
     return out
 
 
-def summary_line(report: TestReport) -> str:
+def summary_line(report: TesterReport) -> str:
     unknown = sum(n for _, n in report.unknown)
     verdict = "PASS" if report.passed else "FAIL"
     required = f"required {report.min_accuracy * 100:g}%"
@@ -95,28 +95,28 @@ def summary_line(report: TestReport) -> str:
     )
 
 
-def _header(report: TestReport) -> str:
+def _header(report: TesterReport) -> str:
     return f"theory: {report.theory}; inputs: {' '.join(report.inputs)}; bk: {' '.join(report.bk)}"
 
 
-def _unknown_line(report: TestReport) -> list[str]:
+def _unknown_line(report: TesterReport) -> list[str]:
     if not report.unknown:
         return []
     return ["unknown actions (not in the theory): " + ", ".join(f"{n} ({c})" for n, c in report.unknown)]
 
 
-def _failures(report: TestReport) -> list[str]:
+def _failures(report: TesterReport) -> list[str]:
     return [line for a in report.actions if a.refutations for line in _action_failures(a)]
 
 
-def report_lines(report: TestReport, quiet: bool = False) -> list[str]:
+def report_lines(report: TesterReport, quiet: bool = False) -> list[str]:
     """The plain text report, line by line (``quiet``: the summary line only)."""
     if quiet:
         return [summary_line(report)]
     return [_header(report)] + _plain_table(report) + _unknown_line(report) + _failures(report) + ["", summary_line(report)]
 
 
-def render_report(report: TestReport, console: Console, quiet: bool = False) -> None:
+def render_report(report: TesterReport, console: Console, quiet: bool = False) -> None:
     """Print the report to ``console``: the table as a rich Table, the rest as plain text."""
     if quiet:
         console.print(Text(summary_line(report)), soft_wrap=True)

@@ -9,13 +9,18 @@ post-state) confirms or refutes:
     both states, different values under the tolerance);
 ``adds`` / ``deletes``
     every feature of ``action_adds`` appears (absent before, present after),
-    every one of ``action_deletes`` disappears;
+    every one of ``action_deletes`` disappears.  Only a theory learned with
+    ``--refine intersect`` claims this of every occurrence; under ``changed``
+    the lists mean "at least once" and claim nothing per occurrence;
 ``preserves``
     every feature of ``action_preserves`` that is present in the pre-state
     keeps its value (disappearing is a change too);
 ``relation``
     for every feature of ``relation_is`` that changed, every candidate is
-    proved again with its theory constants bound (SPEC 5.3);
+    proved again with its theory constants bound (SPEC 5.3) -- or, since
+    the file holds constants rounded to the tolerance, proved with them free
+    and solved within the tolerance of the written values
+    (:meth:`Checker._rounded`);
 ``when``
     for every ``action_when(A, F, Tests)``, ``F`` has an effect (changed,
     appeared or disappeared) exactly when all of ``Tests`` hold;
@@ -49,7 +54,7 @@ from ..knowledge.engine import Context, Engine
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import Value
 from ..pipeline.effects import Effects, effects
-from ..pipeline.hypotheses import Hypothesis, Prover, hypotheses
+from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, hypotheses
 from ..pipeline.transitions import transitions
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
 from ..theory.model import ActionTheory, Candidate
@@ -82,9 +87,11 @@ class ActionClaims:
     relations: tuple[tuple[Term, tuple[tuple[Candidate, Hypothesis], ...]], ...]
     when: tuple[tuple[Term, tuple[Term, ...]], ...] = ()
     requires: tuple[Term, ...] = ()
+    adds: tuple[Term, ...] = ()  # claimed for every occurrence: empty under --refine changed
+    deletes: tuple[Term, ...] = ()
 
 
-def test_term(test: Any) -> Term:
+def as_test(test: Any) -> Term:
     """A test as a term: theories may hold terms, or records with a ``term``."""
     return test if isinstance(test, (Atom, Num, Struct, Var)) else test.term
 
@@ -124,7 +131,7 @@ def is_param(term: Term) -> bool:
     )
 
 
-def test_relation(test: Term) -> str | None:
+def condition_of(test: Term) -> str | None:
     """The condition relation a test calls (``R`` of ``R(F)`` / ``\\+ R(F)``), if any."""
     if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
         test = test.args[0]
@@ -198,10 +205,10 @@ class Checker:
         for f in theory.changes:
             if f not in eff.changed:
                 refute("changes", _no_change(f, pre, post, eff), f)
-        for f in theory.adds:
+        for f in claims.adds:
             if f not in eff.appeared:
                 refute("adds", "was present before" if f in pre else "did not appear", f)
-        for f in theory.deletes:
+        for f in claims.deletes:
             if f not in eff.disappeared:
                 refute("deletes", "was absent before" if f not in pre else "did not disappear", f)
         for f in theory.preserves:
@@ -228,15 +235,36 @@ class Checker:
         changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
         trans = transitions(changed, pre, post, params)
         survivors = [h for _, cands in wanted for _, h in cands]
-        kept = hypotheses(trans, Context(pre, post, params), self.prover, survivors=survivors)
+        ctx = Context(pre, post, params)
+        kept = hypotheses(trans, ctx, self.prover, survivors=survivors)
+        by_slot = {(t.feature, t.param): t for t in trans}
         out = []
         for f, cands in wanted:
             for candidate, h in cands:
-                if h not in kept:
+                if h not in kept and not self._rounded(h, by_slot.get((f, h.param)), ctx):
                     out.append(
                         Refutation("relation", "not proved", f, candidate, h, before=pre.get(f), after=post.get(f))
                     )
         return out
+
+
+    def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
+        """Proved freely, with constants that the written (rounded) ones stand for?
+
+        A theory file prints a constant as the shortest decimal within the
+        tolerance of the solved value (``8/3`` as ``2.66666667``).  Bound
+        back into an equation with a large coefficient, that rounding can
+        exceed the tolerance although the data agree with the constant the
+        file means; so a candidate the bound proof refutes is also proved
+        with its constants free, and holds when some solution's constants
+        equal the written ones within the tolerance (either way round).
+        """
+        if not h.constants or t is None or not self.prover.fits(h.relation, t.args):
+            return False
+        swapped = lambda c: constants_match(h.constants, c, self.tol)  # noqa: E731
+        return any(
+            constants_match(c, h.constants, self.tol) or swapped(c) for c in self.prover.solutions(h.relation, t, ctx)
+        )
 
 
 def _no_change(f: Term, pre, post, eff: Effects) -> str:

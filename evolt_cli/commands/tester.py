@@ -1,6 +1,6 @@
 """``evolt test``: a learned theory checked against logs it was not learned from.
 
-A theory is worth something only if it holds on new logs.  ``test_theory``
+A theory is worth something only if it holds on new logs.  ``check_theory``
 reads the theory (:func:`~evolt_cli.theory.model.read_theory_file`), the
 background knowledge that defines its relations and the logs, pairs every
 action with its states exactly as ``learn`` does
@@ -88,7 +88,7 @@ from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_strea
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, Var, list_items
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
-from .claims import CLAIMS, ActionClaims, Checker, Refutation, test_relation, test_term
+from .claims import CLAIMS, ActionClaims, Checker, Refutation, condition_of, as_test
 from .learn import Progress
 
 JSON_VERSION = 1
@@ -96,7 +96,7 @@ DEFAULT_LIMIT = 20
 
 
 @dataclass(frozen=True)
-class TestOptions:
+class TesterOptions:
     atol: float | None = None  # None: the theory's own tolerance
     rtol: float | None = None
     max_steps: int = 100_000
@@ -129,7 +129,7 @@ class ActionReport:
 
 
 @dataclass
-class TestReport:
+class TesterReport:
     theory: str
     inputs: tuple[str, ...]
     bk: tuple[str, ...]
@@ -213,7 +213,7 @@ def _hypothesis(feature: Term, candidate: Candidate, action: ActionTheory, theor
 
 
 def _check_test(test: Term, action: ActionTheory, checker: Checker, theory_file: str) -> None:
-    name = test_relation(test)
+    name = condition_of(test)
     if name is not None and name not in checker.conditions:
         raise DataError(
             f"condition {name}/1 in the tests of action {action.name} is not a condition relation of the "
@@ -231,11 +231,13 @@ def action_claims(theory: Theory, bk: BackgroundKnowledge, checker: Checker, the
             (f, tuple((c, _hypothesis(f, c, action, theory, bk, theory_file)) for c in cands))
             for f, cands in action.relations
         )
-        when = tuple((f, tuple(test_term(t) for t in tests)) for f, tests in getattr(action, "when", ()))
-        requires = tuple(test_term(t) for t in getattr(action, "requires", ()))
+        when = tuple((f, tuple(as_test(t) for t in tests)) for f, tests in getattr(action, "when", ()))
+        requires = tuple(as_test(t) for t in getattr(action, "requires", ()))
         for test in requires + tuple(t for _, tests in when for t in tests):
             _check_test(test, action, checker, theory_file)
-        out[action.name] = ActionClaims(action, relations, when, requires)
+        every = theory.refine == "intersect"  # under `changed`, adds/deletes mean "at least once"
+        adds, deletes = (action.adds, action.deletes) if every else ((), ())
+        out[action.name] = ActionClaims(action, relations, when, requires, adds, deletes)
     return out
 
 
@@ -295,15 +297,15 @@ def _stream(files, bk, claims, checker, limit, progress):
         return once(survey(files, bk.types, declared))
 
 
-def test_theory(
+def check_theory(
     theory_file: str,
     files: Iterable[str],
     bk_files: Sequence[str] = (),
     use_std: bool = True,
-    options: TestOptions = TestOptions(),
+    options: TesterOptions = TesterOptions(),
     progress: Progress | None = None,
     stream: bool | None = None,
-) -> TestReport:
+) -> TesterReport:
     """Check ``theory_file`` against the logs; raises :class:`EvoltError` on bad input.
 
     ``stream``: True streams (falling back to memory, with a note, when the
@@ -341,7 +343,7 @@ def test_theory(
             progress.stage("testing", len(log.actions))
         folded = _fold(pair_actions(log), log.features, claims, checker, options.limit, progress)
     reports, unknown = folded
-    return TestReport(
+    return TesterReport(
         theory=str(theory_file),
         inputs=tuple(sorted(files)),
         bk=tuple(bk.files),
@@ -463,7 +465,7 @@ def _action_json(a: ActionReport) -> dict:
     }
 
 
-def report_to_json(report: TestReport) -> str:
+def report_to_json(report: TesterReport) -> str:
     """The report as JSON (schema in the module docs)."""
     accuracy = report.accuracy
     document = {

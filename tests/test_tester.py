@@ -1,0 +1,343 @@
+"""`evolt test` as a library: every claim confirmed and refuted, tests, locations, JSON, verdicts."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import types
+from pathlib import Path
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from evolt_cli.commands.claims import Checker
+from evolt_cli.commands.learn import LearnOptions, learn
+from evolt_cli.commands import tester
+from evolt_cli.commands.tester import action_claims, check_theory, report_to_json
+from evolt_cli.errors import EvoltError
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.knowledge.types import Value
+from evolt_cli.logs import stream
+from evolt_cli.syntax.parser import parse_text
+from evolt_cli.syntax.terms import Atom, Num, mklist
+from evolt_cli.theory.model import read_theory, to_prolog
+
+from golden import ROOT
+
+ROBOT = ["data/robot/states.pl", "data/robot/actions.pl"]
+BLOCKED = ["data/blocked/states.pl", "data/blocked/actions.pl"]
+HELDOUT = ["data/robot-heldout/new-states.pl", "data/robot-heldout/new-actions.pl"]
+CONDITIONS_BK = """
+clear(P:pos) :- P = [X, _], X < 10.
+charged(B:num) :- B >= 20.
+looks_ahead(P:pos) :- post(r_pos, P).
+"""
+
+
+@pytest.fixture(autouse=True)
+def at_root(monkeypatch):
+    monkeypatch.chdir(ROOT)
+
+
+def term(text: str):
+    return parse_text(f"t({text}).", "<test>")[0].args[0]
+
+
+def num(v) -> Value:
+    return Value(Num(v), "num")
+
+
+def pos(x, y) -> Value:
+    return Value(mklist([Num(x), Num(y)]), "pos")
+
+
+X, Y, Z = Atom("x"), Atom("y"), Atom("z")
+
+
+@pytest.fixture(scope="module")
+def bk(tmp_path_factory):
+    path = tmp_path_factory.mktemp("bk") / "conditions.pl"
+    path.write_text(CONDITIONS_BK)
+    return load_bk([str(path)])
+
+
+def claims_of(theory_text: str, bk, when=(), requires=()):
+    """The claims of the one action of a theory written inline (plus conditions)."""
+    theory = read_theory("% refine: intersect; atol: 1e-09; rtol: 1e-09\n" + theory_text, "inline.pl")
+    assert theory.refine == "intersect"
+    action = theory.actions[0]
+    if when or requires:
+        action = with_conditions(action, when, requires)
+        theory = dataclasses.replace(theory, actions=(action,))
+    checker = Checker(bk, Tolerance(), 10_000)
+    return checker, action_claims(theory, bk, checker, "inline.pl")[action.name]
+
+
+def with_conditions(action, when, requires):
+    """``action`` with action_when / action_requires claims (real fields once they exist)."""
+    when = tuple((term(f), tuple(term(t) for t in tests)) for f, tests in when)
+    requires = tuple(term(t) for t in requires)
+    names = {f.name for f in dataclasses.fields(action)}
+    if {"when", "requires"} <= names:
+        return dataclasses.replace(action, when=when, requires=requires)
+    fields = {name: getattr(action, name) for name in names}
+    return types.SimpleNamespace(**fields, when=when, requires=requires)
+
+
+def kinds(refutations):
+    return [r.claim for r in refutations]
+
+
+ACT = "action_theory(a, [P1:num], relation_is([{rel}])).\naction_observed(a, 1, 1).\n{rest}"
+
+
+def test_changes_confirmed_and_refuted(bk):
+    checker, claims = claims_of(ACT.format(rel="", rest="action_changes(a, [x]).\n"), bk)
+    assert checker.check(claims, {X: num(1)}, {X: num(2)}, (num(1),)) == []
+    refuted = checker.check(claims, {X: num(1)}, {X: num(1.0)}, (num(1),))
+    assert kinds(refuted) == ["changes"] and refuted[0].reason == "kept its value"
+    assert refuted[0].before == num(1) and refuted[0].feature == X
+    assert kinds(checker.check(claims, {}, {X: num(1)}, (num(1),))) == ["changes"]  # appeared is not changed
+
+
+def test_adds_and_deletes_confirmed_and_refuted(bk):
+    checker, claims = claims_of(ACT.format(rel="", rest="action_adds(a, [y]).\naction_deletes(a, [z]).\n"), bk)
+    assert checker.check(claims, {Z: num(0)}, {Y: num(1)}, (num(1),)) == []
+    assert kinds(checker.check(claims, {Z: num(0), Y: num(1)}, {Y: num(1)}, (num(1),))) == ["adds"]
+    assert kinds(checker.check(claims, {Z: num(0)}, {Y: num(1), Z: num(0)}, (num(1),))) == ["deletes"]
+    assert kinds(checker.check(claims, {}, {}, (num(1),))) == ["adds", "deletes"]
+
+
+def test_adds_of_a_changed_theory_claim_nothing_per_occurrence(bk):
+    text = "% refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0\n" + ACT.format(rel="", rest="action_adds(a, [y]).\n")
+    theory = read_theory(text, "inline.pl")
+    checker = Checker(bk, Tolerance(), 10_000)
+    claims = action_claims(theory, bk, checker, "inline.pl")["a"]
+    assert claims.adds == () and checker.check(claims, {Y: num(1)}, {Y: num(1)}, (num(1),)) == []
+
+
+def test_preserves_confirmed_and_refuted(bk):
+    checker, claims = claims_of(ACT.format(rel="", rest="action_preserves(a, [x]).\n"), bk)
+    assert checker.check(claims, {X: num(1)}, {X: num(1 + 1e-12)}, (num(1),)) == []
+    assert checker.check(claims, {}, {X: num(5)}, (num(1),)) == []  # absent before: not claimed
+    changed = checker.check(claims, {X: num(1)}, {X: num(2)}, (num(1),))
+    assert kinds(changed) == ["preserves"] and changed[0].after == num(2)
+    assert [r.reason for r in checker.check(claims, {X: num(1)}, {}, (num(1),))] == ["disappeared"]
+
+
+def test_relation_with_a_parameter_confirmed_and_refuted(bk):
+    rel = "[x, [add_to(X:num, P1:num, Z:num)]]"
+    checker, claims = claims_of(ACT.format(rel=rel, rest=""), bk)
+    assert checker.check(claims, {X: num(1)}, {X: num(3)}, (num(2),)) == []
+    refuted = checker.check(claims, {X: num(1)}, {X: num(4)}, (num(2),))
+    assert kinds(refuted) == ["relation"] and refuted[0].hypothesis.relation == ("add_to", 3)
+    assert refuted[0].hypothesis.param == 1
+    assert checker.check(claims, {X: num(1)}, {X: num(1)}, (num(2),)) == []  # unchanged: not claimed
+
+
+def test_relation_constants_are_bound(bk):
+    rel = "[x, [where(offset(X:num, Y:num), ['C' = 2])]]"
+    checker, claims = claims_of(ACT.format(rel=rel, rest=""), bk)
+    assert checker.check(claims, {X: num(5)}, {X: num(7)}, (num(0),)) == []
+    assert kinds(checker.check(claims, {X: num(5)}, {X: num(8)}, (num(0),))) == ["relation"]
+
+
+def test_relation_reads_the_parameter_its_candidate_names(bk):
+    text = "action_theory(a, [P1:num, P2:num], relation_is([[x, [add_to(X:num, P2:num, Z:num)]]])).\naction_observed(a, 1, 1).\n"
+    checker, claims = claims_of(text, bk)
+    assert checker.check(claims, {X: num(1)}, {X: num(11)}, (num(2), num(10))) == []
+    assert kinds(checker.check(claims, {X: num(1)}, {X: num(3)}, (num(2), num(10)))) == ["relation"]
+
+
+TESTS_TRUE = ["x = 1", "x \\= 2", "y \\= 2", "x >= 1", "x =< 1", "present(x)", "absent(y)", "clear(p)",
+              "\\+ clear(q)", "charged(param(1))", "param(1) >= 20", "\\+ looks_ahead(p)"]  # fmt: skip
+TESTS_FALSE = ["x = 2", "x \\= 1", "x >= 2", "x =< 0", "y >= 0", "present(y)", "absent(x)", "clear(q)",
+               "\\+ clear(p)", "clear(y)", "charged(param(2))", "param(3) = 1", "looks_ahead(p)"]  # fmt: skip
+
+
+@pytest.mark.parametrize("text", TESTS_TRUE + TESTS_FALSE)
+def test_the_test_forms_of_conditions(bk, text):
+    checker = Checker(bk, Tolerance(), 10_000)
+    pre = {X: num(1), Atom("p"): pos(3, 4), Atom("q"): pos(12, 4)}
+    post = {Atom("r_pos"): pos(0, 0)}
+    assert checker.holds(term(text), pre, (num(25), num(3))) is (text in TESTS_TRUE)
+    assert post  # post/2 reads nothing inside a condition: looks_ahead never holds
+
+
+def test_requires_confirmed_and_refuted(bk):
+    checker, claims = claims_of(ACT.format(rel="", rest=""), bk, requires=["x = 1", "charged(param(1))"])
+    assert checker.check(claims, {X: num(1)}, {X: num(1)}, (num(30),)) == []
+    refuted = checker.check(claims, {X: num(1)}, {X: num(1)}, (num(3),))
+    assert kinds(refuted) == ["requires"] and refuted[0].tests == (term("charged(param(1))"),)
+
+
+def test_when_confirmed_and_refuted_both_ways(bk):
+    checker, claims = claims_of(ACT.format(rel="", rest=""), bk, when=[("x", ["clear(p)"])])
+    free, blocked = {Atom("p"): pos(3, 0)}, {Atom("p"): pos(30, 0)}
+    assert checker.check(claims, {**free, X: num(1)}, {**free, X: num(2)}, (num(0),)) == []
+    assert checker.check(claims, {**blocked, X: num(1)}, {**blocked, X: num(1)}, (num(0),)) == []
+    stayed = checker.check(claims, {**free, X: num(1)}, {**free, X: num(1)}, (num(0),))
+    assert kinds(stayed) == ["when"] and "no effect" in stayed[0].reason
+    moved = checker.check(claims, {**blocked, X: num(1)}, {**blocked}, (num(0),))  # disappearing is an effect
+    assert kinds(moved) == ["when"] and "had an effect" in moved[0].reason
+
+
+def test_an_undefined_condition_relation_is_bad_input(bk):
+    with pytest.raises(EvoltError, match="condition nowhere/1"):
+        claims_of(ACT.format(rel="", rest=""), bk, requires=["nowhere(x)"])
+
+
+# -- whole runs ---------------------------------------------------------------------
+
+
+def robot_test(files, theory="data/robot/expected.pl", **options):
+    return check_theory(theory, files, ["bk/robot.pl"], options=tester.TesterOptions(**options))
+
+
+@pytest.mark.parametrize("files", [ROBOT, BLOCKED], ids=["robot", "blocked"])
+def test_learned_theory_holds_on_its_own_log(files, tmp_path):
+    for refine in ("intersect", "changed"):
+        theory = tmp_path / f"{refine}.pl"
+        theory.write_text(to_prolog(learn(files, ["bk/robot.pl"], options=LearnOptions(refine=refine)).theory))
+        report = robot_test(files, str(theory))
+        assert report.passed and report.tested == report.consistent > 0
+
+
+def test_noisy_theory_holds_with_the_tolerance_of_its_header():
+    files = ["data/robot-noisy/states.pl", "data/robot-noisy/actions.pl"]
+    assert robot_test(files, "data/robot-noisy/expected.pl").passed
+    assert not robot_test(files, "data/robot-noisy/expected.pl", atol=1e-12, rtol=1e-12).passed
+
+
+def test_robot_theory_on_blocked_logs_fails_at_the_blocked_moves():
+    report = robot_test(BLOCKED)
+    assert not report.passed
+    move = next(a for a in report.actions if a.name == "move_forward")
+    assert move.failed["changes"] == 2 and move.tested == 7 and move.consistent == 5
+    lines = (ROOT / "data/blocked/actions.pl").read_text().splitlines()
+    for f in move.failures:
+        assert f.pos.file == "data/blocked/actions.pl" and f.pos.column == 1
+        assert lines[f.pos.line - 1].startswith(f"action(move_forward, {f.time},")
+        assert f.refutation.before == f.refutation.after  # blocked: it stayed put
+
+
+def test_heldout_log_refutes_one_relation_and_counts_the_unknown_action():
+    report = robot_test(HELDOUT)
+    assert (report.tested, report.consistent, report.unknown) == (9, 8, (("beep", 1),))
+    [failure] = [f for a in report.actions for f in a.failures]
+    assert failure.refutation.claim == "relation" and failure.refutation.hypothesis.relation == ("travel_x", 3)
+    assert str(failure.pos) == "data/robot-heldout/new-actions.pl:5:1"
+    assert robot_test(HELDOUT, min_accuracy=0.8).passed and not robot_test(HELDOUT, min_accuracy=0.9).passed
+    assert robot_test(HELDOUT, min_accuracy=8 / 9).passed
+
+
+def test_limit_keeps_counts_complete():
+    report = robot_test(BLOCKED, limit=1)
+    move = next(a for a in report.actions if a.name == "move_forward")
+    assert len(move.failures) == 1 and move.refutations == 4
+
+
+def test_nothing_tested_fails_unless_min_accuracy_is_0(tmp_path):
+    log = tmp_path / "other.pl"
+    log.write_text("state_spec(1, [[r_pos, [0, 0]:pos]]).\naction(dance, 2, []).\nstate_spec(3, [[r_pos, [0, 0]:pos]]).\n")
+    report = robot_test([str(log)])
+    assert report.tested == 0 and report.accuracy is None and report.unknown == (("dance", 1),)
+    assert not report.passed and robot_test([str(log)], min_accuracy=0).passed
+
+
+def test_streamed_failures_are_located_like_in_memory(monkeypatch):
+    memory = robot_test(BLOCKED)
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 300)
+    streamed = check_theory("data/robot/expected.pl", BLOCKED, ["bk/robot.pl"], stream=True)
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert report_to_json(streamed) == report_to_json(memory)
+
+
+def test_relation_missing_from_the_bk_is_located_in_the_theory(tmp_path):
+    theory = tmp_path / "t.pl"
+    theory.write_text((ROOT / "data/robot/expected.pl").read_text().replace("travel_x(", "travel_z("))
+    with pytest.raises(EvoltError) as err:
+        robot_test(ROBOT, str(theory))
+    assert "travel_z/3" in err.value.message and "not defined" in err.value.message
+    line = theory.read_text().splitlines()[err.value.pos.line - 1]
+    assert err.value.pos.file == str(theory) and line[err.value.pos.column - 1 :].startswith("travel_z(")
+    assert "bk/robot.pl" in err.value.hint
+
+
+def test_json_schema():
+    doc = json.loads(report_to_json(robot_test(HELDOUT)))
+    assert (doc["format"], doc["version"], doc["passed"], doc["accuracy"]) == ("evolt-test", 1, False, 0.888888889)
+    assert {"theory", "inputs", "bk", "atol", "rtol", "min_accuracy", "tested", "consistent", "skipped", "unknown",
+            "actions", "unknown_actions", "notes", "warnings"} <= set(doc)  # fmt: skip
+    assert doc["unknown_actions"] == [{"name": "beep", "count": 1}]
+    move = next(a for a in doc["actions"] if a["name"] == "move_forward")
+    assert move["failed"] == {"changes": 0, "adds": 0, "deletes": 0, "preserves": 0, "relation": 1, "when": 0, "requires": 0}
+    [f] = move["failures"]
+    assert f["feature"] == {"text": "r_pos", "term": {"atom": "r_pos"}}
+    assert f["before"] == {"type": "pos", "text": "[7, 8]", "value": [7, 8]}
+    assert f["after"]["value"] == [10, 8] and f["params"] == [{"type": "dist", "text": "1", "value": 1}]
+    assert f["candidate"]["relation"] == "travel_x/3" and f["candidate"]["param"] == 1
+    assert f["candidate"]["constants"] == {"C": 2} and f["candidate"]["text"].startswith("where(travel_x(")
+    assert f["candidate"]["head"]["functor"] == "travel_x"
+    assert f["location"] == {"file": "data/robot-heldout/new-actions.pl", "line": 5, "column": 1}
+    assert (f["episode"], f["time"], f["claim"]) == ("default", 6, "relation")
+
+
+def test_json_theory_input(tmp_path):
+    from evolt_cli.theory.model import read_theory_file, to_json
+
+    theory = tmp_path / "theory.json"
+    theory.write_text(to_json(read_theory_file(ROOT / "data/robot/expected.pl")))
+    try:
+        read_theory_file(theory)
+    except EvoltError:
+        pytest.xfail("read_theory_file does not read the JSON form yet (another helper adds it)")
+    assert report_to_json(robot_test(HELDOUT, str(theory))).replace(str(theory), "T") == report_to_json(
+        robot_test(HELDOUT)
+    ).replace("data/robot/expected.pl", "T")
+
+
+# -- a theory always holds on the log it was learned from ---------------------------
+
+BK_MENU = {
+    "double": "doubled(X:num, Y:num) :- Y =:= 2 * X.",
+    "parity": "same_parity(X:num, Y:num) :- 0 =:= (Y - X) mod 2.",
+    "limit": "capped(X:num, P:num, Y:num) :- Y =:= min(X + P, 10).",
+}
+
+
+@st.composite
+def logs(draw):
+    """A random log of one episode: features x, n (numbers), f (bool), o (sometimes there)."""
+    n_states = draw(st.integers(2, 7))
+    states, actions = [], []
+    for i in range(n_states):
+        entries = [f"[x, {draw(st.integers(-3, 6))}:num]", f"[f, {draw(st.integers(0, 1))}:bool]"]
+        entries.append(f"[n, {draw(st.sampled_from([1, 2, 4, 8, 3]))}:num]")
+        if draw(st.booleans()):
+            entries.append("[o, [a]:obj, [1, 2]:pos]")
+        states.append(f"state_spec({2 * i}, [{', '.join(entries)}]).")
+        if i < n_states - 1:
+            name = draw(st.sampled_from(["up", "down", "flip"]))
+            param = draw(st.sampled_from(["", "1:num", "2:num"]) if name != "flip" else st.just(""))
+            param = {"up": param or "1:num", "down": "", "flip": ""}[name]
+            actions.append(f"action({name}, {2 * i + 1}, [{param}]).")
+    return "\n".join(states + actions) + "\n", draw(st.lists(st.sampled_from(sorted(BK_MENU)), unique=True))
+
+
+@settings(max_examples=25, deadline=None)
+@given(logs(), st.sampled_from(["intersect", "changed"]))
+def test_a_theory_holds_on_the_log_it_was_learned_from(tmp_path_factory, generated, refine):
+    text, menu = generated
+    folder = tmp_path_factory.mktemp("prop")
+    log, bk, theory = folder / "log.pl", folder / "bk.pl", folder / "theory.pl"
+    log.write_text(text)
+    bk.write_text("key(o, 1).\n" + "\n".join(BK_MENU[m] for m in menu) + "\n")
+    result = learn([str(log)], [str(bk)], options=LearnOptions(refine=refine))
+    theory.write_text(to_prolog(result.theory))
+    report = check_theory(str(theory), [str(log)], [str(bk)])
+    assert report.consistent == report.tested, report_to_json(report)
+    assert report.tested == sum(s.used for s in result.summary)
+    assert report.passed or report.tested == 0
