@@ -327,7 +327,7 @@ def logs(draw):
     return "\n".join(states + actions) + "\n", draw(st.lists(st.sampled_from(sorted(BK_MENU)), unique=True))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(logs(), st.sampled_from(["intersect", "changed"]))
 def test_a_theory_holds_on_the_log_it_was_learned_from(tmp_path_factory, generated, refine):
     text, menu = generated
