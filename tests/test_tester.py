@@ -341,3 +341,26 @@ def test_a_theory_holds_on_the_log_it_was_learned_from(tmp_path_factory, generat
     assert report.consistent == report.tested, report_to_json(report)
     assert report.tested == sum(s.used for s in result.summary)
     assert report.passed or report.tested == 0
+
+
+def test_streamed_failures_in_quoted_episodes_are_located(tmp_path, monkeypatch):
+    lines = []
+    for episode in ("'run 1'", "run2"):
+        lines.append(f"episode({episode}).")
+        for t, (x, battery) in enumerate([(0, 10), (2, 9), (5, 8)]):
+            lines.append(f"state_spec({2 * t}, [[r_pos, [{x}, 0]:pos], [r_orient, 0:angle], [r_battery, {battery}:num]]).")
+            if t < 2:
+                lines.append(f"action(move_forward, {2 * t + 1}, [1:dist]).")
+    log = tmp_path / "episodes.pl"
+    log.write_text("\n".join(lines) + "\n")
+    memory = json_report(log)
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 200)
+    streamed = check_theory("data/robot/expected.pl", [str(log)], ["bk/robot.pl"], stream=True)
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert report_to_json(streamed) == memory
+    places = [f["location"]["line"] for a in json.loads(memory)["actions"] for f in a["failures"]]
+    assert places == [5, 11] and [f.episode for a in streamed.actions for f in a.failures] == ["'run 1'", "run2"]
+
+
+def json_report(log) -> str:
+    return report_to_json(check_theory("data/robot/expected.pl", [str(log)], ["bk/robot.pl"]))

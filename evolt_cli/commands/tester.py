@@ -85,6 +85,7 @@ from ..logs.read import DEFAULT_EPISODE, FeatureCache, Snapshot, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
 from ..pipeline.hypotheses import Hypothesis
 from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_stream
+from ..syntax.parser import parse_text
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, Var, list_items
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
@@ -370,6 +371,14 @@ def _time_of(text: str) -> float | None:
         return None
 
 
+def _episode_id(line: str, written: str) -> str:
+    """The episode id as the reader names it (the marker's argument, printed)."""
+    try:
+        return term_to_text(parse_text(line, "<episode>")[0].args[0])  # type: ignore[union-attr]
+    except (EvoltError, IndexError, AttributeError):
+        return written
+
+
 def relocate(reports: dict[str, ActionReport]) -> None:
     """Give streamed failures the true ``file:line:col`` of their action facts.
 
@@ -390,7 +399,7 @@ def relocate(reports: dict[str, ActionReport]) -> None:
         with open(path, encoding="utf-8") as fh:
             for number, line in enumerate(fh, start=1):
                 if m := _EPISODE_LINE.match(line):
-                    episode = m[1]
+                    episode = _episode_id(line, m[1])
                 elif m := _ACTION_LINE.match(line):
                     key = (path, episode, m[2], _time_of(m[3]))
                     if key in wanted and key not in found:
