@@ -364,3 +364,34 @@ def test_streamed_failures_in_quoted_episodes_are_located(tmp_path, monkeypatch)
 
 def json_report(log) -> str:
     return report_to_json(check_theory("data/robot/expected.pl", [str(log)], ["bk/robot.pl"]))
+
+
+def test_tests_on_a_robot_pre_state():
+    from evolt_cli.commands.learn import prepare
+
+    bk, log = prepare(["data/robot/states.pl"], ["bk/robot.pl"], True)
+    pre = log.features(log.snapshots["default"][0])
+    checker = Checker(bk, Tolerance(), 10_000)
+    for text, expected in [("obj_grab/1 = none", True), ("obj_grab/2 = 1", False), ("r_battery >= 20", True),
+                           ("present(obj_pos(ball))", True), ("absent(obj_pos(cup))", False),
+                           ("r_pos = [9, 14]", True), ("r_orient \\= 0", False)]:  # fmt: skip
+        assert checker.holds(term(text), pre, ()) is expected, text
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("sub_from(X:num, P1:dist, Z:num)", "sub_from(X:num, P3:dist, Z:num)", "has no parameter P1..P1"),
+        ("sub_from(X:num, P1:dist, Z:num)", "sub_from(X:num, 2:dist, Z:num)", "has no parameter P1..P1"),
+        ("decreased(X:num, Y:num)", "orientation_we(X:num)", "orientation_we/1 of action grab is defined"),
+    ],
+)
+def test_candidates_that_do_not_fit_the_bk_are_located(tmp_path, old, new, message):
+    theory = tmp_path / "t.pl"
+    text = (ROOT / "data/robot/expected.pl").read_text()
+    assert old in text
+    theory.write_text(text.replace(old, new, 1))
+    with pytest.raises(EvoltError, match=message.replace(".", r"\.")) as err:
+        robot_test(ROBOT, str(theory))
+    assert err.value.pos.file == str(theory)
+    assert new in theory.read_text().splitlines()[err.value.pos.line - 1]
