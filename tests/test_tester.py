@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import json
 import types
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
@@ -395,3 +394,28 @@ def test_candidates_that_do_not_fit_the_bk_are_located(tmp_path, old, new, messa
         robot_test(ROBOT, str(theory))
     assert err.value.pos.file == str(theory)
     assert new in theory.read_text().splitlines()[err.value.pos.line - 1]
+
+
+def test_relation_refuted_by_missing_or_mistyped_parameters(bk):
+    rel = "[x, [add_to(X:num, P1:num, Z:num)]]"
+    checker, claims = claims_of(ACT.format(rel=rel, rest=""), bk)
+    [missing] = checker.check(claims, {X: num(1)}, {X: num(3)}, ())
+    assert missing.claim == "relation" and missing.reason == "the occurrence has no parameter P1"
+    [mistyped] = checker.check(claims, {X: num(1)}, {X: num(3)}, (Value(Atom("b"), "obj"),))
+    assert "types do not fit" in mistyped.reason and "obj" in mistyped.reason
+
+
+def test_progress_reports_stages():
+    class Recorder:
+        def __init__(self):
+            self.stages = []
+
+        def stage(self, description, total):
+            self.stages.append((description, total))
+
+        def advance(self, n):
+            pass
+
+    recorder = Recorder()
+    check_theory("data/robot/expected.pl", ROBOT, ["bk/robot.pl"], progress=recorder)
+    assert recorder.stages == [("reading logs", None), ("testing", 28)]

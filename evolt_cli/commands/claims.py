@@ -241,10 +241,14 @@ class Checker:
         out = []
         for f, cands in wanted:
             for candidate, h in cands:
-                if h not in kept and not self._rounded(h, by_slot.get((f, h.param)), ctx):
-                    out.append(
-                        Refutation("relation", "not proved", f, candidate, h, before=pre.get(f), after=post.get(f))
-                    )
+                t = by_slot.get((f, h.param))
+                if h not in kept and not self._rounded(h, t, ctx):
+                    reason = "not proved"
+                    if t is None:
+                        reason = f"the occurrence has no parameter P{h.param}"
+                    elif not self.prover.fits(h.relation, t.args):
+                        reason = "the values' types do not fit the relation: " + ", ".join(v.type for v in t.args)
+                    out.append(Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f)))
         return out
 
 
