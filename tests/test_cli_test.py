@@ -149,3 +149,10 @@ def test_terminal_rendering_is_a_table_and_shows_data_literally():
 def test_help_has_an_example():
     result = run("--help")
     assert result.exit_code == 0 and "Example:" in result.output and "--min-accuracy" in result.output
+
+
+def test_report_does_not_depend_on_file_order():
+    forward = run(THEORY, *BLOCKED, *BK, "--format", "json")
+    backward = run(THEORY, *reversed(BLOCKED), *BK, "--format", "json")
+    assert forward.stdout == backward.stdout and forward.exit_code == backward.exit_code == 1
+    assert run(THEORY, *BLOCKED, *BK).stdout == run(THEORY, *reversed(BLOCKED), *BK).stdout

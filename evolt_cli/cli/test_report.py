@@ -3,16 +3,22 @@
 :func:`report_lines` builds the plain report (the one piped output, CI logs
 and ``data/robot-heldout/expected-test.txt`` hold, byte for byte)::
 
-    theory: data/robot/expected.pl; inputs: a.pl b.pl; bk: bk/std.pl bk/robot.pl
-    action        seen  tested  consistent  changes  ...  requires  skipped
-    move_forward     5       5           4        0  ...         0        0
+    theory: data/robot/expected.pl; inputs: new-actions.pl new-states.pl; bk: bk/std.pl bk/robot.pl
+    action        seen  tested  consistent  changes  adds  ...  requires  skipped
+    move_forward     3       3           2        0     0  ...         0        0
+    unknown actions (not in the theory): beep (1)
 
-    move_forward: 1 refuted claim, 1 shown
-      relation r_pos where(travel_x(...), ['C' = 2]): not proved
-        before [9, 14]  after [18, 14]  params [3]
-        at logs/a.pl:5:1 (episode default, time 40)
+    move_forward: 1 refuted claim in 1 of 3 occurrences, 1 shown
+      relation r_pos where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2]): not proved
+        before [7, 8]  after [10, 8]  params [1]
+        at new-actions.pl:5:1 (episode default, time 6)
 
     9 tested, 8 consistent (88.9%), 0 skipped, 1 unknown; required 100%: FAIL
+
+The table counts, per claim kind, the occurrences that refute it; each
+failure line is one refuted claim (feature, candidate or tests, the reason),
+its values before / after and the parameters, and the place of the action
+fact.  ``--quiet`` keeps only the last line.
 
 :func:`render_report` prints the same on a terminal with the table as a
 rich :class:`~rich.table.Table`.  Text from data (features, candidates,
