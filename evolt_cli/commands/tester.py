@@ -98,6 +98,8 @@ DEFAULT_LIMIT = 20
 
 @dataclass(frozen=True)
 class TesterOptions:
+    __test__ = False  # not a pytest test class, despite its name
+
     atol: float | None = None  # None: the theory's own tolerance
     rtol: float | None = None
     max_steps: int = 100_000
@@ -131,6 +133,8 @@ class ActionReport:
 
 @dataclass
 class TesterReport:
+    __test__ = False  # not a pytest test class, despite its name
+
     theory: str
     inputs: tuple[str, ...]
     bk: tuple[str, ...]
