@@ -311,7 +311,7 @@ BK_MENU = {
 def logs(draw):
     """A random log of one episode: features x, n (numbers), f (bool), o (sometimes there)."""
     n_states = draw(st.integers(2, 7))
-    states, actions = [], []
+    states = []
     for i in range(n_states):
         entries = [f"[x, {draw(st.integers(-3, 6))}:num]", f"[f, {draw(st.integers(0, 1))}:bool]"]
         entries.append(f"[n, {draw(st.sampled_from([1, 2, 4, 8, 3]))}:num]")
@@ -322,8 +322,8 @@ def logs(draw):
             name = draw(st.sampled_from(["up", "down", "flip"]))
             param = draw(st.sampled_from(["", "1:num", "2:num"]) if name != "flip" else st.just(""))
             param = {"up": param or "1:num", "down": "", "flip": ""}[name]
-            actions.append(f"action({name}, {2 * i + 1}, [{param}]).")
-    return "\n".join(states + actions) + "\n", draw(st.lists(st.sampled_from(sorted(BK_MENU)), unique=True))
+            states.append(f"action({name}, {2 * i + 1}, [{param}]).")  # interleaved: the log streams
+    return "\n".join(states) + "\n", draw(st.lists(st.sampled_from(sorted(BK_MENU)), unique=True))
 
 
 @settings(max_examples=40, deadline=None)
@@ -419,3 +419,20 @@ def test_progress_reports_stages():
     recorder = Recorder()
     check_theory("data/robot/expected.pl", ROBOT, ["bk/robot.pl"], progress=recorder)
     assert recorder.stages == [("reading logs", None), ("testing", 28)]
+
+
+@settings(max_examples=25, deadline=None)
+@given(logs(), logs())
+def test_streaming_reports_what_testing_in_memory_reports(tmp_path_factory, learned_on, tested_on):
+    folder = tmp_path_factory.mktemp("diff")
+    old, new, bk, theory = folder / "old.pl", folder / "new.pl", folder / "bk.pl", folder / "theory.pl"
+    old.write_text(learned_on[0])
+    new.write_text(tested_on[0])
+    bk.write_text("key(o, 1).\n" + "\n".join(BK_MENU[m] for m in learned_on[1]) + "\n")
+    theory.write_text(to_prolog(learn([str(old)], [str(bk)]).theory))
+    memory = check_theory(str(theory), [str(new)], [str(bk)], stream=False)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(stream, "CHUNK_BYTES", 64)
+        streamed = check_theory(str(theory), [str(new)], [str(bk)], stream=True)
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert report_to_json(streamed) == report_to_json(memory)
