@@ -436,3 +436,9 @@ def test_streaming_reports_what_testing_in_memory_reports(tmp_path_factory, lear
         streamed = check_theory(str(theory), [str(new)], [str(bk)], stream=True)
     assert not any("not streaming" in n for n in streamed.notes)
     assert report_to_json(streamed) == report_to_json(memory)
+
+
+@pytest.mark.parametrize("text", ["x < 3", "foo(x, y)", "\\+ present(x)", "3"])
+def test_a_malformed_test_is_bad_input(bk, text):
+    with pytest.raises(EvoltError, match="is not a test"):
+        claims_of(ACT.format(rel="", rest=""), bk, requires=[text])

@@ -131,6 +131,16 @@ def is_param(term: Term) -> bool:
     )
 
 
+def is_test(test: Term) -> bool:
+    """Is ``test`` one of the forms of SPEC 11.1 (``\\+`` only before a relation test)?"""
+    if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+        inner = test.args[0]
+        return isinstance(inner, Struct) and len(inner.args) == 1 and inner.name not in ("present", "absent")
+    if not isinstance(test, Struct):
+        return False
+    return (test.name in _COMPARISONS and len(test.args) == 2) or len(test.args) == 1
+
+
 def condition_of(test: Term) -> str | None:
     """The condition relation a test calls (``R`` of ``R(F)`` / ``\\+ R(F)``), if any."""
     if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
@@ -251,23 +261,23 @@ class Checker:
                     out.append(Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f)))
         return out
 
-
     def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
         """Proved freely, with constants that the written (rounded) ones stand for?
 
         A theory file prints a constant as the shortest decimal within the
         tolerance of the solved value (``8/3`` as ``2.66666667``).  Bound
-        back into an equation with a large coefficient, that rounding can
-        exceed the tolerance although the data agree with the constant the
-        file means; so a candidate the bound proof refutes is also proved
+        back into the equation, the rounding error is multiplied by the
+        constant's coefficient (``Y =:= C * 3``) and can exceed the tolerance
+        although the data agree with the constant the file means; so a candidate the bound proof refutes is also proved
         with its constants free, and holds when some solution's constants
         equal the written ones within the tolerance (either way round).
         """
         if not h.constants or t is None or not self.prover.fits(h.relation, t.args):
             return False
-        swapped = lambda c: constants_match(h.constants, c, self.tol)  # noqa: E731
+        written = h.constants
         return any(
-            constants_match(c, h.constants, self.tol) or swapped(c) for c in self.prover.solutions(h.relation, t, ctx)
+            constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
+            for solved in self.prover.solutions(h.relation, t, ctx)
         )
 
 

@@ -89,7 +89,7 @@ from ..syntax.parser import parse_text
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, Var, list_items
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
-from .claims import CLAIMS, ActionClaims, Checker, Refutation, condition_of, as_test
+from .claims import CLAIMS, ActionClaims, Checker, Refutation, as_test, condition_of, is_test
 from .learn import Progress
 
 JSON_VERSION = 1
@@ -218,6 +218,12 @@ def _hypothesis(feature: Term, candidate: Candidate, action: ActionTheory, theor
 
 
 def _check_test(test: Term, action: ActionTheory, checker: Checker, theory_file: str) -> None:
+    if not is_test(test):
+        raise DataError(
+            f"{term_to_text(test)} in the tests of action {action.name} is not a test",
+            _where(test, theory_file),
+            "a test is F = V, F \\= V, F >= V, F =< V, present(F), absent(F), R(F) or \\+ R(F); F may be param(I)",
+        )
     name = condition_of(test)
     if name is not None and name not in checker.conditions:
         raise DataError(
