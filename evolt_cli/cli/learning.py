@@ -164,7 +164,7 @@ def print_summary(result, console: Console) -> None:
     console.print(table)
 
 
-class _Bar:
+class Bar:
     """The learner's progress as a rich bar: one task per stage."""
 
     def __init__(self, bar) -> None:
@@ -190,7 +190,7 @@ def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, consol
     from rich.progress import Progress
 
     with Progress(console=console, transient=True) as bar:
-        return run_learn(files, progress=_Bar(bar), **kwargs)
+        return run_learn(files, progress=Bar(bar), **kwargs)
 
 
 # -- check -------------------------------------------------------------------
