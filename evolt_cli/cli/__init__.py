@@ -314,3 +314,5 @@ def explain(action, files, bk_files, no_std, refine, atol, rtol, max_steps, limi
 
 if __name__ == "__main__":  # pragma: no cover
     main()
+from .planning import export, import_
+main.add_command(import_, "import"); main.add_command(export)

@@ -461,7 +461,8 @@ def _header(domain_path: str, trajectories: Sequence[str], what: str) -> str:
 def import_pddl(domain_path: str, trajectory_paths: Sequence[str]) -> Imported:
     """Read the domain and the trajectories; the texts of the three log files."""
     domain = read_domain(domain_path)
-    trajectories = [read_trajectory(p, domain) for p in trajectory_paths]
+    trajectories = sorted((read_trajectory(p, domain) for p in trajectory_paths), key=lambda t: (t.episode, t.file))
+    trajectory_paths = [t.file for t in trajectories]  # the order of the arguments does not matter
     seen: dict[str, Trajectory] = {}
     for t in trajectories:
         if t.episode in seen:
