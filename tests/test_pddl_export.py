@@ -159,7 +159,7 @@ def test_a_condition_without_pddl_form_leaves_the_effect_out(tmp_path):
 
 
 def test_numbers_have_no_exponent():
-    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16)] == ["3", "2", "-2.5", "0.000001", "10000000000000000"]
+    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16)] == ["3", "2", "(- 2.5)", "0.000001", "10000000000000000"]
 
 
 def test_redefined_relation_is_not_taken_for_the_standard_one(tmp_path):
@@ -242,3 +242,53 @@ def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
     for name, action in truth.actions.items():
         assert effects_of(exported.actions[name]) == effects_of(action), name
 
+
+
+# -- never a crash: any theory exports to a domain the pddl package parses ---------
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from evolt_cli.syntax.terms import Atom, Num, mklist  # noqa: E402
+from strategies import atom_names, numbers, terms  # noqa: E402
+
+RELATIONS = [
+    "became_true", "became_false", "toggled", "incremented", "decremented", "offset", "scaled", "add_to",
+    "plus_feature", "minus_feature", "set_to_feature", "scaled_feature", "plus_product", "minus_product", "travel_x",
+]
+names = st.one_of(st.sampled_from(["at", "fuel", "fuel-used", "and", "f/2", "x"]), atom_names)
+keys = st.one_of(st.integers(1, 3).map(lambda i: Struct("param", (Num(i),))), names.map(Atom), numbers, terms)
+features = st.one_of(
+    names.map(Atom),
+    st.builds(lambda n, ks: Struct(n, tuple(ks)), names, st.lists(keys, min_size=1, max_size=2)),
+    terms,
+)
+values = st.one_of(numbers, features)
+candidates = st.builds(
+    lambda r, consts: Candidate(Struct(r, (Struct(":", (Atom("X"), Atom("num"))),)), tuple(consts)),
+    st.sampled_from(RELATIONS),
+    st.lists(st.tuples(st.sampled_from(["C", "F", "F1", "F2"]), values), max_size=3, unique_by=lambda kv: kv[0]),
+)
+tests_ = st.one_of(
+    st.builds(lambda op, f, v: Struct(op, (f, v)), st.sampled_from(["=", "\\=", ">=", "=<"]), features, st.one_of(numbers, features)),
+    terms,
+)
+actions = st.builds(
+    lambda name, params, rels, adds, requires, when: Action(name, tuple(params), tuple(rels), adds=tuple(adds), requires=tuple(requires), when=tuple(when)),
+    names,
+    st.lists(st.sampled_from(["obj", "dist", "num", "object", "a b"]), max_size=3),
+    st.lists(st.tuples(features, st.lists(candidates, max_size=3).map(tuple)), max_size=3),
+    st.lists(features, max_size=2),
+    st.lists(tests_, max_size=3),
+    st.lists(st.tuples(features, st.lists(tests_, min_size=1, max_size=2).map(tuple)), max_size=2),
+)
+
+
+@settings(deadline=None, max_examples=40)
+@given(st.lists(actions, max_size=3))
+def test_any_theory_exports_to_parsable_pddl(tmp_path_factory, acts):
+    result = export_theory(Theory(tuple(acts)), "random")
+    assert result.left_out == sum(line.strip().startswith("; left out:") for line in result.text.splitlines())
+    path = tmp_path_factory.mktemp("pddl") / "random.pddl"
+    path.write_text(result.text)
+    domain = pddl.parse_domain(str(path))
+    assert len(domain.actions) == len(acts)

@@ -35,7 +35,8 @@ def test_examples_stream_to_the_same_theory(golden, monkeypatch):
     monkeypatch.setattr(stream, "CHUNK_BYTES", 700)  # many chunks, cut everywhere
     args = golden.args()
     atol = float(args[args.index("--atol") + 1]) if "--atol" in args else 1e-9
-    memory, streamed = both(golden.inputs(), ["bk/robot.pl"], refine=golden.mode, atol=atol)
+    bk = [args[i + 1] for i, a in enumerate(args) if a == "--bk"]  # each task's own --bk files
+    memory, streamed = both(golden.inputs(), bk, refine=golden.mode, atol=atol)
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert streamed.summary == memory.summary
     assert not any("not streaming" in n for n in streamed.notes)

@@ -46,6 +46,7 @@ effect unconditional.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from decimal import Decimal
@@ -54,7 +55,7 @@ from typing import Iterable, Mapping, Sequence
 
 from ..knowledge.bk import STD_NAME, load_bk
 from ..syntax.printer import term_to_text
-from ..syntax.terms import Atom, Num, Struct, Term, mklist
+from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist
 from ..theory.model import Theory, candidate_text, feature_text, read_theory_file
 
 _BOOL = {"became_true": "add", "became_false": "delete"}
@@ -63,6 +64,15 @@ _BOUND = {"plus_feature", "minus_feature", "set_to_feature", "scaled_feature", "
 _PARAMETER = {"add_to", "sub_from", "mult_by", "set_to", "scaled_add"}
 MAPPED = frozenset(_BOOL) | _ARITH | _BOUND
 _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*\Z")
+_RESERVED = frozenset(
+    "and or not imply exists forall when either object number define domain problem "
+    "increase decrease assign scale-up scale-down".split()
+)
+
+
+def pddl_name(name: str) -> bool:
+    """Whether ``name`` can stand in PDDL as it is (not a keyword of the language)."""
+    return bool(_NAME.match(name)) and name.lower() not in _RESERVED
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,7 +88,9 @@ def domain_name(path: str) -> str:
 
 
 def pddl_number(value: int | float) -> str:
-    """A number as PDDL writes it: no exponent (``1e-06`` -> ``0.000001``)."""
+    """A number as PDDL writes it: no exponent (``1e-06`` -> ``0.000001``), ``(- 2)`` for -2."""
+    if value < 0:
+        return f"(- {pddl_number(-value)})"
     if isinstance(value, int):
         return str(value)
     text = format(Decimal(repr(float(value))), "f")
@@ -123,11 +135,11 @@ class _Domain:
             index = _param_index(arg)
             if index is not None:
                 words.append(f"?p{index}")
-            elif isinstance(arg, Atom) and _NAME.match(arg.name):
+            elif isinstance(arg, Atom) and pddl_name(arg.name):
                 words.append(arg.name)
             else:
                 return None
-        if not _NAME.match(name) or self.kinds.get(name, (kind, len(args))) != (kind, len(args)):
+        if not pddl_name(name) or self.kinds.get(name, (kind, len(args))) != (kind, len(args)):
             return None  # not a PDDL name, or already declared with another kind or arity
         if declare:
             self.kinds[name] = (kind, len(args))
@@ -163,16 +175,19 @@ def _constants(candidate) -> list[tuple[str, object]]:
 
 def _text(candidate) -> str:
     """The candidate as the theory writes it, bindings (terms) included."""
-    if all(_number(v) is not None for _, v in _constants(candidate)):
+    constants = sorted(_constants(candidate), key=lambda kv: kv[0])
+    if all(isinstance(v, (int, float)) for _, v in constants):
         return candidate_text(candidate)
-    items = [Struct("=", (Atom(k), v if isinstance(v, (Atom, Struct)) else Num(v))) for k, v in sorted(_constants(candidate), key=lambda kv: kv[0])]
+    items = [Struct("=", (Atom(k), v if isinstance(v, (Atom, Num, Struct, Var)) else Num(v))) for k, v in constants]
     return term_to_text(Struct("where", (candidate.head, mklist(items))), 999)
 
 
 def _number(v) -> int | float | None:
     if isinstance(v, Num):
         v = v.value
-    return v if isinstance(v, (int, float)) and not isinstance(v, bool) else None
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return None
+    return v if math.isfinite(v) else None
 
 
 def _effect(candidate, f: str, domain: _Domain) -> str | None:
@@ -240,6 +255,7 @@ class _Writer:
         self.redefined = redefined
         self.kinds = _kinds(theory)
         self.domain = _Domain()
+        self.action_names: set[str] = set()
 
     def left_out(self, lines: list[str], what: str) -> None:
         self.domain.left_out += 1
@@ -319,12 +335,16 @@ class _Writer:
     def action(self, action) -> list[str]:
         params = []
         for i, t in enumerate(action.params, 1):
-            if t == "obj":
+            if t == "obj" or not pddl_name(t):  # an untyped PDDL parameter is an object
                 params.append(f"?p{i}")
             else:
                 self.domain.types.add(t)
                 params.append(f"?p{i} - {t}")
-        name = action.name if _NAME.match(action.name) else "a-" + re.sub(r"[^A-Za-z0-9_-]", "-", action.name)
+        name = action.name if pddl_name(action.name) else "a-" + re.sub(r"[^A-Za-z0-9_-]", "-", action.name)
+        base, k = name, 2
+        while name.lower() in self.action_names:  # PDDL names are case-insensitive
+            name, k = f"{base}-{k}", k + 1
+        self.action_names.add(name.lower())
         pre, eff = self.preconditions(action), self.effects(action)
         out = [f"  (:action {name}"]
         if name != action.name:
