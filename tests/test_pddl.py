@@ -162,6 +162,7 @@ def test_trajectory_errors_are_located(tmp_path, trajectory, where, message, hin
         ("(define (domain d) (:predicates (p ?x -)))", "1:39", "a '-' must stand between names and their type"),
         ("(define (domain d) (:predicates (p)) (:functions (p)))", "1:51", "p is both a predicate and a function"),
         ("(define (domain d)) x", "1:1", "expected (define (domain NAME) ...)"),
+        ("(define (domain d) (:durative-action a))", "1:21", "durative actions are not read"),
     ],
 )
 def test_domain_errors_are_located(tmp_path, domain, where, message):
@@ -179,3 +180,11 @@ def test_missing_file_is_an_error(tmp_path):
 def test_parse_errors_are_parse_errors():
     with pytest.raises(ParseError):
         parse_sexprs("(a))", "f")
+
+
+def test_unwritable_output_is_an_error_not_a_crash(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    result = run("import", "pddl", DOMAIN, *TRAJECTORIES, "-o", str(blocker / "sub"))
+    assert result.exit_code == 2 and "error: cannot write into" in result.stderr
+    assert "Traceback" not in result.output

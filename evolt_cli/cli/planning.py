@@ -14,6 +14,8 @@ from pathlib import Path
 
 import click
 
+from ..errors import UsageError
+
 try:  # the CLI's shared helpers, wherever the cli package keeps them
     from .options import handles_errors
     from .output import write_atomically
@@ -53,9 +55,12 @@ def import_pddl(domain, trajectories, out_dir) -> None:
 
     result = run_import(domain, trajectories)
     folder = Path(out_dir)
-    folder.mkdir(parents=True, exist_ok=True)
-    for name, text in (("states.pl", result.states), ("actions.pl", result.actions), ("domain.pl", result.domain)):
-        write_atomically(str(folder / name), text)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, text in (("states.pl", result.states), ("actions.pl", result.actions), ("domain.pl", result.domain)):
+            write_atomically(str(folder / name), text)
+    except OSError as err:
+        raise UsageError(f"cannot write into {out_dir}: {err.strerror or err}", hint="choose another -o folder") from err
     learn = f"evolt learn {folder / 'states.pl'} {folder / 'actions.pl'} --bk {folder / 'domain.pl'}"
     click.echo(
         f"wrote {folder}/: {result.episodes} episode(s), {result.snapshots} snapshots, {result.steps} actions\n"
@@ -97,7 +102,10 @@ def export_pddl(theory, bk_files, no_std, name, output) -> None:
 
     result = export_file(theory, bk_files, use_std=not no_std, name=name)
     if output:
-        write_atomically(output, result.text)
+        try:
+            write_atomically(output, result.text)
+        except OSError as err:
+            raise UsageError(f"cannot write {output}: {err.strerror or err}", hint="choose another -o file") from err
     else:
         click.echo(result.text, nl=False)
     if result.left_out:

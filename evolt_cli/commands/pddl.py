@@ -30,7 +30,8 @@ located at the offending symbol.
 
 **The logs** (:func:`import_pddl`).  One ``episode(Id).`` per trajectory, ``Id``
 its file name without extension, lower-cased, every character other than a
-letter, digit or ``_`` replaced by ``_``.  State ``k`` (the init state is
+letter, digit or ``_`` replaced by ``_``; episodes are written in the order
+of their ids, whatever the order of the files.  State ``k`` (the init state is
 state 0) is stamped ``2k + 1`` and operator ``i`` (from 1) ``2i``, so each
 action lies between its pre- and post-state (the paper's layout, SPEC 2.5).
 
@@ -272,6 +273,8 @@ def read_domain(path: str) -> Domain:
             _functions(items, domain, section.pos)
         elif key == ":action":
             _action(section, domain)
+        elif key == ":durative-action":
+            raise DataError("durative actions are not read", section.items[0].pos, "EVOLT reads instantaneous :action definitions")
         elif key is None:
             raise _expected("a section keyword like :predicates", section.items[0] if section.items else None, section.pos)
     for name in domain.predicates.keys() & domain.functions.keys():
