@@ -96,7 +96,8 @@ def export_pddl(theory, bk_files, no_std, name, output) -> None:
 
     \b
     Example:
-      evolt export pddl data/logistics/expected-lifted.pl --bk data/logistics/domain.pl -o domain.pddl
+      evolt learn data/logistics/states.pl data/logistics/actions.pl --bk data/logistics/domain.pl -o theory.pl
+      evolt export pddl theory.pl --bk data/logistics/domain.pl -o domain.pddl
     """
     from ..commands.pddl_export import export_file
 
