@@ -190,11 +190,13 @@ def _number(v) -> int | float | None:
     return v if math.isfinite(v) else None
 
 
-def _effect(candidate, f: str, domain: _Domain) -> str | None:
-    """The PDDL effect of one candidate on the feature written ``f`` (module table)."""
+def _effect(candidate, f: str, kind: str, domain: _Domain) -> str | None:
+    """The PDDL effect of one candidate on the feature written ``f``, of ``kind`` (module table)."""
     name = candidate.head.name if isinstance(candidate.head, Struct) else ""
     values = dict(_constants(candidate))
     c = _number(values.get("C"))
+    if (name in _BOOL) != (kind == "bool"):
+        return None  # a predicate changes by add and delete, a function by arithmetic
     if name in _BOOL:
         return f if _BOOL[name] == "add" else f"(not {f})"
     if name == "incremented":
@@ -261,9 +263,9 @@ class _Writer:
         self.domain.left_out += 1
         lines.append(f"; left out: {what}")
 
-    def candidate_effect(self, c, f: str) -> str | None:
+    def candidate_effect(self, c, f: str, kind: str) -> str | None:
         name = c.head.name if isinstance(c.head, Struct) else ""
-        return None if name in self.redefined else _effect(c, f, self.domain)
+        return None if name in self.redefined else _effect(c, f, kind, self.domain)
 
     def why(self, c, f: str | None) -> str:
         name = c.head.name if isinstance(c.head, Struct) else ""
@@ -285,7 +287,7 @@ class _Writer:
             kind = "bool" if any(getattr(c.head, "name", "") in _BOOL for c in cands) else "num"
             kind = self.kinds.get(_feature_name(feature), kind)
             f = self.domain.atom(feature, kind, declare=False)
-            forms = [(c, self.candidate_effect(c, f) if f else None) for c in cands]
+            forms = [(c, self.candidate_effect(c, f, kind) if f else None) for c in cands]
             usable = [(c, e) for c, e in forms if e]
             if usable:
                 self.domain.atom(feature, kind)
