@@ -159,7 +159,7 @@ def test_a_condition_without_pddl_form_leaves_the_effect_out(tmp_path):
 
 
 def test_numbers_have_no_exponent():
-    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16)] == ["3", "2", "(- 2.5)", "0.000001", "10000000000000000"]
+    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16, -0.0)] == ["3", "2", "(- 2.5)", "0.000001", "10000000000000000", "0"]
 
 
 def test_redefined_relation_is_not_taken_for_the_standard_one(tmp_path):

@@ -89,6 +89,8 @@ def domain_name(path: str) -> str:
 
 def pddl_number(value: int | float) -> str:
     """A number as PDDL writes it: no exponent (``1e-06`` -> ``0.000001``), ``(- 2)`` for -2."""
+    if value == 0:
+        return "0"  # -0.0 included
     if value < 0:
         return f"(- {pddl_number(-value)})"
     if isinstance(value, int):
