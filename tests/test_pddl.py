@@ -188,3 +188,54 @@ def test_unwritable_output_is_an_error_not_a_crash(tmp_path):
     result = run("import", "pddl", DOMAIN, *TRAJECTORIES, "-o", str(blocker / "sub"))
     assert result.exit_code == 2 and "error: cannot write into" in result.stderr
     assert "Traceback" not in result.output
+
+
+# -- the example is honest: every step of the trajectories is domain.pddl's effect --
+
+
+def _apply(action, args, state):
+    """The post-state of one ground step under the action's effects (and, not, increase, decrease, assign)."""
+    from evolt_cli.commands.pddl import SList, State, Sym
+
+    bind = {var: obj for (var, _), obj in zip(action.signature.params, args)}
+    atoms, fluents = set(state.atoms), dict(state.fluents)
+
+    def ground(x):
+        return tuple(bind.get(s.text, s.text) for s in x.items)
+
+    def value(x):
+        if isinstance(x, Sym):
+            return float(x.text)
+        if x.head() == "*":
+            return value(x.items[1]) * value(x.items[2])
+        return fluents[ground(x)]
+
+    def effect(x):
+        head = x.head()
+        if head == "and":
+            for item in x.items[1:]:
+                effect(item)
+        elif head == "not":
+            atoms.discard(ground(x.items[1]))
+        elif head in ("increase", "decrease", "assign"):
+            f, v = ground(x.items[1]), value(x.items[2])
+            fluents[f] = {"increase": fluents[f] + v, "decrease": fluents[f] - v, "assign": v}[head]
+        else:
+            atoms.add(ground(x))
+
+    assert isinstance(action.effect, SList)
+    effect(action.effect)
+    return State(frozenset(atoms), tuple(sorted(fluents.items())))
+
+
+@pytest.mark.parametrize("path", TRAJECTORIES)
+def test_example_trajectories_follow_the_domain(path):
+    from evolt_cli.commands.pddl import read_trajectory
+
+    domain = read_domain(DOMAIN)
+    trajectory = read_trajectory(path, domain)
+    state = trajectory.init
+    for step in trajectory.steps:
+        assert _apply(domain.actions[step.operator], step.args, state) == step.state, (path, step.operator, step.args)
+        state = step.state
+    assert len(trajectory.steps) >= 5
