@@ -6,16 +6,19 @@ from dataclasses import dataclass
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings, strategies as st
 
 from evolt_cli.cli import main
 from evolt_cli.commands.pddl import effects_of, read_domain
 from evolt_cli.commands.pddl_export import export_theory, pddl_number
 from evolt_cli.errors import DataError
 from evolt_cli.syntax.parser import parse_text
-from evolt_cli.syntax.terms import Struct, Term, list_items
+from evolt_cli.syntax.printer import term_to_text
+from evolt_cli.syntax.terms import Atom, Num, Struct, Term, list_items
 from evolt_cli.theory.model import Candidate, Theory, read_theory_file
 
 from golden import ROOT
+from strategies import atom_names, numbers, terms
 
 pddl = pytest.importorskip("pddl")
 
@@ -83,8 +86,6 @@ def lifted_model(path) -> Theory:
 
 
 def cand_from_term(t: Term) -> Candidate:
-    from evolt_cli.syntax.printer import term_to_text
-
     return cand(term_to_text(t, 999))
 
 
@@ -245,11 +246,6 @@ def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
 
 
 # -- never a crash: any theory exports to a domain the pddl package parses ---------
-
-from hypothesis import given, settings, strategies as st  # noqa: E402
-
-from evolt_cli.syntax.terms import Atom, Num, mklist  # noqa: E402
-from strategies import atom_names, numbers, terms  # noqa: E402
 
 RELATIONS = [
     "became_true", "became_false", "toggled", "incremented", "decremented", "offset", "scaled", "add_to",
