@@ -18,7 +18,9 @@ symbols are lower-cased as they are read.  A ``)`` without its ``(`` and a
 and typed parameters, ``- number`` after a function allowed) and every
 ``:action`` with its ``:parameters``, ``:precondition`` and ``:effect`` (kept
 as s-expressions; :func:`effects_of` lists an action's effects in a
-parameter-independent form, which is what the tests compare).
+parameter-independent form, which is what the tests compare).  Other sections
+(``:requirements``, ``:constants``, ...) are skipped; a ``:durative-action``
+is refused, since EVOLT pairs each action with the states around one instant.
 
 **Trajectories.**  The format N-SAM and SAM publish: one list holding
 ``(:init ATOM...)``, then alternately ``(operator: (NAME OBJ...))`` and
