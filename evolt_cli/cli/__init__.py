@@ -51,3 +51,5 @@ __all__ = ["EXIT_BAD", "EXIT_DIFFERENT", "EXIT_OK", "main", "write_atomically"]
 
 if __name__ == "__main__":  # pragma: no cover
     main()
+from .planning import export, import_
+main.add_command(import_, "import"); main.add_command(export)
