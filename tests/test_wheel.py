@@ -119,7 +119,7 @@ def test_installed_evolt_reports_errors_without_traceback(venv, tmp_path):
     assert "Traceback" not in result.stderr
 
 
-COMMANDS = ("learn", "check", "diff", "explain", "test", "bk", "example")
+COMMANDS = ("learn", "check", "diff", "explain", "test", "bk", "example", "import", "export")
 
 
 def help_examples(help_text: str) -> list[str]:

@@ -24,6 +24,7 @@ from .learning import check, learn
 from .options import EvoltGroup
 from .output import EXIT_BAD, EXIT_DIFFERENT, EXIT_OK, write_atomically
 from .reports import diff, explain
+from .planning import export, import_
 from .testing import test_command
 
 
@@ -44,12 +45,11 @@ def main() -> None:
     """
 
 
-for _command in (learn, check, diff, explain, test_command, bk_command, example):
+for _command in (learn, check, diff, explain, test_command, bk_command, example, export):
     main.add_command(_command)
+main.add_command(import_, "import")
 
 __all__ = ["EXIT_BAD", "EXIT_DIFFERENT", "EXIT_OK", "main", "write_atomically"]
 
 if __name__ == "__main__":  # pragma: no cover
     main()
-from .planning import export, import_
-main.add_command(import_, "import"); main.add_command(export)

@@ -125,7 +125,7 @@ def example(name, folder, force, quiet) -> None:
 
     The files keep the repository's layout: FOLDER/data/NAME/states.pl,
     actions.pl, the expected theories, options.txt, and the bk files it needs
-    under FOLDER/bk/. Examples: robot, robot-noisy, blocked.
+    under FOLDER/bk/. Examples: robot, robot-noisy, blocked, gridworld, logistics.
 
     \b
     Example:
@@ -141,7 +141,7 @@ def example(name, folder, force, quiet) -> None:
     plan: list[tuple[Path, bytes]] = []
     target = Path(folder)
     for path in sorted(source.iterdir()):
-        if path.is_file() and path.suffix in (".pl", ".txt"):
+        if path.is_file() and path.suffix in (".pl", ".txt", ".pddl", ".trajectory"):
             plan.append((target / "data" / name / path.name, path.read_bytes()))
     for bk in _bk_files_of(source / "options.txt"):
         rel = Path(bk)

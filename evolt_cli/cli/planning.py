@@ -15,12 +15,8 @@ from pathlib import Path
 import click
 
 from ..errors import UsageError
-
-try:  # the CLI's shared helpers, wherever the cli package keeps them
-    from .options import handles_errors
-    from .output import write_atomically
-except ImportError:  # pragma: no cover - before the cli package was split
-    from . import handles_errors, write_atomically
+from .options import handles_errors
+from .output import write_atomically
 
 
 @click.group("import")
@@ -29,7 +25,8 @@ def import_() -> None:
 
     \b
     Example:
-      evolt import pddl data/logistics/domain.pddl data/logistics/*.trajectory -o logistics
+      evolt example logistics .
+      evolt import pddl data/logistics/domain.pddl data/logistics/delivery1.trajectory data/logistics/delivery2.trajectory -o logistics
     """
 
 
@@ -75,7 +72,9 @@ def export() -> None:
 
     \b
     Example:
-      evolt export pddl theory.pl --bk data/logistics/domain.pl -o domain.pddl
+      evolt example logistics .
+      evolt learn data/logistics/states.pl data/logistics/actions.pl --bk data/logistics/domain.pl -o logistics.pl
+      evolt export pddl logistics.pl --bk data/logistics/domain.pl -o domain.pddl
     """
 
 
