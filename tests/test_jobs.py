@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.pipeline.refinement import Evolving, merge
+from evolt_cli.commands.parallel import run_parallel, split_evenly
 
 from golden import ROOT
 
@@ -39,7 +39,15 @@ def test_jobs_do_not_change_the_theory(log_dir, refine):
     assert learn(3) == one
 
 
-def test_merge_with_an_empty_part_is_identity():
-    state = Evolving(used=3)
-    assert merge(state, Evolving(), "intersect") is state
-    assert merge(Evolving(), state, "changed") is state
+def test_split_keeps_order_and_covers_everything():
+    items = list("abcdefg")
+    for jobs in (1, 2, 3, 10):
+        chunks = split_evenly(items, jobs)
+        assert len(chunks) <= jobs and [x for c in chunks for x in c] == items
+    assert split_evenly([], 3) == []
+
+
+def test_run_parallel_returns_results_in_order_and_raises():
+    assert run_parallel(lambda share: sum(share), [(1, 2), (3,), (4, 5, 6)]) == [3, 3, 15]
+    with pytest.raises(ZeroDivisionError):
+        run_parallel(lambda share: 1 // share, [1, 0])

@@ -1,10 +1,13 @@
 """``evolt explain``: how one action's theory came about.
 
-The learner folds occurrences silently; ``explain`` replays the same fold for
-one action and keeps the story: for each occurrence, the features that changed
-(with their pre and post values), the transitions offered, every candidate the
-background knowledge proved there (with its constants), and -- the useful part
--- each candidate that this occurrence *eliminated*, with the reason:
+The learner folds occurrences silently; ``explain`` runs *the same fold*
+(:func:`~evolt_cli.pipeline.fold.fold_items`, as ``learn`` does) on the
+action's occurrences with an observer that keeps the story: for each
+occurrence, the features that changed (with their pre and post values), the
+transitions offered, every candidate the background knowledge proves there
+freely (with its constants), and -- the useful part -- each candidate that
+this occurrence *eliminated* (the fold dropped it: it can no longer survive),
+with the reason:
 
 * ``feature unchanged``: the feature kept its value (or appeared or
   disappeared), so under ``intersect`` the candidate cannot explain it;
@@ -12,8 +15,7 @@ background knowledge proved there (with its constants), and -- the useful part
   values than the ones solved earlier;
 * ``not proved``: the relation does not hold on this transition.
 
-The replay uses the pipeline modules themselves, so what it tells is what
-``evolt learn`` did.
+The story only observes: what it tells is what ``evolt learn`` did.
 """
 
 from __future__ import annotations
@@ -22,16 +24,13 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Sequence
 
-from ..knowledge.engine import Context, Engine
 from ..errors import UsageError
-from .learn import LearnOptions, candidate_head, prepare
-from ..pipeline.effects import effects
-from ..pipeline.hypotheses import Hypothesis, Prover, hypotheses, same_hypothesis
+from .learn import LearnOptions, candidates_of, make_prover, prepare, settings
+from ..pipeline.fold import Step, change_totals, final_facts, fold_items
+from ..pipeline.hypotheses import Hypothesis, hypotheses, same_hypothesis
 from ..pipeline.occurrences import Skipped, pair_actions
-from ..pipeline.refinement import Evolving, final_hypotheses, refine
-from ..pipeline.transitions import transitions
 from ..syntax.printer import format_number, term_to_text
-from ..theory.model import Candidate, candidate_text, constant_value, feature_text
+from ..theory.model import candidate_text, feature_text
 
 
 @dataclass(frozen=True)
@@ -97,43 +96,28 @@ def explain_action(
             hint="actions in the logs: " + (", ".join(names) or "none"),
         )
     tol = options.tol
-    engine = Engine(bk, tol, options.max_steps)
-    prover = Prover(engine, bk.types, bk.candidates, tol, bk.predicates)
-    params: tuple[str, ...] | None = None
-    state = Evolving()
+    fold = settings(options)
+    prover = make_prover(bk, options)
     story = Explanation(action, (), options.refine)
+    params = next(tuple(p.type for p in a.params) for a in log.actions if a.name == action)
 
     def show(h: Hypothesis) -> str:
-        head = candidate_head(bk.candidates[h.relation], h.param, params or ())
-        constants = tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in h.constants)
-        return f"{feature_text(h.feature)}: {candidate_text(Candidate(head, constants))}"
+        ((feature, (candidate,)),) = candidates_of((h,), bk, params, tol).items()
+        return f"{feature_text(feature)}: {candidate_text(candidate)}"
 
-    for item in pair_actions(log):
-        act = item.action
-        if act.name != action:
-            continue
-        params = params or tuple(p.type for p in act.params)
+    def observe(name: str, step: Step) -> None:
+        act = step.item.action
         story.seen += 1
-        where = str(act.pos) if act.pos else "?"
-        base = dict(time=format_number(act.time), episode=act.episode, where=where)
-        if isinstance(item, Skipped):
+        base = dict(time=format_number(act.time), episode=act.episode, where=str(act.pos) if act.pos else "?")
+        if isinstance(step.item, Skipped):
             story.skipped += 1
-            _append(story, OccurrenceStory(skipped=item.reason, **base), limit)
-            continue
-        pre, post = log.features(item.pre), log.features(item.post)
-        eff = effects(pre, post, tol)
-        trans = transitions(eff, pre, post, act.params)
-        ctx = Context(pre, post, act.params)
-        free = hypotheses(trans, ctx, prover)
-        previous = final_hypotheses(state, options.refine, options.min_support) if state.used else frozenset()
-        kept = hypotheses(trans, ctx, prover, survivors=previous) if state.used else free
-        found = kept if options.refine == "intersect" and state.used else free
+            _append(story, OccurrenceStory(skipped=step.item.reason, **base), limit)
+            return
+        pre, post, eff = step.pre, step.post, step.eff
+        free = step.free if step.free is not None else hypotheses(step.trans, step.ctx, prover)
         eliminated = tuple(
-            Elimination(show(h), _why(h, eff, free, tol))
-            for h in sorted(previous - kept, key=show)
-            if options.refine == "intersect" or h.feature in eff.changed
+            sorted((Elimination(show(h), _why(h, eff, free, tol)) for h in step.eliminated), key=lambda e: e.candidate)
         )
-        state = refine(state, eff, found, frozenset(pre), options.refine, tol)
         story.used += 1
         story.eliminated_total += len(eliminated)
         _append(
@@ -144,15 +128,21 @@ def explain_action(
                 ),
                 appeared=tuple(sorted(feature_text(f) for f in eff.appeared)),
                 disappeared=tuple(sorted(feature_text(f) for f in eff.disappeared)),
-                transitions=tuple(sorted(_transition_text(t) for t in trans)),
-                proved=tuple(sorted(show(h) for h in free)),
+                transitions=tuple(sorted(_transition_text(t) for t in step.trans)),
+                proved=tuple(sorted({show(h) for h in free})),
                 eliminated=eliminated,
                 **base,
             ),
             limit,
         )
-    story.params = params or ()
-    story.surviving = tuple(sorted(show(h) for h in final_hypotheses(state, options.refine, options.min_support)))
+
+    def items():
+        return (item for item in pair_actions(log) if item.action.name == action)
+
+    totals = change_totals(items(), log.features, tol) if fold.needs_totals else None
+    runs = fold_items(items(), log.features, prover, fold, totals, observe)
+    story.params = params
+    story.surviving = tuple(sorted({show(h) for h in final_facts(runs[action], fold).survivors}))
     return story
 
 

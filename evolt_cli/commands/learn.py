@@ -1,17 +1,24 @@
 """``evolt learn``: the whole method, from log files to a theory.
 
-The loop is the paper's, occurrence by occurrence, in (episode, time) order::
+This module is the driver.  It reads the background knowledge and the logs,
+pairs actions with their states (SPEC 2.5, :mod:`~evolt_cli.pipeline.occurrences`),
+and hands the paired items to the one per-occurrence fold,
+:func:`~evolt_cli.pipeline.fold.fold_items` (SPEC 6, steps 1-4), in one of three
+ways that give the same theory:
 
-    for each occurrence of action a:
-        Eff  = effects(pre, post)                        # step 1
-        Tr   = transitions(Eff, pre, post, params)       # step 2
-        H_i  = hypotheses(Tr)   (only survivors, once known)  # step 3
-        T_a  = refine(T_a, H_i)                          # step 4
+* in memory (:func:`learn_log`);
+* streaming, for logs too large to hold (:func:`_learn_streaming`);
+* ``--jobs N`` (:func:`_learn_jobs`): forked workers fold shares of the
+  episodes only to *prove* -- they record every proof they make -- and the
+  parent folds the whole log once, in order, looking proofs up before making
+  them.  A proof is a function of its occurrence, relation, clause and bound
+  constants, so the result is the sequential one whatever the split.
 
-and at the end every action's evolving state becomes an
-:class:`~evolt_cli.theory.model.ActionTheory`.  Occurrences are processed in a
-canonical order and the theory is sorted when written, so the result never
-depends on the order in which files were given.
+At the end every action's folded state becomes an
+:class:`~evolt_cli.theory.model.ActionTheory` (:func:`action_theory`):
+candidates printed with their BK heads, one per printed text.  Occurrences are
+processed in a canonical order and the theory is sorted when written, so the
+result never depends on the order in which files were given.
 """
 
 from __future__ import annotations
@@ -21,18 +28,17 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable, Protocol, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
-from ..logs.read import FeatureCache, Log, Snapshot, read_logs
+from ..logs.read import FeatureCache, Log, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
-from ..knowledge.engine import Context, Engine
+from ..knowledge.engine import Engine
 from ..errors import EvoltError
-from ..pipeline.effects import effects
-from ..pipeline.hypotheses import Prover, hypotheses, same_hypothesis
-from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_stream
-from ..pipeline.refinement import Evolving, final_hypotheses, refine
-from ..pipeline.transitions import transitions
+from ..pipeline.fold import ActionFold, FoldSettings, Observer, change_totals, final_facts, fold_items
+from ..pipeline.hypotheses import Hypothesis, Prover
+from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var
-from ..theory.model import ActionTheory, Candidate, Theory
+from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value
 from ..knowledge.tolerance import Tolerance
+from .parallel import run_parallel, split_evenly
 
 REFINE_MODES = ("intersect", "changed")
 
@@ -77,75 +83,19 @@ class LearnResult:
     warnings: list[EvoltError] = field(default_factory=list)
 
 
-@dataclass
-class _ActionRun:
-    """What the learner keeps per action name while it folds occurrences."""
-
-    params: tuple[str, ...]
-    seen: int = 0
-    skipped: int = 0
-    state: Evolving = field(default_factory=Evolving)
+def settings(options: LearnOptions) -> FoldSettings:
+    """The options the fold reads (SPEC 6.4)."""
+    return FoldSettings(options.refine, options.min_support, options.tol)
 
 
-def _changed_mode_hypotheses(occ_trans, ctx, prover: Prover, run: _ActionRun, options: LearnOptions):
-    """``--refine changed``: re-check known features, prove new ones freely."""
-    state = run.state
-    support = state.support_of()
-    known = {h.feature for h in support}
-    fresh = tuple(t for t in occ_trans if t.feature not in known)
-    old = tuple(t for t in occ_trans if t.feature in known)
-    found = set(hypotheses(fresh, ctx, prover)) if fresh else set()
-    if old:
-        if options.min_support >= 1:
-            full = [h for h, n in support.items() if n == state.changed[h.feature]]
-            found |= hypotheses(old, ctx, prover, survivors=full)
-        else:
-            free = hypotheses(old, ctx, prover)
-            unmatched = [h for h in support if not any(same_hypothesis(h, g, prover.tol) for g in free)]
-            found |= free | hypotheses(old, ctx, prover, survivors=unmatched)
-    return frozenset(found)
+def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
+    """An engine and prover for one run (``compile``/``memo`` off: the plain paths, for tests)."""
+    engine = Engine(bk, options.tol, options.max_steps, compile=compile)
+    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo)
 
 
-def _learn_occurrence(occ: Occurrence, features, prover: Prover, run: _ActionRun, options: LearnOptions) -> None:
-    pre, post = features(occ.pre), features(occ.post)
-    eff = effects(pre, post, options.tol)
-    trans = transitions(eff, pre, post, occ.action.params)
-    ctx = Context(pre, post, occ.action.params)
-    if options.refine == "intersect":
-        survivors = run.state.survivors
-        if survivors is None:
-            found = hypotheses(trans, ctx, prover)
-        elif survivors:
-            found = hypotheses(trans, ctx, prover, survivors=survivors)
-        else:
-            found = frozenset()
-    else:
-        found = _changed_mode_hypotheses(trans, ctx, prover, run, options)
-    run.state = refine(run.state, eff, found, frozenset(pre), options.refine, options.tol)
-
-
-def learn_items(
-    items: Iterable[Occurrence | Skipped],
-    features: Callable[[Snapshot], dict],
-    bk: BackgroundKnowledge,
-    options: LearnOptions,
-    progress: "Progress | None" = None,
-) -> tuple[dict[str, _ActionRun], Engine]:
-    """Fold paired occurrences, in order, into per-action states."""
-    engine = Engine(bk, options.tol, options.max_steps)
-    prover = Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates)
-    runs: dict[str, _ActionRun] = {}
-    for i, item in enumerate(items, start=1):
-        act = item.action
-        run = runs.setdefault(act.name, _ActionRun(tuple(p.type for p in act.params)))
-        run.seen += 1
-        if isinstance(item, Skipped):
-            run.skipped += 1
-        else:
-            _learn_occurrence(item, features, prover, run, options)
-        if progress is not None and i % 256 == 0:
-            progress.advance(256)
-    return runs, engine
+def _advance(progress: "Progress | None"):
+    return None if progress is None else progress.advance
 
 
 def learn_log(
@@ -153,72 +103,140 @@ def learn_log(
     bk: BackgroundKnowledge,
     options: LearnOptions,
     progress: "Progress | None" = None,
-) -> tuple[dict[str, _ActionRun], Engine]:
-    """Learn from a log held in memory."""
-    return learn_items(pair_actions(log), log.features, bk, options, progress)
+    prover: Prover | None = None,
+    observer: Observer | None = None,
+) -> tuple[dict[str, ActionFold], Prover]:
+    """Learn from a log held in memory: pair (SPEC 2.5), then fold (SPEC 6)."""
+    prover = prover or make_prover(bk, options)
+    fold = settings(options)
+    totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
+    runs = fold_items(pair_actions(log), log.features, prover, fold, totals, observer, _advance(progress))
+    return runs, prover
 
 
-# -- from evolving state to the theory ------------------------------------------
+# -- --jobs: workers prove, the parent folds --------------------------------------
+
+
+def _episodes(log: Log) -> list[str]:
+    """Every episode, with or without snapshots, in the order the pairing visits them."""
+    seen = dict.fromkeys(a.episode for a in log.actions)
+    seen.update(dict.fromkeys(e for e in log.snapshots if e not in seen))
+    return list(seen)
+
+
+def _sub_log(log: Log, episodes: tuple[str, ...]) -> Log:
+    wanted = set(episodes)
+    return Log(
+        {e: log.snapshots[e] for e in episodes if e in log.snapshots},
+        [a for a in log.actions if a.episode in wanted],
+        log.keys,
+        log.inferred_keys,
+        log.files,
+    )
+
+
+def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: int, progress):
+    """``--jobs N``: the workers learn a share of the episodes each, recording their
+    proofs; the parent then runs the one sequential fold over the whole log with
+    those proofs at hand, proving itself only what no worker proved.  The theory
+    is the sequential one by construction, whatever the split.
+    """
+    fold = settings(options)
+    totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
+
+    def work(episodes: tuple[str, ...]) -> dict:
+        part = _sub_log(log, episodes)
+        prover = make_prover(bk, options)
+        prover.record = {}
+        fold_items(pair_actions(part), part.features, prover, fold, totals)
+        return prover.record
+
+    table: dict = {}
+    for record in run_parallel(work, split_evenly(_episodes(log), jobs)):
+        table.update(record)
+    prover = make_prover(bk, options)
+    prover.table = table
+    runs = fold_items(pair_actions(log), log.features, prover, fold, totals, None, _advance(progress))
+    return runs, prover
+
+
+# -- from folded state to the theory ----------------------------------------------
+
+
+def _var_names(term: Term, out: set[str]) -> set[str]:
+    if isinstance(term, Var):
+        out.add(term.name)
+    elif isinstance(term, Struct):
+        for a in term.args:
+            _var_names(a, out)
+    return out
 
 
 def candidate_head(relation: Relation, param: int, param_types: Sequence[str]) -> Term:
-    """The relation's first head, the parameter slot replaced by ``Pi:ti``."""
+    """The relation's first head, the parameter slot replaced by ``Pi:ti``.
+
+    For an action with parameters, a head variable named like some ``Pi`` is
+    renamed (binary candidates too), to a name fresh among the head's
+    variables and all the ``Pi``: appending ``_`` until it is.
+    """
     head = relation.clauses[0].head
     assert isinstance(head, Struct)
-    if param == 0:
+    if not param_types:
         return head
     reserved = {f"P{i}" for i in range(1, len(param_types) + 1)}
-    renamed = _rename_vars(head, reserved)
+    taken = _var_names(head, set()) | reserved
+    renames: dict[str, str] = {}
+    for name in sorted(_var_names(head, set()) & reserved):
+        new = name + "_"
+        while new in taken:
+            new += "_"
+        taken.add(new)
+        renames[name] = new
+    renamed = _rename_vars(head, renames) if renames else head
+    assert isinstance(renamed, Struct)
+    if param == 0:
+        return renamed
     slot = Struct(":", (Var(f"P{param}"), Atom(param_types[param - 1])))
     args = list(renamed.args)
     args[1] = slot
     return Struct(head.name, tuple(args))
 
 
-def _rename_vars(term: Term, reserved: set[str]) -> Term:
+def _rename_vars(term: Term, renames: dict[str, str]) -> Term:
     if isinstance(term, Var):
-        if term.name in reserved:
-            name = term.name + "_"
-            while name in reserved:
-                name += "_"
-            return Var(name, term.serial)
-        return term
+        new = renames.get(term.name)
+        return term if new is None else Var(new, term.serial)
     if isinstance(term, Struct):
-        return Struct(term.name, tuple(_rename_vars(a, reserved) for a in term.args))
+        return Struct(term.name, tuple(_rename_vars(a, renames) for a in term.args))
     return term
 
 
-def action_theory(name: str, run: _ActionRun, bk: BackgroundKnowledge, options: LearnOptions) -> ActionTheory:
-    state = run.state
-    used = state.used
-    survivors = final_hypotheses(state, options.refine, options.min_support)
-    relations: dict[Term, list[Candidate]] = {}
-    for h in survivors:
-        head = candidate_head(bk.candidates[h.relation], h.param, run.params)
-        relations.setdefault(h.feature, []).append(Candidate(head, h.constants))
-    ever = set(state.changed) | set(state.appeared) | set(state.disappeared)
-    preserves = tuple((state.in_every_pre or frozenset()) - ever)
-    changes = tuple(f for f, n in state.changed.items() if used and n == used)
-    if options.refine == "intersect":
-        adds = tuple(f for f, n in state.appeared.items() if n == used)
-        deletes = tuple(f for f, n in state.disappeared.items() if n == used)
-        support: tuple = ()
-    else:
-        adds = tuple(f for f, n in state.appeared.items() if n > 0)
-        deletes = tuple(f for f, n in state.disappeared.items() if n > 0)
-        total = state.changed + state.appeared + state.disappeared
-        support = tuple((f, n, used) for f, n in total.items() if n > 0)
+def candidates_of(
+    hyps: Iterable[Hypothesis], bk: BackgroundKnowledge, params: Sequence[str], tol: Tolerance
+) -> dict[Term, list[Candidate]]:
+    """Printed candidates per feature, one per printed text (SPEC 5.3: those are one)."""
+    out: dict[Term, dict[str, Candidate]] = {}
+    for h in sorted(hyps, key=repr):
+        head = candidate_head(bk.candidates[h.relation], h.param, params)
+        shown = Candidate(head, tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in h.constants))
+        out.setdefault(h.feature, {}).setdefault(candidate_text(shown), Candidate(head, h.constants))
+    return {f: list(c.values()) for f, c in out.items()}
+
+
+def action_theory(name: str, run: ActionFold, bk: BackgroundKnowledge, options: LearnOptions) -> ActionTheory:
+    facts = final_facts(run, settings(options))
+    relations = candidates_of(facts.survivors, bk, run.params, options.tol)
     return ActionTheory(
         name=name,
         params=run.params,
         relations=tuple((f, tuple(c)) for f, c in relations.items()),
-        used=used,
+        used=run.state.used,
         seen=run.seen,
-        preserves=preserves,
-        changes=changes,
-        adds=adds,
-        deletes=deletes,
-        support=support,
+        preserves=facts.preserves,
+        changes=facts.changes,
+        adds=facts.adds,
+        deletes=facts.deletes,
+        support=facts.support,
     )
 
 
@@ -244,9 +262,15 @@ def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: Lea
 
 def _stream_once(files, bk, options, progress, watch):
     watch.strict = True
-    facts = merged_facts(files, bk.types, watch)
-    runs, engine = learn_items(pair_stream(facts, snapshot_check(watch.keys)), FeatureCache(watch.keys), bk, options, progress)
-    return runs, list(engine.warnings), tuple(sorted(watch.inferred))
+    fold = settings(options)
+
+    def items():
+        return pair_stream(merged_facts(files, bk.types, watch), snapshot_check(watch.keys))
+
+    totals = change_totals(items(), FeatureCache(watch.keys), options.tol) if fold.needs_totals else None
+    prover = make_prover(bk, options)
+    runs = fold_items(items(), FeatureCache(watch.keys), prover, fold, totals, None, _advance(progress))
+    return runs, list(prover.engine.warnings), tuple(sorted(watch.inferred))
 
 
 def prepare(files: Sequence[str], bk_files: Sequence[str], use_std: bool) -> tuple[BackgroundKnowledge, Log]:
@@ -292,13 +316,11 @@ def learn(
         inferred = log.inferred_keys
         if progress is not None:
             progress.stage("learning", len(log.actions))
-        if jobs > 1 and len(log.snapshots) > 1:
-            from .parallel import learn_parallel
-
-            runs, warnings = learn_parallel(log, bk, options, jobs)
+        if jobs > 1 and len(_episodes(log)) > 1:
+            runs, prover = _learn_jobs(log, bk, options, jobs, progress)
         else:
-            runs, engine = learn_log(log, bk, options, progress)
-            warnings = list(engine.warnings)
+            runs, prover = learn_log(log, bk, options, progress)
+        warnings = list(prover.engine.warnings)
     actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
     theory = Theory(
         actions=actions,
@@ -314,7 +336,7 @@ def learn(
             a.name,
             a.seen,
             a.used,
-            runs[a.name].skipped,
+            sum(runs[a.name].skipped.values()),
             len(a.changes),
             sum(len(c) for _, c in a.relations),
         )

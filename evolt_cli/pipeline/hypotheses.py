@@ -8,25 +8,33 @@ every solution counts, so one relation may contribute several hypotheses that
 differ in their solved theory constants.
 
 A hypothesis is the tuple ``(feature, relation, parameter position,
-constants)``.  When an action's theory is already known (after its first
-occurrence under ``--refine intersect``), only the surviving hypotheses are
-re-proved, each with its constants bound beforehand (SPEC 5.3): this is both
-the paper's semantics and the reason learning stays cheap on long logs.
+constants)`` plus the clause that solved its constants: a constant belongs to
+its clause (SPEC 5.3), so a later occurrence re-proves *that clause* with the
+constants bound (:func:`proved`), never a sibling clause that happens to use a
+variable of the same name.  Two hypotheses that print the same are one; that
+is decided when the theory is printed, not here.
+
+Proofs of relations that never read ``pre/2``, ``post/2`` or ``param/2``
+depend on their arguments alone and are remembered (:class:`Prover`).  The
+memo key holds the *kind* of every number (integer or float) next to its
+value: ``4`` and ``4.0`` are equal numbers, but ``4.0 // 2`` is a type error
+and ``4 // 2`` is not, so they are different proofs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping
+from typing import Any, Mapping
 
 from ..knowledge.bk import Relation
 from ..knowledge.engine import Context, Engine
-from ..syntax.terms import Atom, Struct, Term
+from ..syntax.terms import Atom, Num, Struct, Term
 from ..knowledge.tolerance import Tolerance
-from ..knowledge.types import TypeSystem, Value
+from ..knowledge.types import TypeSystem
 from .transitions import Transition
 
 Constants = tuple[tuple[str, "int | float"], ...]
+Solutions = tuple[tuple[int, Constants], ...]  # (clause index, constants) per proof
 
 
 @dataclass(frozen=True, slots=True)
@@ -35,11 +43,23 @@ class Hypothesis:
     relation: tuple[str, int]
     param: int  # 0: the parameter-free pair; i: action parameter i
     constants: Constants = ()
+    clause: int = 0  # the clause that solved the constants (SPEC 5.3)
 
 
 def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
     return len(a) == len(b) and all(
         na == nb and tol.eq(float(va), float(vb)) for (na, va), (nb, vb) in zip(a, b)
+    )
+
+
+def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
+    """Same feature, relation, position and clause; constants within the tolerance."""
+    return (
+        a.feature == b.feature
+        and a.relation == b.relation
+        and a.param == b.param
+        and a.clause == b.clause
+        and constants_match(a.constants, b.constants, tol)
     )
 
 
@@ -80,93 +100,130 @@ def _reads_context(key: tuple[str, int], predicates: Mapping[tuple[str, int], tu
     return False
 
 
-def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
-    """Equal but for constant values within the tolerance."""
-    return (
-        a.feature == b.feature
-        and a.relation == b.relation
-        and a.param == b.param
-        and constants_match(a.constants, b.constants, tol)
-    )
+def kinds(term: Any) -> Any:
+    """The number kinds inside a term (``int``/``float``), for keys that must tell 4 from 4.0."""
+    if isinstance(term, Num):
+        return type(term.value) is float
+    if isinstance(term, Struct):
+        return tuple(kinds(a) for a in term.args)
+    return None
+
+
+def exact_constants(constants: Constants) -> tuple:
+    """Constants as a key: value and kind, no tolerance (2 and 2.0 are two keys)."""
+    return tuple((n, type(v) is float, v) for n, v in constants)
 
 
 @dataclass
 class Prover:
-    """The engine plus what it needs to try relations on transitions quickly."""
+    """The engine plus what it needs to try relations on transitions quickly.
+
+    ``table`` (optional) holds proofs already made elsewhere -- by ``--jobs``
+    workers -- keyed by :meth:`table_key`; ``record`` (optional) collects the
+    proofs this prover makes, in the same form.  Neither changes a result:
+    a proof is a function of its key.
+    """
 
     engine: Engine
     types: TypeSystem
     relations: Mapping[tuple[str, int], Relation]
     tol: Tolerance
     predicates: Mapping[tuple[str, int], tuple] = field(default_factory=dict)
-    _fits: dict[tuple[tuple[str, int], tuple[str, ...]], bool] = field(default_factory=dict)
-    _memo: dict[tuple, tuple[Constants, ...]] = field(default_factory=dict)
+    memo: bool = True
+    table: dict | None = None
+    record: dict | None = None
+    occurrence: Any = None  # the key of the occurrence being proved (for table/record)
+    _fits: dict = field(default_factory=dict)
+    _memo: dict[tuple, Solutions] = field(default_factory=dict)
+    _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
     context_free: frozenset[tuple[str, int]] = frozenset()
 
     def __post_init__(self) -> None:
         self.context_free = frozenset(k for k in self.relations if not _reads_context(k, self.predicates))
 
-    def fits(self, key: tuple[str, int], args: tuple[Value, ...]) -> bool:
-        """Does some clause of the relation accept values of these types?"""
+    def fits(self, key: tuple[str, int], args, clause: int | None = None) -> bool:
+        """Does some clause (or clause ``clause``) of the relation accept values of these types?"""
         types = tuple(v.type for v in args)
-        memo = (key, types)
+        memo = (key, types, clause)
         found = self._fits.get(memo)
         if found is None:
             heads = self.relations[key].head_types
-            found = any(
-                all(self.types.matches(t, d) for t, d in zip(types, head)) for head in heads
-            )
+            if clause is not None:
+                heads = heads[clause : clause + 1]
+            found = any(all(self.types.matches(t, d) for t, d in zip(types, head)) for head in heads)
             self._fits[memo] = found
         return found
 
-    def solutions(self, key, trans: Transition, ctx: Context, constants=None) -> tuple[Constants, ...]:
-        """Constants of every proof; memoised for relations that never read the context."""
+    def _relation(self, key: tuple[str, int], clause: int | None) -> Relation:
+        relation = self.relations[key]
+        if clause is None:
+            return relation
+        single = self._single.get((key, clause))
+        if single is None:
+            single = Relation(
+                relation.name, relation.arity, relation.clauses[clause : clause + 1],
+                relation.head_types[clause : clause + 1],
+            )
+            self._single[(key, clause)] = single
+        return single
+
+    def table_key(self, key, trans: Transition, constants: Constants, clause: int | None) -> tuple:
+        return (self.occurrence, key, clause, trans.feature, trans.param, exact_constants(constants))
+
+    def solutions(
+        self, key, trans: Transition, ctx: Context, constants: Constants = (), clause: int | None = None
+    ) -> Solutions:
+        """``(clause, constants)`` of every proof of the relation (or of one clause of it).
+
+        ``constants`` are bound before the body runs (SPEC 5.3).  Remembered
+        for relations that never read the context, by value *and* number kind.
+        """
+        shared = None
+        if self.table is not None or self.record is not None:
+            shared = self.table_key(key, trans, constants, clause)
+            if self.table is not None:
+                found = self.table.get(shared)
+                if found is not None:
+                    return found
         memo_key = None
-        if key in self.context_free:
-            memo_key = (key, trans.args, tuple(sorted(constants.items())) if constants else ())
+        if self.memo and key in self.context_free:
+            memo_key = (key, clause, trans.args, tuple(kinds(v.term) for v in trans.args), exact_constants(constants))
             found = self._memo.get(memo_key)
             if found is not None:
                 return found
-        outcome = self.engine.prove(self.relations[key], trans.args, ctx, constants)
-        if outcome.step_limited or outcome.error is not None:
-            result: tuple[Constants, ...] = ()
+        outcome = self.engine.prove(self._relation(key, clause), trans.args, ctx, dict(constants) if constants else None)
+        failed = outcome.step_limited or outcome.error is not None
+        if failed:
+            result: Solutions = ()
         else:
-            result = tuple(s.constants for s in outcome.solutions)
+            offset = 0 if clause is None else clause
+            result = tuple((s.clause + offset, s.constants) for s in outcome.solutions)
         if memo_key is not None:
             if len(self._memo) >= MEMO_LIMIT:
                 self._memo.clear()
             self._memo[memo_key] = result
+        if self.record is not None and not failed:  # failures are proved again, so they warn again
+            self.record[shared] = result
         return result
 
 
-def hypotheses(
-    trans: tuple[Transition, ...],
-    ctx: Context,
-    prover: Prover,
-    survivors: Iterable[Hypothesis] | None = None,
-) -> frozenset[Hypothesis]:
-    """The occurrence's theory; with ``survivors``, only those are re-checked."""
-    if survivors is not None:
-        return _recheck(trans, ctx, prover, survivors)
+def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> frozenset[Hypothesis]:
+    """The occurrence's theory (SPEC 6.3): every relation, clause and solution proved freely."""
     found = set()
     for t in trans:
         arity = 2 if t.value is None else 3
         for key in prover.relations:
             if key[1] != arity or not prover.fits(key, t.args):
                 continue
-            for consts in prover.solutions(key, t, ctx):
-                found.add(Hypothesis(t.feature, key, t.param, consts))
+            for clause, consts in prover.solutions(key, t, ctx):
+                found.add(Hypothesis(t.feature, key, t.param, consts, clause))
     return frozenset(found)
 
 
-def _recheck(trans, ctx, prover: Prover, survivors: Iterable[Hypothesis]) -> frozenset[Hypothesis]:
-    by_slot = {(t.feature, t.param): t for t in trans}
-    kept = set()
-    for h in survivors:
-        t = by_slot.get((h.feature, h.param))
-        if t is None or not prover.fits(h.relation, t.args):
-            continue
-        sols = prover.solutions(h.relation, t, ctx, dict(h.constants) if h.constants else None)
-        if any(constants_match(c, h.constants, prover.tol) for c in sols):
-            kept.add(h)
-    return frozenset(kept)
+def proved(h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context, prover: Prover) -> bool:
+    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (SPEC 5.3)?"""
+    t = by_slot.get((h.feature, h.param))
+    if t is None or not prover.fits(h.relation, t.args, h.clause):
+        return False
+    sols = prover.solutions(h.relation, t, ctx, h.constants, h.clause)
+    return any(constants_match(c, h.constants, prover.tol) for _, c in sols)

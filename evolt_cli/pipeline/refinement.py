@@ -1,16 +1,26 @@
 """Step 4 of SPEC 6: refining an action's theory occurrence by occurrence.
 
-The theory of an action is a fold over its occurrences.  Each occurrence
-contributes its effects and the hypotheses proved on its transitions; the
-:class:`Evolving` state keeps what is needed to decide the final theory:
+The theory of an action is a fold over its occurrences.  The accumulator,
+:class:`Evolving`, holds a *pool*: every hypothesis still in the running, with
+the number of occurrences it explained (its *hits*).  For a feature ``X`` the
+occurrences that count are
 
-* ``--refine intersect`` (the paper's equation ``T = T_1 ∩ ... ∩ T_n``): the
-  surviving hypotheses are those proved in *every* occurrence.  A feature that
-  did not change in some occurrence has no transition there, so it loses all
-  its candidates.
-* ``--refine changed``: per feature, hypotheses are counted over the
-  occurrences in which that feature changed; with ``--min-support P`` a
-  hypothesis survives when it explains at least the fraction ``P`` of them.
+* under ``--refine intersect`` (the paper's ``T = T_1 ∩ ... ∩ T_n``): every
+  used occurrence -- one in which ``X`` did not change is a miss for all of
+  ``X``'s hypotheses;
+* under ``--refine changed``: the occurrences in which ``X`` changed.
+
+A hypothesis enters the pool when it is proved freely at an occurrence and no
+pooled hypothesis of the same clause and position has the same constants
+(within the tolerance).  At every later occurrence that counts for its
+feature it is proved again, its own clause with its constants bound (SPEC
+5.3), and a success is a hit.  At the end a hypothesis survives when its hits
+are at least ``P`` times the occurrences that count for its feature (``P`` is
+``--min-support`` under ``changed``, 1 under ``intersect``).  That is the whole
+rule; :func:`dead` only saves work: a hypothesis is dropped, and a new one is
+not admitted, as soon as even a hit at every remaining occurrence could not
+bring it to ``P`` -- exact when the final counts are known (``totals``), and
+with ``P = 1`` always exact (one miss is fatal whatever the final count).
 
 Counts of changes, appearances and disappearances, and the set of features
 present in every pre-state, are kept alongside, for ``action_changes``,
@@ -19,22 +29,26 @@ present in every pre-state, are kept alongside, for ``action_changes``,
 
 >>> from evolt_cli.syntax.terms import Atom
 >>> h = Hypothesis(Atom("x"), ("add_to", 3), 1)
->>> e = Effects(frozenset({Atom("x")}), frozenset(), frozenset(), frozenset())
->>> s = refine(Evolving(), e, frozenset({h}), frozenset({Atom("x")}), "intersect")
->>> s = refine(s, e, frozenset(), frozenset({Atom("x")}), "intersect")
->>> s.used, s.survivors
-(2, frozenset())
+>>> s = Evolving(); s.used = 2; s.pool = {Atom("x"): {slot(h): {h: 1}}}
+>>> final_hypotheses(s, "intersect", 1.0)
+frozenset()
+>>> dead(1, 2, None, 1.0), dead(1, 2, None, 0.5), dead(1, 2, 10, 0.5), dead(1, 6, 10, 0.5)
+(True, False, False, True)
 """
 
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from ..syntax.terms import Term
-from ..knowledge.tolerance import Tolerance
 from .effects import Effects
-from .hypotheses import Hypothesis, constants_match
+from .hypotheses import Hypothesis
+
+SLACK = 1e-12
+"""Float slack of the support test ``hits >= P * n``."""
+
+Pool = dict[Term, dict[tuple, dict[Hypothesis, int]]]  # feature -> slot -> hypothesis -> hits
 
 
 @dataclass
@@ -42,56 +56,26 @@ class Evolving:
     """The accumulator of the fold: what the final theory is decided from."""
 
     used: int = 0
-    survivors: frozenset[Hypothesis] | None = None  # intersect
-    support: tuple[tuple[Hypothesis, int], ...] = ()  # changed: representative, count
+    pool: Pool = field(default_factory=dict)
     changed: Counter = field(default_factory=Counter)
     appeared: Counter = field(default_factory=Counter)
     disappeared: Counter = field(default_factory=Counter)
     in_every_pre: frozenset[Term] | None = None
 
-    def support_of(self) -> dict[Hypothesis, int]:
-        return dict(self.support)
+    def entries(self):
+        """Every pooled ``(hypothesis, hits)``, in admission order per slot."""
+        for slots in self.pool.values():
+            for entries in slots.values():
+                yield from entries.items()
 
 
-def merge_support(
-    support: tuple[tuple[Hypothesis, int], ...], found: frozenset[Hypothesis], tol: Tolerance
-) -> tuple[tuple[Hypothesis, int], ...]:
-    """Add one to every pooled hypothesis matched (within tolerance) by ``found``."""
-    pool = list(support)
-    index: dict[tuple, list[int]] = {}
-    for i, (h, _) in enumerate(pool):
-        index.setdefault(_slot(h), []).append(i)
-    for h in sorted(found, key=repr):
-        match = next(
-            (i for i in index.get(_slot(h), []) if constants_match(pool[i][0].constants, h.constants, tol)),
-            None,
-        )
-        if match is None:
-            index.setdefault(_slot(h), []).append(len(pool))
-            pool.append((h, 1))
-        else:
-            rep, n = pool[match]
-            pool[match] = (rep, n + 1)
-    return tuple(pool)
+def slot(h: Hypothesis) -> tuple:
+    """What two hypotheses must share to be compared by their constants."""
+    return (h.relation, h.param, h.clause, tuple(name for name, _ in h.constants))
 
 
-def _slot(h: Hypothesis) -> tuple:
-    return (h.feature, h.relation, h.param, tuple(name for name, _ in h.constants))
-
-
-def refine(
-    state: Evolving,
-    eff: Effects,
-    found: frozenset[Hypothesis],
-    pre_features: frozenset[Term],
-    mode: str,
-    tol: Tolerance = Tolerance(),
-) -> Evolving:
-    """Fold one used occurrence (its effects and hypotheses) into the theory.
-
-    The accumulator is updated in place (and returned): a log has millions of
-    occurrences, and copying the counters for each would dominate the cost.
-    """
+def count_effects(state: Evolving, eff: Effects, pre_features: frozenset[Term]) -> None:
+    """One more used occurrence: its effects and its pre-state's features."""
     if state.in_every_pre is None:
         state.in_every_pre = pre_features
     elif not state.in_every_pre <= pre_features:
@@ -102,66 +86,38 @@ def refine(
         state.appeared.update(eff.appeared)
     if eff.disappeared:
         state.disappeared.update(eff.disappeared)
-    if mode == "intersect":
-        state.survivors = found if state.survivors is None else _intersect(state.survivors, found, tol)
-    else:
-        state.support = merge_support(state.support, found, tol)
-    return state
 
 
-def _intersect(old: frozenset[Hypothesis], found: frozenset[Hypothesis], tol: Tolerance) -> frozenset[Hypothesis]:
-    if old <= found:
-        return old
-    by_slot: dict[tuple, list[Hypothesis]] = {}
-    for h in found:
-        by_slot.setdefault(_slot(h), []).append(h)
-    return frozenset(
-        h for h in old if any(constants_match(h.constants, g.constants, tol) for g in by_slot.get(_slot(h), ()))
-    )
+def counted(state: Evolving, feature: Term, mode: str) -> int:
+    """How many occurrences so far count for ``feature``'s hypotheses."""
+    return state.used if mode == "intersect" else state.changed[feature]
+
+
+def required(mode: str, min_support: float) -> float:
+    """The fraction of counted occurrences a hypothesis must explain."""
+    return 1.0 if mode == "intersect" else min_support
+
+
+def supported(hits: int, n: int, p: float) -> bool:
+    """The survival test: at least the fraction ``p`` of ``n`` occurrences."""
+    return n > 0 and hits >= p * n - SLACK
+
+
+def dead(hits: int, n: int, total: int | None, p: float) -> bool:
+    """Can a hypothesis with ``hits`` of ``n`` no longer survive?
+
+    Even with a hit at each of the ``total - n`` occurrences still to come.
+    With ``p = 1`` a single miss is fatal whatever ``total``; otherwise an
+    unknown ``total`` (``None``) could grow without bound, so nothing is dead.
+    """
+    if p >= 1:
+        return hits < n
+    if total is None:
+        return False
+    return not supported(hits + (total - n), total, p)
 
 
 def final_hypotheses(state: Evolving, mode: str, min_support: float) -> frozenset[Hypothesis]:
     """The hypotheses that survive refinement."""
-    if mode == "intersect":
-        return state.survivors or frozenset()
-    return frozenset(
-        h
-        for h, n in state.support
-        if state.changed[h.feature] and n >= min_support * state.changed[h.feature] - 1e-12
-    )
-
-
-def merge(first: Evolving, second: Evolving, mode: str, tol: Tolerance = Tolerance()) -> Evolving:
-    """Combine the states of two runs over consecutive parts of the log.
-
-    Intersection of survivors and sums of counts are associative, so episodes
-    can be learned apart and merged in episode order; the earlier part's
-    constant values are kept, as a sequential run would keep them.
-    """
-    if first.used == 0:
-        return second
-    if second.used == 0:
-        return first
-    if first.in_every_pre is None or second.in_every_pre is None:
-        every_pre = first.in_every_pre if second.in_every_pre is None else second.in_every_pre
-    else:
-        every_pre = first.in_every_pre & second.in_every_pre
-    merged = replace(
-        first,
-        used=first.used + second.used,
-        changed=first.changed + second.changed,
-        appeared=first.appeared + second.appeared,
-        disappeared=first.disappeared + second.disappeared,
-        in_every_pre=every_pre,
-    )
-    if mode == "intersect":
-        return replace(merged, survivors=_intersect(first.survivors or frozenset(), second.survivors or frozenset(), tol))
-    pool = list(first.support)
-    for h, n in second.support:
-        for i, (g, m) in enumerate(pool):
-            if _slot(g) == _slot(h) and constants_match(g.constants, h.constants, tol):
-                pool[i] = (g, m + n)
-                break
-        else:
-            pool.append((h, n))
-    return replace(merged, support=tuple(pool))
+    p = required(mode, min_support)
+    return frozenset(h for h, hits in state.entries() if supported(hits, counted(state, h.feature, mode), p))

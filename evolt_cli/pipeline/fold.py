@@ -1,0 +1,206 @@
+"""The per-occurrence fold: SPEC 6 steps 1-4, once, for every caller.
+
+``evolt learn`` (in memory and streaming), ``--jobs`` and ``evolt explain``
+all learn through :func:`fold_items`; nothing else in EVOLT strings the steps
+together.  For each item of the paired log (SPEC 2.5) in (episode, time) order:
+
+    skipped?   count it, with its reason
+    Eff  = effects(pre, post)                          # step 1
+    Tr   = transitions(Eff, pre, post, params)         # step 2
+    pooled hypotheses of the features that count: proved(h) with constants bound
+    new hypotheses where one could still survive: hypotheses(Tr)    # step 3
+    pool, counts  <- refinement rules                  # step 4
+
+An *observer* (``explain``) receives one :class:`Step` per item -- what was
+proved, kept and eliminated -- so it tells the story of this very fold rather
+than of a copy of it.  :func:`final_facts` turns an action's state into the
+facts of its theory (features and surviving hypotheses; printing is the
+theory's business).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Mapping
+
+from ..knowledge.engine import Context
+from ..knowledge.tolerance import Tolerance
+from ..logs.read import Snapshot
+from ..syntax.terms import Term
+from .effects import Effects, effects
+from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
+from .occurrences import Occurrence, Skipped
+from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot
+from .transitions import Transition, transitions
+
+Features = Callable[[Snapshot], Mapping[Term, object]]
+Totals = Mapping[tuple[str, Term], int]  # (action, feature) -> occurrences that count, over the whole log
+
+
+@dataclass(frozen=True)
+class FoldSettings:
+    """What the fold needs of the options: ``--refine``, ``--min-support``, tolerance."""
+
+    mode: str = "intersect"
+    min_support: float = 1.0
+    tol: Tolerance = field(default_factory=Tolerance)
+
+    @property
+    def needs_totals(self) -> bool:
+        """Would knowing the final counts let the fold drop hypotheses early?"""
+        return self.mode != "intersect" and self.min_support < 1
+
+
+@dataclass
+class ActionFold:
+    """What the fold keeps per action name."""
+
+    params: tuple[str, ...]
+    seen: int = 0
+    skipped: Counter = field(default_factory=Counter)  # reason -> count
+    state: Evolving = field(default_factory=Evolving)
+
+
+@dataclass(frozen=True)
+class Step:
+    """What one item did to its action's theory (for observers)."""
+
+    item: Occurrence | Skipped
+    eff: Effects | None = None
+    trans: tuple[Transition, ...] = ()
+    pre: Mapping[Term, object] | None = None
+    post: Mapping[Term, object] | None = None
+    ctx: Context | None = None
+    free: frozenset[Hypothesis] | None = None  # proved freely here (None: not needed here)
+    kept: tuple[Hypothesis, ...] = ()  # pooled hypotheses proved again here
+    eliminated: tuple[Hypothesis, ...] = ()  # dropped here: they can no longer survive
+
+
+Observer = Callable[[str, Step], None]
+
+
+def fold_occurrence(
+    run: ActionFold,
+    occ: Occurrence,
+    features: Features,
+    prover: Prover,
+    settings: FoldSettings,
+    totals: Totals | None = None,
+) -> Step:
+    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place."""
+    tol, mode = settings.tol, settings.mode
+    p = required(mode, settings.min_support)
+    act = occ.action
+    pre, post = features(occ.pre), features(occ.post)
+    eff = effects(pre, post, tol)
+    trans = transitions(eff, pre, post, act.params)
+    ctx = Context(pre, post, act.params)
+    state = run.state
+    count_effects(state, eff, frozenset(pre))
+    prover.occurrence = (act.episode, act.time)
+    by_slot = {(t.feature, t.param): t for t in trans}
+
+    def total(feature: Term) -> int | None:
+        return None if totals is None else totals.get((act.name, feature))
+
+    kept, eliminated = [], []
+    checked = state.pool if mode == "intersect" else {f: state.pool[f] for f in eff.changed if f in state.pool}
+    for feature, slots in list(checked.items()):
+        n, final = counted(state, feature, mode), total(feature)
+        for key, entries in list(slots.items()):
+            for h in list(entries):
+                if proved(h, by_slot, ctx, prover):
+                    entries[h] += 1
+                    kept.append(h)
+                if dead(entries[h], n, final, p):
+                    del entries[h]
+                    eliminated.append(h)
+            if not entries:
+                del slots[key]
+        if not slots:
+            del state.pool[feature]
+    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
+    free = hypotheses(fresh, ctx, prover) if fresh else None
+    for h in sorted(free or (), key=repr):
+        entries = state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})
+        if h not in entries and not any(same_hypothesis(h, g, tol) for g in entries):
+            entries[h] = 1
+    return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+
+
+def fold_items(
+    items: Iterable[Occurrence | Skipped],
+    features: Features,
+    prover: Prover,
+    settings: FoldSettings,
+    totals: Totals | None = None,
+    observer: Observer | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> dict[str, ActionFold]:
+    """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
+
+    ``totals`` (from :func:`change_totals` over the same items) only lets the
+    fold drop hopeless hypotheses early under ``--min-support P < 1``; the
+    result is the same without it.
+    """
+    runs: dict[str, ActionFold] = {}
+    for i, item in enumerate(items, start=1):
+        act = item.action
+        run = runs.get(act.name)
+        if run is None:
+            run = runs[act.name] = ActionFold(tuple(p.type for p in act.params))
+        run.seen += 1
+        if isinstance(item, Skipped):
+            run.skipped[item.reason] += 1
+            step = Step(item)
+        else:
+            step = fold_occurrence(run, item, features, prover, settings, totals)
+        if observer is not None:
+            observer(act.name, step)
+        if progress is not None and i % 256 == 0:
+            progress(256)
+    return runs
+
+
+def change_totals(items: Iterable[Occurrence | Skipped], features: Features, tol: Tolerance) -> dict[tuple[str, Term], int]:
+    """Per action and feature, the used occurrences in which the feature changed."""
+    totals: Counter = Counter()
+    for item in items:
+        if isinstance(item, Occurrence):
+            eff = effects(features(item.pre), features(item.post), tol)
+            name = item.action.name
+            totals.update((name, f) for f in eff.changed)
+    return dict(totals)
+
+
+@dataclass(frozen=True)
+class ActionFacts:
+    """An action's theory before printing: surviving hypotheses and feature lists."""
+
+    survivors: frozenset[Hypothesis]
+    changes: tuple[Term, ...]
+    preserves: tuple[Term, ...]
+    adds: tuple[Term, ...]
+    deletes: tuple[Term, ...]
+    support: tuple[tuple[Term, int, int], ...]  # feature, changed, used (``--refine changed``)
+
+
+def final_facts(run: ActionFold, settings: FoldSettings) -> ActionFacts:
+    """SPEC 6.4 and 7: what an action's folded state says, fact by fact."""
+    state = run.state
+    used = state.used
+    ever = set(state.changed) | set(state.appeared) | set(state.disappeared)
+    preserves = tuple((state.in_every_pre or frozenset()) - ever)
+    changes = tuple(f for f, n in state.changed.items() if used and n == used)
+    if settings.mode == "intersect":
+        adds = tuple(f for f, n in state.appeared.items() if n == used)
+        deletes = tuple(f for f, n in state.disappeared.items() if n == used)
+        support: tuple = ()
+    else:
+        adds = tuple(f for f, n in state.appeared.items() if n > 0)
+        deletes = tuple(f for f, n in state.disappeared.items() if n > 0)
+        total = state.changed + state.appeared + state.disappeared
+        support = tuple((f, n, used) for f, n in total.items() if n > 0)
+    survivors = final_hypotheses(state, settings.mode, settings.min_support)
+    return ActionFacts(survivors, changes, preserves, adds, deletes, support)
