@@ -27,7 +27,7 @@ from typing import Sequence
 from ..errors import UsageError
 from .learn import LearnOptions, candidates_of, make_prover, prepare, settings
 from ..pipeline.fold import Step, change_totals, final_facts, fold_items
-from ..pipeline.hypotheses import Hypothesis, hypotheses, same_hypothesis
+from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
 from ..syntax.printer import format_number, term_to_text
 from ..theory.model import candidate_text, feature_text
@@ -71,12 +71,11 @@ def _value_text(value) -> str:
     return f"{term_to_text(value.term)}:{value.type}"
 
 
-def _why(h: Hypothesis, eff, free: frozenset[Hypothesis], tol) -> str:
+def _why(h: Hypothesis, eff, free: frozenset[Hypothesis]) -> str:
     if h.feature not in eff.changed:
         return "feature unchanged"
     if any(g.feature == h.feature and g.relation == h.relation and g.param == h.param for g in free):
-        if not any(same_hypothesis(h, g, tol) for g in free):
-            return "constant mismatch"
+        return "constant mismatch"  # it holds here, but not with its own constants bound
     return "not proved"
 
 
@@ -116,7 +115,7 @@ def explain_action(
         pre, post, eff = step.pre, step.post, step.eff
         free = step.free if step.free is not None else hypotheses(step.trans, step.ctx, prover)
         eliminated = tuple(
-            sorted((Elimination(show(h), _why(h, eff, free, tol)) for h in step.eliminated), key=lambda e: e.candidate)
+            sorted((Elimination(show(h), _why(h, eff, free)) for h in step.eliminated), key=lambda e: e.candidate)
         )
         story.used += 1
         story.eliminated_total += len(eliminated)
