@@ -101,6 +101,7 @@ def test_3_a_constant_belongs_to_the_clause_that_solved_it(tmp_path, refine):
 
 R4 = """episode(a).
 state_spec(1, [[x, 4:num]]). action(go, 2, []). state_spec(3, [[x, 2:num]]).
+action(stop, 4, []). state_spec(5, [[x, 4:num]]). action(go, 6, []). state_spec(7, [[x, 2:num]]).
 episode(b).
 state_spec(1, [[x, 4.0:num]]). action(go, 2, []). state_spec(3, [[x, 2.0:num]]).
 """

@@ -30,7 +30,7 @@ from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
 from ..syntax.printer import format_number, term_to_text
-from ..theory.model import candidate_text, feature_text
+from ..theory.model import Candidate, candidate_text, constant_value, feature_text
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,8 @@ def explain_action(
 
     def show(h: Hypothesis) -> str:
         ((feature, (candidate,)),) = candidates_of((h,), bk, params, tol).items()
-        return f"{feature_text(feature)}: {candidate_text(candidate)}"
+        constants = tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in candidate.constants)
+        return f"{feature_text(feature)}: {candidate_text(Candidate(candidate.head, constants))}"
 
     def observe(name: str, step: Step) -> None:
         act = step.item.action
