@@ -343,3 +343,24 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def noisy_support_log(occurrences: int, path: Path, seed: int = 1) -> Path:
+    """A log for ``--refine changed --min-support P < 1`` (issue 10, item 9).
+
+    One action ``go(D)`` moves ``x`` by ``2 * D`` plus noise of up to 0.001,
+    far beyond the tolerance: every occurrence solves constants of its own,
+    the worst case for the support pool.  Deterministic, like the rest.
+    """
+    rng = random.Random(seed)
+    x = 0.0
+    lines = []
+    for i in range(occurrences):
+        d = round(rng.uniform(0.5, 2.5), 2)
+        lines.append(f"state_spec({2 * i + 1}, [[x, {x!r}:num]]).")
+        lines.append(f"action(go, {2 * i + 2}, [{d}:num]).")
+        x = x + 2 * d + rng.uniform(-0.001, 0.001)
+    lines.append(f"state_spec({2 * occurrences + 1}, [[x, {x!r}:num]]).")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path

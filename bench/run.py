@@ -497,8 +497,41 @@ def report(console, results: list[SizeResult], items: list[Target]) -> None:
         console.print(Panel(body, title=f"[red]{title} failed[/]", title_align="left"))
 
 
+# ---------------------------------------------------------------- min-support
+
+SUPPORT_P = 0.8
+
+
+def bench_support(args: argparse.Namespace, echo) -> list[dict[str, Any]]:
+    """``--refine changed --min-support 0.8`` (and 1) on noisy logs (issue 10, item 9)."""
+    rows = []
+    for n in args.support_sizes:
+        path = gen_module().noisy_support_log(n, args.out / "data" / f"noisy-{n}.pl")
+        row: dict[str, Any] = {"occurrences": n}
+        for p in (SUPPORT_P, 1.0):
+            cmd = [sys.executable, "-m", "evolt_cli", "learn", str(path), "--refine", "changed",
+                   "--min-support", str(p), "-q", "-o", str(args.out / f"noisy-{n}-{p}.pl")]
+            proc = run_measured(cmd, args.timeout, env=child_env())
+            row[f"p{p}"] = proc.seconds if proc.returncode == 0 else None
+        echo(f"min-support: {n} occurrences: P={SUPPORT_P} {fmt(row[f'p{SUPPORT_P}'])} s, "
+             f"P=1 {fmt(row['p1.0'])} s")
+        rows.append(row)
+    return rows
+
+
+def support_table(rows: list[dict[str, Any]]):
+    from rich.table import Table
+    table = Table(title=f"--refine changed on noisy logs (every constant differs)")
+    table.add_column("occurrences", justify="right")
+    table.add_column(f"--min-support {SUPPORT_P} (s)", justify="right")
+    table.add_column("--min-support 1 (s)", justify="right")
+    for r in rows:
+        table.add_row(str(r["occurrences"]), fmt(r[f"p{SUPPORT_P}"]), fmt(r["p1.0"]))
+    return table
+
+
 def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
-               results: list[SizeResult], items: list[Target]) -> None:
+               results: list[SizeResult], items: list[Target], support: list | None = None) -> None:
     doc = {
         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0],
                     "platform": platform.platform(), "swipl": swipl_version(swipl)},
@@ -510,6 +543,7 @@ def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
                                  "ours_over_swipl": r.ratio()} for r in results],
         "linearity": linearity(results),
         "targets": [asdict(t) for t in items],
+        "min_support": support or [],
     }
     path.write_text(json.dumps(doc, indent=2) + "\n")
 
@@ -548,6 +582,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-parse", action="store_true", help="skip the parse step")
     parser.add_argument("--no-learn", action="store_true", help="skip evolt learn")
     parser.add_argument("--no-swipl", action="store_true", help="skip SWI-Prolog")
+    parser.add_argument("--support-sizes", type=sizes_arg, default=sizes_arg("250,1000,2000"),
+                        help="occurrences of the noisy --min-support logs (default 250,1000,2000)")
+    parser.add_argument("--no-support", action="store_true", help="skip the --min-support rows")
     parser.add_argument("--strict", action="store_true",
                         help="exit 1 when a step failed or a target was missed")
     parser.add_argument("--parse-worker", type=Path, help=argparse.SUPPRESS)
@@ -565,9 +602,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if swipl is None and not args.no_swipl:
         console.print("[yellow]swipl not on PATH: SWI-Prolog comparison skipped[/]")
     results = [bench_size(n, args, swipl, console.print) for n in args.sizes]
+    support = [] if args.no_support else bench_support(args, console.print)
     items = targets(results)
     report(console, results, items)
-    write_json(args.out / "results.json", args, swipl, results, items)
+    if support:
+        console.print(support_table(support))
+    write_json(args.out / "results.json", args, swipl, results, items, support)
     console.print(f"results written to {args.out / 'results.json'}")
     missed = any(t.passed is False for t in items) or bool(failures(results))
     return 1 if args.strict and missed else 0

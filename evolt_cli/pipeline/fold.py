@@ -31,7 +31,7 @@ from ..syntax.terms import Term
 from .effects import Effects, effects
 from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
 from .occurrences import Occurrence, Skipped
-from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot
+from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
 from .transitions import Transition, transitions
 
 Features = Callable[[Snapshot], Mapping[Term, object]]
@@ -110,6 +110,8 @@ def fold_occurrence(
         n, final = counted(state, feature, mode), total(feature)
         for key, entries in list(slots.items()):
             for h in list(entries):
+                if final is not None and supported(entries[h], final, p):
+                    continue  # survives whatever comes: no need to prove it again
                 if proved(h, by_slot, ctx, prover):
                     entries[h] += 1
                     kept.append(h)

@@ -21,6 +21,18 @@ rule; :func:`dead` only saves work: a hypothesis is dropped, and a new one is
 not admitted, as soon as even a hit at every remaining occurrence could not
 bring it to ``P`` -- exact when the final counts are known (``totals``), and
 with ``P = 1`` always exact (one miss is fatal whatever the final count).
+Likewise, once its hits reach ``P`` times the final count it survives
+whatever comes, and is not proved again.
+
+The cost: every pooled hypothesis is proved at every occurrence that counts
+until it is dead or settled.  With ``P = 1`` one miss kills it, so the work is
+linear in the occurrences.  With ``P < 1`` and constants that differ at every
+occurrence (noise beyond the tolerance), each of the first ``(1-P)*N``
+occurrences admits a hypothesis that lives for up to ``(1-P)*N`` more
+occurrences: about ``((1-P)*N)**2 / 2`` proofs.  No exact method can do
+better without looking inside the relations: certifying that a hypothesis
+misses ``P`` needs that many observed misses, and a miss is only known by
+proving it.
 
 Counts of changes, appearances and disappearances, and the set of features
 present in every pre-state, are kept alongside, for ``action_changes``,
