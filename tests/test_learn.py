@@ -173,3 +173,57 @@ def test_a_looping_bk_relation_never_hangs_a_run(tmp_path):
     acts = {a.name: a for a in read_theory(result.stdout).actions}
     assert "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])" in candidates(acts["move_forward"], "r_pos")
     assert not any("spin" in c for f, cs in acts["move_forward"].relations for c in map(candidate_text, cs))
+
+
+# -- warnings about what the theory is silent on (issue 14) -----------------------------
+
+
+def _learn_text(tmp_path, log: str, *extra: str):
+    from evolt_cli.commands.learn import LearnOptions, learn
+
+    path = tmp_path / "log.pl"
+    path.write_text(log)
+    bk = tmp_path / "bk.pl"
+    bk.write_text("type(num).\nincremented(X:num, Y:num) :- Y =:= X + 1.\n")
+    return learn([str(path)], [str(bk)], use_std=False, options=LearnOptions(*extra))
+
+
+def test_an_action_never_used_is_warned_with_its_skip_reasons(tmp_path):
+    log = (
+        "state_spec(1, [[x, 0:num]]). action(go, 2, []). state_spec(3, [[x, 1:num]]).\n"
+        "action(stop, 4, []). action(stop, 4, []). action(stop, 5, []).\n"
+        "episode(b).\naction(stop, 1, []).\n"
+    )
+    result = _learn_text(tmp_path, log)
+    (stop,) = [s for s in result.summary if s.name == "stop"]
+    assert (stop.seen, stop.used, stop.skipped) == (4, 0, 4)
+    assert stop.skip_reasons == (("no pre-state", 1), ("no post-state", 3))
+    (warning,) = [w for w in result.warnings if "stop" in w.message]
+    assert warning.kind == "warning" and "(no pre-state 1, no post-state 3)" in warning.message
+    assert warning.line == 4  # its first occurrence in (episode, time) order: episode b before default
+    (go,) = [s for s in result.summary if s.name == "go"]
+    assert go.skip_reasons == ()
+
+
+def test_shared_states_are_a_skip_reason(tmp_path):
+    log = "state_spec(1, [[x, 0:num]]). action(go, 2, []). action(go, 2, []). state_spec(3, [[x, 1:num]]).\n"
+    result = _learn_text(tmp_path, log)
+    assert result.summary[0].skip_reasons == (("shares its states", 2),)
+    assert any("shares its states 2" in w.message for w in result.warnings)
+
+
+def test_an_empty_log_is_warned(tmp_path):
+    result = _learn_text(tmp_path, "% nothing here\n")
+    assert [w.message for w in result.warnings] == ["the logs have no actions: the theory is empty"]
+
+
+def test_a_sometimes_effect_under_intersect_is_warned(tmp_path):
+    log = (
+        "state_spec(1, [[x, 0:num], [y, 0:num]]). action(go, 2, []). state_spec(3, [[x, 1:num], [y, 1:num]]).\n"
+        "action(go, 4, []). state_spec(5, [[x, 2:num], [y, 1:num]]).\n"
+    )
+    result = _learn_text(tmp_path, log)
+    (warning,) = result.warnings
+    assert "action go: y changed in 1 of 2 used occurrences" in warning.message
+    assert "--refine changed" in warning.hint and "--conditions" in warning.hint
+    assert _learn_text(tmp_path, log, "changed").warnings == []

@@ -36,7 +36,7 @@ from ..pipeline.fold import ActionFold, FoldSettings, Observer, change_totals, f
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var
-from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value
+from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
 from .parallel import run_parallel, split_evenly
 
@@ -72,6 +72,56 @@ class ActionSummary:
     skipped: int
     changed: int  # features in action_changes
     candidates: int  # surviving candidates
+    skip_reasons: tuple[tuple[str, int], ...] = ()  # (reason, count), reasons in SKIP_REASONS order
+
+
+class LearnWarning(EvoltError):
+    """Something the theory is silent about that the user should know (printed as a warning)."""
+
+    kind = "warning"
+
+
+SKIP_REASONS = {
+    "no pre-state": "no pre-state",
+    "no post-state": "no post-state",
+    "shares its states with another action": "shares its states",
+}
+"""Why an occurrence was skipped (SPEC 2.5), and the short name the messages use."""
+
+
+def skip_reasons(run: ActionFold) -> tuple[tuple[str, int], ...]:
+    return tuple((SKIP_REASONS.get(r, r), run.skipped[r]) for r in SKIP_REASONS if run.skipped[r]) + tuple(
+        (r, n) for r, n in sorted(run.skipped.items()) if r not in SKIP_REASONS and n
+    )
+
+
+def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[LearnWarning]:
+    """Warnings about the input as learned: unusable actions, sometimes-effects (issue 14)."""
+    out: list[LearnWarning] = []
+    if not runs:
+        out.append(LearnWarning("the logs have no actions: the theory is empty",
+                                hint="an action is a fact action(Name, Time, [Params]) between two state snapshots"))
+    for name in sorted(runs):
+        run = runs[name]
+        if run.state.used == 0:
+            reasons = ", ".join(f"{r} {n}" for r, n in skip_reasons(run))
+            out.append(LearnWarning(
+                f"action {name} has no used occurrence: {run.seen} seen, all skipped ({reasons})",
+                run.first,
+                hint="log a snapshot at or before each action and one after it, with no other action in between",
+            ))
+        elif options.refine == "intersect":
+            used = run.state.used
+            for f, n in sorted(run.state.changed.items(), key=lambda item: feature_text(item[0])):
+                if 0 < n < used:
+                    out.append(LearnWarning(
+                        f"action {name}: {feature_text(f)} changed in {n} of {used} used occurrences, so it is in "
+                        "neither action_changes nor action_preserves and none of its candidates survives",
+                        run.first,
+                        hint="--refine changed refines it over the occurrences in which it changed; "
+                        "--conditions learns when it changes",
+                    ))
+    return out
 
 
 @dataclass
@@ -339,7 +389,8 @@ def learn(
             sum(runs[a.name].skipped.values()),
             len(a.changes),
             sum(len(c) for _, c in a.relations),
+            skip_reasons(runs[a.name]),
         )
         for a in actions
     )
-    return LearnResult(theory, summary, inferred, notes, warnings)
+    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options))

@@ -57,6 +57,7 @@ class ActionFold:
     """What the fold keeps per action name."""
 
     params: tuple[str, ...]
+    first: object = None  # where the action first occurs (a Pos), for messages
     seen: int = 0
     skipped: Counter = field(default_factory=Counter)  # reason -> count
     state: Evolving = field(default_factory=Evolving)
@@ -151,7 +152,7 @@ def fold_items(
         act = item.action
         run = runs.get(act.name)
         if run is None:
-            run = runs[act.name] = ActionFold(tuple(p.type for p in act.params))
+            run = runs[act.name] = ActionFold(tuple(p.type for p in act.params), act.pos)
         run.seen += 1
         if isinstance(item, Skipped):
             run.skipped[item.reason] += 1
