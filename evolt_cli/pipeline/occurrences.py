@@ -2,15 +2,18 @@
 
 For an action at time ``t`` in episode ``e`` the pre-state is the latest
 snapshot of ``e`` with time ``<= t`` and the post-state the earliest with
-time ``> t``.  Both are found by binary search over the episode's sorted time
-stamps.  An occurrence is *skipped* when either state is missing, or when
-another action of the same episode falls between the same two snapshots:
-their effects cannot be told apart, so neither is evidence.
+time ``> t``.  An occurrence is *skipped* when either state is missing, or
+when another action of the same episode falls between the same two
+snapshots: their effects cannot be told apart, so neither is evidence.
+
+One automaton does it, :func:`pair_stream`, over facts sorted by (episode,
+time); :func:`pair_actions` feeds it a log held in memory.
 """
 
 from __future__ import annotations
 
-from collections import Counter
+import heapq
+from itertools import groupby
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
 
@@ -31,23 +34,18 @@ class Skipped:
 
 
 def pair_actions(log: Log) -> Iterator[Occurrence | Skipped]:
-    """Every action of the log, in (episode, time) order, paired or skipped."""
-    spans: dict[tuple[str, int | None, int | None], int] = Counter()
-    placed = []
-    for act in log.actions:
-        before, after = log.around(act.episode, act.time)
-        spans[(act.episode, before, after)] += 1
-        placed.append((act, before, after))
-    for act, before, after in placed:
-        if before is None:
-            yield Skipped(act, "no pre-state")
-        elif after is None:
-            yield Skipped(act, "no post-state")
-        elif spans[(act.episode, before, after)] > 1:
-            yield Skipped(act, "shares its states with another action")
-        else:
-            states = log.snapshots[act.episode]
-            yield Occurrence(act, states[before], states[after])
+    """Every action of a log held in memory, paired or skipped, by :func:`pair_stream`.
+
+    The log's facts are laid out as the stream would bring them -- episode by
+    episode in the log's order, each episode's snapshots and actions merged by
+    time -- so memory and streaming pair by the one automaton.
+    """
+
+    def facts() -> Iterator[Snapshot | ActionFact]:
+        for episode, actions in groupby(log.actions, key=lambda a: a.episode):
+            yield from heapq.merge(log.snapshots.get(episode, ()), actions, key=lambda f: f.time)
+
+    return pair_stream(facts())
 
 
 def pair_stream(
