@@ -44,7 +44,7 @@ present in every pre-state, are kept alongside, for ``action_changes``,
 >>> s = Evolving(); s.used = 2; s.pool = {Atom("x"): {slot(h): {h: 1}}}
 >>> final_hypotheses(s, "intersect", 1.0)
 frozenset()
->>> dead(1, 2, None, 1.0), dead(1, 2, None, 0.5), dead(1, 2, 10, 0.5), dead(1, 6, 10, 0.5)
+>>> dead(1, 2, None, 1.0), dead(1, 2, None, 0.5), dead(1, 6, 10, 0.5), dead(1, 7, 10, 0.5)
 (True, False, False, True)
 """
 
