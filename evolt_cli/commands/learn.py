@@ -9,8 +9,9 @@ ways that give the same theory:
 * in memory (:func:`learn_log`);
 * streaming, for logs too large to hold (:func:`_learn_streaming`);
 * ``--jobs N`` (:func:`_learn_jobs`): forked workers fold shares of the
-  episodes only to *prove* -- they record every proof they make -- and the
-  parent folds the whole log once, in order, looking proofs up before making
+  episodes; the first share's fold is the sequential one, the others only
+  *prove* -- they record every proof they make -- and the parent continues
+  the fold over those shares, in order, looking proofs up before making
   them.  A proof is a function of its occurrence, relation, clause and bound
   constants, so the result is the sequential one whatever the split.
 
@@ -186,28 +187,40 @@ def _sub_log(log: Log, episodes: tuple[str, ...]) -> Log:
 
 
 def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: int, progress):
-    """``--jobs N``: the workers learn a share of the episodes each, recording their
-    proofs; the parent then runs the one sequential fold over the whole log with
-    those proofs at hand, proving itself only what no worker proved.  The theory
-    is the sequential one by construction, whatever the split.
+    """``--jobs N``: the log's episodes in ``N`` consecutive shares, one worker each.
+
+    The first worker's fold *is* the sequential fold over the first share.
+    Every other worker folds its share from an empty state only to prove: it
+    records its proofs.  The parent then continues the first worker's state
+    over the other shares, in order, with those proofs at hand, proving itself
+    only what no worker proved.  So the theory is the sequential one by
+    construction, whatever the split.
     """
     fold = settings(options)
     totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
+    shares = split_evenly(_episodes(log), jobs)
 
-    def work(episodes: tuple[str, ...]) -> dict:
+    def work(episodes: tuple[str, ...]):
         part = _sub_log(log, episodes)
         prover = make_prover(bk, options)
-        prover.record = {}
-        fold_items(pair_actions(part), part.features, prover, fold, totals)
-        return prover.record
+        first = episodes == shares[0]
+        prover.record = None if first else {}
+        runs = fold_items(pair_actions(part), part.features, prover, fold, totals)
+        return (runs, list(prover.engine.warnings)) if first else prover.record
 
-    table: dict = {}
-    for record in run_parallel(work, split_evenly(_episodes(log), jobs)):
-        table.update(record)
+    (runs, warnings), *records = run_parallel(work, shares)
+    if progress is not None:
+        progress.advance(sum(run.seen for run in runs.values()))
     prover = make_prover(bk, options)
-    prover.table = table
-    runs = fold_items(pair_actions(log), log.features, prover, fold, totals, None, _advance(progress))
-    return runs, prover
+    prover.table = {}
+    for record in records:
+        prover.table.update(record)
+    for share in shares[1:]:
+        part = _sub_log(log, share)
+        fold_items(pair_actions(part), log.features, prover, fold, totals, None, _advance(progress), runs)
+    seen = {str(w) for w in warnings}
+    warnings += [w for w in prover.engine.warnings if str(w) not in seen]
+    return runs, warnings
 
 
 # -- from folded state to the theory ----------------------------------------------
@@ -367,10 +380,10 @@ def learn(
         if progress is not None:
             progress.stage("learning", len(log.actions))
         if jobs > 1 and len(_episodes(log)) > 1:
-            runs, prover = _learn_jobs(log, bk, options, jobs, progress)
+            runs, warnings = _learn_jobs(log, bk, options, jobs, progress)
         else:
             runs, prover = learn_log(log, bk, options, progress)
-        warnings = list(prover.engine.warnings)
+            warnings = list(prover.engine.warnings)
     actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
     theory = Theory(
         actions=actions,

@@ -140,14 +140,16 @@ def fold_items(
     totals: Totals | None = None,
     observer: Observer | None = None,
     progress: Callable[[int], None] | None = None,
+    runs: dict[str, ActionFold] | None = None,
 ) -> dict[str, ActionFold]:
     """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
 
-    ``totals`` (from :func:`change_totals` over the same items) only lets the
+    ``totals`` (from :func:`change_totals` over the whole log) only lets the
     fold drop hopeless hypotheses early under ``--min-support P < 1``; the
-    result is the same without it.
+    result is the same without it.  ``runs`` continues a fold over earlier
+    items (updated in place).
     """
-    runs: dict[str, ActionFold] = {}
+    runs = {} if runs is None else runs
     for i, item in enumerate(items, start=1):
         act = item.action
         run = runs.get(act.name)
