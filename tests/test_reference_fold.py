@@ -157,7 +157,7 @@ def test_every_route_equals_the_reference_fold(log, rel, mode):
         Path(bk_files[1]).write_text(rel)
         bk, parsed = prepare(files, bk_files, False)
         expected = text_of(reference_theories(parsed, bk, options), options, files, bk)
-        for jobs, stream in ((1, False), (2, False), (1, True)):
+        for jobs, stream in ((1, False), (2, False), (3, False), (1, True)):
             result = learn(files, bk_files, use_std=False, options=options, jobs=jobs, stream=stream)
             assert not any("not streaming" in n for n in result.notes)
             assert to_prolog(result.theory) == expected, (jobs, stream)

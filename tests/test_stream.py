@@ -156,3 +156,20 @@ def test_context_free_relations_are_recognised():
     assert not _reads_context(("r1", 2), bk.predicates)
     assert _reads_context(("r2", 2), bk.predicates)
     assert _reads_context(("r3", 2), bk.predicates)
+
+
+def test_min_support_streams_with_a_counting_pass(tmp_path, monkeypatch):
+    """``--min-support P < 1`` streams in two passes (counts, then the fold), as memory does."""
+    monkeypatch.syspath_prepend(str(ROOT / "bench"))
+    import gen
+
+    path = gen.noisy_support_log(80, tmp_path / "noisy.pl")
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 900)
+    passes = []
+    real = learn_module.change_totals
+    monkeypatch.setattr(learn_module, "change_totals", lambda *a: passes.append(1) or real(*a))
+    memory, streamed = both([str(path)], [], refine="changed", min_support=0.3)
+    assert passes == [1, 1]
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert "increased(X:num, Y:num)" in to_prolog(memory.theory)
