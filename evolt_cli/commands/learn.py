@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Callable, Iterable, Protocol, Sequence
+from typing import Iterable, Protocol, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
 from ..logs.read import FeatureCache, Log, read_logs
