@@ -138,6 +138,14 @@ action(stop, 1, []).
 """
 
 
+R9 = """episode(a).
+state_spec(1, [[x, 0:num]]). action(go, 2, [1:num]). state_spec(3, [[x, 5:num]]). action(go, 4, [1:num]).
+state_spec(5, [[x, 6:num]]). action(go, 6, [1:num]). state_spec(7, [[x, 8:num]]). action(go, 8, [1:num]).
+state_spec(9, [[x, 10:num]]).
+"""  # offset C = 2 is first proved at the third of four changes, and still reaches P = 0.5
+
+
+@example(log=R9, rel=MENU["offset"], mode=("changed", 0.5))
 @example(log=R1, rel=MENU["scaled_add"] + MENU["increased"], mode=("intersect", 1.0))
 @example(log=R1, rel=MENU["scaled_add"] + MENU["increased"], mode=("changed", 0.5))
 @example(log=R3, rel=MENU["two_ways"], mode=("intersect", 1.0))
