@@ -66,6 +66,9 @@ def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
 MEMO_LIMIT = 100_000
 """Proofs remembered per run (then forgotten at once, so memory stays bounded)."""
 
+RECORD_LIMIT = 250_000
+"""Proofs a ``--jobs`` worker records at most (the parent proves the rest itself)."""
+
 _CONTEXT = {("pre", 2), ("post", 2), ("param", 2)}
 
 
@@ -202,8 +205,8 @@ class Prover:
             if len(self._memo) >= MEMO_LIMIT:
                 self._memo.clear()
             self._memo[memo_key] = result
-        if self.record is not None and not failed:  # failures are proved again, so they warn again
-            self.record[shared] = result
+        if self.record is not None and not failed and len(self.record) < RECORD_LIMIT:
+            self.record[shared] = result  # failures are not recorded: proved again, they warn again
         return result
 
 
