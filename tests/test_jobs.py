@@ -51,3 +51,12 @@ def test_run_parallel_returns_results_in_order_and_raises():
     assert run_parallel(lambda share: sum(share), [(1, 2), (3,), (4, 5, 6)]) == [3, 3, 15]
     with pytest.raises(ZeroDivisionError):
         run_parallel(lambda share: 1 // share, [1, 0])
+
+
+def test_jobs_with_few_recorded_proofs_give_the_same_theory(log_dir, monkeypatch):
+    from evolt_cli.pipeline import hypotheses
+
+    args = ["learn", str(log_dir / "states.pl"), str(log_dir / "actions.pl"), "--bk", str(log_dir / "bk.pl"), "-q"]
+    one = CliRunner().invoke(main, [*args, "--jobs", "1"], catch_exceptions=False).stdout
+    monkeypatch.setattr(hypotheses, "RECORD_LIMIT", 5)  # the parent proves nearly everything itself
+    assert CliRunner().invoke(main, [*args, "--jobs", "3"], catch_exceptions=False).stdout == one
