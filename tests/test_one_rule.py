@@ -144,3 +144,26 @@ def test_8_explain_tells_what_learn_did(tmp_path, refine):
     assert [s.split(": ", 1)[1] for s in story.surviving] == cands(theory["go"])["x"] == ["increased(X:num, Y:num)"]
     (gone,) = story.occurrences[1].eliminated
     assert gone.candidate.startswith("x: where(scaled_add(") and gone.reason == "constant mismatch"
+
+
+def test_9_min_support_drops_hopeless_hypotheses_and_keeps_the_result(tmp_path, monkeypatch):
+    import sys
+
+    from evolt_cli.commands import learn as learn_module
+    from evolt_cli.knowledge.engine import Engine
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))
+    import gen
+
+    path = gen.noisy_support_log(200, tmp_path / "noisy.pl")
+    calls = []
+    real = Engine.prove
+    monkeypatch.setattr(Engine, "prove", lambda self, *a, **k: calls.append(1) or real(self, *a, **k))
+    options = LearnOptions(refine="changed", min_support=0.8)
+    pruned = to_prolog(learn([str(path)], options=options).theory)
+    with_totals = len(calls)
+    calls.clear()
+    monkeypatch.setattr(learn_module, "change_totals", lambda *a: None)  # the plain fold: nothing dropped early
+    plain = to_prolog(learn([str(path)], options=options).theory)
+    assert pruned == plain and "increased(X:num, Y:num)" in plain
+    assert with_totals * 4 < len(calls)  # (1-P)^2 / 2 of the plain pool's work, roughly
