@@ -67,6 +67,7 @@ def logs(draw):
     keyed = draw(st.booleans())
     with_k = draw(st.booleans())
     rules = draw(st.lists(st.sampled_from(RULES), min_size=1, max_size=3))
+    warmup = draw(st.integers(0, 3))  # steps of noise first: a rule's hypotheses are then first proved late
     lines = []
     for e in range(draw(st.integers(1, 3))):
         lines.append(f"episode(e{e}).")
@@ -89,7 +90,7 @@ def logs(draw):
                 lines.append(f"action(stop, {t + 1}, []).")
             elif kind == 5:  # two actions between the same snapshots: both skipped
                 lines.append(f"action(stop, {t + 1}, []). action(stop, {t + 1}, []).")
-            x = step(draw(st.sampled_from(rules)), x, p, draw)
+            x = step("any" if n < warmup else draw(st.sampled_from(rules)), x, p, draw)
             obj = step(draw(st.sampled_from(rules)), obj, p, draw)
     return "\n".join(lines) + "\n"
 
