@@ -244,7 +244,7 @@ def by_hand(mode: str):
             before = [s for s in times if s <= t]
             after = [s for s in times if s > t]
             occs.append((states[before[-1]], states[after[0]], params))  # every robot action is used
-        changed, pools, every_pre, appeared = Counter(), {}, None, Counter()
+        changed, every_pre, appeared = Counter(), None, Counter()
         survivors: dict[str, set] = {}
         for n, (pre, post, params) in enumerate(occs, 1):
             every_pre = set(pre) if every_pre is None else every_pre & set(pre)

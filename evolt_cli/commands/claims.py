@@ -46,7 +46,7 @@ so ``post/2`` fails inside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 from ..knowledge.bk import BackgroundKnowledge, Relation
@@ -54,7 +54,7 @@ from ..knowledge.engine import Context, Engine
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import Value
 from ..pipeline.effects import Effects, effects
-from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, hypotheses
+from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.transitions import transitions
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
 from ..theory.model import ActionTheory, Candidate
@@ -244,15 +244,13 @@ class Checker:
             return []
         changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
         trans = transitions(changed, pre, post, params)
-        survivors = [h for _, cands in wanted for _, h in cands]
         ctx = Context(pre, post, params)
-        kept = hypotheses(trans, ctx, self.prover, survivors=survivors)
         by_slot = {(t.feature, t.param): t for t in trans}
         out = []
         for f, cands in wanted:
             for candidate, h in cands:
                 t = by_slot.get((f, h.param))
-                if h not in kept and not self._rounded(h, t, ctx):
+                if not self._holds(h, by_slot, ctx) and not self._rounded(h, t, ctx):
                     reason = "not proved"
                     if t is None:
                         reason = f"the occurrence has no parameter P{h.param}"
@@ -260,6 +258,21 @@ class Checker:
                         reason = "the values' types do not fit the relation: " + ", ".join(v.type for v in t.args)
                     out.append(Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f)))
         return out
+
+    def _holds(self, h: Hypothesis, by_slot, ctx: Context) -> bool:
+        """Some clause that owns the candidate's constants proves it with them bound.
+
+        A theory names a candidate's constants but not the clause that solved
+        them (SPEC 5.3: a constant belongs to its clause); so every clause in
+        which all of those names occur is tried, and one that holds suffices.
+        """
+        relation = self.prover.relations[h.relation]
+        names = {name for name, _ in h.constants}
+        return any(
+            proved(replace(h, clause=i), by_slot, ctx, self.prover)
+            for i, clause in enumerate(relation.clauses)
+            if names <= _var_names(clause.head, clause.body)
+        )
 
     def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
         """Proved freely, with constants that the written (rounded) ones stand for?
@@ -277,8 +290,19 @@ class Checker:
         written = h.constants
         return any(
             constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
-            for solved in self.prover.solutions(h.relation, t, ctx)
+            for _, solved in self.prover.solutions(h.relation, t, ctx)
         )
+
+
+def _var_names(*terms: Term) -> set[str]:
+    names, todo = set(), list(terms)
+    while todo:
+        term = todo.pop()
+        if isinstance(term, Var):
+            names.add(term.name)
+        elif isinstance(term, Struct):
+            todo.extend(term.args)
+    return names
 
 
 def _no_change(f: Term, pre, post, eff: Effects) -> str:
