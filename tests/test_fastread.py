@@ -20,9 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import prologish_text, strict
 
-from evolt_cli.logs import fastread
+from evolt_cli.logs import fastlex, fastread
 from evolt_cli.knowledge.bk import load_bk
-from evolt_cli.logs.read import _Reader, read_logs
+from evolt_cli.logs.read import Reader, read_logs
 from evolt_cli.syntax.parser import read_source
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -33,7 +33,7 @@ def _value_key(v):
     return (strict(v.term), v.type)
 
 
-def _key(reader: _Reader):
+def _key(reader: Reader):
     snaps = [
         (
             s.episode,
@@ -56,7 +56,7 @@ def _key(reader: _Reader):
 
 
 def both(text: str, path: str = "log.pl"):
-    fast, slow = _Reader(TYPES), _Reader(TYPES)
+    fast, slow = Reader(TYPES), Reader(TYPES)
     fastread.read_text(fast, text, path)
     fastread.read_text_lark(slow, text, path)
     return fast, slow
@@ -76,7 +76,7 @@ def assert_same(text: str, path: str = "log.pl"):
 
 
 def lark_calls(monkeypatch):
-    fastread._list_pos_at_bracket()  # the one-off probe of Lark's list positions
+    fastlex.list_pos_at_bracket()  # the one-off probe of Lark's list positions
     calls = []
     real = fastread.parse_text_collect
 
@@ -272,9 +272,9 @@ state_spec(-7, []).
 
 def fast_only(text, monkeypatch, path="log.pl"):
     """Lark's inputs while the fast reader reads ``text``."""
-    fastread._list_pos_at_bracket()  # the one-off probe of Lark's list positions
+    fastlex.list_pos_at_bracket()  # the one-off probe of Lark's list positions
     calls = lark_calls(monkeypatch)
-    fastread.read_text(_Reader(TYPES), text, path)
+    fastread.read_text(Reader(TYPES), text, path)
     monkeypatch.undo()
     return calls
 
@@ -345,7 +345,7 @@ def test_huge_integer_literal_is_a_located_error_on_both_paths():
     # literal to Lark, so both paths report it the same way.
     text = "state_spec(1, [[a, " + "9" * 5000 + ":num]]).\n"
     assert_same(text)
-    reader = _Reader(TYPES)
+    reader = Reader(TYPES)
     fastread.read_text(reader, text, "log.pl")
     assert [str(e) for e in reader.errors] == ["log.pl:1:20: integer with 5000 digits: more than EVOLT reads (4000)"]
 
@@ -368,7 +368,7 @@ def test_robot_states_need_no_lark(monkeypatch):
     calls = lark_calls(monkeypatch)
     for name in ("states.pl", "actions.pl"):
         path = ROOT / "data" / "robot" / name
-        fast = _Reader(TYPES)
+        fast = Reader(TYPES)
         fastread.read_text(fast, read_source(path), str(path))
         assert fast.snapshots or fast.actions
     assert calls == []
@@ -389,7 +389,7 @@ def bench_dir(tmp_path_factory):
 def test_bench_output(bench_dir, name, monkeypatch):
     path = str(bench_dir / name)
     calls = lark_calls(monkeypatch)
-    fast = _Reader(TYPES)
+    fast = Reader(TYPES)
     fastread.read_text(fast, read_source(path), path)
     assert calls == []  # the benchmark's shape is read entirely by the fast path
     monkeypatch.undo()

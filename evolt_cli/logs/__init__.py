@@ -1,1 +1,1 @@
-"""Logged data (SPEC 2): log records, the Lark and fast readers, streaming."""
+"""Logged data (SPEC 2): the records (records), reading files (read), the fast reader (fastlex, fastread), streaming (stream)."""

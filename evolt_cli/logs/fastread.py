@@ -1,10 +1,12 @@
 """A fast reader for log files (issue 6): regular facts without Lark.
 
 Lark reads a log at well under 1 MB/s; robot logs are tens of megabytes of
-one very regular shape.  This module recognises that shape with regular
-expressions and builds :class:`~evolt_cli.logs.read.Snapshot`,
-:class:`~evolt_cli.logs.read.ActionFact` and episode markers directly, without a
-parse tree and without a :class:`~evolt_cli.syntax.terms.Term` per token.
+one very regular shape.  This module finds that shape with regular
+expressions (the pieces are recognised by :mod:`~evolt_cli.logs.fastlex`)
+and builds :class:`~evolt_cli.logs.records.Snapshot`,
+:class:`~evolt_cli.logs.records.ActionFact` and episode markers directly,
+without a parse tree and without a :class:`~evolt_cli.syntax.terms.Term` per
+token.
 
 The Lark grammar stays the single source of truth.  The fast path accepts a
 fact only when it is sure the fact reads (and validates) without any problem;
@@ -13,7 +15,7 @@ variables, a type error, an unknown type, odd layout, ANY doubt -- is left in
 place as *gap* text, and all gap text of a file is parsed by Lark in one go,
 with every fast fact blanked out (newlines kept, so every line and column
 number is the one Lark would report for the whole file).  Lark's clauses are
-then read by the ordinary :meth:`_Reader.read_fact` and merged with the fast
+then read by the ordinary :meth:`~evolt_cli.logs.records.Reader.read_fact` and merged with the fast
 facts in file order, so episodes, order and error messages are exactly those
 of the pure Lark path.
 
@@ -52,71 +54,38 @@ followed by ``:type`` with a plain atom type.
 
 from __future__ import annotations
 
-import dataclasses
-import functools
 import re
-from typing import TYPE_CHECKING, Any
 
-from ..syntax.parser import parse_text_collect
-from ..syntax.printer import term_to_text
-from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
-from ..knowledge.types import Value
+from ..syntax.parser import parse_text_collect, read_source
+from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
+from .records import ActionFact, Entry, Reader, Snapshot
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .read import _Reader
+__all__ = ["read_text", "read_text_lark", "read_file"]
 
-__all__ = ["read_text", "read_text_lark"]
-
-# -- lexical pieces (the grammar's terminals, restricted to ASCII) -----------
-
-_WS = r"[ \t\r\n]*"
-_NUM = r"-?(?:[0-9]+\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+[eE][+-]?[0-9]+|[0-9]+)"
-_ATOM = r"[a-z][A-Za-z0-9_]*"
-_SCALAR = rf"(?:{_NUM}|{_ATOM})"
-_END = r"\.(?=\s|%|/\*|$)"
-
-# Words the grammar also knows as operators: left to Lark.
-_OPWORDS = frozenset({"is", "mod", "rem"})
 
 # A fact candidate: at the start of a line, only blanks before it.
 _HEAD = re.compile(r"^[ \t]*(state_spec|action|episode|state)\(", re.M)
 
 # state_spec( / state(  -> time, then the entries list.
-_TIME_LIST = re.compile(rf"{_WS}({_NUM}){_WS},{_WS}\[")
-_EMPTY_TAIL = re.compile(rf"{_WS}\]{_WS}\){_END}")
-_TAIL = re.compile(rf"{_WS}\){_END}")
-
-# One state_spec entry: '[' name ... ']' with at most one level of brackets
-# inside, then ',' (another entry follows) or ']' (the list ends).  Its text
-# is checked strictly (and cached) by _Fast.entry.
-_ENTRY = re.compile(
-    rf"{_WS}(\[{_WS}({_ATOM})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){_WS}([,\]])"
-)
-_ENTRY_NAME = re.compile(rf"\[{_WS}({_ATOM}){_WS},")
-
-# One component: number | atom | flat list, optional :type, then ',' or ']'.
-_COMP = re.compile(
-    rf"{_WS}(?:({_NUM})|({_ATOM})|\[{_WS}({_SCALAR}(?:{_WS},{_WS}{_SCALAR})*){_WS}\])"
-    rf"(?:{_WS}:{_WS}({_ATOM}))?{_WS}([,\]])"
-)
-_SCALAR_ITEM = re.compile(rf"{_WS}(?:({_NUM})|({_ATOM})){_WS}(?:,|$)")
-
-# A key-value item of state/2: name - V [:type], then ',' or ']'.
-_KV_ITEM = re.compile(
-    rf"{_WS}({_ATOM}){_WS}-{_WS}(?:({_NUM})|({_ATOM})|\[{_WS}({_SCALAR}(?:{_WS},{_WS}{_SCALAR})*){_WS}\])"
-    rf"(?:{_WS}:{_WS}({_ATOM}))?{_WS}([,\]])"
-)
+_TIME_LIST = re.compile(rf"{WS}({NUM}){WS},{WS}\[")
+_EMPTY_TAIL = re.compile(rf"{WS}\]{WS}\){END}")
+_TAIL = re.compile(rf"{WS}\){END}")
 
 # action( name, T, [ params ] ).
 _ACTION = re.compile(
-    rf"{_WS}({_ATOM}){_WS},{_WS}({_NUM}){_WS},{_WS}\[([^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*)\]{_WS}\){_END}"
+    rf"{WS}({ATOM}){WS},{WS}({NUM}){WS},{WS}\[([^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*)\]{WS}\){END}"
 )
-_BLANK = re.compile(r"[ \t\r\n]*\Z")
+
+# A key-value item of state/2: name - V [:type], then ',' or ']'.
+_KV_ITEM = re.compile(
+    rf"{WS}({ATOM}){WS}-{WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
+)
 
 # episode( name ).
-_END_AT = re.compile(_END)
+_END_AT = re.compile(END)
 
-_EPISODE = re.compile(rf"{_WS}({_ATOM}){_WS}\){_END}")
+_EPISODE = re.compile(rf"{WS}({ATOM}){WS}\){END}")
 
 # Gap text: layout only (the common case, no scanning needed).
 _LAYOUT = re.compile(r"[ \t\f\r\n]*")
@@ -133,212 +102,15 @@ _GAP_TOKEN = re.compile(
     re.S,
 )
 
-_CACHE_LIMIT = 200_000
 
+class _Scan(Recogniser):
+    """One file's scan: fact candidates, accepted facts and the gaps between them."""
 
-def _remember(cache: dict, key: Any, value: Any) -> Any:
-    """Store ``value`` under ``key`` in a bounded cache (emptied when it grows too large); return it."""
-    if len(cache) > _CACHE_LIMIT:
-        cache.clear()
-    cache[key] = value
-    return value
-
-
-def _builder(cls):
-    """A constructor for a frozen, slotted dataclass that skips its ``__init__``.
-
-    Frozen dataclasses set every field through ``object.__setattr__``; setting
-    the slots directly builds the very same object about twice as fast.  Used
-    only when the class is plain data (slots, no ``__post_init__``); otherwise
-    the class itself is returned.
-    """
-    if not dataclasses.is_dataclass(cls) or hasattr(cls, "__post_init__") or not hasattr(cls, "__slots__"):
-        return cls
-    names = [f.name for f in dataclasses.fields(cls)]
-    if any(f.init is False for f in dataclasses.fields(cls)):
-        return cls
-    scope: dict = {"_new": object.__new__, "_cls": cls}
-    params = []
-    for i, f in enumerate(dataclasses.fields(cls)):
-        scope[f"_set{i}"] = cls.__dict__[f.name].__set__
-        if f.default is not dataclasses.MISSING:
-            scope[f"_default{i}"] = f.default
-            params.append(f"{f.name}=_default{i}")
-        elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
-            return cls
-        else:
-            params.append(f.name)
-    body = "".join(f"    _set{i}(o, {n})\n" for i, n in enumerate(names))
-    exec(f"def build({', '.join(params)}):\n    o = _new(_cls)\n{body}    return o\n", scope)  # noqa: S102
-    return scope["build"]
-
-
-_make_pos = _builder(Pos)
-
-
-@functools.cache
-def _list_pos_at_bracket() -> bool:
-    """Does Lark place a list at its '[' (else at its first element)?
-
-    An entry's position is its list's position; ask the grammar's reader
-    rather than assume.
-    """
-    clauses, _ = parse_text_collect("[a].", "<probe>")
-    return bool(clauses) and clauses[0].pos is not None and clauses[0].pos.column == 1
-
-
-def _number(text: str) -> Num:
-    if "." in text or "e" in text or "E" in text:
-        return Num(float(text))
-    return Num(int(text))  # may raise ValueError (huge literals): caller rejects
-
-
-class _Fast:
-    """Fast recognition of one file's facts; no side effect on the reader."""
-
-    def __init__(self, reader: "_Reader", text: str, path: str) -> None:
-        self.reader = reader
-        self.types = reader.types
+    def __init__(self, reader: Reader, text: str, path: str) -> None:
+        super().__init__(reader)
         self.text = text
         self.path = path
-        self._types: dict[str, str | None] = {}
-        self._values: dict[str, Value | None] = {}
-        self._kv_values: dict[str, Value | None] = {}
-        self._entries: dict[str, tuple | None] = {}
-        self._bodies: dict[str, tuple | None] = {}
-        self._params: dict[str, tuple | None] = {}
-        self._episodes: dict[str, str] = {}
 
-    # -- values --------------------------------------------------------------
-    def _type(self, name: str) -> str | None:
-        try:
-            return self._types[name]
-        except KeyError:
-            pass
-        types = self.types
-        resolved = types.resolve(name)
-        if resolved is None or not types.is_type(name) or name in _OPWORDS:
-            resolved = None
-        self._types[name] = resolved
-        return resolved
-
-    def _value(self, num: str | None, atom: str | None, items: str | None, type_name: str | None) -> Value | None:
-        """A validated component, or None when Lark must have a look."""
-        try:
-            if num is not None:
-                content: Term = _number(num)
-                default = "num"
-            elif atom is not None:
-                if atom in _OPWORDS:
-                    return None
-                content = Atom(atom)
-                default = "obj"
-            else:
-                terms = []
-                for m in _SCALAR_ITEM.finditer(items):  # type: ignore[arg-type]
-                    if m.group(1) is not None:
-                        terms.append(_number(m.group(1)))
-                    elif m.group(2) in _OPWORDS:
-                        return None
-                    else:
-                        terms.append(Atom(m.group(2)))
-                content = NIL
-                for t in reversed(terms):
-                    content = Struct("[|]", (t, content))
-                default = None
-        except ValueError:
-            return None
-        if type_name is None:
-            type_name = default
-            if type_name is None:
-                return None  # an untyped list: Lark says it has no type
-        resolved = self._type(type_name)
-        if resolved is None:
-            return None
-        try:
-            normal = self.types.validate(content, resolved)
-        except ValueError:
-            return None
-        return Value(normal, resolved)
-
-    def _components(self, text: str, start: int, stop: int) -> tuple | None:
-        """Components ``C, C, ... ]`` from ``start``; must end exactly at ``stop``."""
-        values = []
-        cache = self._values
-        p = start
-        while True:
-            m = _COMP.match(text, p)
-            if m is None:
-                return None
-            key = m.group()
-            try:
-                value = cache[key]
-            except KeyError:
-                value = _remember(cache, key, self._value(m.group(1), m.group(2), m.group(3), m.group(4)))
-            if value is None:
-                return None
-            values.append(value)
-            p = m.end()
-            if m.group(5) == "]":
-                return tuple(values) if p == stop else None
-
-    def entry(self, text: str) -> tuple | None:
-        """``(name, components)`` for the text of one state_spec entry."""
-        m = _ENTRY_NAME.match(text)
-        if m is None or m.group(1) in _OPWORDS:
-            return None
-        comps = self._components(text, m.end(), len(text))
-        if comps is None:
-            return None
-        return (m.group(1), comps)
-
-    def body(self, body: str) -> tuple | None:
-        """The entries of a state_spec list, ``body`` being the text inside its brackets.
-
-        Returns ``(name, components, lines_down, k)`` per entry, where the
-        entry's '[' is ``lines_down`` lines below the body's start, at column
-        ``k`` of its line, or, on the body's first line, ``k`` columns after
-        the body's start.
-        """
-        if _BLANK.match(body):
-            return ()
-        text = body + "]"
-        stop = len(text)
-        cache = self._entries
-        group = 1 if _list_pos_at_bracket() else 2  # where Lark puts the entry
-        out = []
-        p = 0
-        while True:
-            em = _ENTRY.match(text, p)
-            if em is None:
-                return None
-            etext = em.group(1)
-            try:
-                cached = cache[etext]
-            except KeyError:
-                cached = _remember(cache, etext, self.entry(etext))
-            if cached is None:
-                return None
-            off = em.start(group)
-            dl = text.count("\n", 0, off)
-            k = off - text.rfind("\n", 0, off) if dl else off
-            out.append((cached[0], cached[1], dl, k))
-            p = em.end()
-            if em.group(3) == "]":
-                return tuple(out) if p == stop else None
-
-    def params(self, text: str) -> tuple | None:
-        if _BLANK.match(text):
-            return ()
-        return self._components(text + "]", 0, len(text) + 1)
-
-    def episode_id(self, name: str) -> str:
-        found = self._episodes.get(name)
-        if found is None:
-            found = self._episodes[name] = term_to_text(Atom(name))
-        return found
-
-    # -- the scan --------------------------------------------------------------
     def scan(self):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
@@ -346,12 +118,9 @@ class _Fast:
         ``gaps``: ``(index_in_facts, start, stop, stop_line, stop_col)`` for
         every stretch of text Lark must read.
         """
-        from .read import ActionFact, Entry, Snapshot
-
-        make_entry = _builder(Entry)
-        make_snapshot = _builder(Snapshot)
-        make_action = _builder(ActionFact)
-        make_pos = _make_pos
+        make_entry = builder(Entry)
+        make_snapshot = builder(Snapshot)
+        make_action = builder(ActionFact)
         text, path = self.text, self.path
         facts: list = []
         gaps: list = []
@@ -362,8 +131,8 @@ class _Fast:
         significant = False  # the current gap holds more than layout/comments
         line = 1  # line number at offset `counted`
         counted = 0
-        bodies = self._bodies
-        params_cache = self._params
+        bodies = self.bodies
+        params_cache = self.params_cache
         for head in _HEAD.finditer(text):
             s = head.start(1)
             if s < scan_pos:
@@ -396,7 +165,7 @@ class _Fast:
                 if m is None:
                     continue
                 try:
-                    time = _number(m.group(1)).value
+                    time = number(m.group(1)).value
                 except ValueError:
                     continue
                 p = m.end()
@@ -409,7 +178,7 @@ class _Fast:
                     try:
                         layout = bodies[body]
                     except KeyError:
-                        layout = _remember(bodies, body, self.body(body))
+                        layout = remember(bodies, body, self.body(body))
                     if layout is None:
                         continue
                     e = q + 3
@@ -427,17 +196,17 @@ class _Fast:
                 else:  # state/2, key-value entries
                     cur_line, cur_start, cur_off = line, line_start, s
                     ok = True
-                    values = self._kv_values
+                    values = self.kv_values
                     while True:
                         km = _KV_ITEM.match(text, p)
-                        if km is None or km.group(1) in _OPWORDS:
+                        if km is None or km.group(1) in OPWORDS:
                             ok = False
                             break
                         key = km.group()[km.end(1) - km.start() :]
                         try:
                             value = values[key]
                         except KeyError:
-                            value = _remember(values, key, self._value(km.group(2), km.group(3), km.group(4), km.group(5)))
+                            value = remember(values, key, self.value(km.group(2), km.group(3), km.group(4), km.group(5)))
                         if value is None:
                             ok = False
                             break
@@ -460,24 +229,24 @@ class _Fast:
                 fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1))
             elif kind == "action":
                 m = _ACTION.match(text, head.end())
-                if m is None or m.group(1) in _OPWORDS:
+                if m is None or m.group(1) in OPWORDS:
                     continue
                 ptext = m.group(3)
                 try:
                     params = params_cache[ptext]
                 except KeyError:
-                    params = _remember(params_cache, ptext, self.params(ptext))
+                    params = remember(params_cache, ptext, self.params(ptext))
                 if params is None:
                     continue
                 try:
-                    time = _number(m.group(2)).value
+                    time = number(m.group(2)).value
                 except ValueError:
                     continue
                 e = m.end()
                 fact = make_action(m.group(1), episode, time, params, make_pos(path, line, s - line_start + 1))
             else:  # episode
                 m = _EPISODE.match(text, head.end())
-                if m is None or m.group(1) in _OPWORDS:
+                if m is None or m.group(1) in OPWORDS:
                     continue
                 e = m.end()
                 fact = episode = self.episode_id(m.group(1))
@@ -520,16 +289,17 @@ class _Fast:
         return "".join(pieces)
 
 
-def read_text_lark(reader: "_Reader", text: str, path: str) -> None:
+
+def read_text_lark(reader: Reader, text: str, path: str) -> None:
     """The pure Lark path: parse the whole text, read every clause."""
     clauses, errors = parse_text_collect(text, path)
     reader.errors.extend(errors)
     reader.read_clauses(clauses)
 
 
-def read_text(reader: "_Reader", text: str, path: str) -> None:
+def read_text(reader: Reader, text: str, path: str) -> None:
     """Read one file's text into ``reader``: fast where sure, Lark elsewhere."""
-    fast = _Fast(reader, text, path)
+    fast = _Scan(reader, text, path)
     facts, gaps = fast.scan()
     clauses: tuple = ()
     if gaps:
@@ -540,9 +310,7 @@ def read_text(reader: "_Reader", text: str, path: str) -> None:
     _commit(reader, text, facts, gaps, clauses)
 
 
-def _commit(reader: "_Reader", text: str, facts: list, gaps: list, clauses) -> None:
-    from .read import ActionFact, Snapshot
-
+def _commit(reader: Reader, text: str, facts: list, gaps: list, clauses) -> None:
     snapshots = reader.snapshots
     actions = reader.actions
     if not gaps:
@@ -593,10 +361,9 @@ def read_file(path: str) -> list:
     to read a log, without the learning.
     """
     from ..knowledge.bk import load_bk
-    from .read import _Reader
 
-    reader = _Reader(load_bk([]).types)
-    reader.read_file(path)
+    reader = Reader(load_bk([]).types)
+    read_text(reader, read_source(path), path)
     if reader.errors:
         raise reader.errors[0]
     return reader.snapshots + reader.actions

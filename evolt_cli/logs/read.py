@@ -1,437 +1,64 @@
-"""Reading logged states and actions (SPEC section 2).
+"""Reading logged states and actions (SPEC section 2): files in, a :class:`Log` out.
 
-A log is a set of Prolog facts: ``state_spec(T, Entries)`` snapshots (or the
-paper's key-value ``state(T, [x-V:num, ...])``), ``action(Name, T, Params)``
-commands and ``episode(Id)`` markers.  Reading happens in two passes:
+Reading happens in two passes:
 
-1. every fact is checked and turned into a :class:`Snapshot` or an
-   :class:`ActionFact` of typed, validated :class:`~evolt_cli.knowledge.types.Value` s;
-   each file starts in episode ``default`` (markers never leak into the next
-   file, so file order cannot change the result);
-2. once the whole input is known, *keys* are decided: ``key(Name, N)`` from
-   background knowledge, else the first component of any name that occurs
-   twice in one snapshot.  Keys turn entries into *features*: ``r_pos``,
-   ``obj_pos(obst)``, ``obj_grab/2``.
+1. every file is read as UTF-8 and its facts are recorded by one
+   :class:`~evolt_cli.logs.records.Reader` -- through the fast reader
+   (:func:`~evolt_cli.logs.fastread.read_text`), which hands anything unusual
+   to the Lark parser; each file starts in episode ``default`` (markers never
+   leak into the next file, so file order cannot change the result);
+2. once the whole input is known, :func:`build_log` decides the keys
+   (:func:`~evolt_cli.logs.records.decide_keys`) and checks what only the
+   whole input can show: consistent entries, unique time stamps per episode,
+   the same parameter types for every occurrence of an action.
 
 Every problem is collected rather than raised at once, so ``evolt check``
 reports them all; :func:`read_logs` raises them together as an
-:class:`~evolt_cli.errors.ErrorList`.
+:class:`~evolt_cli.errors.ErrorList`.  The records are re-exported here for
+the layers above.
 """
 
 from __future__ import annotations
 
-import bisect
-import re
-from dataclasses import dataclass, field
-from typing import Callable, Iterable, Mapping
+from typing import Iterable, Mapping
 
 from ..errors import DataError, ErrorList, EvoltError, Related
 from ..syntax.parser import read_source
 from ..syntax.printer import term_to_text
-from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
-from ..knowledge.types import TypeSystem, Value
+from ..syntax.terms import Num, Pos
+from ..knowledge.types import TypeSystem
+from . import fastread
+from .records import (
+    DEFAULT_EPISODE,
+    ActionFact,
+    Entry,
+    FeatureCache,
+    Log,
+    Reader,
+    Snapshot,
+    check_entries,
+    decide_keys,
+    episode_key,
+    feature_base,
+    features_of,
+)
 
-DEFAULT_EPISODE = "default"
-
-_THEORY_FACTS = {
-    "action_theory", "action_observed", "action_preserves", "action_changes",
-    "action_adds", "action_deletes", "effect_support",
-}  # fmt: skip
-
-
-def episode_key(episode: str) -> tuple:
-    """Natural order of episode ids: ``run2`` before ``run10``.
-
-    >>> sorted(["run10", "run2", "default"], key=episode_key)
-    ['default', 'run2', 'run10']
-    """
-    parts = re.split(r"(\d+)", episode)
-    return tuple((1, int(p), "") if i % 2 else (0, 0, p) for i, p in enumerate(parts)) + ((-1, 0, episode),)
-
-
-@dataclass(frozen=True, slots=True)
-class Entry:
-    name: str
-    components: tuple[Value, ...]
-    pos: Pos | None = field(default=None, compare=False)
+__all__ = [
+    "DEFAULT_EPISODE", "ActionFact", "Entry", "FeatureCache", "Log", "Reader", "Snapshot", "build_log",
+    "check_entries", "decide_keys", "episode_key", "feature_base", "features_of", "read_file_into", "read_logs",
+]  # fmt: skip
 
 
-@dataclass(frozen=True, slots=True)
-class Snapshot:
-    episode: str
-    time: int | float
-    entries: tuple[Entry, ...]
-    pos: Pos | None = field(default=None, compare=False)
+def read_file_into(reader: Reader, path: str) -> None:
+    """Read the log file at ``path`` into ``reader`` (an unreadable file is an error, not an exception)."""
+    try:
+        text = read_source(path)
+    except EvoltError as err:
+        reader.errors.append(err)
+        return
+    fastread.read_text(reader, text, path)
 
 
-@dataclass(frozen=True, slots=True)
-class ActionFact:
-    name: str
-    episode: str
-    time: int | float
-    params: tuple[Value, ...]
-    pos: Pos | None = field(default=None, compare=False)
-
-
-@dataclass
-class Log:
-    """Everything read from the data files, keys decided."""
-
-    snapshots: dict[str, list[Snapshot]]  # per episode, sorted by time
-    actions: list[ActionFact]  # sorted by (episode, time, name, position)
-    keys: dict[str, int]
-    inferred_keys: tuple[str, ...]
-    files: tuple[str, ...]
-    _times: dict[str, list[int | float]] = field(default_factory=dict, repr=False)
-    _cache: "FeatureCache | None" = field(default=None, repr=False)
-
-    def times(self, episode: str) -> list[int | float]:
-        if episode not in self._times:
-            self._times[episode] = [s.time for s in self.snapshots.get(episode, [])]
-        return self._times[episode]
-
-    def features(self, snapshot: Snapshot) -> dict[Term, Value]:
-        """The feature map of a snapshot (see :class:`FeatureCache`)."""
-        if self._cache is None:
-            self._cache = FeatureCache(self.keys)
-        return self._cache(snapshot)
-
-    def around(self, episode: str, time: int | float) -> tuple[int | None, int | None]:
-        """Indices of the pre-state (latest <= time) and post-state (earliest > time)."""
-        times = self.times(episode)
-        i = bisect.bisect_right(times, time)
-        return (i - 1 if i > 0 else None), (i if i < len(times) else None)
-
-
-# -- features ------------------------------------------------------------------
-
-
-def feature_base(name: str, key: tuple[Value, ...]) -> Term:
-    if not key:
-        return Atom(name)
-    return Struct(name, tuple(v.term for v in key))
-
-
-def features_of(
-    snapshot: Snapshot, keys: Mapping[str, int], ids: dict[tuple, Term] | None = None
-) -> dict[Term, Value]:
-    """Feature id -> value for one snapshot (SPEC 2.2).
-
-    ``ids`` interns feature ids across snapshots: the same few ids recur in
-    every snapshot, and building them once makes every later map cheaper.
-    """
-    ids = {} if ids is None else ids
-    out: dict[Term, Value] = {}
-    for entry in snapshot.entries:
-        n = keys.get(entry.name, 0)
-        comps = entry.components
-        key = (entry.name,) + tuple(v.term for v in comps[:n]) if n else (entry.name,)
-        rest = comps[n:]
-        if len(rest) == 1:
-            fid = ids.get(key)
-            if fid is None:
-                fid = ids[key] = feature_base(entry.name, comps[:n])
-            out[fid] = rest[0]
-        else:
-            for i, value in enumerate(rest, start=1):
-                sub = key + (i,)
-                fid = ids.get(sub)
-                if fid is None:
-                    fid = ids[sub] = Struct("/", (feature_base(entry.name, comps[:n]), Num(i)))
-                out[fid] = value
-    return out
-
-
-class FeatureCache:
-    """Feature maps of the latest few snapshots, and interned feature ids.
-
-    Occurrences come in time order, so the post-state of one is usually the
-    pre-state of the next: remembering the last maps saves half the work
-    without holding the whole log's features in memory.  The cache keeps a
-    reference to each snapshot it holds, so an ``id`` is never reused while
-    it is cached.
-    """
-
-    def __init__(self, keys: Mapping[str, int], size: int = 8) -> None:
-        self.keys = keys
-        self.size = size
-        self._maps: dict[int, tuple[Snapshot, dict[Term, Value]]] = {}
-        self._ids: dict[tuple, Term] = {}
-
-    def __call__(self, snapshot: Snapshot) -> dict[Term, Value]:
-        hit = self._maps.get(id(snapshot))
-        if hit is not None and hit[0] is snapshot:
-            return hit[1]
-        if len(self._maps) >= self.size:
-            self._maps.clear()
-        if len(self._ids) > 100_000:  # a log with unbounded object ids
-            self._ids.clear()
-        found = features_of(snapshot, self.keys, self._ids)
-        self._maps[id(snapshot)] = (snapshot, found)
-        return found
-
-
-# -- pass 1: facts -------------------------------------------------------------
-
-
-@dataclass
-class _Reader:
-    types: TypeSystem
-    errors: list[EvoltError] = field(default_factory=list)
-    snapshots: list[Snapshot] = field(default_factory=list)
-    actions: list[ActionFact] = field(default_factory=list)
-    _validators: dict[str, Callable[[Term], Term]] = field(default_factory=dict)
-    _unexpected_seen: dict[tuple[str, str], list] = field(default_factory=dict)
-
-    def fail(self, message: str, pos: Pos | None, hint: str | None = None, related=()) -> None:
-        self.errors.append(DataError(message, pos, hint, tuple(related)))
-
-    def read_file(self, path: str) -> None:
-        try:
-            text = read_source(path)
-        except EvoltError as err:
-            self.errors.append(err)
-            return
-        from .fastread import read_text  # the fast reader; Lark for anything unusual
-
-        read_text(self, text, path)
-
-    def read_clauses(self, clauses: Iterable[Term], episode: str = DEFAULT_EPISODE) -> None:
-        for clause in clauses:
-            episode = self.read_fact(clause, episode)
-
-    def read_fact(self, clause: Term, episode: str) -> str:
-        """Read one fact; returns the episode that the next fact belongs to."""
-        name = clause.name if isinstance(clause, (Atom, Struct)) else None
-        arity = len(clause.args) if isinstance(clause, Struct) else 0
-        if name == "state_spec" and arity == 2:
-            self._state(clause, episode, self._entry_spec)  # type: ignore[arg-type]
-        elif name == "state" and arity == 2:
-            self._state(clause, episode, self._entry_key_value)  # type: ignore[arg-type]
-        elif name == "action" and arity == 3:
-            self._action(clause, episode)  # type: ignore[arg-type]
-        elif name == "episode" and arity == 1:
-            return term_to_text(clause.args[0])  # type: ignore[union-attr]
-        elif name == ":-" and arity == 1:
-            pass  # a directive (e.g. discontiguous/1) is for Prolog, not for us
-        else:
-            self._unexpected(clause, name, arity)
-        return episode
-
-    def _unexpected(self, clause: Term, name: str | None, arity: int) -> None:
-        """One error per kind of unexpected fact and file, counting the rest."""
-        shown = term_to_text(clause) if name is None else f"{name}/{arity}"
-        file = clause.pos.file if clause.pos else ""
-        theory = name in _THEORY_FACTS
-        kind = "a theory fact" if theory else f"fact {shown}"
-        first = self._unexpected_seen.get((file, kind))
-        if first is not None:
-            first[1] += 1
-            first[0].message = f"{first[2]} ({first[1]} such facts in this file)"
-            return
-        if theory:
-            message = "this looks like a theory file, not a log"
-            hint = "theories are written by `evolt learn`; compare two with `evolt diff`"
-        else:
-            message = f"unexpected fact {shown} in a log file"
-            hint = (
-                "log files hold state_spec/2, state/2, action/3 and episode/1 facts; "
-                "background knowledge goes into a --bk file"
-            )
-        error = DataError(message, clause.pos, hint)
-        self.errors.append(error)
-        self._unexpected_seen[(file, kind)] = [error, 1, message]
-
-    # -- values ------------------------------------------------------------
-    def value(self, term: Term, where: str) -> Value | None:
-        """A typed (or literal) component as a validated Value."""
-        if is_typed(term):
-            content, type_term = term.args  # type: ignore[union-attr]
-            if isinstance(type_term, Num):
-                self.fail(
-                    f"the type comes after the value: {term_to_text(term)}",
-                    term.pos,
-                    f"write {term_to_text(type_term)}:{term_to_text(content)}",
-                )
-                return None
-            if not isinstance(type_term, Atom):
-                self.fail(f"a type must be an atom, not {term_to_text(type_term)}", type_term.pos or term.pos)
-                return None
-            type_name = type_term.name
-        elif isinstance(term, Num):
-            content, type_name = term, "num"
-        elif isinstance(term, Atom) and term.name != "[]":
-            content, type_name = term, "obj"
-        else:
-            self.fail(
-                f"{where} {term_to_text(term)} has no type",
-                term.pos,
-                "write it typed, for example [9, 14]:pos",
-            )
-            return None
-        resolved = self.types.resolve(type_name)
-        if self.types.is_class(type_name):
-            members = ", ".join(sorted(self.types.classes[resolved]))  # type: ignore[index]
-            self.fail(
-                f"'{type_name}' is a class of types, not a type",
-                (type_term.pos if is_typed(term) else None) or term.pos,  # type: ignore[union-attr]
-                f"give the value one of its types: {members}",
-            )
-            return None
-        if resolved is None or not self.types.is_type(type_name):
-            self.fail(
-                f"unknown type '{type_name}'",
-                (type_term.pos if is_typed(term) else None) or term.pos,  # type: ignore[union-attr]
-                self.types.unknown_type_hint(type_name),
-            )
-            return None
-        try:
-            normal = self._validator(resolved)(content)
-        except ValueError as exc:
-            self.fail(f"{exc}: {term_to_text(term)}", term.pos)
-            return None
-        return Value(normal, resolved)
-
-    def _validator(self, type_name: str) -> Callable[[Term], Term]:
-        found = self._validators.get(type_name)
-        if found is None:
-            types = self.types
-
-            def found(term: Term, _t: str = type_name) -> Term:
-                return types.validate(term, _t)
-
-            self._validators[type_name] = found
-        return found
-
-    def time(self, term: Term, what: str) -> int | float | None:
-        if isinstance(term, Num):
-            return term.value
-        self.fail(f"the time stamp of {what} must be a number, not {term_to_text(term)}", term.pos)
-        return None
-
-    # -- facts -------------------------------------------------------------
-    def _state(self, clause: Struct, episode: str, read_entry) -> None:
-        t_term, entries_term = clause.args
-        time = self.time(t_term, "a state")
-        items = list_items(entries_term)
-        if items is None:
-            self.fail("the entries of a state must be a list", entries_term.pos or clause.pos)
-            return
-        entries = []
-        for item in items:
-            entry = read_entry(item)
-            if entry is not None:
-                entries.append(entry)
-        if time is not None and len(entries) == len(items):
-            self.snapshots.append(Snapshot(episode, time, tuple(entries), clause.pos))
-
-    def _entry_spec(self, item: Term) -> Entry | None:
-        parts = list_items(item)
-        if not parts or len(parts) < 2 or not isinstance(parts[0], Atom):
-            self.fail(
-                f"a state entry is [Name, Value:type, ...], not {term_to_text(item)}",
-                item.pos,
-                "for example [r_pos, [9, 14]:pos]",
-            )
-            return None
-        values = [self.value(c, "the component") for c in parts[1:]]
-        if any(v is None for v in values):
-            return None
-        return Entry(parts[0].name, tuple(values), item.pos or parts[0].pos)  # type: ignore[arg-type]
-
-    def _entry_key_value(self, item: Term) -> Entry | None:
-        typed = is_typed(item)
-        pair = item.args[0] if typed else item  # type: ignore[union-attr]
-        if not (isinstance(pair, Struct) and pair.name == "-" and len(pair.args) == 2 and isinstance(pair.args[0], Atom)):
-            self.fail(
-                f"a state/2 entry is Name-Value:type, not {term_to_text(item)}",
-                item.pos,
-                "for example x-5:num",
-            )
-            return None
-        name, content = pair.args
-        component = Struct(":", (content, item.args[1]), content.pos) if typed else content  # type: ignore[union-attr]
-        value = self.value(component, "the value")
-        if value is None:
-            return None
-        return Entry(name.name, (value,), item.pos)  # type: ignore[union-attr]
-
-    def _action(self, clause: Struct, episode: str) -> None:
-        name, t_term, params_term = clause.args
-        if not isinstance(name, Atom):
-            self.fail(f"an action name must be an atom, not {term_to_text(name)}", name.pos or clause.pos)
-            return
-        time = self.time(t_term, "an action")
-        items = list_items(params_term)
-        if items is None:
-            self.fail("the parameters of an action must be a list", params_term.pos or clause.pos, "write [] for none")
-            return
-        params = [self.value(p, "the parameter") for p in items]
-        if time is None or any(p is None for p in params):
-            return
-        self.actions.append(ActionFact(name.name, episode, time, tuple(params), clause.pos))  # type: ignore[arg-type]
-
-
-# -- pass 2: consistency and keys ----------------------------------------------
-
-
-def _decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple[dict[str, int], tuple[str, ...]]:
-    keys = dict(declared)
-    inferred = set()
-    for snap in snapshots:
-        seen: set[str] = set()
-        for entry in snap.entries:
-            # a single-component entry cannot be keyed: its repeat is a plain duplicate
-            if entry.name in seen and entry.name not in keys and len(entry.components) > 1:
-                inferred.add(entry.name)
-            seen.add(entry.name)
-    for name in inferred:
-        keys[name] = 1
-    return keys, tuple(sorted(inferred))
-
-
-def _check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail) -> None:
-    arity: dict[str, tuple[int, Pos | None]] = {}
-    short: set[str] = set()
-    for snap in snapshots:
-        ids: dict[tuple | str, Entry] = {}
-        for entry in snap.entries:
-            n = keys.get(entry.name, 0)
-            count = len(entry.components)
-            if count <= n:
-                if entry.name in short:
-                    continue  # reported once per name: a big log would repeat it thousands of times
-                short.add(entry.name)
-                fail(
-                    f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
-                    entry.pos,
-                    f"an entry needs its key and at least one value; check key({entry.name}, {n})",
-                )
-                continue
-            first = arity.get(entry.name)
-            if first is None:
-                first = arity[entry.name] = (count, entry.pos)
-            elif first[0] != count:
-                fail(
-                    f"{entry.name} has {count} components here but {first[0]} elsewhere",
-                    entry.pos,
-                    "every entry of a name needs the same components",
-                    [Related(first[1], "first seen here")] if first[1] else [],
-                )
-            key = (entry.name,) + tuple((v.type, v.term) for v in entry.components[:n]) if n else entry.name
-            if key in ids:
-                other = ids[key]
-                hint = None
-                if entry.name not in declared:
-                    hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
-                fail(
-                    f"a second {entry.name} entry with the same key in one snapshot",
-                    entry.pos,
-                    hint,
-                    [Related(other.pos, "the first one is here")] if other.pos else [],
-                )
-            else:
-                ids[key] = entry
 
 
 def _check_times(snapshots: list[Snapshot], fail) -> dict[str, list[Snapshot]]:
@@ -482,8 +109,8 @@ def build_log(
     def fail(message, pos, hint=None, related=()):
         errors.append(DataError(message, pos, hint, tuple(related)))
 
-    keys, inferred = _decide_keys(snapshots, declared_keys)
-    _check_entries(snapshots, keys, declared_keys, fail)
+    keys, inferred = decide_keys(snapshots, declared_keys)
+    check_entries(snapshots, keys, declared_keys, fail)
     by_episode = _check_times(snapshots, fail)
     actions = sorted(actions, key=lambda a: (episode_key(a.episode), a.time, a.name, _pos_key(a.pos)))
     _check_params(actions, fail)
@@ -494,8 +121,8 @@ def build_log(
 
 def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[str, int]) -> Log:
     """Read every log file; raise an :class:`ErrorList` of every problem found."""
-    reader = _Reader(types)
+    reader = Reader(types)
     names = tuple(str(f) for f in files)
     for path in names:
-        reader.read_file(path)
+        read_file_into(reader, path)
     return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors)

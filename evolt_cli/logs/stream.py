@@ -31,7 +31,7 @@ import heapq
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
-from .read import DEFAULT_EPISODE, ActionFact, Snapshot, _check_entries, _decide_keys, _Reader, episode_key
+from .records import DEFAULT_EPISODE, ActionFact, Reader, Snapshot, check_entries, decide_keys, episode_key
 from ..errors import EvoltError
 from .fastread import read_text
 from ..syntax.parser import parse_text
@@ -67,7 +67,7 @@ def _cut(text: str) -> int:
             return i + 2
 
 
-def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) -> Iterator[_Reader]:
+def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) -> Iterator[Reader]:
     """The facts of ``path``, a few megabytes at a time, each chunk in a reader.
 
     Each chunk starts with the episode the previous one ended in.  A chunk
@@ -92,7 +92,7 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
                 carry = text
                 continue
             piece, carry = text[:cut], text[cut:]
-            reader = _Reader(types)
+            reader = Reader(types)
             read_text(reader, _episode_line(episode) + piece, path)
             if reader.errors:
                 if at_eof:
@@ -153,8 +153,8 @@ class Watch:
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
-    def chunk(self, reader: _Reader) -> None:
-        _, names = _decide_keys(reader.snapshots, self.keys)
+    def chunk(self, reader: Reader) -> None:
+        _, names = decide_keys(reader.snapshots, self.keys)
         if names:
             if self.strict:
                 raise KeysChanged("a name is keyed only later in the log")
@@ -172,7 +172,7 @@ class Watch:
                 raise NotStreamable("inconsistent parameters")
 
 
-def _facts_in_order(reader: _Reader) -> list:
+def _facts_in_order(reader: Reader) -> list:
     facts = reader.snapshots + reader.actions
     facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
     return facts
@@ -230,7 +230,7 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
         if prev is not None and fact.time == prev.time:
             raise NotStreamable("a repeated time stamp")
         problems: list = []
-        _check_entries([fact], keys, {}, lambda *args: problems.append(args))
+        check_entries([fact], keys, {}, lambda *args: problems.append(args))
         if problems:
             raise NotStreamable("a repeated key")
 

@@ -1,0 +1,261 @@
+"""The fast reader's lexicon: recognising values and entries without Lark.
+
+:mod:`~evolt_cli.logs.fastread` finds fact candidates in a log's text; this
+module says what their pieces mean.  The patterns are the grammar's
+terminals restricted to ASCII (numbers, plain atoms, layout, ``END``), and a
+:class:`Recogniser` turns the text of a component, an entry, an entries list
+or a parameter list into validated :class:`~evolt_cli.knowledge.types.Value` s
+-- or says ``None`` at the least doubt, which sends the fact to Lark.
+
+Robot logs repeat the same few component texts millions of times, so every
+recognition is cached by its text in bounded dictionaries (:func:`remember`),
+and the frozen records are built by :func:`builder`, which sets their slots
+directly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import re
+from typing import TYPE_CHECKING, Any
+
+from ..syntax.parser import parse_text_collect
+from ..syntax.printer import term_to_text
+from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
+from ..knowledge.types import Value
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .records import Reader
+
+# -- lexical pieces (the grammar's terminals, restricted to ASCII) -----------
+
+WS = r"[ \t\r\n]*"
+NUM = r"-?(?:[0-9]+\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+[eE][+-]?[0-9]+|[0-9]+)"
+ATOM = r"[a-z][A-Za-z0-9_]*"
+SCALAR = rf"(?:{NUM}|{ATOM})"
+END = r"\.(?=\s|%|/\*|$)"
+
+# Words the grammar also knows as operators: left to Lark.
+OPWORDS = frozenset({"is", "mod", "rem"})
+
+# One state_spec entry: '[' name ... ']' with at most one level of brackets
+# inside, then ',' (another entry follows) or ']' (the list ends).  Its text
+# is checked strictly (and cached) by Recogniser.entry.
+_ENTRY = re.compile(
+    rf"{WS}(\[{WS}({ATOM})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){WS}([,\]])"
+)
+_ENTRY_NAME = re.compile(rf"\[{WS}({ATOM}){WS},")
+
+# One component: number | atom | flat list, optional :type, then ',' or ']'.
+_COMP = re.compile(
+    rf"{WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
+)
+_SCALAR_ITEM = re.compile(rf"{WS}(?:({NUM})|({ATOM})){WS}(?:,|$)")
+
+_BLANK = re.compile(r"[ \t\r\n]*\Z")
+
+_CACHE_LIMIT = 200_000
+
+
+def remember(cache: dict, key: Any, value: Any) -> Any:
+    """Store ``value`` under ``key`` in a bounded cache (emptied when it grows too large); return it."""
+    if len(cache) > _CACHE_LIMIT:
+        cache.clear()
+    cache[key] = value
+    return value
+
+
+def builder(cls):
+    """A constructor for a frozen, slotted dataclass that skips its ``__init__``.
+
+    Frozen dataclasses set every field through ``object.__setattr__``; setting
+    the slots directly builds the very same object about twice as fast.  Used
+    only when the class is plain data (slots, no ``__post_init__``); otherwise
+    the class itself is returned.
+    """
+    if not dataclasses.is_dataclass(cls) or hasattr(cls, "__post_init__") or not hasattr(cls, "__slots__"):
+        return cls
+    names = [f.name for f in dataclasses.fields(cls)]
+    if any(f.init is False for f in dataclasses.fields(cls)):
+        return cls
+    scope: dict = {"_new": object.__new__, "_cls": cls}
+    params = []
+    for i, f in enumerate(dataclasses.fields(cls)):
+        scope[f"_set{i}"] = cls.__dict__[f.name].__set__
+        if f.default is not dataclasses.MISSING:
+            scope[f"_default{i}"] = f.default
+            params.append(f"{f.name}=_default{i}")
+        elif f.default_factory is not dataclasses.MISSING:  # type: ignore[misc]
+            return cls
+        else:
+            params.append(f.name)
+    body = "".join(f"    _set{i}(o, {n})\n" for i, n in enumerate(names))
+    exec(f"def build({', '.join(params)}):\n    o = _new(_cls)\n{body}    return o\n", scope)  # noqa: S102
+    return scope["build"]
+
+
+make_pos = builder(Pos)
+
+
+@functools.cache
+def list_pos_at_bracket() -> bool:
+    """Does Lark place a list at its '[' (else at its first element)?
+
+    An entry's position is its list's position; ask the grammar's reader
+    rather than assume.
+    """
+    clauses, _ = parse_text_collect("[a].", "<probe>")
+    return bool(clauses) and clauses[0].pos is not None and clauses[0].pos.column == 1
+
+
+def number(text: str) -> Num:
+    if "." in text or "e" in text or "E" in text:
+        return Num(float(text))
+    return Num(int(text))  # may raise ValueError (huge literals): caller rejects
+
+
+class Recogniser:
+    """Recognises the pieces of fast facts for one reader's types (caches by text); no side effect on the reader."""
+
+    def __init__(self, reader: "Reader") -> None:
+        self.reader = reader
+        self.types = reader.types
+        self.types_cache: dict[str, str | None] = {}
+        self.values: dict[str, Value | None] = {}
+        self.kv_values: dict[str, Value | None] = {}
+        self.entries: dict[str, tuple | None] = {}
+        self.bodies: dict[str, tuple | None] = {}
+        self.params_cache: dict[str, tuple | None] = {}
+        self.episodes: dict[str, str] = {}
+
+    # -- values --------------------------------------------------------------
+    def type_of(self, name: str) -> str | None:
+        try:
+            return self.types_cache[name]
+        except KeyError:
+            pass
+        types = self.types
+        resolved = types.resolve(name)
+        if resolved is None or not types.is_type(name) or name in OPWORDS:
+            resolved = None
+        self.types_cache[name] = resolved
+        return resolved
+
+    def value(self, num: str | None, atom: str | None, items: str | None, type_name: str | None) -> Value | None:
+        """A validated component, or None when Lark must have a look."""
+        try:
+            if num is not None:
+                content: Term = number(num)
+                default = "num"
+            elif atom is not None:
+                if atom in OPWORDS:
+                    return None
+                content = Atom(atom)
+                default = "obj"
+            else:
+                terms = []
+                for m in _SCALAR_ITEM.finditer(items):  # type: ignore[arg-type]
+                    if m.group(1) is not None:
+                        terms.append(number(m.group(1)))
+                    elif m.group(2) in OPWORDS:
+                        return None
+                    else:
+                        terms.append(Atom(m.group(2)))
+                content = NIL
+                for t in reversed(terms):
+                    content = Struct("[|]", (t, content))
+                default = None
+        except ValueError:
+            return None
+        if type_name is None:
+            type_name = default
+            if type_name is None:
+                return None  # an untyped list: Lark says it has no type
+        resolved = self.type_of(type_name)
+        if resolved is None:
+            return None
+        try:
+            normal = self.types.validate(content, resolved)
+        except ValueError:
+            return None
+        return Value(normal, resolved)
+
+    def components(self, text: str, start: int, stop: int) -> tuple | None:
+        """Components ``C, C, ... ]`` from ``start``; must end exactly at ``stop``."""
+        values = []
+        cache = self.values
+        p = start
+        while True:
+            m = _COMP.match(text, p)
+            if m is None:
+                return None
+            key = m.group()
+            try:
+                value = cache[key]
+            except KeyError:
+                value = remember(cache, key, self.value(m.group(1), m.group(2), m.group(3), m.group(4)))
+            if value is None:
+                return None
+            values.append(value)
+            p = m.end()
+            if m.group(5) == "]":
+                return tuple(values) if p == stop else None
+
+    def entry(self, text: str) -> tuple | None:
+        """``(name, components)`` for the text of one state_spec entry."""
+        m = _ENTRY_NAME.match(text)
+        if m is None or m.group(1) in OPWORDS:
+            return None
+        comps = self.components(text, m.end(), len(text))
+        if comps is None:
+            return None
+        return (m.group(1), comps)
+
+    def body(self, body: str) -> tuple | None:
+        """The entries of a state_spec list, ``body`` being the text inside its brackets.
+
+        Returns ``(name, components, lines_down, k)`` per entry, where the
+        entry's '[' is ``lines_down`` lines below the body's start, at column
+        ``k`` of its line, or, on the body's first line, ``k`` columns after
+        the body's start.
+        """
+        if _BLANK.match(body):
+            return ()
+        text = body + "]"
+        stop = len(text)
+        cache = self.entries
+        group = 1 if list_pos_at_bracket() else 2  # where Lark puts the entry
+        out = []
+        p = 0
+        while True:
+            em = _ENTRY.match(text, p)
+            if em is None:
+                return None
+            etext = em.group(1)
+            try:
+                cached = cache[etext]
+            except KeyError:
+                cached = remember(cache, etext, self.entry(etext))
+            if cached is None:
+                return None
+            off = em.start(group)
+            dl = text.count("\n", 0, off)
+            k = off - text.rfind("\n", 0, off) if dl else off
+            out.append((cached[0], cached[1], dl, k))
+            p = em.end()
+            if em.group(3) == "]":
+                return tuple(out) if p == stop else None
+
+    def params(self, text: str) -> tuple | None:
+        if _BLANK.match(text):
+            return ()
+        return self.components(text + "]", 0, len(text) + 1)
+
+    def episode_id(self, name: str) -> str:
+        found = self.episodes.get(name)
+        if found is None:
+            found = self.episodes[name] = term_to_text(Atom(name))
+        return found
+

@@ -1,0 +1,124 @@
+"""Writing a theory as a Prolog file (SPEC section 7).
+
+:func:`to_prolog` first makes the model canonical
+(:func:`~evolt_cli.theory.core.canonical`), then writes the header comment
+lines and one block of facts per action, in a fixed layout, so the same
+meaning always gives the same bytes.
+
+The layout::
+
+    % EVOLT theory. Do not edit: regenerate with `evolt learn`.
+    % inputs: data/robot/states.pl data/robot/actions.pl; bk: bk/std.pl bk/robot.pl
+    % refine: intersect; atol: 1e-09; rtol: 1e-09
+    action_theory(move_forward, [P1:dist], relation_is([
+        [r_pos, [where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]
+    ])).
+    action_observed(move_forward, 12, 12).
+    action_preserves(move_forward, [obj_grab/1, obj_num, r_orient]).
+    action_changes(move_forward, [r_pos]).
+
+    action_theory(wait, [], relation_is([])).
+    ...
+
+* Header line 3 ends in ``; min-support: P`` only when ``refine`` is
+  ``changed``.  Header numbers are Python's ``repr`` of the float (the shortest
+  text that reads back as the same float): ``1e-09``, ``0.001``, ``2.5e-07``,
+  ``1.0``.  Paths in the ``inputs``/``bk`` line are separated by one space and
+  single-quoted (Prolog style, ``\\'`` and ``\\\\`` escapes) only when they
+  contain white space, a quote, a backslash or ``;``.
+* One blank line separates two actions; the file ends with one newline.
+* An action without surviving candidates writes ``relation_is([])`` on one
+  line; otherwise each ``[Feature, Candidates]`` pair has a line of its own.
+* ``action_observed``, ``action_preserves`` and ``action_changes`` are always
+  written; ``action_adds`` and ``action_deletes`` only when not empty; then one
+  ``effect_support/4`` per entry of :attr:`ActionTheory.support` (the learner
+  fills it only under ``--refine changed``).
+* Feature ids ``F/N`` print without spaces around ``/`` (``obj_grab/1``).
+"""
+
+from __future__ import annotations
+
+import re
+from types import MappingProxyType
+from typing import Iterable, Sequence
+
+from ..syntax.printer import quote_atom, term_to_text
+from ..syntax.terms import Atom, Struct, Term, Var, mklist
+from .core import BANNER, ActionTheory, Theory, candidate_text, canonical, feature_text, format_header_number
+
+def _list_text(features: Iterable[Term]) -> str:
+    return "[" + ", ".join(feature_text(f) for f in features) + "]"
+
+
+def _params_text(params: Sequence[str]) -> str:
+    items = [Struct(":", (Var(f"P{i}"), Atom(t))) for i, t in enumerate(params, 1)]
+    return term_to_text(mklist(items))
+
+
+# --------------------------------------------------------------------------
+# Writing Prolog
+# --------------------------------------------------------------------------
+
+_BARE_PATH = re.compile(r"[^\s'\\;]+\Z")
+_PATH_ESCAPES = MappingProxyType({"\\": "\\\\", "'": "\\'", "\n": "\\n", "\t": "\\t"})
+
+
+def _escape_path_char(ch: str) -> str:
+    if ch in _PATH_ESCAPES:
+        return _PATH_ESCAPES[ch]
+    return ch if ch.isprintable() else f"\\x{ord(ch):x}\\"
+
+
+def _quote_path(path: str) -> str:
+    """A path for the header: bare when safe, else quoted with Prolog escapes."""
+    if _BARE_PATH.match(path) and path.isprintable():
+        return path
+    return "'" + "".join(map(_escape_path_char, path)) + "'"
+
+
+def _header(theory: Theory) -> list[str]:
+    inputs = "".join(" " + _quote_path(p) for p in theory.inputs)
+    bk = "".join(" " + _quote_path(p) for p in theory.bk)
+    settings = (
+        f"% refine: {theory.refine}; atol: {format_header_number(theory.atol)}; "
+        f"rtol: {format_header_number(theory.rtol)}"
+    )
+    if theory.refine == "changed":
+        settings += f"; min-support: {format_header_number(theory.min_support)}"
+    return [BANNER, f"% inputs:{inputs}; bk:{bk}", settings]
+
+
+def _theory_lines(action: ActionTheory, name: str) -> list[str]:
+    params = _params_text(action.params)
+    if not action.relations:
+        return [f"action_theory({name}, {params}, relation_is([]))."]
+    pairs = [
+        f"    [{feature_text(f)}, [{', '.join(candidate_text(c) for c in cands)}]]" for f, cands in action.relations
+    ]
+    body = [line + "," for line in pairs[:-1]] + pairs[-1:]
+    return [f"action_theory({name}, {params}, relation_is(["] + body + ["]))."]
+
+
+def _action_lines(action: ActionTheory) -> list[str]:
+    name = quote_atom(action.name)
+    lines = _theory_lines(action, name)
+    lines.append(f"action_observed({name}, {action.used}, {action.seen}).")
+    lines.append(f"action_preserves({name}, {_list_text(action.preserves)}).")
+    lines.append(f"action_changes({name}, {_list_text(action.changes)}).")
+    if action.adds:
+        lines.append(f"action_adds({name}, {_list_text(action.adds)}).")
+    if action.deletes:
+        lines.append(f"action_deletes({name}, {_list_text(action.deletes)}).")
+    for feature, changed, used in action.support:
+        lines.append(f"effect_support({name}, {feature_text(feature)}, {changed}, {used}).")
+    return lines
+
+
+def to_prolog(theory: Theory) -> str:
+    """The theory file, byte for byte (module docs)."""
+    theory = canonical(theory)
+    blocks = ["\n".join(_action_lines(a)) for a in theory.actions]
+    head = "\n".join(_header(theory))
+    return head + "\n" + "".join(block + "\n\n" for block in blocks).removesuffix("\n")
+
+
