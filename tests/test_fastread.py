@@ -265,7 +265,7 @@ state_spec(3, [
     [flag, 1.0:bool]
 ]).
 episode(e2).
-state(5, [x-5:num, y- -2.5e3:num, z-ball, w--1]).
+state(5, [x-5:num, y- -2.5e3:num, z-ball, w- -1]).
 state_spec(-7, []).
 """
 

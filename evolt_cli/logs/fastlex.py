@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 import re
 from typing import TYPE_CHECKING, Any
 
-from ..syntax.parser import parse_text_collect
+from ..syntax.parser import MAX_DIGITS, parse_text_collect
 from ..syntax.printer import term_to_text
 from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
 from ..knowledge.types import Value
@@ -111,9 +112,20 @@ def list_pos_at_bracket() -> bool:
 
 
 def number(text: str) -> Num:
+    """The number a NUM match stands for; ValueError where the grammar's reader refuses it.
+
+    Both readers share one limit (:data:`~evolt_cli.syntax.parser.MAX_DIGITS`)
+    and both refuse a float that overflows, so the caller leaves such a fact
+    to Lark, which reports the located error.
+    """
     if "." in text or "e" in text or "E" in text:
-        return Num(float(text))
-    return Num(int(text))  # may raise ValueError (huge literals): caller rejects
+        value = float(text)
+        if math.isinf(value):
+            raise ValueError("float overflow")
+        return Num(value)
+    if len(text) - text.startswith("-") > MAX_DIGITS:
+        raise ValueError("too many digits")
+    return Num(int(text))
 
 
 class Recogniser:

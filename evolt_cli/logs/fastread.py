@@ -56,9 +56,9 @@ from __future__ import annotations
 
 import re
 
-from ..syntax.parser import parse_text_collect, read_source
+from ..syntax.parser import QUOTED, parse_text_collect, read_source
 from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
-from .records import ActionFact, Entry, Reader, Snapshot
+from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
 
 __all__ = ["read_text", "read_text_lark", "read_file"]
 
@@ -78,7 +78,7 @@ _ACTION = re.compile(
 
 # A key-value item of state/2: name - V [:type], then ',' or ']'.
 _KV_ITEM = re.compile(
-    rf"{WS}({ATOM}){WS}-{WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"{WS}({ATOM}){WS}-(?![-+*/\\^<>=~:.?@#&$]){WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
     rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
 )
 
@@ -96,7 +96,7 @@ _GAP_TOKEN = re.compile(
     r"(?P<ws>[ \t\f\r\n]+)"
     r"|(?P<com>%[^\n]*)"
     r"|(?P<bc>/\*(?:[^*]|\*+[^*/])*\*+/)"
-    r"|(?P<q>'(?:[^'\\\n]|\\.|'')*')"
+    rf"|(?P<q>{QUOTED})"
     r"|(?P<end>\.(?=\s|%|/\*|$))"
     r"|[^ \t\f\r\n%/'.]+|.",
     re.S,
@@ -111,7 +111,7 @@ class _Scan(Recogniser):
         self.text = text
         self.path = path
 
-    def scan(self):
+    def scan(self, episode: str = DEFAULT_EPISODE):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
         ``facts``: Snapshot, ActionFact and episode ids (str), in file order.
@@ -124,7 +124,6 @@ class _Scan(Recogniser):
         text, path = self.text, self.path
         facts: list = []
         gaps: list = []
-        episode = "default"
         gap_start = 0  # where the current gap began (end of the last fast fact)
         scan_pos = 0  # how far the gap scanner got
         closed = True  # the scanned gap text ends at a clause boundary
@@ -171,8 +170,13 @@ class _Scan(Recogniser):
                 p = m.end()
                 entries: list = []
                 if kind == "state_spec":
-                    q = text.find("]).", p)
-                    if q < 0 or _END_AT.match(text, q + 2) is None:
+                    # The fact's END is the first one after p: searching for
+                    # "])." instead could run into later facts (quadratic).
+                    end = _END_AT.search(text, p)
+                    if end is None:
+                        continue
+                    q = end.start() - 2
+                    if q < p or text[q : q + 2] != "])":
                         continue
                     body = text[p:q]
                     try:
@@ -290,27 +294,31 @@ class _Scan(Recogniser):
 
 
 
-def read_text_lark(reader: Reader, text: str, path: str) -> None:
-    """The pure Lark path: parse the whole text, read every clause."""
+def read_text_lark(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE) -> str:
+    """The pure Lark path: parse the whole text, read every clause; return the episode in force at its end."""
     clauses, errors = parse_text_collect(text, path)
     reader.errors.extend(errors)
-    reader.read_clauses(clauses)
+    return reader.read_clauses(clauses, episode)
 
 
-def read_text(reader: Reader, text: str, path: str) -> None:
-    """Read one file's text into ``reader``: fast where sure, Lark elsewhere."""
+def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE) -> str:
+    """Read one file's text into ``reader``: fast where sure, Lark elsewhere.
+
+    The text starts in ``episode`` (a chunk of a streamed file starts in the
+    episode the previous chunk ended in); returns the episode in force at the
+    end of the text, wherever its last marker stands.
+    """
     fast = _Scan(reader, text, path)
-    facts, gaps = fast.scan()
+    facts, gaps = fast.scan(episode)
     clauses: tuple = ()
     if gaps:
         clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
         if errors or any(c.pos is None for c in clauses):
-            read_text_lark(reader, text, path)
-            return
-    _commit(reader, text, facts, gaps, clauses)
+            return read_text_lark(reader, text, path, episode)
+    return _commit(reader, facts, gaps, clauses, episode)
 
 
-def _commit(reader: Reader, text: str, facts: list, gaps: list, clauses) -> None:
+def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> str:
     snapshots = reader.snapshots
     actions = reader.actions
     if not gaps:
@@ -320,10 +328,11 @@ def _commit(reader: Reader, text: str, facts: list, gaps: list, clauses) -> None
                 snapshots.append(fact)
             elif cls is ActionFact:
                 actions.append(fact)
-        return
+            else:
+                episode = fact
+        return episode
     # Lark clauses belong to the gap whose text holds their position.
     bounds = [(index, end) for index, _start, _stop, end in gaps]
-    episode = "default"
     ci = 0
     nclauses = len(clauses)
     gi = 0
@@ -352,6 +361,7 @@ def _commit(reader: Reader, text: str, facts: list, gaps: list, clauses) -> None
     while ci < nclauses:  # cannot happen: every clause lies in some gap
         episode = reader.read_fact(clauses[ci], episode)
         ci += 1
+    return episode
 
 
 def read_file(path: str) -> list:

@@ -197,9 +197,11 @@ class Reader:
     def fail(self, message: str, pos: Pos | None, hint: str | None = None, related=()) -> None:
         self.errors.append(DataError(message, pos, hint, tuple(related)))
 
-    def read_clauses(self, clauses: Iterable[Term], episode: str = DEFAULT_EPISODE) -> None:
+    def read_clauses(self, clauses: Iterable[Term], episode: str = DEFAULT_EPISODE) -> str:
+        """Read clauses in order, starting in ``episode``; return the episode in force after them."""
         for clause in clauses:
             episode = self.read_fact(clause, episode)
+        return episode
 
     def read_fact(self, clause: Term, episode: str) -> str:
         """Read one fact; returns the episode that the next fact belongs to."""

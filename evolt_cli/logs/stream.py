@@ -32,10 +32,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
 from .records import DEFAULT_EPISODE, ActionFact, Reader, Snapshot, check_entries, decide_keys, episode_key
-from ..errors import EvoltError
 from .fastread import read_text
-from ..syntax.parser import parse_text
-from ..syntax.printer import term_to_text
 from ..knowledge.types import TypeSystem
 
 CHUNK_BYTES = 4 << 20
@@ -52,10 +49,6 @@ class NotStreamable(Exception):
     """This input must be learned in memory (the reason is the message)."""
 
 
-def _episode_line(episode: str) -> str:
-    return "" if episode == DEFAULT_EPISODE else f"episode({episode}).\n"
-
-
 def _cut(text: str) -> int:
     """Where a chunk may end: after the last line that ends a clause."""
     i = len(text)
@@ -70,7 +63,9 @@ def _cut(text: str) -> int:
 def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) -> Iterator[Reader]:
     """The facts of ``path``, a few megabytes at a time, each chunk in a reader.
 
-    Each chunk starts with the episode the previous one ended in.  A chunk
+    Each chunk starts in the episode the previous one ended in, as the reader
+    says (:func:`~evolt_cli.logs.fastread.read_text` returns it), so a marker
+    may stand anywhere: indented, or on a line with other facts.  A chunk
     that reads with errors is retried joined to the next one (the cut may have
     fallen inside a comment); errors that remain raise :class:`NotStreamable`.
     """
@@ -78,7 +73,7 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     episode = DEFAULT_EPISODE
     carry = ""
     try:
-        fh = open(path, "r", encoding="utf-8", newline="")
+        fh = open(path, "r", encoding="utf-8-sig", newline="")  # -sig: skip a byte-order mark
     except OSError as exc:
         raise NotStreamable(str(exc)) from None
     with fh:
@@ -93,44 +88,16 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
                 continue
             piece, carry = text[:cut], text[cut:]
             reader = Reader(types)
-            read_text(reader, _episode_line(episode) + piece, path)
+            ends_in = read_text(reader, piece, path, episode)
             if reader.errors:
                 if at_eof:
                     raise NotStreamable("the logs have errors")
                 carry = piece + carry  # retry with more text
                 continue
-            facts = reader.snapshots[-1:] + reader.actions[-1:]
-            last = max(facts, key=lambda f: f.pos.line if f.pos else 0) if facts else None
-            episode = _final_episode(_episode_line(episode) + piece, episode, last)
+            episode = ends_in
             yield reader
     if carry.strip():
         raise NotStreamable("the logs end in the middle of a clause")
-
-
-def _final_episode(piece: str, episode: str, last_fact) -> str:
-    """The episode in force after ``piece``: its last marker, if any.
-
-    Markers are found as lines starting with ``episode(``; the last fact read
-    from the piece must agree with the result, else the input is unusual
-    enough to be learned in memory.
-    """
-    at = piece.rfind("\nepisode(")
-    if at >= 0:
-        start = at + 1
-    elif piece.startswith("episode("):
-        start = 0
-    else:
-        return episode if last_fact is None else last_fact.episode
-    end = piece.find("\n", start)
-    try:
-        clause = parse_text(piece[start : end if end >= 0 else len(piece)] + "\n", "<episode>")[0]
-        found = term_to_text(clause.args[0])  # type: ignore[union-attr]
-    except (EvoltError, IndexError, AttributeError):
-        raise NotStreamable("an unusual episode marker") from None
-    marker_line = piece.count("\n", 0, start) + 1
-    if last_fact is not None and last_fact.pos and last_fact.pos.line > marker_line and last_fact.episode != found:
-        raise NotStreamable("an unusual episode marker")
-    return found
 
 
 class KeysChanged(NotStreamable):

@@ -28,6 +28,7 @@ Struct(name=':-', args=(Struct(name='p', ...
 from __future__ import annotations
 
 import functools
+import math
 import re
 import threading
 from pathlib import Path
@@ -48,25 +49,68 @@ MAX_DIGITS = 4000
 MAX_ERRORS = 50
 """Errors reported per file before giving up on it."""
 
-_ESCAPES = {"n": "\n", "t": "\t", "\\": "\\", "'": "'", '"': '"', "`": "`", "0": "\0"}
+_SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
+
+QUOTED = r"'(?:[^'\\\n]|\\(?>x[0-9a-fA-F]+\\?|[0-7]+\\?|[^\n])|\\\n|'')*'"
+"""A quoted atom token, exactly as the grammar's ``QATOM`` (a test keeps them equal).
+
+An escape is one unit, so ``'\\x41\\'`` ends at its second quote: the hex
+escape takes its closing backslash, as in SWI-Prolog."""
+
+_ESCAPES = {
+    "a": "\a", "b": "\b", "f": "\f", "n": "\n", "r": "\r", "t": "\t", "v": "\v",
+    "e": "\x1b", "s": " ", "\\": "\\", "'": "'", '"': '"', "`": "`", "\n": "",
+}  # fmt: skip
+_NUMERIC_ESCAPE = re.compile(r"x([0-9a-fA-F]+)\\?|([0-7]+)\\?|u([0-9a-fA-F]{4})|U([0-9a-fA-F]{8})")
+
+
+class _BadEscape(ValueError):
+    def __init__(self, message: str, offset: int) -> None:
+        super().__init__(message)
+        self.offset = offset
 
 
 def _unquote(text: str) -> str:
+    r"""The name a quoted atom token stands for, with SWI-Prolog's escapes.
+
+    ``\a \b \f \n \r \t \v \e \s \\ \' \" \``` and ``\`` before a newline (the
+    atom continues on the next line); ``\NNN\`` (octal) and ``\xHH\`` (hex, the
+    closing ``\`` optional as in SWI-Prolog), ``\uXXXX`` and ``\UXXXXXXXX``.
+    Any other escape raises :class:`_BadEscape` with its offset in ``text``,
+    as SWI-Prolog refuses it too.
+    """
     body = text[1:-1]
     out = []
     i = 0
-    while i < len(body):
+    n = len(body)
+    while i < n:
         c = body[i]
-        if c == "\\" and i + 1 < len(body):
-            out.append(_ESCAPES.get(body[i + 1], body[i + 1]))
-            i += 2
-        elif c == "'" and i + 1 < len(body) and body[i + 1] == "'":
+        if c == "\\" and i + 1 < n:
+            nxt = body[i + 1]
+            simple = _ESCAPES.get(nxt)
+            if simple is not None:
+                out.append(simple)
+                i += 2
+                continue
+            m = _NUMERIC_ESCAPE.match(body, i + 1)
+            if m is None:
+                raise _BadEscape(f"unknown escape \\{nxt} in a quoted atom", i)
+            digits = m[1] or m[2] or m[3] or m[4]
+            code = int(digits, 8 if m[2] else 16)
+            if code > 0x10FFFF or 0xD800 <= code <= 0xDFFF:
+                raise _BadEscape(f"\\{m.group()} is not a character code", i)
+            out.append(chr(code))
+            i = m.end()
+        elif c == "'" and i + 1 < n and body[i + 1] == "'":
             out.append("'")
             i += 2
         else:
             out.append(c)
             i += 1
     return "".join(out)
+
+
+_OPWORDS = frozenset({"is", "mod", "rem"})
 
 
 def _depth(term: Term) -> int:
@@ -81,6 +125,7 @@ class _ToTerms(Transformer):
         super().__init__()
         self.file = "<string>"
         self.anonymous = 0
+        self.bare_opwords: set[int] = set()  # ids of atoms written as a bare is/mod/rem
 
     # -- helpers -----------------------------------------------------------
     def _pos(self, tok: Token) -> Pos:
@@ -106,7 +151,13 @@ class _ToTerms(Transformer):
         value: int | float
         if "." in text or "e" in text or "E" in text:
             value = float(text)
-        elif len(text) > MAX_DIGITS:  # Python refuses to convert longer ones
+            if math.isinf(value):
+                raise ParseError(
+                    "float overflow: the number is too large for a float",
+                    self._pos(tok),
+                    "floats go up to about 1.8e308",
+                )
+        elif len(text.lstrip("-")) > MAX_DIGITS:  # Python refuses to convert longer ones
             raise ParseError(
                 f"integer with {len(text)} digits: more than EVOLT reads ({MAX_DIGITS})",
                 self._pos(tok),
@@ -123,10 +174,22 @@ class _ToTerms(Transformer):
         return Var(str(tok), 0, self._pos(tok))
 
     def atom(self, tok: Token) -> Atom:
-        return Atom(str(tok), self._pos(tok))
+        atom = Atom(str(tok), self._pos(tok))
+        if atom.name in _OPWORDS:
+            self.bare_opwords.add(id(atom))
+        return atom
+
+    def _name(self, tok: Token) -> str:
+        try:
+            return _unquote(str(tok))
+        except _BadEscape as exc:
+            pos = Pos(self.file, tok.line, tok.column + 1 + exc.offset)
+            raise ParseError(
+                str(exc), pos, "write a backslash as \\\\; known escapes: \\n \\t \\\\ \\' \\xHH\\"
+            ) from None
 
     def qatom(self, tok: Token) -> Atom:
-        return Atom(_unquote(str(tok)), self._pos(tok))
+        return Atom(self._name(tok), self._pos(tok))
 
     def empty_list(self, lsqb: Token) -> Atom:
         return Atom("[]", self._pos(lsqb))
@@ -153,9 +216,10 @@ class _ToTerms(Transformer):
         return self._struct(str(name), args, self._pos(name))
 
     def qcompound(self, name: Token, args: tuple[Term, ...]) -> Struct:
-        return self._struct(_unquote(str(name)), args, self._pos(name))
+        return self._struct(self._name(name), args, self._pos(name))
 
     def paren(self, term: Term) -> Term:
+        self.bare_opwords.discard(id(term))  # - (mod) is fine
         return term
 
     # -- operators ---------------------------------------------------------
@@ -163,10 +227,18 @@ class _ToTerms(Transformer):
         return self._struct(str(op), (left, right), left.pos)
 
     def prefix_op(self, op: Token, arg: Term) -> Struct:
+        if op == "-" and id(arg) in self.bare_opwords:
+            # SWI-Prolog: `- mod` could be the atom - before an infix mod
+            raise ParseError(
+                f"the operator {arg.name} cannot be the operand of prefix -",  # type: ignore[union-attr]
+                self._pos(op),
+                f"write - ({arg.name}) or -'{arg.name}'",  # type: ignore[union-attr]
+            )
         return self._struct(str(op), (arg,), self._pos(op))
 
     def _binary(name: str):  # noqa: N805 - a tiny factory for the fixed operators
-        def build(self, left: Term, right: Term) -> Struct:
+        def build(self, left: Term, *rest: Term) -> Struct:
+            right = rest[-1]  # the operator's token, when it has a name, comes first
             return self._struct(name, (left, right), left.pos)
 
         return build
@@ -177,7 +249,7 @@ class _ToTerms(Transformer):
     op_typed = _binary(":")
     rule = _binary(":-")
 
-    def directive(self, body: Term) -> Struct:
+    def directive(self, neck: Token, body: Term) -> Struct:
         return self._struct(":-", (body,), body.pos)
 
     # -- clauses -----------------------------------------------------------
@@ -207,7 +279,11 @@ def _parse_once(text: str, file: str) -> tuple[Term, ...]:
     with _LOCK:
         transformer.file = file
         transformer.anonymous = 0
-        result = lark.parse(text)
+        transformer.bare_opwords.clear()
+        try:
+            result = lark.parse(text)
+        finally:
+            transformer.bare_opwords.clear()
     return result if isinstance(result, tuple) else ()
 
 
@@ -330,7 +406,7 @@ def _blank(text: str, start: int, stop: int) -> str:
 
 
 _SCAN_RE = re.compile(
-    r"'(?:[^'\\\n]|\\.|'')*'|%[^\n]*|/\*(?:.|\n)*?\*/|\d+\.\d+|(?P<end>\.(?=\s|%|/\*|$))|[^'%/.\d]+|.",
+    QUOTED + r"|%[^\n]*|/\*(?:.|\n)*?\*/|\d+(?:\.\d+)?|(?P<end>\.(?=\s|%|/\*|$))|[^'%/.\d]+|.",
     re.DOTALL,
 )
 
