@@ -72,7 +72,8 @@ def test_swipl_consults_golden(golden: Golden):
         timeout=60,
     )
     assert proc.returncode == 0, proc.stderr
-    assert "ERROR" not in proc.stderr
+    # no errors AND no warnings (singleton variables, discontiguous clauses, ...)
+    assert proc.stderr == "", proc.stderr
 
 
 def test_readme_quotes_the_real_robot_theory():

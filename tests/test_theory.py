@@ -61,9 +61,10 @@ SPEC_THEORY = Theory(
 SPEC_TEXT = """\
 % EVOLT theory. Do not edit: regenerate with `evolt learn`.
 % inputs: data/robot/states.pl data/robot/actions.pl; bk: bk/std.pl bk/robot.pl
-% refine: intersect; atol: 1e-09; rtol: 1e-09
+% refine: intersect; atol: 1e-09; rtol: 1e-09; max-steps: 100000
+:- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2)).
 action_theory(move_forward, [P1:dist], relation_is([
-    [r_pos, [where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]
+    [r_pos, [where(travel_x([_X1, Y]:pos, P1:dist, [_X2, Y]:pos), ['C' = 2])]]
 ])).
 action_observed(move_forward, 12, 12).
 action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(obst), r_orient]).
@@ -92,10 +93,11 @@ CHANGED_THEORY = Theory((WAIT, GRAB), ("a.pl",), ("bk/std.pl",), "changed", 1e-0
 CHANGED_TEXT = """\
 % EVOLT theory. Do not edit: regenerate with `evolt learn`.
 % inputs: a.pl; bk: bk/std.pl
-% refine: changed; atol: 1e-06; rtol: 0.0; min-support: 0.75
+% refine: changed; atol: 1e-06; rtol: 0.0; min-support: 0.75; max-steps: 100000
+:- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, action_adds/2, action_deletes/2, effect_support/4)).
 action_theory(grab, [P1:obj], relation_is([
-    [obj_grab/1, [acquired(none:obj, O:obj), obj_set_to(_:obj, P1:obj, P1:obj)]],
-    [r_orient, [rotated_by(A:angle, P1:angle, B:angle)]]
+    [obj_grab/1, [acquired(none:obj, _O:obj), obj_set_to(_:obj, P1:obj, P1:obj)]],
+    [r_orient, [rotated_by(_A:angle, P1:angle, _B:angle)]]
 ])).
 action_observed(grab, 5, 6).
 action_preserves(grab, [r_pos]).
@@ -132,7 +134,7 @@ def test_empty_theory_is_just_the_header():
     assert text == (
         "% EVOLT theory. Do not edit: regenerate with `evolt learn`.\n"
         "% inputs:; bk:\n"
-        "% refine: intersect; atol: 1e-09; rtol: 1e-09\n"
+        "% refine: intersect; atol: 1e-09; rtol: 1e-09; max-steps: 100000\n"
     )
     assert read_theory(text) == Theory(())
 
@@ -174,8 +176,10 @@ def test_quoted_names_and_several_constants_sorted_by_name():
     cand = Candidate(T("shifted([X1, Y1]:pos, [X2, Y2]:pos)"), (("CY", -0.5), ("CX", 2 / 3)))
     action = ActionTheory("Move It", ("dist", "angle"), ((T("r_pos"), (cand,)),), 1, 2, (), features("r_pos"))
     text = to_prolog(Theory((action,)))
-    assert "action_theory('Move It', [P1:dist, P2:angle], relation_is([\n" in text
-    assert "where(shifted([X1, Y1]:pos, [X2, Y2]:pos), ['CX' = 0.666666667, 'CY' = -0.5])" in text
+    # every variable occurs once in the clause: written _Name (no singleton warning in SWI-Prolog)
+    assert "action_theory('Move It', [_P1:dist, _P2:angle], relation_is([\n" in text
+    assert "where(shifted([_X1, _Y1]:pos, [_X2, _Y2]:pos), ['CX' = 0.666666667, 'CY' = -0.5])" in text
+    assert read_theory(text) == canonical(Theory((action,)))
 
 
 def test_feature_ids_print_without_spaces_around_slash():
@@ -194,7 +198,7 @@ def test_output_consults_in_swi_prolog(tmp_path):
         goal = f"consult('{path}'), action_observed(A, U, S), write(A-U-S), nl, halt"
         run = subprocess.run(["swipl", "-q", "-g", goal, "-t", "halt(1)"], capture_output=True, text=True, timeout=60)
         assert run.returncode == 0, run.stderr
-        assert "error" not in run.stderr.lower()
+        assert run.stderr == "", run.stderr  # not even a warning
 
 
 # -- numbers -----------------------------------------------------------------

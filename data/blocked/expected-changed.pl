@@ -1,6 +1,7 @@
 % EVOLT theory. Do not edit: regenerate with `evolt learn`.
 % inputs: data/blocked/actions.pl data/blocked/states.pl; bk: bk/std.pl bk/robot.pl
-% refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0
+% refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0; max-steps: 100000
+:- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, effect_support/4)).
 action_theory(move_forward, [P1:dist], relation_is([
     [r_battery, [decreased(X:num, Y:num), sub_from(X:num, P1:dist, Z:num), where(scaled_add(X:num, P1:dist, Z:num), ['C' = -1])]],
     [r_pos, [moved_along_x([X1, Y]:pos, [X2, Y]:pos), where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]

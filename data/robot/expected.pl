@@ -1,8 +1,9 @@
 % EVOLT theory. Do not edit: regenerate with `evolt learn`.
 % inputs: data/robot/actions.pl data/robot/states.pl; bk: bk/std.pl bk/robot.pl
-% refine: intersect; atol: 1e-09; rtol: 1e-09
-action_theory(drop, [P1:obj], relation_is([
-    [obj_grab/1, [released(O:obj, none:obj)]],
+% refine: intersect; atol: 1e-09; rtol: 1e-09; max-steps: 100000
+:- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, action_adds/2, action_deletes/2)).
+action_theory(drop, [_P1:obj], relation_is([
+    [obj_grab/1, [released(_O:obj, none:obj)]],
     [obj_grab/2, [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
     [obj_num, [increased(X:num, Y:num), incremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 1]), where(scaled(X:num, Y:num), ['C' = 1.5])]]
 ])).

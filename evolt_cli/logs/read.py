@@ -20,6 +20,7 @@ the layers above.
 
 from __future__ import annotations
 
+import os
 from typing import Iterable, Mapping
 
 from ..errors import DataError, ErrorList, EvoltError, Related
@@ -123,6 +124,14 @@ def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[st
     """Read every log file; raise an :class:`ErrorList` of every problem found."""
     reader = Reader(types)
     names = tuple(str(f) for f in files)
-    for path in names:
+    seen: dict[str, int] = {}
+    for i, path in enumerate(names):
+        first = seen.setdefault(os.path.realpath(path), i)
+        if first != i:
+            # one error, not one "second state at time T" per snapshot
+            same = names[first]
+            also = "" if same == path else f" (as {same} and {path})"
+            reader.fail(f"{os.path.basename(path)} is given twice{also}", Pos(path, 0, 0), "give each log file once")
+            continue
         read_file_into(reader, path)
     return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors)

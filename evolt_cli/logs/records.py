@@ -421,17 +421,27 @@ def check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: 
                     "every entry of a name needs the same components",
                     [Related(first[1], "first seen here")] if first[1] else [],
                 )
-            key = (entry.name,) + tuple((v.type, v.term) for v in entry.components[:n]) if n else entry.name
+            # the feature id is made of the key's terms, not its types (features_of)
+            key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
             if key in ids:
                 other = ids[key]
+                related = [Related(other.pos, "the first one is here")] if other.pos else []
+                types = tuple(v.type for v in entry.components[:n])
+                other_types = tuple(v.type for v in other.components[:n])
+                if types != other_types:
+                    shown = ", ".join(term_to_text(v.term) for v in entry.components[:n])
+                    fail(
+                        f"two {entry.name} entries in one snapshot have the key {shown}, typed "
+                        f"{', '.join(other_types)} in the first and {', '.join(types)} here: "
+                        f"both would be the feature {term_to_text(feature_base(entry.name, entry.components[:n]))}",
+                        entry.pos,
+                        "give the key the same type in every entry, or make the keys differ",
+                        related,
+                    )
+                    continue
                 hint = None
                 if entry.name not in declared:
                     hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
-                fail(
-                    f"a second {entry.name} entry with the same key in one snapshot",
-                    entry.pos,
-                    hint,
-                    [Related(other.pos, "the first one is here")] if other.pos else [],
-                )
+                fail(f"a second {entry.name} entry with the same key in one snapshot", entry.pos, hint, related)
             else:
                 ids[key] = entry

@@ -499,7 +499,7 @@ def parse_text(text: str, file: str = "<string>") -> tuple[Term, ...]:
 
 
 def read_source(path: str | Path) -> str:
-    """The UTF-8 text of ``path``, or a located error saying why it cannot be read."""
+    """The UTF-8 text of ``path`` (without a leading byte-order mark), or a located error saying why it cannot be read."""
     name = str(path)
     p = Path(path)
     if p.is_dir():
@@ -511,7 +511,7 @@ def read_source(path: str | Path) -> str:
     except OSError as exc:
         raise ParseError(f"cannot read the file: {exc.strerror}", Pos(name, 0, 0)) from None
     try:
-        return data.decode("utf-8")
+        text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
@@ -523,6 +523,8 @@ def read_source(path: str | Path) -> str:
             "save the file as UTF-8",
             source_line=shown,
         ) from None
+    # SWI-Prolog skips a byte-order mark at the start of a file; so do we
+    return text[1:] if text.startswith("\ufeff") else text
 
 
 def parse_file(path: str | Path) -> tuple[Term, ...]:

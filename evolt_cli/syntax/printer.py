@@ -88,51 +88,80 @@ def _join(left: str, op: str, right: str) -> str:
 
 
 def term_to_text(term: Term, priority: int = 1200) -> str:
-    """Prolog text for ``term`` in a context that allows ``priority``."""
+    """Prolog text for ``term`` in a context that allows ``priority``.
+
+    Iterative (an explicit stack of tasks), so however deep a term is nested
+    the printer never reaches Python's recursion limit: an error message may
+    quote a term just under the parser's nesting limit.
+    """
+    out: list[str] = []
+    tasks: list[tuple] = [(term, priority)]
+    while tasks:
+        task = tasks.pop()
+        if len(task) == 3:  # (combine, count, None): join the last `count` texts
+            combine, count, _ = task
+            parts = out[len(out) - count :] if count else []
+            del out[len(out) - count :]
+            out.append(combine(parts))
+            continue
+        t, prio = task
+        if not isinstance(t, Struct):
+            out.append(_leaf_text(t))
+            continue
+        combine, children = _struct_plan(t, prio)
+        tasks.append((combine, len(children), None))
+        tasks.extend(reversed(children))
+    return out[0]
+
+
+def _leaf_text(term: Term) -> str:
     if isinstance(term, Var):
         return _var_name(term)
     if isinstance(term, Num):
         return format_number(term.value)
-    if isinstance(term, Atom):
-        text = quote_atom(term.name)
-        if term.name in INFIX or term.name in PREFIX:
-            return text if text.startswith("'") else f"'{term.name}'"
-        return text
-    return _struct_text(term, priority)
+    text = quote_atom(term.name)
+    if term.name in INFIX or term.name in PREFIX:
+        return text if text.startswith("'") else f"'{term.name}'"
+    return text
 
 
-def _list_text(term: Struct) -> str:
-    items = []
-    tail: Term = term
-    while isinstance(tail, Struct) and tail.name == CONS and len(tail.args) == 2:
-        items.append(term_to_text(tail.args[0], ARG_PRIORITY))
-        tail = tail.args[1]
-    body = ", ".join(items)
-    if tail == Atom("[]"):
-        return f"[{body}]"
-    return f"[{body}|{term_to_text(tail, ARG_PRIORITY)}]"
-
-
-def _struct_text(term: Struct, priority: int) -> str:
+def _struct_plan(term: Struct, priority: int):
+    """How to print ``term``: a function of its children's texts, and the children ``(term, priority)``."""
     name, args = term.name, term.args
     if name == CONS and len(args) == 2:
-        return _list_text(term)
+        items: list[Term] = []
+        tail: Term = term
+        while isinstance(tail, Struct) and tail.name == CONS and len(tail.args) == 2:
+            items.append(tail.args[0])
+            tail = tail.args[1]
+        children = [(item, ARG_PRIORITY) for item in items]
+        if tail == Atom("[]"):
+            return (lambda parts: "[" + ", ".join(parts) + "]"), children
+        children.append((tail, ARG_PRIORITY))
+        return (lambda parts: "[" + ", ".join(parts[:-1]) + "|" + parts[-1] + "]"), children
     if len(args) == 2 and name in INFIX:
         prec, kind = INFIX[name]
         left_max = prec if kind == "yfx" else prec - 1
         right_max = prec if kind == "xfy" else prec - 1
-        text = _join(term_to_text(args[0], left_max), name, term_to_text(args[1], right_max))
-        return f"({text})" if prec > priority else text
+
+        def infix(parts: list[str]) -> str:
+            text = _join(parts[0], name, parts[1])
+            return f"({text})" if prec > priority else text
+
+        return infix, [(args[0], left_max), (args[1], right_max)]
     if len(args) == 1 and name in PREFIX:
         prec, kind = PREFIX[name]
         arg_max = prec if kind == "fy" else prec - 1
-        arg = term_to_text(args[0], arg_max)
-        # `- 3` and `- 3**2` must not glue into the number -3
-        needs_space = name == "-" and arg[:1].isdigit() or arg[:1] in _SYMBOL_CHARS or name.isalpha()
-        if arg.startswith("("):
-            needs_space = name == "-"
-        text = f"{name} {arg}" if needs_space or name != "-" else f"{name}{arg}"
-        return f"({text})" if prec > priority else text
-    inner = ", ".join(term_to_text(a, ARG_PRIORITY) for a in args)
+
+        def prefix(parts: list[str]) -> str:
+            arg = parts[0]
+            # `- 3` and `- 3**2` must not glue into the number -3
+            needs_space = name == "-" and arg[:1].isdigit() or arg[:1] in _SYMBOL_CHARS or name.isalpha()
+            if arg.startswith("("):
+                needs_space = name == "-"
+            text = f"{name} {arg}" if needs_space or name != "-" else f"{name}{arg}"
+            return f"({text})" if prec > priority else text
+
+        return prefix, [(args[0], arg_max)]
     functor = "'[]'" if name == "[]" else quote_atom(name)  # `[](x)` is not a term
-    return f"{functor}({inner})"
+    return (lambda parts: f"{functor}(" + ", ".join(parts) + ")"), [(a, ARG_PRIORITY) for a in args]

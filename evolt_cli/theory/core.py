@@ -49,6 +49,7 @@ DEFAULT_REFINE = "intersect"
 DEFAULT_ATOL = 1e-9
 DEFAULT_RTOL = 1e-9
 DEFAULT_MIN_SUPPORT = 1.0
+DEFAULT_MAX_STEPS = 100000
 JSON_VERSION = 1
 
 Constant = tuple[str, int | float]
@@ -81,6 +82,10 @@ class ActionTheory:
     adds: tuple[Term, ...] = ()
     deletes: tuple[Term, ...] = ()
     support: tuple[tuple[Term, int, int], ...] = ()  # effect_support(Name, F, Changed, Used)
+    # Conditions (SPEC 11.4): tests that held whenever a feature changed, and
+    # tests that held whenever the action was taken; no learner fills them yet.
+    when: tuple[tuple[Term, tuple[Term, ...]], ...] = ()  # action_when(Name, F, [Test, ...])
+    requires: tuple[Term, ...] = ()  # action_requires(Name, [Test, ...])
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +99,8 @@ class Theory:
     atol: float = DEFAULT_ATOL
     rtol: float = DEFAULT_RTOL
     min_support: float = DEFAULT_MIN_SUPPORT
+    max_steps: int = DEFAULT_MAX_STEPS
+    max_tests: int | None = None  # conditions: the learner's bound on tests per condition
 
     @property
     def tolerance(self) -> Tolerance:
@@ -106,12 +113,20 @@ class Theory:
 
 
 def feature_text(feature: Term) -> str:
-    """A feature id as written in theories: ``r_pos``, ``obj_pos(obst)/2``."""
+    """A feature id as written in theories: ``r_pos``, ``obj_pos(obst)/2``.
+
+    An entry named ``'[]'`` is written quoted, ``'[]'``: for SWI-Prolog the
+    bare ``[]`` is the empty list, a different constant.
+    """
     if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
         left, right = feature.args
         if isinstance(right, Num) and isinstance(right.value, int) and right.value >= 0:
-            return f"{term_to_text(left, 400)}/{right.value}"
-    return term_to_text(feature)
+            return f"{_base_text(left, 400)}/{right.value}"
+    return _base_text(feature, 1200)
+
+
+def _base_text(term: Term, priority: int) -> str:
+    return "'[]'" if term == Atom("[]") else term_to_text(term, priority)
 
 
 def constant_value(value: int | float, atol: float = DEFAULT_ATOL, rtol: float = DEFAULT_RTOL) -> int | float:
@@ -179,12 +194,30 @@ def candidate_text(candidate: Candidate) -> str:
 
 
 def _plain_anonymous(term: Term) -> Term:
-    """Every ``_`` alike: the parser numbers them per file, which means nothing here."""
-    if isinstance(term, Var) and term.name == "_":
-        return Var("_")
+    """Every ``_`` alike: the parser numbers them per file, which means nothing here.
+
+    A ``_Name`` variable is ``Name``: the writer marks a variable that occurs
+    once in its clause with a leading ``_`` (so SWI-Prolog does not warn
+    about singletons), which is layout, not meaning.
+    """
+    if isinstance(term, Var):
+        if term.name == "_":
+            return Var("_")
+        if term.name[:1] == "_" and term.name[1:2].isupper() and term.serial == 0:
+            return Var(term.name[1:])
+        return term
     if isinstance(term, Struct):
         return Struct(term.name, tuple(_plain_anonymous(a) for a in term.args), term.pos, term.depth)
     return term
+
+
+def test_text(test: Term) -> str:
+    """A condition's test as written in a theory: ``front \\= wall``, ``\\+ clear_ahead(r_pos)``."""
+    return term_to_text(test, 999)
+
+
+def _sorted_tests(tests: Iterable[Term]) -> tuple[Term, ...]:
+    return tuple(sorted((_plain_anonymous(t) for t in tests), key=test_text))
 
 
 def _sorted_features(features: Iterable[Term]) -> tuple[Term, ...]:
@@ -210,6 +243,8 @@ def _sorted_action(action: ActionTheory, constants: Callable[[tuple[Constant, ..
         adds=_sorted_features(action.adds),
         deletes=_sorted_features(action.deletes),
         support=tuple(sorted(action.support, key=lambda s: feature_text(s[0]))),
+        when=tuple(sorted(((f, _sorted_tests(ts)) for f, ts in action.when), key=lambda w: feature_text(w[0]))),
+        requires=_sorted_tests(action.requires),
     )
 
 

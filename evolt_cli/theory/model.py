@@ -15,6 +15,7 @@ from __future__ import annotations
 from .core import (
     BANNER,
     DEFAULT_ATOL,
+    DEFAULT_MAX_STEPS,
     DEFAULT_MIN_SUPPORT,
     DEFAULT_REFINE,
     DEFAULT_RTOL,
@@ -31,14 +32,15 @@ from .core import (
     feature_text,
     format_constant,
     format_header_number,
+    test_text,
 )
-from .json import to_json
+from .json import from_json, to_json
 from .prolog import to_prolog
 from .reader import Header, read_header, read_theory, read_theory_file, theory_from_clauses
 
 __all__ = [
-    "BANNER", "DEFAULT_ATOL", "DEFAULT_MIN_SUPPORT", "DEFAULT_REFINE", "DEFAULT_RTOL", "JSON_VERSION",
+    "BANNER", "DEFAULT_ATOL", "DEFAULT_MAX_STEPS", "DEFAULT_MIN_SUPPORT", "DEFAULT_REFINE", "DEFAULT_RTOL", "JSON_VERSION",
     "REFINE_MODES", "ActionTheory", "Candidate", "Constant", "Header", "Theory", "candidate_term",
-    "candidate_text", "canonical", "constant_value", "feature_text", "format_constant", "format_header_number",
-    "read_header", "read_theory", "read_theory_file", "theory_from_clauses", "to_json", "to_prolog",
+    "candidate_text", "canonical", "from_json", "constant_value", "feature_text", "format_constant", "format_header_number",
+    "read_header", "read_theory", "read_theory_file", "theory_from_clauses", "test_text", "to_json", "to_prolog",
 ]  # fmt: skip

@@ -43,16 +43,61 @@ from types import MappingProxyType
 from typing import Iterable, Sequence
 
 from ..syntax.printer import quote_atom, term_to_text
-from ..syntax.terms import Atom, Struct, Term, Var, mklist
-from .core import BANNER, ActionTheory, Theory, candidate_text, canonical, feature_text, format_header_number
+from ..syntax.terms import Atom, Struct, Term, Var, list_items, mklist
+from .core import (
+    BANNER,
+    ActionTheory,
+    Candidate,
+    Theory,
+    candidate_text,
+    canonical,
+    feature_text,
+    format_header_number,
+    test_text,
+)
 
 def _list_text(features: Iterable[Term]) -> str:
     return "[" + ", ".join(feature_text(f) for f in features) + "]"
 
 
-def _params_text(params: Sequence[str]) -> str:
-    items = [Struct(":", (Var(f"P{i}"), Atom(t))) for i, t in enumerate(params, 1)]
+def _params_text(params: Sequence[str], singletons: frozenset[str]) -> str:
+    items = [Struct(":", (_mark(Var(f"P{i}"), singletons), Atom(t))) for i, t in enumerate(params, 1)]
     return term_to_text(mklist(items))
+
+
+# --------------------------------------------------------------------------
+# Singletons: SWI-Prolog warns about a variable that occurs once in a clause
+# --------------------------------------------------------------------------
+
+
+def _count_vars(term: Term, counts: dict[str, int]) -> None:
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, Var):
+            if t.name != "_":
+                counts[t.name] = counts.get(t.name, 0) + 1
+        elif isinstance(t, Struct):
+            stack.extend(t.args)
+
+
+def _singletons(terms: Iterable[Term], params: Sequence[str] = ()) -> frozenset[str]:
+    """Names of the variables that occur exactly once in one clause made of ``terms`` (and ``P1..Pk``)."""
+    counts: dict[str, int] = {f"P{i}": 1 for i in range(1, len(params) + 1)}
+    for term in terms:
+        _count_vars(term, counts)
+    return frozenset(name for name, n in counts.items() if n == 1 and not name.startswith("_"))
+
+
+def _mark(term: Term, singletons: frozenset[str]) -> Term:
+    """``term`` with every singleton variable written ``_Name`` (the reader drops the ``_`` again)."""
+    if not singletons:
+        return term
+    if isinstance(term, Var):
+        return Var("_" + term.name, term.serial) if term.name in singletons else term
+    if isinstance(term, Struct):
+        return Struct(term.name, tuple(_mark(a, singletons) for a in term.args), term.pos, term.depth)
+    return term
 
 
 # --------------------------------------------------------------------------
@@ -85,16 +130,23 @@ def _header(theory: Theory) -> list[str]:
     )
     if theory.refine == "changed":
         settings += f"; min-support: {format_header_number(theory.min_support)}"
+    settings += f"; max-steps: {theory.max_steps}"
+    if theory.max_tests is not None:
+        settings += f"; conditions: max-tests {theory.max_tests}"
     return [BANNER, f"% inputs:{inputs}; bk:{bk}", settings]
 
 
 def _theory_lines(action: ActionTheory, name: str) -> list[str]:
-    params = _params_text(action.params)
+    heads = [c.head for _, cands in action.relations for c in cands]
+    singletons = _singletons(heads, action.params)
+    params = _params_text(action.params, singletons)
     if not action.relations:
         return [f"action_theory({name}, {params}, relation_is([]))."]
-    pairs = [
-        f"    [{feature_text(f)}, [{', '.join(candidate_text(c) for c in cands)}]]" for f, cands in action.relations
-    ]
+
+    def text(c: Candidate) -> str:
+        return candidate_text(Candidate(_mark(c.head, singletons), c.constants))
+
+    pairs = [f"    [{feature_text(f)}, [{', '.join(text(c) for c in cands)}]]" for f, cands in action.relations]
     body = [line + "," for line in pairs[:-1]] + pairs[-1:]
     return [f"action_theory({name}, {params}, relation_is(["] + body + ["]))."]
 
@@ -105,6 +157,10 @@ def _action_lines(action: ActionTheory) -> list[str]:
     lines.append(f"action_observed({name}, {action.used}, {action.seen}).")
     lines.append(f"action_preserves({name}, {_list_text(action.preserves)}).")
     lines.append(f"action_changes({name}, {_list_text(action.changes)}).")
+    for feature, tests in action.when:
+        lines.append(f"action_when({name}, {feature_text(feature)}, {_tests_text(tests)}).")
+    if action.requires:
+        lines.append(f"action_requires({name}, {_tests_text(action.requires)}).")
     if action.adds:
         lines.append(f"action_adds({name}, {_list_text(action.adds)}).")
     if action.deletes:
@@ -114,11 +170,31 @@ def _action_lines(action: ActionTheory) -> list[str]:
     return lines
 
 
+def _tests_text(tests: Sequence[Term]) -> str:
+    marked = _mark(mklist(tests), _singletons(tests))
+    return "[" + ", ".join(test_text(t) for t in list_items(marked) or ()) + "]"
+
+
+# The facts a theory file may hold, in the order the writer writes them.
+PREDICATES = (
+    ("action_theory", 3), ("action_observed", 3), ("action_preserves", 2), ("action_changes", 2),
+    ("action_when", 3), ("action_requires", 2), ("action_adds", 2), ("action_deletes", 2), ("effect_support", 4),
+)  # fmt: skip
+
+
+def _directive(blocks: Sequence[str]) -> str:
+    """``:- discontiguous((p/N, ...)).`` for the predicates the file uses (SWI-Prolog warns otherwise)."""
+    used = [f"{n}/{a}" for n, a in PREDICATES if any(line.startswith(n + "(") for b in blocks for line in b.split("\n"))]
+    return f":- discontiguous(({', '.join(used)}))."
+
+
 def to_prolog(theory: Theory) -> str:
     """The theory file, byte for byte (module docs)."""
     theory = canonical(theory)
     blocks = ["\n".join(_action_lines(a)) for a in theory.actions]
-    head = "\n".join(_header(theory))
-    return head + "\n" + "".join(block + "\n\n" for block in blocks).removesuffix("\n")
+    head = _header(theory)
+    if blocks:
+        head.append(_directive(blocks))
+    return "\n".join(head) + "\n" + "".join(block + "\n\n" for block in blocks).removesuffix("\n")
 
 

@@ -26,8 +26,10 @@ from ..errors import DataError, Related
 from ..syntax.parser import parse_text, read_source
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, list_items
+from .json import from_json
 from .core import (
     DEFAULT_ATOL,
+    DEFAULT_MAX_STEPS,
     DEFAULT_MIN_SUPPORT,
     DEFAULT_REFINE,
     DEFAULT_RTOL,
@@ -39,6 +41,7 @@ from .core import (
     candidate_term,
     feature_text,
     sorted_theory,
+    test_text,
 )
 
 # --------------------------------------------------------------------------
@@ -56,12 +59,16 @@ class Header:
     atol: float = DEFAULT_ATOL
     rtol: float = DEFAULT_RTOL
     min_support: float = DEFAULT_MIN_SUPPORT
+    max_steps: int = DEFAULT_MAX_STEPS
+    max_tests: int | None = None
 
 
 _INPUTS_LINE = re.compile(r"%\s*inputs:(?P<rest>.*)\Z")
 _SETTINGS_LINE = re.compile(
     r"%\s*refine:\s*(?P<refine>[^\s;]+)\s*;\s*atol:\s*(?P<atol>[^\s;]+)\s*;\s*rtol:\s*(?P<rtol>[^\s;]+)"
-    r"(?:\s*;\s*min-support:\s*(?P<min_support>[^\s;]+))?\s*\Z"
+    r"(?:\s*;\s*min-support:\s*(?P<min_support>[^\s;]+))?"
+    r"(?:\s*;\s*max-steps:\s*(?P<max_steps>[^\s;]+))?"
+    r"(?:\s*;\s*conditions:\s*max-tests\s+(?P<max_tests>[^\s;]+))?\s*\Z"
 )
 _PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\x[0-9a-fA-F]+\\|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
 _UNESCAPE = re.compile(r"\\x([0-9a-fA-F]+)\\|\\(.)")
@@ -129,6 +136,11 @@ def _settings(match: re.Match[str], pos: Pos) -> dict:
     }
     if match["min_support"] is not None:
         out["min_support"] = _header_number(match["min_support"], "min-support", pos)
+    for key, what in (("max_steps", "max-steps"), ("max_tests", "max-tests")):
+        if match[key] is not None:
+            if not match[key].isdigit():
+                raise DataError(f"the header's {what} is not an integer >= 0: {match[key]!r}", pos, _HEADER_HINT)
+            out[key] = int(match[key])
     return out
 
 
@@ -157,6 +169,8 @@ _FACTS = MappingProxyType({
     ("action_changes", 2): "action_changes(Name, [Feature, ...])",
     ("action_adds", 2): "action_adds(Name, [Feature, ...])",
     ("action_deletes", 2): "action_deletes(Name, [Feature, ...])",
+    ("action_when", 3): "action_when(Name, Feature, [Test, ...])",
+    ("action_requires", 2): "action_requires(Name, [Test, ...])",
     ("effect_support", 4): "effect_support(Name, Feature, Changed, Used)",
 })
 _KNOWN_FACTS = ", ".join(f"{n}/{a}" for n, a in _FACTS)
@@ -178,6 +192,8 @@ class _Action:
     observed: tuple[Struct, int, int] | None = None
     lists: dict[str, tuple[Struct, tuple[Term, ...]]] = field(default_factory=dict)
     support: dict[str, tuple[Struct, tuple[Term, int, int]]] = field(default_factory=dict)
+    when: dict[str, tuple[Struct, tuple[Term, tuple[Term, ...]]]] = field(default_factory=dict)
+    requires: tuple[Struct, tuple[Term, ...]] | None = None
     first: Struct | None = None
 
 
@@ -196,7 +212,7 @@ def _is_ground(term: Term) -> bool:
 
 
 def _feature(term: Term, ind: tuple[str, int]) -> Term:
-    if isinstance(term, (Atom, Struct)) and _is_ground(term) and term != Atom("[]"):
+    if isinstance(term, (Atom, Struct)) and _is_ground(term):  # '[]' names an entry too
         return term
     raise _shape_error("a feature id must be a ground atom or compound term (r_pos, obj_pos(obst)/2)", term, ind)
 
@@ -263,9 +279,21 @@ def _pair(term: Term, ind: tuple[str, int]) -> tuple[Term, tuple[Candidate, ...]
     items = list_items(term)
     if items is None or len(items) != 2:
         raise _shape_error("each entry of relation_is/1 must be [Feature, [Candidate, ...]]", term, ind)
-    candidates = tuple(_candidate(c, ind) for c in _items(items[1], "the candidate list", ind))
-    _unique([candidate_term(c) for c in candidates], lambda t: term_to_text(t, 999), "candidate")
+    written = _items(items[1], "the candidate list", ind)
+    candidates = tuple(_candidate(c, ind) for c in written)
+    # compare as the writer prints them, but point at the terms as written (located errors)
+    texts = {id(w): term_to_text(candidate_term(c), 999) for w, c in zip(written, candidates)}
+    _unique(written, lambda w: texts[id(w)], "candidate")
     return _feature(items[0], ind), candidates
+
+
+def _tests(term: Term, ind: tuple[str, int]) -> tuple[Term, ...]:
+    tests = _items(term, "the test list", ind)
+    for test in tests:
+        if not isinstance(test, (Atom, Struct)) or test == Atom("[]"):
+            raise _shape_error("a test must be a goal such as front \\= wall or battery >= 20", test, ind)
+    _unique(tests, test_text, "test")
+    return tests
 
 
 def _param(term: Term, ind: tuple[str, int]) -> str:
@@ -308,6 +336,16 @@ def _add_fact(actions: dict[str, _Action], fact: Struct) -> None:
         if entry.observed:
             raise _duplicate(fact, entry.observed[0], name)
         entry.observed = (fact, _count(fact.args[1], "Used", ind), _count(fact.args[2], "Seen", ind))
+    elif ind == ("action_when", 3):
+        feature = _feature(fact.args[1], ind)
+        key = feature_text(feature)
+        if key in entry.when:
+            raise _duplicate(fact, entry.when[key][0], f"{name} and feature {key}")
+        entry.when[key] = (fact, (feature, _tests(fact.args[2], ind)))
+    elif ind == ("action_requires", 2):
+        if entry.requires:
+            raise _duplicate(fact, entry.requires[0], name)
+        entry.requires = (fact, _tests(fact.args[1], ind))
     elif ind == ("effect_support", 4):
         feature = _feature(fact.args[1], ind)
         key = feature_text(feature)
@@ -318,6 +356,14 @@ def _add_fact(actions: dict[str, _Action], fact: Struct) -> None:
         if fact.name in entry.lists:
             raise _duplicate(fact, entry.lists[fact.name][0], name)
         entry.lists[fact.name] = (fact, _features(fact.args[1], ind))
+
+
+def _is_discontiguous(clause: Term) -> bool:
+    """The writer's ``:- discontiguous((p/N, ...)).`` directive (for SWI-Prolog)."""
+    if not (isinstance(clause, Struct) and clause.name == ":-" and len(clause.args) == 1):
+        return False
+    body = clause.args[0]
+    return isinstance(body, Struct) and body.name == "discontiguous" and len(body.args) == 1
 
 
 def _check_clause(clause: Term) -> Struct:
@@ -362,6 +408,8 @@ def _finish(name: str, entry: _Action) -> ActionTheory:
         adds=lists.get("action_adds", ()),
         deletes=lists.get("action_deletes", ()),
         support=tuple(s for _, s in entry.support.values()),
+        when=tuple(w for _, w in entry.when.values()),
+        requires=entry.requires[1] if entry.requires else (),
     )
 
 
@@ -369,7 +417,13 @@ def theory_from_clauses(clauses: Iterable[Term], header: Header = Header()) -> T
     """Rebuild the model from parsed clauses (sorted, constants as written)."""
     actions: dict[str, _Action] = {}
     for clause in clauses:
-        _add_fact(actions, _check_clause(clause))
+        if not _is_discontiguous(clause):
+            try:
+                _add_fact(actions, _check_clause(clause))
+            except DataError as err:
+                if err.pos is None:  # every error is located: at least at its clause
+                    err.pos = clause.pos
+                raise
     theory = Theory(
         actions=tuple(_finish(name, entry) for name, entry in actions.items()),
         inputs=header.inputs,
@@ -378,6 +432,8 @@ def theory_from_clauses(clauses: Iterable[Term], header: Header = Header()) -> T
         atol=header.atol,
         rtol=header.rtol,
         min_support=header.min_support,
+        max_steps=header.max_steps,
+        max_tests=header.max_tests,
     )
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))
 
@@ -386,8 +442,9 @@ def read_theory(source: str | os.PathLike[str], file: str | None = None) -> Theo
     """Read a theory: ``source`` is the file's text (a ``str``) or a path (``os.PathLike``).
 
     ``file`` names the text in error positions (default ``<string>``, or the
-    path).  Errors: :class:`~evolt_cli.errors.ParseError` for bad syntax or an
-    unreadable file, :class:`~evolt_cli.errors.DataError` for facts that are
+    path).  A text whose first non-blank character is ``{`` is the JSON form
+    (:func:`~evolt_cli.theory.json.from_json`).  Errors:
+    :class:`~evolt_cli.errors.ParseError` for bad syntax or an unreadable file, :class:`~evolt_cli.errors.DataError` for facts that are
     not a theory's.
     """
     if isinstance(source, os.PathLike):
@@ -396,10 +453,12 @@ def read_theory(source: str | os.PathLike[str], file: str | None = None) -> Theo
     else:
         name = file or "<string>"
         text = source
+    if text.lstrip()[:1] == "{":  # the --format json form
+        return from_json(text, name)
     header = read_header(text, name)
     return theory_from_clauses(parse_text(text, name), header)
 
 
 def read_theory_file(path: str | os.PathLike[str]) -> Theory:
-    """Read the theory file at ``path``."""
+    """Read the theory file at ``path``: Prolog, or JSON when it starts with ``{``."""
     return read_theory(Path(path), os.fspath(path))
