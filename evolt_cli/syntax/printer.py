@@ -47,8 +47,18 @@ def quote_atom(name: str) -> str:
     """``name`` as an atom token: bare when possible, else single-quoted."""
     if name == "[]" or (_PLAIN_ATOM.match(name) and name not in _WORD_OPS):
         return name
-    body = name.replace("\\", "\\\\").replace("'", "\\'").replace("\n", "\\n").replace("\t", "\\t")
-    return f"'{body}'"
+    return "'" + "".join(_escape(c) for c in name) + "'"
+
+
+_CHAR_ESCAPES = {"\\": "\\\\", "'": "\\'", "\n": "\\n", "\t": "\\t"}
+
+
+def _escape(char: str) -> str:
+    """One character inside a quoted atom: escaped when SWI-Prolog would not read it plainly."""
+    found = _CHAR_ESCAPES.get(char)
+    if found is not None:
+        return found
+    return char if char.isprintable() or char == " " else f"\\x{ord(char):x}\\"
 
 
 def format_float(value: float) -> str:
