@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from evolt_cli.errors import DataError, EvoltError, ParseError
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, Term, Var, mklist
+from evolt_cli.theory.model import test_text as condition_text
 from evolt_cli.theory.model import (
     ActionTheory,
     Candidate,
@@ -476,9 +477,26 @@ def action_theories(draw, name: str, canon) -> ActionTheory:
         relations.append((feature, unique_by(cands, lambda c: candidate_text(canon(c)))))
     support = tuple((f, draw(st.integers(0, 9)), draw(st.integers(0, 9))) for f in feats())
     used = draw(st.integers(0, 100))
+    when = tuple((f, unique_by(draw(st.lists(condition_tests(), max_size=3)), condition_text)) for f in feats())
+    requires = unique_by(draw(st.lists(condition_tests(), max_size=3)), condition_text)
     return ActionTheory(
-        name, params, tuple(relations), used, used + draw(st.integers(0, 5)), feats(), feats(), feats(), feats(), support
-    )
+        name, params, tuple(relations), used, used + draw(st.integers(0, 5)), feats(), feats(), feats(), feats(), support,
+        when, requires,
+    )  # fmt: skip
+
+
+@st.composite
+def condition_tests(draw) -> Term:
+    """A condition's test (SPEC 11.4): a comparison, a presence test or a negation."""
+    feature = draw(feature_ids())
+    kind = draw(st.integers(0, 2))
+    if kind == 0:
+        op = draw(st.sampled_from(["=", "\\=", ">=", "=<", "<", ">"]))
+        value = draw(st.one_of(names.map(Atom), st.integers(-5, 50).map(Num), st.just(Struct("param", (Num(1),)))))
+        return Struct(op, (feature, value))
+    if kind == 1:
+        return Struct("present", (feature,))
+    return Struct("\\+", (Struct(draw(names), (feature,)),))
 
 
 paths = st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), min_size=1, max_size=12)
@@ -500,7 +518,8 @@ def theories(draw) -> Theory:
     actions = tuple(draw(action_theories(n, canon)) for n in action_names)
     return Theory(
         actions, tuple(draw(st.lists(paths, max_size=3))), tuple(draw(st.lists(paths, max_size=2))),
-        refine, atol, rtol, min_support,
+        refine, atol, rtol, min_support, draw(st.sampled_from([100000, 1, 5000])),
+        draw(st.sampled_from([None, 0, 3])),
     )
 
 
