@@ -463,3 +463,30 @@ def test_repeated_unknown_facts_are_counted_not_repeated(tmp_path):
         read_logs([str(log)], TYPES, {})
     messages = [e.message for e in flatten(info.value)]
     assert messages == ["unexpected fact foo/1 in a log file (3 such facts in this file)", "unexpected fact bar/0 in a log file"]
+
+
+# -- issue 10 #7, issue 11: key types, a file given twice -------------------
+
+
+def test_keys_that_differ_only_in_type_are_an_error_naming_both(tmp_path):
+    """Decision: an error, since both entries would be the one feature s(1)."""
+    error = only_error(tmp_path, "state_spec(1, [[s, 1:num, 5:num], [s, 1:dist, 7:num]]).\n", {"s": 1})
+    assert "num in the first and dist here" in error.message and "s(1)" in error.message
+    assert (error.pos.line, error.pos.column) == (1, 35)
+    assert error.related[0].pos.column == 16
+
+
+def test_keys_of_different_values_and_the_same_type_stay_apart(tmp_path):
+    log = read(tmp_path, "state_spec(1, [[s, 1:num, 5:num], [s, 2:num, 7:num]]).\n", {"s": 1})
+    assert set(the_features(log)) == {fid("s(1)"), fid("s(2)")}
+
+
+def test_the_same_file_given_twice_is_one_error(tmp_path):
+    path = write(tmp_path, "states.pl", "".join(f"state_spec({t}, [[x, {t}]]).\n" for t in range(20)))
+    other = str(Path(path).parent / "." / "states.pl")
+    for files in ([path, path], [path, other]):
+        with pytest.raises(EvoltError) as info:
+            read_logs(files, TYPES, {})
+        errors = flatten(info.value)
+        assert len(errors) == 1, [format_error(e) for e in errors]
+        assert errors[0].message.startswith("states.pl is given twice") and errors[0].pos.file == files[1]

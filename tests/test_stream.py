@@ -156,3 +156,47 @@ def test_context_free_relations_are_recognised():
     assert not _reads_context(("r1", 2), bk.predicates)
     assert _reads_context(("r2", 2), bk.predicates)
     assert _reads_context(("r3", 2), bk.predicates)
+
+
+# -- episode markers anywhere (issue 11) -----------------------------------
+
+_LAYOUTS = [
+    "{a}\n{m}\n{b}\n",  # the usual: a marker on a line of its own
+    "{a} {m}\n{b}\n",  # after a fact on its line
+    "{a}\n{m} {b}\n",  # before a fact on its line
+    "{a}\n    {m}\n{b}\n",  # indented
+    "{a}\n/* c */ {m} % c\n{b}\n",  # between comments
+    "{a}\n{m}\n\n\n{b}\n",
+]
+
+
+@pytest.mark.parametrize("layout", _LAYOUTS)
+@pytest.mark.parametrize("chunk", [40, 97, 1000])
+def test_episode_markers_in_any_layout_stream_like_memory(tmp_path, monkeypatch, layout, chunk):
+    monkeypatch.setattr(stream, "CHUNK_BYTES", chunk)
+    monkeypatch.setattr(stream, "PEEK_BYTES", chunk)
+    def facts(e, times):
+        return " ".join(f"state_spec({t}, [[x, {t * e}]]). action(inc, {t}, [])." for t in times)
+
+    # the last facts of episode e-1, the marker of episode e, its first facts
+    parts = [facts(1, range(1, 4)) + "\n"]
+    for e in range(2, 5):
+        parts.append(layout.format(a=facts(e - 1, range(4, 7)), m=f"episode(e{e}).", b=facts(e, range(1, 4))))
+    parts.append(facts(4, range(4, 7)) + "\n")
+    (tmp_path / "log.pl").write_text("".join(parts))
+    memory, streamed = both([str(tmp_path / "log.pl")], [])
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.summary == memory.summary
+
+
+def test_read_text_returns_the_episode_in_force_at_the_end():
+    from evolt_cli.knowledge.bk import load_bk
+    from evolt_cli.logs.fastread import read_text, read_text_lark
+    from evolt_cli.logs.read import Reader
+
+    types = load_bk([]).types
+    for text in ("state_spec(1, [[x, 1]]). episode(e2).\n", "  episode(e2). % x\n", "episode(e1).\nepisode( e2 ) .\n"):
+        for reader_fn in (read_text, read_text_lark):
+            assert reader_fn(Reader(types), text, "t.pl", "e0") == "e2", (text, reader_fn)
+    assert read_text(Reader(types), "state_spec(1, [[x, 1]]).\n", "t.pl", "e0") == "e0"
