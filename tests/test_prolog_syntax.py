@@ -277,3 +277,18 @@ def test_printer_handles_any_depth():
         term = Struct("-", (term,))
     text = term_to_text(term)
     assert text.count("-") == 50_000 and re.fullmatch(r"(- ?)+1", text)
+
+
+def test_glued_operators_are_named_in_the_message():
+    _, errors = parse_text_collect("x(a=-1).", "t.pl")
+    assert "'=-' is one symbol token" in errors[0].message and errors[0].pos.column == 4
+
+
+def test_the_quoted_atom_pattern_is_the_grammars():
+    """fastread's gap scanner and the error scanner use parser.QUOTED: it must be QATOM."""
+    from evolt_cli import resources
+    from evolt_cli.syntax.parser import QUOTED
+
+    grammar = resources.resource_path("grammar", "evolt.lark").read_text()
+    qatom = re.search(r"^QATOM: /(.*)/$", grammar, re.M).group(1)
+    assert qatom == QUOTED

@@ -14,6 +14,14 @@ file rather than the first, :func:`parse_text_collect` blanks out the clause
 that failed (keeping line and column numbers intact) and parses again, up to
 :data:`MAX_ERRORS` times.
 
+What EVOLT reads, SWI-Prolog reads the same way (SPEC 1); where the two
+would differ EVOLT refuses with a located error.  So quoted atoms take SWI's
+escapes (:func:`_unquote`; an unknown escape such as ``\\q`` is an error); a
+name directly followed by ``(`` is a functor even when it is a symbol
+(``-(1)^2`` is ``(-(1))^2``); a run of symbol characters is one token, so
+``a=-1`` and ``1--1`` are refused (write ``a = -1``); a float that overflows
+is an error; a byte-order mark at the start of a file is skipped.
+
 Terms deeper than :data:`MAX_DEPTH` are refused while they are being built.
 Lark's LALR parser keeps its stack in a list, so even 100 000 nested brackets
 never reach Python's recursion limit, and everything downstream may safely
@@ -328,6 +336,13 @@ def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
                 "put a space or a newline after the '.'",
             )
         char = text[offset] if offset < len(text) else ""
+        run = _SYMBOL_RUN.match(text, offset)
+        if run and len(run.group()) > 1:
+            return (
+                f"{run.group()!r} is one symbol token in Prolog, an operator EVOLT does not know",
+                offset,
+                "put a space between two operators, for example a = -1 rather than a=-1",
+            )
         shown = repr(char) if char.isprintable() else f"U+{ord(char):04X}" if char else "end of file"
         return f"unexpected character {shown}", offset, None
     expected = set(getattr(err, "expected", ()) or ())
@@ -376,6 +391,7 @@ def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
 
 
 _MATCH = {"(": ")", "[": "]"}
+_SYMBOL_RUN = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+")
 _MISSING_END = "missing '.' at the end of the clause"
 
 

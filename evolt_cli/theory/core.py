@@ -22,7 +22,8 @@ same bytes.  The writer therefore never trusts the order it is given:
   significant digits that is within the tolerance of the solved value
   (``2/3`` prints ``0.666666667`` with the default tolerance);
 * anonymous variables (``_``) are all alike, whatever serial the parser gave
-  them.
+  them, and a variable ``_Name`` is ``Name`` (the writer marks singletons so);
+* conditions: ``when`` sorted by feature, every list of tests by its text.
 
 :func:`canonical` applies exactly these rules to a model, so
 ``read_theory(to_prolog(t)) == canonical(t)`` for every theory ``t``, and

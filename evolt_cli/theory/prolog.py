@@ -9,9 +9,10 @@ The layout::
 
     % EVOLT theory. Do not edit: regenerate with `evolt learn`.
     % inputs: data/robot/states.pl data/robot/actions.pl; bk: bk/std.pl bk/robot.pl
-    % refine: intersect; atol: 1e-09; rtol: 1e-09
+    % refine: intersect; atol: 1e-09; rtol: 1e-09; max-steps: 100000
+    :- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2)).
     action_theory(move_forward, [P1:dist], relation_is([
-        [r_pos, [where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])]]
+        [r_pos, [where(travel_x([_X1, Y]:pos, P1:dist, [_X2, Y]:pos), ['C' = 2])]]
     ])).
     action_observed(move_forward, 12, 12).
     action_preserves(move_forward, [obj_grab/1, obj_num, r_orient]).
@@ -20,19 +21,33 @@ The layout::
     action_theory(wait, [], relation_is([])).
     ...
 
-* Header line 3 ends in ``; min-support: P`` only when ``refine`` is
-  ``changed``.  Header numbers are Python's ``repr`` of the float (the shortest
+* Header line 3 holds ``; min-support: P`` only when ``refine`` is
+  ``changed``, then always ``; max-steps: N`` (the learner's step budget), then
+  ``; conditions: max-tests K`` only when :attr:`Theory.max_tests` is set.
+  Header numbers are Python's ``repr`` of the float (the shortest
   text that reads back as the same float): ``1e-09``, ``0.001``, ``2.5e-07``,
   ``1.0``.  Paths in the ``inputs``/``bk`` line are separated by one space and
   single-quoted (Prolog style, ``\\'`` and ``\\\\`` escapes) only when they
   contain white space, a quote, a backslash or ``;``.
+* The file must consult in SWI-Prolog without a single warning.  So a
+  ``:- discontiguous((p/N, ...)).`` directive follows the header, naming the
+  predicates the file uses (the facts of one action stand together, so those
+  of one predicate do not), and a variable that occurs only once in its clause
+  is written ``_Name`` (``[_P1:obj]``, ``released(_O:obj, none:obj)``): a
+  singleton otherwise.  Both are layout: the reader drops the ``_`` again.
 * One blank line separates two actions; the file ends with one newline.
 * An action without surviving candidates writes ``relation_is([])`` on one
   line; otherwise each ``[Feature, Candidates]`` pair has a line of its own.
 * ``action_observed``, ``action_preserves`` and ``action_changes`` are always
-  written; ``action_adds`` and ``action_deletes`` only when not empty; then one
-  ``effect_support/4`` per entry of :attr:`ActionTheory.support` (the learner
-  fills it only under ``--refine changed``).
+  written; then the conditions (SPEC 11.4), one
+  ``action_when(Name, Feature, [Test, ...])`` per entry of
+  :attr:`ActionTheory.when` and ``action_requires(Name, [Test, ...])`` when
+  :attr:`ActionTheory.requires` is not empty, tests as Prolog goals with the
+  standard operators (``front \\= wall``, ``battery >= 20``,
+  ``\\+ clear_ahead(r_pos)``); ``action_adds`` and ``action_deletes`` only
+  when not empty; then one ``effect_support/4`` per entry of
+  :attr:`ActionTheory.support` (the learner fills it only under
+  ``--refine changed``).
 * Feature ids ``F/N`` print without spaces around ``/`` (``obj_grab/1``).
 """
 

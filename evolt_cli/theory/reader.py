@@ -1,14 +1,18 @@
 """Reading a theory file back into the model (SPEC section 7).
 
 The header lines are comments, so the parser never sees them: the reader
-takes ``inputs``, ``bk``, ``refine``, ``atol``, ``rtol`` and ``min-support``
-from the leading comment lines with regular expressions, and falls back to
-``()``, ``()``, ``intersect``, ``1e-9``, ``1e-9`` and ``1.0`` when a line is
-absent.  Every clause must be one of the facts the writer writes
+takes ``inputs``, ``bk``, ``refine``, ``atol``, ``rtol``, ``min-support``,
+``max-steps`` and ``conditions: max-tests`` from the leading comment lines
+with regular expressions, and falls back to ``()``, ``()``, ``intersect``,
+``1e-9``, ``1e-9``, ``1.0``, ``100000`` and none when a line or a field is
+absent (files written before a field existed still read).  The writer's
+``:- discontiguous(...)`` directive is skipped, and ``_Name`` variables are
+read as ``Name`` (the canonical form), so files with and without these marks
+give equal models.  Every clause must be one of the facts the writer writes
 (:mod:`~evolt_cli.theory.prolog`); anything else -- a rule,
 an unknown fact, a fact of the wrong shape, a duplicate, a fact about an action
 that has no ``action_theory/3`` -- is a :class:`~evolt_cli.errors.DataError`
-located at the offending term, with a hint.  The reader sorts what it reads, so
+located at the offending term (or at least its clause), with a hint.  The reader sorts what it reads, so
 two files that differ only in order, layout or comments give equal models.
 """
 
