@@ -292,3 +292,14 @@ def test_the_quoted_atom_pattern_is_the_grammars():
     grammar = resources.resource_path("grammar", "evolt.lark").read_text()
     qatom = re.search(r"^QATOM: /(.*)/$", grammar, re.M).group(1)
     assert qatom == QUOTED
+
+
+def test_the_grammars_symbol_characters_are_lexis_symbol_chars():
+    from evolt_cli import resources
+    from evolt_cli.syntax.lexis import SYMBOL_CHARS
+
+    grammar = resources.resource_path("grammar", "evolt.lark").read_text()
+    classes = set(re.findall(r"\(\?!\[([^\]]*)\]\)", grammar)) | set(re.findall(r"^SYMFNAME\.3: /\[([^\]]*)\]", grammar, re.M))
+    assert classes, "the grammar's operator lookaheads"
+    for cls in classes:
+        assert set(re.sub(r"\\(.)", r"\1", cls)) == set(SYMBOL_CHARS), cls

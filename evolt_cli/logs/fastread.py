@@ -56,7 +56,8 @@ from __future__ import annotations
 
 import re
 
-from ..syntax.parser import QUOTED, parse_text_collect, read_source
+from ..syntax.lexis import QUOTED, SYMBOL_CHARS
+from ..syntax.parser import parse_text_collect, read_source
 from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
 from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
 
@@ -78,7 +79,7 @@ _ACTION = re.compile(
 
 # A key-value item of state/2: name - V [:type], then ',' or ']'.
 _KV_ITEM = re.compile(
-    rf"{WS}({ATOM}){WS}-(?![-+*/\\^<>=~:.?@#&$]){WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"{WS}({ATOM}){WS}-(?![{re.escape(SYMBOL_CHARS)}]){WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
     rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
 )
 

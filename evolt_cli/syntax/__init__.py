@@ -1,1 +1,1 @@
-"""Surface syntax (SPEC 1): terms, the Lark grammar and parser, the printer."""
+"""Surface syntax (SPEC 1): terms, the lexical rules (lexis), the Lark grammar and parser, error messages (diagnose), the printer."""

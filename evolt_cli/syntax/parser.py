@@ -7,18 +7,19 @@ tree is ever materialised and our own exceptions (for instance the nesting
 limit) pass straight through Lark.
 
 Errors are where a parser earns its keep.  Lark reports *what* token it did not
-expect; :func:`_describe` turns the usual mistakes into what a user would call
-them -- a missing ``.``, an unbalanced bracket, an unterminated quoted atom or
-block comment -- with the line, a caret and a hint.  To report every error in a
+expect; :mod:`~evolt_cli.syntax.diagnose` turns the usual mistakes into what
+a user would call them -- a missing ``.``, an unbalanced bracket, an
+unterminated quoted atom or block comment -- with the line, a caret and a
+hint.  To report every error in a
 file rather than the first, :func:`parse_text_collect` blanks out the clause
 that failed (keeping line and column numbers intact) and parses again, up to
 :data:`MAX_ERRORS` times.
 
 What EVOLT reads, SWI-Prolog reads the same way (SPEC 1); where the two
 would differ EVOLT refuses with a located error.  So quoted atoms take SWI's
-escapes (:func:`_unquote`; an unknown escape such as ``\\q`` is an error); a
-name directly followed by ``(`` is a functor even when it is a symbol
-(``-(1)^2`` is ``(-(1))^2``); a run of symbol characters is one token, so
+escapes (:func:`~evolt_cli.syntax.lexis.unquote`; an unknown escape such as
+``\\q`` is an error); a name directly followed by ``(`` is a functor even
+when it is a symbol (``-(1)^2`` is ``(-(1))^2``); a run of symbol characters is one token, so
 ``a=-1`` and ``1--1`` are refused (write ``a = -1``); a float that overflows
 is an error; a byte-order mark at the start of a file is skipped.
 
@@ -37,16 +38,19 @@ from __future__ import annotations
 
 import functools
 import math
-import re
 import threading
 from pathlib import Path
 
 from lark import Lark, Token, Transformer, v_args
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
+from lark.exceptions import UnexpectedInput
 
 from .. import resources
 from ..errors import ErrorList, EvoltError, ParseError
+from .diagnose import END_RE, MISSING_END, blank, clause_start, recovery_point, source_line, to_error
+from .lexis import OPWORDS, QUOTED, BadEscape, unquote
 from .terms import NIL, Atom, Num, Pos, Struct, Term, Var
+
+__all__ = ["MAX_DEPTH", "MAX_DIGITS", "MAX_ERRORS", "QUOTED", "parse_file", "parse_text", "parse_text_collect", "read_source"]
 
 MAX_DEPTH = 256
 """Deepest nesting of compound terms accepted (list tails do not count)."""
@@ -57,68 +61,6 @@ MAX_DIGITS = 4000
 MAX_ERRORS = 50
 """Errors reported per file before giving up on it."""
 
-_SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
-
-QUOTED = r"'(?:[^'\\\n]|\\(?>x[0-9a-fA-F]+\\?|[0-7]+\\?|[^\n])|\\\n|'')*'"
-"""A quoted atom token, exactly as the grammar's ``QATOM`` (a test keeps them equal).
-
-An escape is one unit, so ``'\\x41\\'`` ends at its second quote: the hex
-escape takes its closing backslash, as in SWI-Prolog."""
-
-_ESCAPES = {
-    "a": "\a", "b": "\b", "f": "\f", "n": "\n", "r": "\r", "t": "\t", "v": "\v",
-    "e": "\x1b", "s": " ", "\\": "\\", "'": "'", '"': '"', "`": "`", "\n": "",
-}  # fmt: skip
-_NUMERIC_ESCAPE = re.compile(r"x([0-9a-fA-F]+)\\?|([0-7]+)\\?|u([0-9a-fA-F]{4})|U([0-9a-fA-F]{8})")
-
-
-class _BadEscape(ValueError):
-    def __init__(self, message: str, offset: int) -> None:
-        super().__init__(message)
-        self.offset = offset
-
-
-def _unquote(text: str) -> str:
-    r"""The name a quoted atom token stands for, with SWI-Prolog's escapes.
-
-    ``\a \b \f \n \r \t \v \e \s \\ \' \" \``` and ``\`` before a newline (the
-    atom continues on the next line); ``\NNN\`` (octal) and ``\xHH\`` (hex, the
-    closing ``\`` optional as in SWI-Prolog), ``\uXXXX`` and ``\UXXXXXXXX``.
-    Any other escape raises :class:`_BadEscape` with its offset in ``text``,
-    as SWI-Prolog refuses it too.
-    """
-    body = text[1:-1]
-    out = []
-    i = 0
-    n = len(body)
-    while i < n:
-        c = body[i]
-        if c == "\\" and i + 1 < n:
-            nxt = body[i + 1]
-            simple = _ESCAPES.get(nxt)
-            if simple is not None:
-                out.append(simple)
-                i += 2
-                continue
-            m = _NUMERIC_ESCAPE.match(body, i + 1)
-            if m is None:
-                raise _BadEscape(f"unknown escape \\{nxt} in a quoted atom", i)
-            digits = m[1] or m[2] or m[3] or m[4]
-            code = int(digits, 8 if m[2] else 16)
-            if code > 0x10FFFF or 0xD800 <= code <= 0xDFFF:
-                raise _BadEscape(f"\\{m.group()} is not a character code", i)
-            out.append(chr(code))
-            i = m.end()
-        elif c == "'" and i + 1 < n and body[i + 1] == "'":
-            out.append("'")
-            i += 2
-        else:
-            out.append(c)
-            i += 1
-    return "".join(out)
-
-
-_OPWORDS = frozenset({"is", "mod", "rem"})
 
 
 def _depth(term: Term) -> int:
@@ -183,14 +125,14 @@ class _ToTerms(Transformer):
 
     def atom(self, tok: Token) -> Atom:
         atom = Atom(str(tok), self._pos(tok))
-        if atom.name in _OPWORDS:
+        if atom.name in OPWORDS:
             self.bare_opwords.add(id(atom))
         return atom
 
     def _name(self, tok: Token) -> str:
         try:
-            return _unquote(str(tok))
-        except _BadEscape as exc:
+            return unquote(str(tok))
+        except BadEscape as exc:
             pos = Pos(self.file, tok.line, tok.column + 1 + exc.offset)
             raise ParseError(
                 str(exc), pos, "write a backslash as \\\\; known escapes: \\n \\t \\\\ \\' \\xHH\\"
@@ -295,172 +237,6 @@ def _parse_once(text: str, file: str) -> tuple[Term, ...]:
     return result if isinstance(result, tuple) else ()
 
 
-# -- error messages ----------------------------------------------------------
-
-_END_RE = re.compile(r"\.(?=\s|%|/\*|$)")
-
-
-def _line_col(text: str, offset: int) -> tuple[int, int]:
-    line = text.count("\n", 0, offset) + 1
-    start = text.rfind("\n", 0, offset) + 1
-    return line, offset - start + 1
-
-
-def _source_line(text: str, line: int) -> str:
-    lines = text.split("\n")
-    return lines[line - 1] if 0 < line <= len(lines) else ""
-
-
-def _end_of_previous_token(text: str, offset: int) -> int:
-    i = offset
-    while i > 0 and text[i - 1].isspace():
-        i -= 1
-    return i
-
-
-def _describe(err: UnexpectedInput, text: str) -> tuple[str, int, str | None]:
-    """Message, offset and hint for a Lark error."""
-    offset = err.pos_in_stream if err.pos_in_stream is not None else len(text)
-    rest = text[offset : offset + 2]
-    if rest.startswith("'"):
-        return "unterminated quoted atom", offset, "close it with ' on the same line"
-    if rest.startswith("/*"):
-        return "unterminated block comment", offset, "close it with */"
-    if isinstance(err, UnexpectedCharacters):
-        if rest.startswith('"'):
-            return "double-quoted strings are not supported", offset, "write atoms in 'single quotes'"
-        if rest.startswith("."):
-            return (
-                "'.' must be followed by whitespace to end a clause",
-                offset,
-                "put a space or a newline after the '.'",
-            )
-        char = text[offset] if offset < len(text) else ""
-        run = _SYMBOL_RUN.match(text, offset)
-        if run and len(run.group()) > 1:
-            return (
-                f"{run.group()!r} is one symbol token in Prolog, an operator EVOLT does not know",
-                offset,
-                "put a space between two operators, for example a = -1 rather than a=-1",
-            )
-        shown = repr(char) if char.isprintable() else f"U+{ord(char):04X}" if char else "end of file"
-        return f"unexpected character {shown}", offset, None
-    expected = set(getattr(err, "expected", ()) or ())
-    token = getattr(err, "token", None)
-    at_eof = isinstance(err, UnexpectedEOF) or (token is not None and token.type == "$END")
-    if at_eof:
-        offset = _end_of_previous_token(text, len(text))
-    opened = _open_bracket(text, _clause_start(text, offset), offset)
-    if at_eof or (token is not None and token.type == "END"):
-        if opened is not None:
-            line, col = _line_col(text, opened)
-            return (
-                f"missing {_MATCH[text[opened]]!r} before the end of the "
-                + ("file" if at_eof else "clause"),
-                offset,
-                f"the {text[opened]!r} opened at line {line}, column {col} is never closed",
-            )
-        if at_eof and "END" in expected:
-            return "missing '.' at the end of the last clause", offset, "end every clause with '.'"
-        if at_eof:
-            return "unexpected end of file in the middle of a clause", offset, None
-        return "the clause ends too early", offset, "an operator or ',' is missing its right-hand side"
-    assert token is not None
-    if token.type in ("RPAR", "RSQB") and opened is None:
-        return f"unbalanced {token.value!r}", offset, "this bracket closes nothing that is open here"
-    if token.type in ("RPAR", "RSQB") and _MATCH[text[opened]] != token.value:
-        line, col = _line_col(text, opened)
-        return (
-            f"unbalanced {token.value!r}: the {text[opened]!r} opened at line {line}, column {col} is still open",
-            offset,
-            f"close the {text[opened]!r} with {_MATCH[text[opened]]!r} first",
-        )
-    if "END" in expected and opened is None:
-        prev = _end_of_previous_token(text, offset)
-        if text.count("\n", prev, offset):
-            return _MISSING_END, prev, "end every clause with '.'"
-        return f"unexpected {token.value!r}: expected an operator, ',' or '.'", offset, None
-    if opened is not None:
-        line, col = _line_col(text, opened)
-        return (
-            f"unexpected {token.value!r}",
-            offset,
-            f"the {text[opened]!r} opened at line {line}, column {col} is still open here",
-        )
-    return f"unexpected {token.value!r}", offset, None
-
-
-_MATCH = {"(": ")", "[": "]"}
-_SYMBOL_RUN = re.compile(r"[+\-*/\\^<>=~:.?@#&$]+")
-_MISSING_END = "missing '.' at the end of the clause"
-
-
-def _open_bracket(text: str, start: int, stop: int) -> int | None:
-    """Offset of the innermost bracket still open at ``stop``, if any."""
-    stack: list[int] = []
-    for match in _SCAN_RE.finditer(text, start, stop):
-        chunk = match.group()
-        if chunk[0] in "'%" or chunk.startswith("/*"):
-            continue
-        for i, c in enumerate(chunk):
-            if c in "([":
-                stack.append(match.start() + i)
-            elif c in ")]" and stack:
-                stack.pop()
-    return stack[-1] if stack else None
-
-
-def _to_error(err: UnexpectedInput, text: str, file: str) -> ParseError:
-    message, offset, hint = _describe(err, text)
-    line, col = _line_col(text, offset)
-    return ParseError(message, Pos(file, line, col), hint, source_line=_source_line(text, line))
-
-
-def _blank(text: str, start: int, stop: int) -> str:
-    """Replace ``text[start:stop]`` by spaces, keeping every newline."""
-    return text[:start] + re.sub(r"[^\n]", " ", text[start:stop]) + text[stop:]
-
-
-_SCAN_RE = re.compile(
-    QUOTED + r"|%[^\n]*|/\*(?:.|\n)*?\*/|\d+(?:\.\d+)?|(?P<end>\.(?=\s|%|/\*|$))|[^'%/.\d]+|.",
-    re.DOTALL,
-)
-
-
-def _clause_start(text: str, offset: int) -> int:
-    """Offset just after the last clause end before ``offset``.
-
-    A light scanner that knows quoted atoms, comments and decimal numbers, so
-    that a ``.`` inside them is not taken for the end of a clause.
-    """
-    start = 0
-    for match in _SCAN_RE.finditer(text, 0, offset):
-        if match.group("end"):
-            start = match.end()
-    return start
-
-
-def _recovery_point(text: str, err: UnexpectedInput, offset: int) -> int | None:
-    if text.startswith("/*", offset):
-        return None  # an unterminated comment swallows the rest of the file
-    search_from = offset
-    if text.startswith("'", offset):
-        # The rest of the line is garbled; resume at the next line that starts
-        # a clause in column 1 (a fact or rule name), else at the next end.
-        newline = text.find("\n", offset)
-        if newline < 0:
-            return None
-        match = _END_RE.search(text, newline)
-        fresh = _CLAUSE_START_RE.search(text, newline)
-        if fresh and (match is None or fresh.start() < match.end()):
-            return fresh.start() + 1
-        return match.end() if match else None
-    match = _END_RE.search(text, search_from)
-    return match.end() if match else None
-
-
-_CLAUSE_START_RE = re.compile(r"\n(?=[a-z][A-Za-z0-9_]*(?:\(|\.\s|\s*:-)|:-)")
-
 
 def parse_text_collect(text: str, file: str) -> tuple[tuple[Term, ...], list[EvoltError]]:
     """Parse ``text``, returning the clauses that parsed and every error found."""
@@ -470,26 +246,26 @@ def parse_text_collect(text: str, file: str) -> tuple[tuple[Term, ...], list[Evo
             return _parse_once(text, file), errors
         except ParseError as err:  # our own (nesting limit)
             if err.source_line is None and err.pos:
-                err.source_line = _source_line(text, err.pos.line)
+                err.source_line = source_line(text, err.pos.line)
             errors.append(err)
             offset = _offset_of(text, err.pos)
             lark_err = None
         except UnexpectedInput as err:
-            errors.append(_to_error(err, text, file))
+            errors.append(to_error(err, text, file))
             offset = err.pos_in_stream if err.pos_in_stream is not None else len(text)
             lark_err = err
         if len(errors) >= MAX_ERRORS:
             return (), errors
-        start = _clause_start(text, offset)
-        stop = _recovery_point(text, lark_err, offset) if lark_err else _END_RE.search(text, offset)
-        if lark_err is not None and errors[-1].message == _MISSING_END and offset > start:
+        start = clause_start(text, offset)
+        stop = recovery_point(text, lark_err, offset) if lark_err else END_RE.search(text, offset)
+        if lark_err is not None and errors[-1].message == MISSING_END and offset > start:
             stop = offset  # the clause that lacks its '.' ends where the next one starts
         if hasattr(stop, "end"):
             stop = stop.end()  # type: ignore[union-attr]
         if stop is None:
-            text = _blank(text, start, len(text))
+            text = blank(text, start, len(text))
         else:
-            text = _blank(text, start, stop)  # type: ignore[arg-type]
+            text = blank(text, start, stop)  # type: ignore[arg-type]
 
 
 def _offset_of(text: str, pos: Pos | None) -> int:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import re
 
+from .lexis import SYMBOL_CHARS
 from .terms import CONS, Atom, Num, Struct, Term, Var
 
 INFIX: dict[str, tuple[int, str]] = {
@@ -39,7 +40,7 @@ PREFIX: dict[str, tuple[int, str]] = {":-": (1200, "fx"), "\\+": (900, "fy"), "-
 ARG_PRIORITY = 999
 _PLAIN_ATOM = re.compile(r"[a-z][A-Za-z0-9_]*\Z")
 _WORD_OPS = {"is", "mod", "rem"}
-_SYMBOL_CHARS = set("+-*/\\^<>=~:.?@#&$")
+_SYMBOL_CHARS = frozenset(SYMBOL_CHARS)
 _TIGHT = {":", "**", "^"}  # written without spaces around them
 
 
