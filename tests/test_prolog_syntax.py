@@ -301,5 +301,5 @@ def test_the_grammars_symbol_characters_are_lexis_symbol_chars():
     grammar = resources.resource_path("grammar", "evolt.lark").read_text()
     classes = set(re.findall(r"\(\?!\[([^\]]*)\]\)", grammar)) | set(re.findall(r"^SYMFNAME\.3: /\[([^\]]*)\]", grammar, re.M))
     assert classes, "the grammar's operator lookaheads"
-    for cls in classes:
+    for cls in classes - {"A-Za-z0-9_"}:  # (word operators end at a non-word character)
         assert set(re.sub(r"\\(.)", r"\1", cls)) == set(SYMBOL_CHARS), cls
