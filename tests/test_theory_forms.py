@@ -137,7 +137,7 @@ def test_conditions_are_written_after_action_changes():
     i = lines.index("action_changes(move, [r_pos]).")
     assert lines[i + 1 : i + 4] == [
         "action_when(move, obj_pos(ball), [\\+ clear_ahead(r_pos), present(obj_pos(ball))]).",
-        "action_when(move, r_pos, [battery >= 20, front \\= wall, obj_grab / 1 = none, param(1) =< 3]).",
+        "action_when(move, r_pos, [battery >= 20, front \\= wall, obj_grab/1 = none, param(1) =< 3]).",
         "action_requires(move, [battery >= 20]).",
     ]
     assert "action_when" not in to_prolog(Theory((ActionTheory("wait", (), (), 1, 1),)))
@@ -149,7 +149,7 @@ def test_conditions_read_back_and_go_through_json():
     doc = json.loads(to_json(CONDITIONS))
     move = next(a for a in doc["actions"] if a["name"] == "move")
     assert move["requires"] == ["battery >= 20"]
-    assert move["when"][1] == {"feature": "r_pos", "tests": ["battery >= 20", "front \\= wall", "obj_grab / 1 = none", "param(1) =< 3"]}
+    assert move["when"][1] == {"feature": "r_pos", "tests": ["battery >= 20", "front \\= wall", "obj_grab/1 = none", "param(1) =< 3"]}
 
 
 def test_a_second_action_when_for_one_feature_is_located():

@@ -91,7 +91,7 @@ def _join(left: str, op: str, right: str) -> str:
     """``left op right`` with spaces where the operator needs them."""
     if op == ",":
         return f"{left}, {right}"
-    if op in _TIGHT:
+    if op in _TIGHT or op == "/" and right.isdigit():  # obj_grab/1, as feature ids are written
         sep_l = " " if left and left[-1] in _SYMBOL_CHARS else ""
         sep_r = " " if right and right[0] in _SYMBOL_CHARS else ""
         return f"{left}{sep_l}{op}{sep_r}{right}"
