@@ -44,7 +44,7 @@ DEFAULT_EPISODE = "default"
 
 _THEORY_FACTS = {
     "action_theory", "action_observed", "action_preserves", "action_changes",
-    "action_adds", "action_deletes", "effect_support",
+    "action_adds", "action_deletes", "effect_support", "action_when", "action_requires",
 }  # fmt: skip
 
 
