@@ -200,3 +200,13 @@ def test_read_text_returns_the_episode_in_force_at_the_end():
         for reader_fn in (read_text, read_text_lark):
             assert reader_fn(Reader(types), text, "t.pl", "e0") == "e2", (text, reader_fn)
     assert read_text(Reader(types), "state_spec(1, [[x, 1]]).\n", "t.pl", "e0") == "e0"
+
+
+def test_a_byte_order_mark_streams_like_memory(tmp_path, monkeypatch):
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 64)
+    text = "".join(f"state_spec({t}, [[x, {t}]]).\naction(inc, {t}, []).\n" for t in range(1, 9))
+    (tmp_path / "log.pl").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    memory, streamed = both([str(tmp_path / "log.pl")], [])
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert "action_observed(inc, 7, 8)." in to_prolog(memory.theory)  # the first fact was read, too
