@@ -174,3 +174,57 @@ def test_min_support_streams_with_a_counting_pass(tmp_path, monkeypatch):
     assert not any("not streaming" in n for n in streamed.notes)
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert "increased(X:num, Y:num)" in to_prolog(memory.theory)
+
+
+# -- episode markers anywhere (issue 11) -----------------------------------
+
+_LAYOUTS = [
+    "{a}\n{m}\n{b}\n",  # the usual: a marker on a line of its own
+    "{a} {m}\n{b}\n",  # after a fact on its line
+    "{a}\n{m} {b}\n",  # before a fact on its line
+    "{a}\n    {m}\n{b}\n",  # indented
+    "{a}\n/* c */ {m} % c\n{b}\n",  # between comments
+    "{a}\n{m}\n\n\n{b}\n",
+]
+
+
+@pytest.mark.parametrize("layout", _LAYOUTS)
+@pytest.mark.parametrize("chunk", [40, 97, 1000])
+def test_episode_markers_in_any_layout_stream_like_memory(tmp_path, monkeypatch, layout, chunk):
+    monkeypatch.setattr(stream, "CHUNK_BYTES", chunk)
+    monkeypatch.setattr(stream, "PEEK_BYTES", chunk)
+    def facts(e, times):
+        return " ".join(f"state_spec({t}, [[x, {t * e}]]). action(inc, {t}, [])." for t in times)
+
+    # the last facts of episode e-1, the marker of episode e, its first facts
+    parts = [facts(1, range(1, 4)) + "\n"]
+    for e in range(2, 5):
+        parts.append(layout.format(a=facts(e - 1, range(4, 7)), m=f"episode(e{e}).", b=facts(e, range(1, 4))))
+    parts.append(facts(4, range(4, 7)) + "\n")
+    (tmp_path / "log.pl").write_text("".join(parts))
+    memory, streamed = both([str(tmp_path / "log.pl")], [])
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.summary == memory.summary
+
+
+def test_read_text_returns_the_episode_in_force_at_the_end():
+    from evolt_cli.knowledge.bk import load_bk
+    from evolt_cli.logs.fastread import read_text, read_text_lark
+    from evolt_cli.logs.read import Reader
+
+    types = load_bk([]).types
+    for text in ("state_spec(1, [[x, 1]]). episode(e2).\n", "  episode(e2). % x\n", "episode(e1).\nepisode( e2 ) .\n"):
+        for reader_fn in (read_text, read_text_lark):
+            assert reader_fn(Reader(types), text, "t.pl", "e0") == "e2", (text, reader_fn)
+    assert read_text(Reader(types), "state_spec(1, [[x, 1]]).\n", "t.pl", "e0") == "e0"
+
+
+def test_a_byte_order_mark_streams_like_memory(tmp_path, monkeypatch):
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 64)
+    text = "".join(f"state_spec({t}, [[x, {t}]]).\naction(inc, {t}, []).\n" for t in range(1, 9))
+    (tmp_path / "log.pl").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    memory, streamed = both([str(tmp_path / "log.pl")], [])
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert "action_observed(inc, 7, 8)." in to_prolog(memory.theory)  # the first fact was read, too
