@@ -14,7 +14,7 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.errors import EvoltError, ParseError
+from evolt_cli.errors import ParseError
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs import fastlex, fastread
 from evolt_cli.logs.read import Reader, read_logs

@@ -38,7 +38,6 @@ from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
 from ..knowledge.types import TypeSystem, Value
 
-from ..knowledge.types import TypeSystem, Value
 
 DEFAULT_EPISODE = "default"
 
