@@ -136,3 +136,35 @@ def _struct_text(term: Struct, priority: int) -> str:
     inner = ", ".join(term_to_text(a, ARG_PRIORITY) for a in args)
     functor = "'[]'" if name == "[]" else quote_atom(name)  # `[](x)` is not a term
     return f"{functor}({inner})"
+
+
+def feature_text(feature: Term) -> str:
+    """A feature id as written in theories: ``r_pos``, ``obj_pos(obst)/2``."""
+    if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
+        left, right = feature.args
+        if isinstance(right, Num) and isinstance(right.value, int) and right.value >= 0:
+            return f"{term_to_text(left, 400)}/{right.value}"
+    return term_to_text(feature)
+
+
+_TEST_OPS = {"=", "\\=", ">=", "=<"}
+
+
+def condition_text(test: Term) -> str:
+    """A condition test as written in theories (feature ids as in ``action_changes``).
+
+    >>> from evolt_cli.syntax.terms import Atom, Num, Struct
+    >>> grab = Struct("/", (Atom("obj_grab"), Num(1)))
+    >>> condition_text(Struct("=", (grab, Atom("none"))))
+    'obj_grab/1 = none'
+    >>> condition_text(Struct("\\\\+", (Struct("clear_ahead", (Atom("r_pos"),)),)))
+    '\\\\+ clear_ahead(r_pos)'
+    """
+    if isinstance(test, Struct):
+        if test.name in _TEST_OPS and len(test.args) == 2:
+            return f"{feature_text(test.args[0])} {test.name} {term_to_text(test.args[1], 699)}"
+        if test.name == "\\+" and len(test.args) == 1:
+            return "\\+ " + condition_text(test.args[0])
+        if len(test.args) == 1:
+            return f"{quote_atom(test.name)}({feature_text(test.args[0])})"
+    return term_to_text(test)
