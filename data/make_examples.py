@@ -15,6 +15,9 @@ nothing.
 * ``blocked/`` a robot whose ``move_forward`` is sometimes blocked by a wall:
   under ``--refine intersect`` the position loses its explanation, under
   ``--refine changed`` it keeps ``travel_x`` with ``C = 2`` and a support count.
+* ``gridworld/`` the blocked robot with the wall in its snapshots
+  (``wall_x``), for ``--conditions``: ``bk/gridworld.pl``'s condition relation
+  ``clear_ahead/1`` says when a move gets through.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ class Script:
     states: list[str] = field(default_factory=list)
     actions: list[str] = field(default_factory=list)
     noise: random.Random | None = None
+    show_wall: bool = False
 
     def fmt(self, v: float) -> str:
         if self.noise is not None:
@@ -59,6 +63,8 @@ class Script:
             f"    [obj_num, {len(w.objects)}:num]",
             f"    [obj_grab, [{held}]:obj, {0 if w.held is None else 1}:bool]",
         ]
+        if self.show_wall and w.wall_x is not None:
+            lines.append(f"    [wall_x, {self.fmt(w.wall_x)}:num]")
         for name, (x, y) in w.objects:
             lines.append(f"    [obj_pos, [{name}]:obj, [{self.fmt(x)}, {self.fmt(y)}]:pos]")
         self.states.append(f"state_spec({self.time}, [\n" + ",\n".join(lines) + "\n]).")
@@ -150,6 +156,30 @@ def blocked_script() -> Script:
     return s
 
 
+def gridworld_script() -> Script:
+    world = World((0, 5), 0, 60, None, (("box", (3, 5)),), wall_x=11)
+    s = Script(world, time=1, show_wall=True)
+    s.snapshot()
+    s.move(2)   # 0 -> 4
+    s.move(3)   # 4 -> 10
+    s.move(1)   # blocked by the wall at x = 11
+    s.turn(180)
+    s.move(2)   # 10 -> 6
+    s.move(1)   # 6 -> 4
+    s.turn(180)
+    s.move(1)   # 4 -> 6
+    s.move(3)   # blocked
+    s.move(1)   # 6 -> 8
+    s.move(2)   # blocked
+    s.turn(180)
+    s.move(4)   # 8 -> 0
+    s.turn(180)
+    s.move(2)   # 0 -> 4
+    s.move(4)   # blocked
+    s.move(2)   # 4 -> 8
+    return s
+
+
 def write(folder: str, script: Script, note: str) -> None:
     out = HERE / folder
     out.mkdir(exist_ok=True)
@@ -165,6 +195,11 @@ def main() -> None:
         "% The robot log with positions perturbed by up to 1e-7 (learn with --atol 1e-6).",
     )
     write("blocked", blocked_script(), "% A robot whose move_forward is sometimes blocked by a wall at x = 11.")
+    write(
+        "gridworld",
+        gridworld_script(),
+        "% The blocked robot with the wall in its snapshots (learn with --conditions).",
+    )
 
 
 if __name__ == "__main__":
