@@ -42,7 +42,7 @@ def log_of(rows, prover=None):
     """rows: (pre dict, params, features with an effect)."""
     log = ConditionLog()
     for pre, params, eff in rows:
-        record(log, pre, params, eff, prover)
+        record(log, pre, params, eff, pre, prover)
     return log
 
 

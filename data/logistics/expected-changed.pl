@@ -1,7 +1,8 @@
 % EVOLT theory. Do not edit: regenerate with `evolt learn`.
 % inputs: data/logistics/actions.pl data/logistics/states.pl; bk: bk/std.pl data/logistics/domain.pl
-% refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0
-action_theory(drive, [P1:obj, P2:obj, P3:obj], relation_is([
+% refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0; max-steps: 100000
+:- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, effect_support/4)).
+action_theory(drive, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['fuel-used', [increased(X:num, Y:num)]],
     [at(t1, l1), [toggled(X:bool, Y:bool)]],
     [at(t1, l2), [toggled(X:bool, Y:bool)]],
@@ -25,7 +26,7 @@ effect_support(drive, at(t2, l4), 2, 7).
 effect_support(drive, fuel(t1), 4, 7).
 effect_support(drive, fuel(t2), 3, 7).
 
-action_theory(load, [P1:obj, P2:obj, P3:obj], relation_is([
+action_theory(load, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(p1, l1), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
     ['pkg-at'(p2, l3), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
     ['pkg-at'(p3, l2), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
@@ -47,7 +48,7 @@ effect_support(load, in(p1, t1), 1, 3).
 effect_support(load, in(p2, t2), 1, 3).
 effect_support(load, in(p3, t1), 1, 3).
 
-action_theory(refuel, [P1:obj, P2:obj], relation_is([
+action_theory(refuel, [_P1:obj, _P2:obj], relation_is([
     [fuel(t1), [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 10]), where(scaled(X:num, Y:num), ['C' = 1.76923077])]],
     [fuel(t2), [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 10]), where(scaled(X:num, Y:num), ['C' = 4.33333333])]]
 ])).
@@ -57,7 +58,7 @@ action_changes(refuel, []).
 effect_support(refuel, fuel(t1), 1, 3).
 effect_support(refuel, fuel(t2), 2, 3).
 
-action_theory(unload, [P1:obj, P2:obj, P3:obj], relation_is([
+action_theory(unload, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(p1, l3), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
     ['pkg-at'(p1, l4), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
     ['pkg-at'(p2, l2), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],

@@ -26,13 +26,22 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Iterable, Protocol, Sequence
+from typing import Iterable, Mapping, Protocol, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
 from ..logs.read import FeatureCache, Log, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
 from ..knowledge.engine import Engine
 from ..errors import EvoltError
+from ..pipeline.conditions import (
+    DEFAULT_MAX_TESTS,
+    Condition,
+    ConditionProver,
+    condition_relations,
+    conditions,
+    requirements,
+    sometimes_absent,
+)
 from ..pipeline.fold import ActionFold, FoldSettings, Observer, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
@@ -59,6 +68,8 @@ class LearnOptions:
     atol: float = 1e-9
     rtol: float = 1e-9
     max_steps: int = 100_000
+    conditions: bool = False  # --conditions (SPEC 11)
+    max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
 
     @property
     def tol(self) -> Tolerance:
@@ -96,8 +107,15 @@ def skip_reasons(run: ActionFold) -> tuple[tuple[str, int], ...]:
     )
 
 
-def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[LearnWarning]:
-    """Warnings about the input as learned: unusable actions, sometimes-effects (issue 14)."""
+def learn_warnings(
+    runs: dict[str, ActionFold], options: LearnOptions, found: Mapping[str, Mapping[Term, Condition]] | None = None
+) -> list[LearnWarning]:
+    """Warnings about the input as learned: unusable actions, sometimes-effects (issue 14).
+
+    A sometimes-effect for which ``--conditions`` found a condition is
+    explained, not lost: no warning for it.
+    """
+    found = found or {}
     out: list[LearnWarning] = []
     if not runs:
         out.append(LearnWarning("the logs have no actions: the theory is empty",
@@ -111,10 +129,11 @@ def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[L
                 run.first,
                 hint="log a snapshot at or before each action and one after it, with no other action in between",
             ))
-        elif options.refine == "intersect":
+        elif options.refine == "intersect" and not options.conditions:  # with conditions, a note names them
             used = run.state.used
+            explained = {f for f, c in found.get(name, {}).items() if c.tests is not None}
             for f, n in sorted(run.state.changed.items(), key=lambda item: feature_text(item[0])):
-                if 0 < n < used:
+                if 0 < n < used and f not in explained:
                     out.append(LearnWarning(
                         f"action {name}: {feature_text(f)} changed in {n} of {used} used occurrences, so it is in "
                         "neither action_changes nor action_preserves and none of its candidates survives",
@@ -136,7 +155,14 @@ class LearnResult:
 
 def settings(options: LearnOptions) -> FoldSettings:
     """The options the fold reads (SPEC 6.4)."""
-    return FoldSettings(options.refine, options.min_support, options.tol)
+    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions)
+
+
+def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
+    """With ``--conditions``: the condition relations of the BK (SPEC 11.1), on the run's engine."""
+    if not options.conditions:
+        return None
+    return ConditionProver(prover.engine, bk.types, condition_relations(bk))
 
 
 def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
@@ -161,7 +187,10 @@ def learn_log(
     prover = prover or make_prover(bk, options)
     fold = settings(options)
     totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
-    runs = fold_items(pair_actions(log), log.features, prover, fold, totals, observer, _advance(progress))
+    cond = make_condition_prover(bk, prover, options)
+    runs = fold_items(
+        pair_actions(log), log.features, prover, fold, totals, observer, _advance(progress), conditions=cond
+    )
     return runs, prover
 
 
@@ -205,7 +234,8 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
         prover = make_prover(bk, options)
         first = episodes == shares[0]
         prover.record = None if first else {}
-        runs = fold_items(pair_actions(part), part.features, prover, fold, totals)
+        cond = make_condition_prover(bk, prover, options) if first else None
+        runs = fold_items(pair_actions(part), part.features, prover, fold, totals, conditions=cond)
         return (runs, list(prover.engine.warnings)) if first else prover.record
 
     (runs, warnings), *records = run_parallel(work, shares)
@@ -215,9 +245,10 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
     prover.table = {}
     for record in records:
         prover.table.update(record)
+    cond = make_condition_prover(bk, prover, options)
     for share in shares[1:]:
         part = _sub_log(log, share)
-        fold_items(pair_actions(part), log.features, prover, fold, totals, None, _advance(progress), runs)
+        fold_items(pair_actions(part), log.features, prover, fold, totals, None, _advance(progress), runs, cond)
     seen = {str(w) for w in warnings}
     warnings += [w for w in prover.engine.warnings if str(w) not in seen]
     return runs, warnings
@@ -286,9 +317,46 @@ def candidates_of(
     return {f: list(c.values()) for f, c in out.items()}
 
 
-def action_theory(name: str, run: ActionFold, bk: BackgroundKnowledge, options: LearnOptions) -> ActionTheory:
-    facts = final_facts(run, settings(options))
+def conditions_of(runs: Mapping[str, ActionFold], options: LearnOptions) -> dict[str, dict[Term, Condition]]:
+    """The conditions step (SPEC 11.2) for every action: its sometimes-effects' searches."""
+    if not options.conditions:
+        return {}
+    out = {}
+    for name, run in runs.items():
+        if run.conditions is not None:
+            out[name] = conditions(run.conditions, run.conditions.effects, options.max_tests, options.min_support)
+    return out
+
+
+def condition_notes(found: Mapping[str, Mapping[Term, Condition]], options: LearnOptions) -> list[str]:
+    """One note per sometimes-effect that no condition separates."""
+    notes = []
+    for name in sorted(found):
+        for f, c in sorted(found[name].items(), key=lambda item: feature_text(item[0])):
+            if c.tests is None:
+                notes.append(
+                    f"{name}: {feature_text(f)} had an effect in {c.positives} of {c.positives + c.negatives} "
+                    f"used occurrences and no conjunction of at most {options.max_tests} tests separates them; "
+                    "it is refined as without --conditions"
+                )
+    return notes
+
+
+def action_theory(
+    name: str,
+    run: ActionFold,
+    bk: BackgroundKnowledge,
+    options: LearnOptions,
+    found: Mapping[Term, Condition] | None = None,
+    absent=None,
+) -> ActionTheory:
+    found = found or {}
+    when = tuple((f, tuple(t.term for t in c.tests)) for f, c in found.items() if c.tests is not None)
+    facts = final_facts(run, settings(options), [f for f, _ in when])
     relations = candidates_of(facts.survivors, bk, run.params, options.tol)
+    requires: tuple = ()
+    if options.conditions and run.conditions is not None and absent is not None:
+        requires = tuple(t.term for t in requirements(run.conditions, absent))
     return ActionTheory(
         name=name,
         params=run.params,
@@ -300,6 +368,8 @@ def action_theory(name: str, run: ActionFold, bk: BackgroundKnowledge, options: 
         adds=facts.adds,
         deletes=facts.deletes,
         support=facts.support,
+        when=when,
+        requires=requires,
     )
 
 
@@ -332,7 +402,8 @@ def _stream_once(files, bk, options, progress, watch):
 
     totals = change_totals(items(), FeatureCache(watch.keys), options.tol) if fold.needs_totals else None
     prover = make_prover(bk, options)
-    runs = fold_items(items(), FeatureCache(watch.keys), prover, fold, totals, None, _advance(progress))
+    cond = make_condition_prover(bk, prover, options)
+    runs = fold_items(items(), FeatureCache(watch.keys), prover, fold, totals, None, _advance(progress), conditions=cond)
     return runs, list(prover.engine.warnings), tuple(sorted(watch.inferred))
 
 
@@ -361,6 +432,8 @@ def learn(
     """
     files = tuple(files)
     bk = load_bk(list(bk_files), use_std=use_std)
+    if options.conditions:
+        condition_relations(bk)  # an undeclared head type is bad input: say so before reading the logs
     notes = list(bk.notes)
     streamed = None
     if jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
@@ -384,7 +457,10 @@ def learn(
         else:
             runs, prover = learn_log(log, bk, options, progress)
             warnings = list(prover.engine.warnings)
-    actions = tuple(action_theory(name, runs[name], bk, options) for name in sorted(runs))
+    found = conditions_of(runs, options)
+    absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
+    actions = tuple(action_theory(name, runs[name], bk, options, found.get(name), absent) for name in sorted(runs))
+    notes += condition_notes(found, options)
     theory = Theory(
         actions=actions,
         inputs=tuple(sorted(files)),
@@ -393,6 +469,8 @@ def learn(
         atol=options.atol,
         rtol=options.rtol,
         min_support=options.min_support,
+        max_steps=options.max_steps,
+        max_tests=options.max_tests if options.conditions else None,
     )
     summary = tuple(
         ActionSummary(
@@ -406,4 +484,4 @@ def learn(
         )
         for a in actions
     )
-    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options))
+    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options, found))

@@ -71,6 +71,7 @@ import itertools
 import math
 import operator
 from array import array
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -78,7 +79,7 @@ from ..errors import BKError
 from ..knowledge.bk import BackgroundKnowledge, Relation
 from ..knowledge.engine import Context, Engine
 from ..knowledge.types import TypeSystem, Value
-from ..syntax.printer import condition_text
+from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, is_typed
 
 ABSENT = -1
@@ -101,7 +102,7 @@ class AtomicTest:
 
     @classmethod
     def of(cls, term: Term) -> "AtomicTest":
-        return cls(term, condition_text(term))
+        return cls(term, term_to_text(term, 999))  # as theories print tests
 
 
 # ---------------------------------------------------------------------------
@@ -181,6 +182,8 @@ class ConditionLog:
     index: dict[Term, dict[Value, int]] = field(default_factory=dict)
     effects: dict[Term, list[int]] = field(default_factory=dict)  # feature -> occurrences with an effect
     proved: dict[tuple[tuple[str, int], Term], bytearray] = field(default_factory=dict)
+    present: Counter = field(default_factory=Counter)  # feature -> states (pre and post) that hold it
+    states: int = 0  # states counted in ``present``
 
     def _intern(self, subject: Term, value: Value) -> int:
         index = self.index.get(subject)
@@ -204,10 +207,14 @@ def record(
     pre: Mapping[Term, Value],
     params: Sequence[Value],
     had_effect: Iterable[Term],
+    post: Mapping[Term, Value],
     prover: ConditionProver | None,
 ) -> None:
     """Append one used occurrence to ``log`` (SPEC 11.1's truth values)."""
     i = log.n
+    log.present.update(pre.keys())
+    log.present.update(post.keys())
+    log.states += 2
     seen = subjects_of(pre, params)
     touched = set()
     for subject, value in seen:
@@ -242,6 +249,8 @@ def merge(first: ConditionLog, second: ConditionLog) -> ConditionLog:
     """``second``'s occurrences after ``first``'s, as one pass would record them."""
     out = ConditionLog()
     out.n = first.n + second.n
+    out.present = first.present + second.present
+    out.states = first.states + second.states
     for part, offset in ((first, 0), (second, first.n)):
         for subject in part.columns:
             if subject not in out.columns:
@@ -451,12 +460,22 @@ def conditions(
     return out
 
 
+def sometimes_absent(logs: Iterable[ConditionLog]) -> Callable[[Term], bool]:
+    """Was a feature missing from some pre- or post-state the learner used (any action)?"""
+    logs = list(logs)
+    states = sum(log.states for log in logs)
+    present: Counter = Counter()
+    for log in logs:
+        present.update(log.present)
+    return lambda feature: present[feature] < states
+
+
 def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) -> tuple[AtomicTest, ...]:
     """SPEC 11.3: the tests that held in the pre-state of every used occurrence.
 
     Only ``F = V`` (a discrete subject with a single value throughout),
     ``present(F)`` (a feature that ``sometimes_absent`` says was missing from
-    some snapshot) and proved condition relations ``R(F)``.
+    some snapshot the learner used: a pre- or post-state of any action) and proved condition relations ``R(F)``.
     """
     if log.n == 0:
         return ()

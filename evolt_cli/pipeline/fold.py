@@ -11,6 +11,14 @@ together.  For each item of the paired log (SPEC 2.5) in (episode, time) order:
     new hypotheses where one could still survive: hypotheses(Tr)    # step 3
     pool, counts  <- refinement rules                  # step 4
 
+With ``--conditions`` (SPEC 11) each used occurrence is also recorded for the
+conditions step (:mod:`~evolt_cli.pipeline.conditions`): its pre-state, its
+parameters and the features that had an effect.  And hypotheses are then
+counted over the occurrences in which their feature changed even under
+``intersect``, because a sometimes-effect whose condition is found is refined
+over its positive occurrences only; :func:`final_facts` applies
+``intersect``'s verdict to the features that end up without a condition.
+
 An *observer* (``explain``) receives one :class:`Step` per item -- what was
 proved, kept and eliminated -- so it tells the story of this very fold rather
 than of a copy of it.  :func:`final_facts` turns an action's state into the
@@ -28,6 +36,7 @@ from ..knowledge.engine import Context
 from ..knowledge.tolerance import Tolerance
 from ..logs.read import Snapshot
 from ..syntax.terms import Term
+from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
 from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
 from .occurrences import Occurrence, Skipped
@@ -45,6 +54,12 @@ class FoldSettings:
     mode: str = "intersect"
     min_support: float = 1.0
     tol: Tolerance = field(default_factory=Tolerance)
+    conditions: bool = False  # --conditions: record for SPEC 11, count over changes
+
+    @property
+    def counting(self) -> str:
+        """Which occurrences count for a feature's hypotheses while folding."""
+        return "changed" if self.conditions else self.mode
 
     @property
     def needs_totals(self) -> bool:
@@ -61,6 +76,7 @@ class ActionFold:
     seen: int = 0
     skipped: Counter = field(default_factory=Counter)  # reason -> count
     state: Evolving = field(default_factory=Evolving)
+    conditions: ConditionLog | None = None  # --conditions: what the conditions step needs
 
 
 @dataclass(frozen=True)
@@ -88,9 +104,10 @@ def fold_occurrence(
     prover: Prover,
     settings: FoldSettings,
     totals: Totals | None = None,
+    conditions: ConditionProver | None = None,
 ) -> Step:
     """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place."""
-    tol, mode = settings.tol, settings.mode
+    tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
     act = occ.action
     pre, post = features(occ.pre), features(occ.post)
@@ -99,6 +116,10 @@ def fold_occurrence(
     ctx = Context(pre, post, act.params)
     state = run.state
     count_effects(state, eff, frozenset(pre))
+    if settings.conditions:
+        if run.conditions is None:
+            run.conditions = ConditionLog()
+        record(run.conditions, pre, act.params, eff.changed | eff.appeared | eff.disappeared, post, conditions)
     prover.occurrence = (act.episode, act.time)
     by_slot = {(t.feature, t.param): t for t in trans}
 
@@ -141,6 +162,7 @@ def fold_items(
     observer: Observer | None = None,
     progress: Callable[[int], None] | None = None,
     runs: dict[str, ActionFold] | None = None,
+    conditions: ConditionProver | None = None,
 ) -> dict[str, ActionFold]:
     """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
 
@@ -160,7 +182,7 @@ def fold_items(
             run.skipped[item.reason] += 1
             step = Step(item)
         else:
-            step = fold_occurrence(run, item, features, prover, settings, totals)
+            step = fold_occurrence(run, item, features, prover, settings, totals, conditions)
         if observer is not None:
             observer(act.name, step)
         if progress is not None and i % 256 == 0:
@@ -191,8 +213,12 @@ class ActionFacts:
     support: tuple[tuple[Term, int, int], ...]  # feature, changed, used (``--refine changed``)
 
 
-def final_facts(run: ActionFold, settings: FoldSettings) -> ActionFacts:
-    """SPEC 6.4 and 7: what an action's folded state says, fact by fact."""
+def final_facts(run: ActionFold, settings: FoldSettings, conditioned: Iterable[Term] = ()) -> ActionFacts:
+    """SPEC 6.4 and 7: what an action's folded state says, fact by fact.
+
+    ``conditioned``: the sometimes-effects for which the conditions step found
+    a condition (their candidates were refined over their positives).
+    """
     state = run.state
     used = state.used
     ever = set(state.changed) | set(state.appeared) | set(state.disappeared)
@@ -207,5 +233,10 @@ def final_facts(run: ActionFold, settings: FoldSettings) -> ActionFacts:
         deletes = tuple(f for f, n in state.disappeared.items() if n > 0)
         total = state.changed + state.appeared + state.disappeared
         support = tuple((f, n, used) for f, n in total.items() if n > 0)
-    survivors = final_hypotheses(state, settings.mode, settings.min_support)
+    survivors = final_hypotheses(state, settings.counting, settings.min_support)
+    if settings.conditions and settings.mode == "intersect":
+        # intersect's verdict for the features without a condition: only what
+        # changed in every used occurrence keeps candidates (SPEC 11.2)
+        keep = set(conditioned) | {f for f, n in state.changed.items() if n == used}
+        survivors = frozenset(h for h in survivors if h.feature in keep)
     return ActionFacts(survivors, changes, preserves, adds, deletes, support)
