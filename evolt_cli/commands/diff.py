@@ -20,7 +20,8 @@ The comparison, per action name:
   added and removed; candidates whose constants changed; features added to or
   removed from ``action_preserves``/``changes``/``adds``/``deletes`` (set
   differences); changed ``effect_support/4`` counts, or support that appears or
-  vanishes.
+  vanishes; with conditions, the tests added to or removed from each
+  ``action_when/3`` (per feature) and from ``action_requires/2``, by their text.
 
 A candidate's identity is its head text plus the names of its constants, so
 ``where(travel_x(...), ['C' = 2])`` and ``where(travel_x(...), ['C' = 3])`` are
@@ -92,6 +93,8 @@ end; every key is always present)::
           "changes":   {"added": [], "removed": []},
           "adds":      {"added": [], "removed": []},
           "deletes":   {"added": [], "removed": []},
+          "requires":  {"added": ["<test>"], "removed": []},   # action_requires
+          "when": [{"feature": "r_pos", "added": ["<test>"], "removed": []}],  # action_when
           "support": [                       # effect_support/4 that differ
             {"feature": "r_pos",
              "old": null | {"changed": 3, "used": 4},
@@ -113,7 +116,7 @@ from typing import Iterable, Sequence
 
 from ..syntax.printer import format_number, term_to_text
 from ..syntax.terms import Term
-from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
+from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file, test_text
 from ..knowledge.tolerance import Tolerance
 
 
@@ -198,6 +201,8 @@ class ActionDiff:
     adds: SetDiff = SetDiff()
     deletes: SetDiff = SetDiff()
     support: tuple[SupportChange, ...] = ()
+    requires: SetDiff = SetDiff()  # tests of action_requires/2
+    when: tuple[FeatureDiff, ...] = ()  # per feature: tests of action_when/3 added, removed
 
     @property
     def equal(self) -> bool:
@@ -208,10 +213,12 @@ class ActionDiff:
             and not self.relations
             and all(s.equal for s in self.feature_lists().values())
             and not self.support
+            and not self.when
         )
 
     def feature_lists(self) -> dict[str, SetDiff]:
-        return {"preserves": self.preserves, "changes": self.changes, "adds": self.adds, "deletes": self.deletes}
+        return {"preserves": self.preserves, "changes": self.changes, "adds": self.adds, "deletes": self.deletes,
+                "requires": self.requires}
 
 
 @dataclass(frozen=True, slots=True)
@@ -354,11 +361,30 @@ def diff_actions(
         adds=_set_diff(old.adds, new.adds),
         deletes=_set_diff(old.deletes, new.deletes),
         support=_support(old, new, ignore_counts),
+        requires=_test_diff(old.requires, new.requires),
+        when=_when(old, new),
     )
 
 
+def _test_diff(old: Iterable[Term], new: Iterable[Term]) -> SetDiff:
+    olds, news = set(map(test_text, old)), set(map(test_text, new))
+    return SetDiff(tuple(sorted(news - olds)), tuple(sorted(olds - news)))
+
+
+def _when(old: ActionTheory, new: ActionTheory) -> tuple[FeatureDiff, ...]:
+    """Per feature of ``action_when``: tests added and removed (a new or gone fact: all of them)."""
+    olds = {feature_text(f): tests for f, tests in old.when}
+    news = {feature_text(f): tests for f, tests in new.when}
+    out = []
+    for feature in sorted(set(olds) | set(news)):
+        d = _test_diff(olds.get(feature, ()), news.get(feature, ()))
+        if not d.equal:
+            out.append(FeatureDiff(feature, d.added, d.removed))
+    return tuple(out)
+
+
 _SETTINGS = (("refine", "refine"), ("min-support", "min_support"), ("atol", "atol"), ("rtol", "rtol"),
-             ("max-steps", "max_steps"))
+             ("max-steps", "max_steps"), ("max-tests", "max_tests"))
 
 
 def settings_changes(old: Theory, new: Theory) -> tuple[SettingChange, ...]:
@@ -452,6 +478,7 @@ def _action_json(d: ActionDiff) -> dict:
     }
     for key, sd in d.feature_lists().items():
         out[key] = {"added": list(sd.added), "removed": list(sd.removed)}
+    out["when"] = [{"feature": w.feature, "added": list(w.added), "removed": list(w.removed)} for w in d.when]
     return out
 
 
@@ -529,6 +556,8 @@ def _action_lines(d: ActionDiff) -> list[Line]:
     lines += _observed_line(d)
     for label, sd in d.feature_lists().items():
         lines += _set_line(label, sd)
+    for w in d.when:
+        lines += _set_line(f"when {w.feature}", SetDiff(w.added, w.removed))
     for s in d.support:
         text = f"  effect_support {s.feature}: {_support_text(s.old)} -> {_support_text(s.new)} (changed/used)"
         lines.append(((text, CHANGED),))
