@@ -348,7 +348,8 @@ def test_json_schema(full):
     assert (doc["format"], doc["version"], doc["equal"]) == ("evolt-diff", 1, False)
     for act in doc["actions"]:
         assert set(act) == {
-            "name", "params", "used", "seen", "relations", "preserves", "changes", "adds", "deletes", "support"
+            "name", "params", "used", "seen", "relations", "preserves", "changes", "adds", "deletes", "support",
+            "requires", "when",
         }
         for rel in act["relations"]:
             assert set(rel) == {"feature", "added", "removed", "changed"}
