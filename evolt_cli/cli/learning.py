@@ -23,7 +23,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import ErrorList, EvoltError, UsageError, flatten
-from .options import POSITIVE, Jobs, bk_options, handles_errors, learn_options
+from .options import Jobs, bk_options, condition_options, handles_errors, learn_options
 from .output import (
     EXIT_BAD,
     check_output,
@@ -91,11 +91,7 @@ def _fail_on_warnings(count: int) -> None:
 @click.option("-o", "--output", metavar="FILE",
               help="Write the theory here (atomically; '-' is stdout; a device is written in place).")
 @learn_options
-@click.option("--conditions", is_flag=True, default=None,
-              help="Also learn when each sometimes-effect happens (action_when) and what held every time an "
-                   "action was taken (action_requires).")
-@click.option("--max-tests", type=POSITIVE, default=None, metavar="N",
-              help="With --conditions: tests per condition at most.  [default: 2]")
+@condition_options
 @click.option("--like", metavar="THEORY", type=click.Path(dir_okay=False),
               help="Use the options recorded in THEORY's header (refine, min-support, atol, rtol, max-steps, "
                    "conditions); options given explicitly win.")

@@ -170,3 +170,13 @@ def learn_options(func: Callable) -> Callable:
         help="intersect: keep what every occurrence proves; changed: per feature, only where it changed.  "
              "[default: intersect]",
     )(func)
+
+
+def condition_options(func: Callable) -> Callable:
+    """``--conditions --max-tests``, default None (so --like can fill them)."""
+    func = click.option("--max-tests", type=POSITIVE, default=None, metavar="N",
+                        help="With --conditions: tests per condition at most (implies --conditions).  "
+                             "[default: 2]")(func)
+    return click.option("--conditions", is_flag=True, default=None,
+                        help="Also learn when each sometimes-effect happens (action_when) and what held every "
+                             "time an action was taken (action_requires).")(func)

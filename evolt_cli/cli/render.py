@@ -84,6 +84,17 @@ def explanation_lines(story: Explanation) -> list[Text]:
         out += [_line(("  survives", "bold green"), (f"  {text}", None)) for text in story.surviving]
     else:
         out.append(_line(("  no candidate survives", None)))
+    for c in story.conditions:
+        out.append(_line((f"-- when does {c.feature} have an effect?", "cyan"),
+                         (f"  {c.positives} positive, {c.negatives} negative occurrences", None)))
+        rows = [("test", "true in positives", "true in negatives")]
+        rows += [(t.test, f"{t.in_positives}/{c.positives}", f"{t.in_negatives}/{c.negatives}") for t in c.tried]
+        out += [_line((row, None)) for row in columns(rows)]
+        if c.chosen is None:
+            out.append(_line(("  no condition", "yellow"), (f"  {c.why}", None)))
+        else:
+            out.append(_line(("  condition", "bold green"), (f"  [{', '.join(c.chosen)}]", None),
+                             (f"  ({c.why})", "dim")))
     return out
 
 

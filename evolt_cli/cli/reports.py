@@ -17,7 +17,7 @@ import sys
 import click
 
 from ..errors import EvoltError
-from .options import bk_options, handles_errors, learn_options, tolerance_options
+from .options import bk_options, condition_options, handles_errors, learn_options, tolerance_options
 from .output import EXIT_DIFFERENT, EXIT_OK, read_inputs, stdout_console, write_output
 
 DEFAULT_LIMIT = 20
@@ -63,27 +63,32 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
 @click.argument("files", nargs=-1, required=True)
 @bk_options
 @learn_options
+@condition_options
 @click.option("--limit", type=click.IntRange(min=0), default=DEFAULT_LIMIT, show_default=True, metavar="N",
               help="Show the first N occurrences (0: all); the summary says how many were left out.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @handles_errors
-def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, limit, fmt) -> None:
+def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, limit,
+            fmt) -> None:
     """Show, occurrence by occurrence, how ACTION's theory came about.
 
     For each occurrence: the features that changed, the candidates proved
     (with constants), and for every candidate eliminated, where and why.
+    With --conditions, every test tried for each sometimes-effect, and the
+    condition chosen.
 
     \b
     Example:
       evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --limit 3
       evolt explain turn_left data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
+      evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --conditions --limit 1
     """
     from ..commands.explain import explain_action, explanation_to_json
     from .learning import located, resolve_options
     from .render import render_explanation
 
     options = resolve_options(None, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                              max_steps=max_steps)
+                              max_steps=max_steps, conditions=conditions, max_tests=max_tests)
     inputs = read_inputs(list(files))
     try:
         result = explain_action(action, inputs.files, bk_files, use_std=not no_std, options=options,

@@ -15,6 +15,11 @@ with the reason:
   values than the ones solved earlier;
 * ``not proved``: the relation does not hold on this transition.
 
+With ``--conditions`` the story ends with the conditions step (SPEC 11.2)
+for each sometimes-effect of the action: every test tried, true in how many
+positive and negative occurrences, and the conjunction chosen -- or that none
+of at most ``--max-tests`` tests separates them.
+
 The story only observes: what it tells is what ``evolt learn`` did.
 """
 
@@ -25,7 +30,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Sequence
 
 from ..errors import UsageError
-from .learn import LearnOptions, candidates_of, make_prover, prepare, settings
+from .learn import LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, prepare, settings
 from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
@@ -53,6 +58,30 @@ class OccurrenceStory:
     eliminated: tuple[Elimination, ...] = ()
 
 
+@dataclass(frozen=True)
+class TestCount:
+    """One test of the conditions step: true in how many positives and negatives."""
+
+    __test__ = False  # not a pytest test class
+    test: str
+    in_positives: int
+    in_negatives: int
+
+
+@dataclass(frozen=True)
+class ConditionStory:
+    """The conditions step for one sometimes-effect (SPEC 11.2)."""
+
+    feature: str
+    positives: int
+    negatives: int
+    may_misclassify: int
+    chosen: tuple[str, ...] | None  # None: no condition separates them
+    misclassified: int
+    why: str
+    tried: tuple[TestCount, ...]
+
+
 @dataclass
 class Explanation:
     action: str
@@ -65,6 +94,7 @@ class Explanation:
     occurrences: list[OccurrenceStory] = field(default_factory=list)
     surviving: tuple[str, ...] = ()
     eliminated_total: int = 0
+    conditions: tuple[ConditionStory, ...] = ()
 
 
 def _value_text(value) -> str:
@@ -140,10 +170,37 @@ def explain_action(
         return (item for item in pair_actions(log) if item.action.name == action)
 
     totals = change_totals(items(), log.features, tol) if fold.needs_totals else None
-    runs = fold_items(items(), log.features, prover, fold, totals, observe)
+    cond = make_condition_prover(bk, prover, options)
+    runs = fold_items(items(), log.features, prover, fold, totals, observe, conditions=cond)
+    found = conditions_of({action: runs[action]}, options).get(action, {})
+    conditioned = [f for f, c in found.items() if c.tests is not None]
     story.params = params
-    story.surviving = tuple(sorted({show(h) for h in final_facts(runs[action], fold).survivors}))
+    story.surviving = tuple(sorted({show(h) for h in final_facts(runs[action], fold, conditioned).survivors}))
+    story.conditions = tuple(
+        _condition_story(c, options.max_tests) for c in sorted(found.values(), key=lambda c: feature_text(c.feature))
+    )
     return story
+
+
+def _condition_story(c, max_tests: int) -> ConditionStory:
+    if c.tests is None:
+        why = f"no conjunction of at most {max_tests} tests separates them"
+    else:
+        k = len(c.tests)
+        smaller = "no single test does" if k == 2 else f"no conjunction of {k - 1} tests does" if k > 1 else ""
+        why = f"{k} test{'s' if k != 1 else ''} separate{'' if k != 1 else 's'} them" + (f"; {smaller}" if smaller else "")
+        if c.misclassified:
+            why += f" (misclassifying {c.misclassified} of the {c.budget} allowed)"
+    return ConditionStory(
+        feature_text(c.feature),
+        c.positives,
+        c.negatives,
+        c.budget,
+        None if c.tests is None else tuple(t.text for t in c.tests),
+        c.misclassified,
+        why,
+        tuple(TestCount(t.text, t.in_positives, t.in_negatives) for t in c.tried),
+    )
 
 
 def _transition_text(t) -> str:
