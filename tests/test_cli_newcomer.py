@@ -328,10 +328,10 @@ def test_learn_like_reuses_the_recorded_options_explicit_ones_win(tmp_path):
     again = tmp_path / "again.pl"
     assert run("learn", *ROBOT, "--like", str(first), "-o", str(again), "-q").exit_code == 0
     header = again.read_text().splitlines()[2]
-    assert header == "% refine: changed; atol: 1e-06; rtol: 1e-09; min-support: 0.5"
+    assert header == "% refine: changed; atol: 1e-06; rtol: 1e-09; min-support: 0.5; max-steps: 100000"
     other = tmp_path / "other.pl"
     assert run("learn", *ROBOT, "--like", str(first), "--refine", "intersect", "-o", str(other), "-q").exit_code == 0
-    assert other.read_text().splitlines()[2] == "% refine: intersect; atol: 1e-06; rtol: 1e-09"
+    assert other.read_text().splitlines()[2] == "% refine: intersect; atol: 1e-06; rtol: 1e-09; max-steps: 100000"
 
 
 def test_header_paths_are_relative_to_the_working_directory(monkeypatch):
