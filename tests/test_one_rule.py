@@ -165,5 +165,5 @@ def test_9_min_support_drops_hopeless_hypotheses_and_keeps_the_result(tmp_path, 
     calls.clear()
     monkeypatch.setattr(learn_module, "change_totals", lambda *a: None)  # the plain fold: nothing dropped early
     plain = to_prolog(learn([str(path)], options=options).theory)
-    assert pruned == plain and "increased(X:num, Y:num)" in plain
+    assert pruned == plain and "increased(_X:num, _Y:num)" in plain
     assert with_totals * 4 < len(calls)  # (1-P)^2 / 2 of the plain pool's work, roughly

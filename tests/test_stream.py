@@ -173,7 +173,7 @@ def test_min_support_streams_with_a_counting_pass(tmp_path, monkeypatch):
     assert passes == [1, 1]
     assert not any("not streaming" in n for n in streamed.notes)
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
-    assert "increased(X:num, Y:num)" in to_prolog(memory.theory)
+    assert "increased(_X:num, _Y:num)" in to_prolog(memory.theory)
 
 
 # -- episode markers anywhere (issue 11) -----------------------------------
