@@ -16,7 +16,6 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
-from evolt_cli.knowledge.compile import compile_relation
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, mklist
@@ -66,6 +65,9 @@ plus_one(A, B) :- B is A + 1.
 unbound_out(X:num, Y:num) :- leave(Z), Y =:= X + Z.
 leave(_).
 typo(X:num, Y:num) :- Y =:= X + foo.
+typo_var(X:num, Y:num) :- Z = foo, Y =:= X + Z.
+solve_in_helper(X:num, Y:num) :- add_k(X, Y, K).
+add_k(A, B, K) :- B =:= A + K.
 unknown_helper(X:num, Y:num) :- nosuch(X, Y).
 spin_helper(X:num, Y:num) :- spin(X, Y).
 spin(A, B) :- spin(B, A).
@@ -162,44 +164,52 @@ def test_step_limit_matches_the_interpreter(data, max_steps):
     _differential(data.draw(st.sampled_from([EXTRA, ROBOT, STD])), data, max_steps=max_steps)
 
 
-def _compiled(bk, key):
-    engine = Engine(bk)
-    relation = bk.candidates[key]
-    return engine, relation, compile_relation(engine, engine._relation_clauses(relation))
+def _reasons(bk, key):
+    return Engine(bk).compile_report()[f"{key[0]}/{key[1]}"]
 
 
 COMPILED = [
     "via_norm", "head_fact", "two", "bound", "unify_list", "ratio", "with_pre", "with_post", "with_param",
-    "same_obj", "diff_obj", "heading", "out_arg", "ordering", "sq", "flo", "twice_solved",
+    "same_obj", "diff_obj", "heading", "out_arg", "ordering", "sq", "flo", "twice_solved", "two_unknowns",
+    "nonlinear", "inverse", "unbound_out", "typo_var", "unknown_helper", "solve_in_helper",
 ]  # fmt: skip
-FALLS_BACK = ["sign_step", "either", "not_same", "in_list", "unknown_helper", "spin_helper", "typo"]
+FALLS_BACK = {
+    "sign_step": "the control construct ;/2",
+    "either": "the control construct ;/2",
+    "not_same": "the control construct \\+/1",
+    "in_list": "the built-in member/2",
+    "spin_helper": "the recursive helper spin/2",
+    "typo": "an arithmetic expression that is not evaluable",
+}
 
 
 @pytest.mark.parametrize("name", COMPILED)
 def test_simple_clauses_compile(name):
-    _, _, fast = _compiled(EXTRA, (name, 2))
-    assert fast and all(f is not None for f in fast)
+    assert all(reason is None for reason in _reasons(EXTRA, (name, 2)))
 
 
-@pytest.mark.parametrize("name", FALLS_BACK)
-def test_other_clauses_stay_with_the_interpreter(name):
-    _, _, fast = _compiled(EXTRA, (name, 2))
-    assert fast == (None,)
+@pytest.mark.parametrize("name", sorted(FALLS_BACK))
+def test_other_clauses_stay_with_the_interpreter_for_a_named_reason(name):
+    assert _reasons(EXTRA, (name, 2)) == (FALLS_BACK[name],)
 
 
 def test_std_compiles_all_but_the_angle_relations_with_if_then_else():
-    engine = Engine(STD)
-    left = {
-        key
-        for key, relation in STD.candidates.items()
-        if None in compile_relation(engine, engine._relation_clauses(relation))
-    }
-    assert left == {("rotated_by", 3), ("rotated_by_neg", 3)}
+    report = Engine(STD).compile_report()
+    left = {name for name, reasons in report.items() if any(reasons)}
+    assert left == {"rotated_by/3", "rotated_by_neg/3"}
+    assert report["rotated_by/3"] == ("the control construct ;/2",)
+
+
+def test_the_report_says_when_compilation_is_off():
+    assert set(Engine(STD, compile=False).compile_report()["add_to/3"]) == {"compilation is off"}
 
 
 def _run(bk, key, args, ctx=Context(), constants=None):
-    engine, relation, fast = _compiled(bk, key)
-    return fast[0].run(engine, args, ctx, [engine.max_steps], constants or {})
+    engine = Engine(bk)
+    relation = bk.candidates[key]
+    code, fast = engine._relation(relation)
+    assert not isinstance(fast[0], str)
+    return fast[0].run(engine, tuple(v.term for v in args), ctx, [engine.max_steps], constants or {})
 
 
 def num(x):
@@ -222,16 +232,28 @@ def test_the_compiled_form_answers_without_the_interpreter():
     assert _run(STD, ("scaled_add", 3), (num(1), num(0), num(1))) == [()]  # zero coefficient holds
     assert _run(STD, ("scaled_add", 3), (num(1), num(0), num(2))) == []
     assert _run(EXTRA, ("via_norm", 2), (Value(Num(350), "angle"), Value(Num(10), "angle"))) == [(("C", 20),)]
+    assert _run(EXTRA, ("unbound_out", 2), (num(0), num(2))) == [(("Z", 2),)]  # a constant through a helper
+    assert _run(EXTRA, ("solve_in_helper", 2), (num(1), num(4))) == [(("K", 3),)]
 
 
-def test_doubt_hands_the_clause_to_the_interpreter():
-    assert _run(EXTRA, ("two_unknowns", 2), (num(1), num(2))) is None  # an instantiation error
-    assert _run(EXTRA, ("nonlinear", 2), (num(1), num(2))) is None
-    assert _run(EXTRA, ("ratio", 2), (num(0), num(1))) is None  # division by the unknown: not linear
-    assert _run(EXTRA, ("inverse", 2), (num(0), num(2))) is None  # division by zero
-    assert _run(EXTRA, ("unbound_out", 2), (num(0), num(2))) is None
-    outcome = Engine(EXTRA).prove(EXTRA.candidates[("two_unknowns", 2)], (num(1), num(2)), Context())
-    assert outcome.error is not None and "instantiation" in str(outcome.error)
+@pytest.mark.parametrize(
+    "name, args, words",
+    [
+        ("two_unknowns", (1, 2), "instantiation error in two_unknowns/2: arguments are not sufficiently instantiated"),
+        ("nonlinear", (1, 2), "instantiation error in nonlinear/2"),
+        ("ratio", (0, 1), "C is unbound and the expression is not linear in it"),
+        ("inverse", (0, 2), "evaluation error in inverse/2: division by zero in `2 =:= 1 / 0`"),
+        ("typo_var", (0, 2), "type error in typo_var/2: evaluable expected, found foo"),
+        ("unknown_helper", (0, 2), "existence error in unknown_helper/2: unknown procedure nosuch/2"),
+    ],
+)
+def test_errors_are_reported_by_the_compiled_form_in_the_interpreters_words(name, args, words):
+    relation = EXTRA.candidates[(name, 2)]
+    values = tuple(num(a) for a in args)
+    fast = Engine(EXTRA).prove(relation, values, Context())
+    plain = Engine(EXTRA, compile=False).prove(relation, values, Context())
+    assert fast.error is not None and words in str(fast.error)
+    _same(plain, fast)
 
 
 def test_the_step_limit_counts_as_the_interpreter_does():

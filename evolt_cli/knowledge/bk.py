@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from .engine import BUILTIN_PREDICATES
+from .builtins import BUILTIN_PREDICATES
 from ..resources import resource_path
 from ..errors import BKError, ErrorList, EvoltError, Related
 from ..syntax.parser import parse_text_collect, read_source
