@@ -58,6 +58,7 @@ from .closures import (
     head_bind,
     head_constant,
     head_match,
+    head_matcher,
     identical_goal,
     is_goal,
     match,
@@ -227,13 +228,13 @@ def _subpatterns(patterns: tuple[Any, ...]) -> list[Any]:
 class CompiledClause:
     """A candidate clause compiled to closures; :meth:`run` proves it."""
 
-    __slots__ = ("head", "goals", "size", "top", "names", "slot_of", "terms_eq")
+    __slots__ = ("head", "goals", "size", "free", "names", "slot_of", "terms_eq")
 
     def __init__(self, c: ClauseCode, goals: tuple[Any, ...], names: tuple[str, ...], terms_eq: Callable) -> None:
-        self.head = c.head_args
+        self.head = head_matcher(c.head_args, terms_eq)
         self.goals = goals
         self.size = len(names)
-        self.top = len(c.names)
+        self.free = frozenset(range(len(c.names))) - frozenset(slot_occurrences(c.head_args))
         self.names = names
         self.slot_of = c.slot_of
         self.terms_eq = terms_eq
@@ -250,12 +251,9 @@ class CompiledClause:
         env: Env = [None] * self.size
         st = State(engine, ctx, budget, self.names, env)
         found: list[tuple[tuple[str, int | float], ...]] = []
+        if not self.head(terms, env, st):
+            return found
         terms_eq = self.terms_eq
-        for p, t in zip(self.head, terms):
-            if type(p) is Slot and env[p.index] is None:
-                env[p.index] = t
-            elif not match(p, t, st, terms_eq, left=True, head=True):
-                return found
         fixed: list[tuple[str, int | float]] = []
         for name, value in constants.items():
             i = self.slot_of.get(name)
@@ -266,7 +264,8 @@ class CompiledClause:
                 fixed.append((name, value))
             elif not terms_eq(env[i], Num(value)):
                 return found
-        st.eligible = frozenset(i for i in range(self.top) if env[i] is None)
+        # the head binds every head variable (the values are ground): the rest are eligible constants
+        st.eligible = frozenset(i for i in self.free if env[i] is None) if fixed else self.free
         st.trail.clear()
         names = self.names
 
