@@ -20,7 +20,13 @@ parsed and its clauses are sorted into three piles:
 
 Errors do not stop the loading: every file is read to the end and all the
 errors found are raised together (an :class:`~evolt_cli.errors.ErrorList`),
-as ``evolt check`` promises.
+as ``evolt check`` promises.  Only *causes* are reported: when a file has a
+syntax error, the clause it spoils is lost, and an "unknown type" found in a
+later head may only be its consequence (the lost clause declared the type),
+so unknown types are not reported until the syntax errors are fixed.
+
+A file of nothing but logged facts (``state_spec/2``, ``action/3``) given as
+background knowledge is a mix-up of the command line, and said so.
 
 >>> from evolt_cli.syntax.parser import parse_text
 >>> bk = knowledge_from_terms(parse_text('''
@@ -128,14 +134,26 @@ class _Loader:
         self.files: list[str] = []
         self.notes: list[str] = []
         self.errors: list[EvoltError] = []
+        self.syntax_errors = 0
 
     def add_text(self, text: str, file: str) -> None:
         terms, errors = parse_text_collect(text, file)
         self.errors.extend(errors)
+        self.syntax_errors += len(errors)
         self.add_terms(terms, file)
 
     def add_terms(self, terms: tuple[Term, ...], file: str) -> None:
         self.files.append(file)
+        if terms and all(_is_logged_fact(t) for t in terms):
+            what = "states" if any(t.name == "state_spec" for t in terms) else "actions"  # type: ignore[union-attr]
+            self.errors.append(
+                BKError(
+                    f"this file holds logged {what}, not background knowledge: give it as a log, not after --bk",
+                    terms[0].pos,
+                    hint="evolt learn STATES ACTIONS --bk BK: the logs come first, without --bk",
+                )
+            )
+            return
         for term in terms:
             try:
                 self.add_clause(term, file)
@@ -242,6 +260,8 @@ class _Loader:
                 )
                 return None
             resolved = self.types.resolve(declared.name)
+            if resolved is None and self.syntax_errors:
+                return None  # perhaps declared by the clause a syntax error spoiled: report the cause only
             if resolved is None:
                 self.errors.append(
                     BKError(
@@ -260,6 +280,13 @@ class _Loader:
         if guess:
             return f"did you mean '{guess}'? known types: {known}"
         return f"known types: {known}; declare new ones with type/1 or type/2"
+
+
+_LOGGED = {("state_spec", 2), ("action", 3)}
+
+
+def _is_logged_fact(term: Term) -> bool:
+    return isinstance(term, Struct) and (term.name, len(term.args)) in _LOGGED
 
 
 def _split(term: Term) -> tuple[Term, Term]:
