@@ -21,9 +21,9 @@ parsed and its clauses are sorted into three piles:
 Errors do not stop the loading: every file is read to the end and all the
 errors found are raised together (an :class:`~evolt_cli.errors.ErrorList`),
 as ``evolt check`` promises.  Only *causes* are reported: when a file has a
-syntax error, the clause it spoils is lost, and an "unknown type" found in a
-later head may only be its consequence (the lost clause declared the type),
-so unknown types are not reported until the syntax errors are fixed.
+syntax error, the clause it spoils is lost, and if that clause declared a
+type (its text reads ``type(pos3, ...`` or ``alias(pos3, ...``), an "unknown
+type 'pos3'" found in a later head is only a consequence and is not reported.
 
 A file of nothing but logged facts (``state_spec/2``, ``action/3``) given as
 background knowledge is a mix-up of the command line, and said so.
@@ -44,6 +44,7 @@ background knowledge is a mix-up of the command line, and said so.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -134,12 +135,13 @@ class _Loader:
         self.files: list[str] = []
         self.notes: list[str] = []
         self.errors: list[EvoltError] = []
-        self.syntax_errors = 0
+        self.spoiled: list[str] = []  # the text of every file with a syntax error
 
     def add_text(self, text: str, file: str) -> None:
         terms, errors = parse_text_collect(text, file)
         self.errors.extend(errors)
-        self.syntax_errors += len(errors)
+        if errors:
+            self.spoiled.append(text)
         self.add_terms(terms, file)
 
     def add_terms(self, terms: tuple[Term, ...], file: str) -> None:
@@ -260,8 +262,8 @@ class _Loader:
                 )
                 return None
             resolved = self.types.resolve(declared.name)
-            if resolved is None and self.syntax_errors:
-                return None  # perhaps declared by the clause a syntax error spoiled: report the cause only
+            if resolved is None and self.lost_declaration(declared.name):
+                return None  # declared by a clause a syntax error spoiled: report the cause only
             if resolved is None:
                 self.errors.append(
                     BKError(
@@ -273,6 +275,10 @@ class _Loader:
                 return None
             row.append(resolved)
         return tuple(row)
+
+    def lost_declaration(self, name: str) -> bool:
+        pattern = re.compile(r"\b(?:type|alias)\s*\(\s*" + re.escape(name) + r"\b")
+        return any(pattern.search(text) for text in self.spoiled)
 
     def unknown_hint(self, name: str) -> str:
         guess = self.types.closest(name)

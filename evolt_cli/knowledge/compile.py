@@ -50,16 +50,15 @@ from .clauses import ClauseCode, PStruct, Slot, is_typed_pattern, rename, slot_o
 from .closures import (
     Call,
     Declined,
+    Env,
     Inlined,
     State,
     Test,
+    build,
     arith_eq,
     compile_expr,
-    head_bind,
-    head_constant,
-    head_match,
-    head_matcher,
     identical_goal,
+    is_typed_term,
     is_goal,
     match,
     param_goal,
@@ -219,6 +218,95 @@ def _subpatterns(patterns: tuple[Any, ...]) -> list[Any]:
         if type(p) is PStruct or type(p) is Struct:
             stack.extend(p.args)
     return out
+
+
+def head_bind(i: int, a: Any) -> Callable[[Env, State], bool]:
+    """A helper's head variable, first met, takes the caller's (ground) argument."""
+
+    def bind(env: Env, st: State) -> bool:
+        st.bind(i, build(a, env))
+        return True
+
+    return bind
+
+
+def head_match(h: Any, a: Any, terms_eq: Callable) -> Callable[[Env, State], bool]:
+    """A helper's head pattern meets the caller's ground argument (head order, ``h`` left)."""
+
+    def meet_head(env: Env, st: State) -> bool:
+        return match(h, build(a, env), st, terms_eq, left=True, head=True)
+
+    return meet_head
+
+
+def head_constant(h: Any, i: int, terms_eq: Callable) -> Callable[[Env, State], bool]:
+    """A ground head argument meets a caller's variable: binds it, or compares (``h`` left)."""
+
+    def constant(env: Env, st: State) -> bool:
+        cur = env[i]
+        if cur is None:
+            st.bind(i, h)
+            return True
+        return terms_eq(h, cur)
+
+    return constant
+
+
+def head_matcher(pats: tuple[Any, ...], terms_eq: Callable) -> Callable[[tuple[Any, ...], Env, State], bool]:
+    """:func:`match` of a candidate's head (head mode) unrolled into closures, for a fresh environment.
+
+    Whether a variable is met for the first time is known statically, in the
+    head's left-to-right order.
+    """
+    seen: set[int] = set()
+    parts = tuple(_arg_matcher(p, terms_eq, seen) for p in pats)
+
+    def match_head(terms: tuple[Any, ...], env: Env, st: State) -> bool:
+        for part, t in zip(parts, terms):
+            if not part(t, env, st):
+                return False
+        return True
+
+    return match_head
+
+
+def _arg_matcher(p: Any, terms_eq: Callable, seen: set[int]) -> Callable[[Any, Env, State], bool]:
+    tp = type(p)
+    if tp is Slot:
+        i = p.index
+        if i in seen:
+            return lambda t, env, st: terms_eq(env[i], t)
+        seen.add(i)
+
+        def first(t: Any, env: Env, st: State) -> bool:
+            env[i] = t
+            return True
+
+        return first
+    if is_typed_pattern(p):
+        inner = _arg_matcher(p.args[0], terms_eq, seen)
+        seen.update(slot_occurrences((p,)))
+
+        def typed(t: Any, env: Env, st: State) -> bool:
+            if is_typed_term(t):  # a typed term as data meets the whole pattern
+                return match(p, t, st, terms_eq, left=True, head=True)
+            return inner(t, env, st)
+
+        return typed
+    if tp is PStruct:
+        parts = tuple(_arg_matcher(a, terms_eq, seen) for a in p.args)
+        name, n = p.name, len(p.args)
+
+        def compound(t: Any, env: Env, st: State) -> bool:
+            if type(t) is not Struct or t.name != name or len(t.args) != n:
+                return False
+            for part, a in zip(parts, t.args):
+                if not part(a, env, st):
+                    return False
+            return True
+
+        return compound
+    return lambda t, env, st: terms_eq(p, t)
 
 
 # ---------------------------------------------------------------------------

@@ -29,7 +29,8 @@ the stack when its clause was called, and ``!`` truncates the stack to it.
 If-then-else ``(C -> T ; E)`` pushes a choicepoint for ``E``, runs ``C`` with a
 barrier just above it, and then an internal cut removes both that choicepoint
 and whatever ``C`` left behind before running ``T``.  ``\\+ G`` is
-``(G -> fail ; true)``.
+``(G -> fail ; true)``.  The control constructs themselves are in
+:mod:`evolt_cli.knowledge.control`.
 
 Clauses arrive compiled to slot patterns (:mod:`evolt_cli.knowledge.clauses`).
 Calling a clause unifies the head pattern directly with the call's arguments,
@@ -55,12 +56,11 @@ its own, from which a solution reads its constants.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any, Iterator
 
 from ..syntax.terms import Atom, Num, Struct, Term, Var
 from .arith import FUNCTIONS, NonLinear, apply, evaluate, solve_linear
 from .builtins import (
-    CONTROL_PREDICATES,
     EvalError,
     StepLimit,
     Unbound,
@@ -69,26 +69,10 @@ from .builtins import (
     type_error,
 )
 from .clauses import ClauseCode, Mk, PStruct, Slot, rebuild
+from .control import ALT, CLAUSES, CONTROL, FAIL, GEN, Cut
 from .predicates import BUILTINS, Keep
 
-__all__ = ["FAIL", "Machine"]
-
-FAIL = object()
-"""What a step returns when the current branch fails."""
-
-_ALT, _CLAUSES, _GEN = 0, 1, 2
-_FAIL_GOAL = Atom("fail")
-_TRUE_GOAL = Atom("true")
-
-
-class _Cut:
-    """Internal goal: truncate the choicepoint stack to ``height``."""
-
-    __slots__ = ("height",)
-
-    def __init__(self, height: int) -> None:
-        self.height = height
-
+__all__ = ["Machine"]
 
 def _resolved_node(t: Struct, args: tuple[Term, ...]) -> Term:
     return t if all(a is b for a, b in zip(args, t.args)) else Struct(t.name, args, t.pos)
@@ -288,7 +272,7 @@ class Machine:
             slots: list[Any] = [None] * len(c.names)
             if self.unify_head(c, args, slots):
                 if i < n:
-                    cp = (_CLAUSES, mark, args, clauses, i, rest)
+                    cp = (CLAUSES, mark, args, clauses, i, rest)
                     if pushed:
                         self.choices[h] = cp
                     else:
@@ -320,7 +304,7 @@ class Machine:
             if frames is None:
                 yield None
                 frames = FAIL
-            elif type(frames[0]) is _Cut:
+            elif type(frames[0]) is Cut:
                 del self.choices[frames[0].height :]
                 frames = frames[3]
                 continue
@@ -348,7 +332,7 @@ class Machine:
         else:
             raise type_error("callable", goal)
         key = (name, len(args))
-        control = _CONTROL.get(key)
+        control = CONTROL.get(key)
         if control is not None:
             return control(self, args, cutb, clause, rest)
         builtin = BUILTINS.get(key)
@@ -359,7 +343,7 @@ class Machine:
             return rest
         if result is False:
             return FAIL
-        self.choices.append((_GEN, len(self.trail), result, rest))
+        self.choices.append((GEN, len(self.trail), result, rest))
         return self.next_alternative(self.choices[-1])
 
     def next_alternative(self, cp: tuple[Any, ...]) -> Any:
@@ -368,7 +352,7 @@ class Machine:
             if type(pairs) is Keep:  # bindings every later alternative shares
                 self.unify_pairs(pairs.pairs)
                 mark = len(self.trail)
-                self.choices[-1] = (_GEN, mark, alternatives, rest)
+                self.choices[-1] = (GEN, mark, alternatives, rest)
                 continue
             if self.unify_pairs(pairs):
                 return rest
@@ -384,10 +368,10 @@ class Machine:
             self.undo(cp[1])
             self.step()
             kind = cp[0]
-            if kind == _ALT:
+            if kind == ALT:
                 choices.pop()
                 return cp[2]
-            if kind == _GEN:
+            if kind == GEN:
                 frames = self.next_alternative(cp)
             else:
                 _, mark, args, clauses, i, rest = cp
@@ -449,64 +433,3 @@ class Machine:
             if type(t) is Num:
                 out.append((var.name, t.value))
         return out
-
-
-# ---------------------------------------------------------------------------
-# Control constructs: they rewrite the goal list
-
-
-def _c_conj(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return (args[0], cutb, clause, (args[1], cutb, clause, rest))
-
-
-def _c_true(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return rest
-
-
-def _c_fail(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return FAIL
-
-
-def _c_cut(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    del m.choices[cutb:]
-    return rest
-
-
-def _if_then_else(m: Machine, cond: Term, then: Term, other: Term, cutb: int, clause: Any, rest: Any) -> Any:
-    h = len(m.choices)
-    m.choices.append((_ALT, len(m.trail), (other, cutb, clause, rest)))
-    return (cond, h + 1, clause, (_Cut(h), cutb, clause, (then, cutb, clause, rest)))
-
-
-def _c_disj(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    left = m.deref(args[0])
-    if type(left) is Struct and left.name == "->" and len(left.args) == 2:
-        return _if_then_else(m, left.args[0], left.args[1], args[1], cutb, clause, rest)
-    m.choices.append((_ALT, len(m.trail), (args[1], cutb, clause, rest)))
-    return (left, cutb, clause, rest)
-
-
-def _c_ifthen(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return _if_then_else(m, args[0], args[1], _FAIL_GOAL, cutb, clause, rest)
-
-
-def _c_not(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return _if_then_else(m, args[0], _FAIL_GOAL, _TRUE_GOAL, cutb, clause, rest)
-
-
-def _c_call(m: Machine, args: tuple[Term, ...], cutb: int, clause: Any, rest: Any) -> Any:
-    return (args[0], len(m.choices), clause, rest)
-
-
-_CONTROL: Mapping[tuple[str, int], Callable[..., Any]] = {
-    (",", 2): _c_conj,
-    ("true", 0): _c_true,
-    ("fail", 0): _c_fail,
-    ("false", 0): _c_fail,
-    ("!", 0): _c_cut,
-    (";", 2): _c_disj,
-    ("->", 2): _c_ifthen,
-    ("\\+", 1): _c_not,
-    ("call", 1): _c_call,
-}
-assert frozenset(_CONTROL) == CONTROL_PREDICATES, "the control table and builtins.CONTROL_PREDICATES disagree"
