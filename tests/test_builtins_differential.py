@@ -90,7 +90,7 @@ def goals(draw, helpers: bool = True) -> str:
     if kind == 8:
         return f"param({draw(st.sampled_from(['1', '2', 'N', '0.5']))}, {draw(v)})"
     if kind == 9:
-        return draw(st.sampled_from(["true", "fail"]))
+        return draw(st.sampled_from(["true", "fail", "false", f"call({draw(v)} > 0)", "(true, X >= Y)"]))
     if kind == 10:
         return f"member({draw(v)}, [X, 1, {draw(term)}])"
     if kind == 11:
@@ -103,7 +103,8 @@ def goals(draw, helpers: bool = True) -> str:
     if kind == 14:
         return f"\\+ {draw(goals(helpers=False))}"
     if kind == 15:
-        return draw(st.sampled_from(["var(C)", "nonvar(D)", "number(X)", "integer(Y)", "atom(E)", "is_list([X])"]))
+        return draw(st.sampled_from(["var(C)", "nonvar(D)", "number(X)", "integer(Y)", "float(X)", "atom(E)",
+                                     "atomic(E)", "compound(E)", "is_list([X])", "is_list(E)"]))  # fmt: skip
     return f"h{draw(st.integers(1, 2))}({draw(term)}, {draw(term)})"
 
 
