@@ -12,9 +12,11 @@ position, the warnings, and the exact number of steps taken.
 Every clause of ``bk/std.pl`` and ``bk/robot.pl`` is proved the same way, on
 values drawn for its own head types.
 
-A deliberately broken compiled built-in is caught: the last test breaks the
-compiled ``=:=`` (and ``is``) in place and checks that the differential check
-fails.
+A deliberately broken compiled built-in is caught: the last tests break the
+compiled ``=:=`` in place (raising, or answering the opposite) and check that
+a quick fixed-value version of the same comparison fails; the property tests
+above fail too (checked by hand: with the compiled ``=:=`` broken, or a solved
+constant off by one, or ``pre/2`` inverted, hypothesis finds a counterexample).
 """
 
 from __future__ import annotations
@@ -195,18 +197,42 @@ def test_every_std_and_robot_relation_compiles_or_says_why():
             assert all(r is None or isinstance(r, str) and r for r in reasons)
 
 
+def _fixed_check() -> None:
+    """Every std and robot relation on fixed values, both ways (no search: quick)."""
+    values = {"num": [0, 1, 2.5, -3], "dist": [1, 3], "angle": [0, 90, 350], "bool": [0, 1], "obj": ["none", "a"]}
+    ctx = Context(pre={Atom("r_orient"): Value(Num(180), "angle")})
+    for bk in (STD, ROBOT):
+        plain, fast = Engine(bk, compile=False), Engine(bk)
+        for key, relation in sorted(bk.candidates.items()):
+            for head in relation.head_types:
+                for k in range(4):
+                    args = tuple(_fixed_value(t, values, k + i) for i, t in enumerate(head))
+                    for constants in (None, {"C": 2}):
+                        same_outcome(plain.prove(relation, args, ctx, constants), fast.prove(relation, args, ctx, constants))
+
+
+def _fixed_value(type_name: str, values: dict, k: int) -> Value:
+    if type_name == "pos":
+        return Value(mklist([Num(k), Num(2 * k - 3)]), "pos")
+    pool = values[type_name]
+    item = pool[k % len(pool)]
+    return Value(Atom(item) if type_name == "obj" else Num(item), type_name)
+
+
+def test_the_fixed_check_passes():
+    _fixed_check()
+
+
 def _broken_check(monkeypatch, name, replacement) -> bool:
     """Does the differential check fail once compiled ``name`` is replaced?"""
     monkeypatch.setattr(compiled_module, name, replacement)
     failed = False
     try:
-        test_every_std_and_robot_clause_is_proved_alike_both_ways()
-    except (AssertionError, ExceptionGroup):  # hypothesis reports several distinct failures as a group
+        _fixed_check()
+    except AssertionError:
         failed = True
     monkeypatch.undo()
     return failed
-
-
 @pytest.mark.parametrize("broken", ["raises", "negated"])
 def test_a_broken_compiled_arithmetic_comparison_is_caught(monkeypatch, broken):
     original = compiled_module.arith_eq

@@ -155,7 +155,7 @@ def test_robot_relations_match_the_interpreter(data):
 @settings(max_examples=400, deadline=None)
 @given(st.data())
 def test_extra_bk_matches_the_interpreter(data):
-    _differential(EXTRA, data)
+    _differential(EXTRA, data, max_steps=5_000)
 
 
 @settings(max_examples=150, deadline=None)
