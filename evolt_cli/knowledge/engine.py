@@ -246,14 +246,17 @@ class Engine:
         budget = [self.max_steps]
         found: list[Solution] = []
         fixed = constants or {}
-        terms = tuple(v.term for v in args)
+        terms = tuple([v.term for v in args])
+        types = [v.type for v in args]
+        matches = self.type_matches
         try:
             for index, clause in enumerate(code):
-                if not all(self.type_matches(v.type, d) for v, d in zip(args, relation.head_types[index])):
+                row = relation.head_types[index]
+                if not all([matches(t, d) for t, d in zip(types, row)]):
                     continue
                 compiled = fast[index]
-                if isinstance(compiled, CompiledClause):
-                    solutions: Any = compiled.run(self, terms, ctx, budget, fixed)
+                if type(compiled) is not str:
+                    solutions: Any = compiled.run(self, terms, ctx, budget, fixed)  # type: ignore[union-attr]
                 else:
                     solutions = self._prove_clause(clause, terms, ctx, budget, fixed)
                 for consts in solutions:
