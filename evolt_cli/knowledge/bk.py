@@ -20,7 +20,13 @@ parsed and its clauses are sorted into three piles:
 
 Errors do not stop the loading: every file is read to the end and all the
 errors found are raised together (an :class:`~evolt_cli.errors.ErrorList`),
-as ``evolt check`` promises.
+as ``evolt check`` promises.  Only *causes* are reported: when a file has a
+syntax error, the clause it spoils is lost, and if that clause declared a
+type (its text reads ``type(pos3, ...`` or ``alias(pos3, ...``), an "unknown
+type 'pos3'" found in a later head is only a consequence and is not reported.
+
+A file of nothing but logged facts (``state_spec/2``, ``action/3``) given as
+background knowledge is a mix-up of the command line, and said so.
 
 >>> from evolt_cli.syntax.parser import parse_text
 >>> bk = knowledge_from_terms(parse_text('''
@@ -38,11 +44,12 @@ as ``evolt check`` promises.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from .engine import BUILTIN_PREDICATES
+from .builtins import BUILTIN_PREDICATES
 from ..resources import resource_path
 from ..errors import BKError, ErrorList, EvoltError, Related
 from ..syntax.parser import parse_text_collect, read_source
@@ -128,14 +135,27 @@ class _Loader:
         self.files: list[str] = []
         self.notes: list[str] = []
         self.errors: list[EvoltError] = []
+        self.spoiled: list[str] = []  # the text of every file with a syntax error
 
     def add_text(self, text: str, file: str) -> None:
         terms, errors = parse_text_collect(text, file)
         self.errors.extend(errors)
+        if errors:
+            self.spoiled.append(text)
         self.add_terms(terms, file)
 
     def add_terms(self, terms: tuple[Term, ...], file: str) -> None:
         self.files.append(file)
+        if terms and all(_is_logged_fact(t) for t in terms):
+            what = "states" if any(t.name == "state_spec" for t in terms) else "actions"  # type: ignore[union-attr]
+            self.errors.append(
+                BKError(
+                    f"this file holds logged {what}, not background knowledge: give it as a log, not after --bk",
+                    terms[0].pos,
+                    hint="evolt learn STATES ACTIONS --bk BK: the logs come first, without --bk",
+                )
+            )
+            return
         for term in terms:
             try:
                 self.add_clause(term, file)
@@ -242,6 +262,8 @@ class _Loader:
                 )
                 return None
             resolved = self.types.resolve(declared.name)
+            if resolved is None and self.lost_declaration(declared.name):
+                return None  # declared by a clause a syntax error spoiled: report the cause only
             if resolved is None:
                 self.errors.append(
                     BKError(
@@ -254,12 +276,23 @@ class _Loader:
             row.append(resolved)
         return tuple(row)
 
+    def lost_declaration(self, name: str) -> bool:
+        pattern = re.compile(r"\b(?:type|alias)\s*\(\s*" + re.escape(name) + r"\b")
+        return any(pattern.search(text) for text in self.spoiled)
+
     def unknown_hint(self, name: str) -> str:
         guess = self.types.closest(name)
         known = ", ".join(self.types.known_types())
         if guess:
             return f"did you mean '{guess}'? known types: {known}"
         return f"known types: {known}; declare new ones with type/1 or type/2"
+
+
+_LOGGED = {("state_spec", 2), ("action", 3)}
+
+
+def _is_logged_fact(term: Term) -> bool:
+    return isinstance(term, Struct) and (term.name, len(term.args)) in _LOGGED
 
 
 def _split(term: Term) -> tuple[Term, Term]:
