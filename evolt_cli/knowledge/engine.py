@@ -98,7 +98,7 @@ from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping
 
 from ..errors import BKError, EvoltError
-from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist
+from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist  # noqa: F401 -- the doctests use them
 from .bk import BackgroundKnowledge, Relation
 from .builtins import BUILTIN_PREDICATES, StepLimit, StepLimitExceeded, term_text
 from .clauses import ClauseCode, compile_clause
