@@ -242,7 +242,7 @@ def test_the_compiled_form_answers_without_the_interpreter():
         ("two_unknowns", (1, 2), "instantiation error in two_unknowns/2: arguments are not sufficiently instantiated"),
         ("nonlinear", (1, 2), "instantiation error in nonlinear/2"),
         ("ratio", (0, 1), "C is unbound and the expression is not linear in it"),
-        ("inverse", (0, 2), "evaluation error in inverse/2: division by zero in `2 =:= 1 / 0`"),
+        ("inverse", (0, 2), "evaluation error in inverse/2: division by zero in `2 =:= 1/0`"),
         ("typo_var", (0, 2), "type error in typo_var/2: evaluable expected, found foo"),
         ("unknown_helper", (0, 2), "existence error in unknown_helper/2: unknown procedure nosuch/2"),
     ],
