@@ -289,10 +289,6 @@ def test_json_theory_input(tmp_path):
 
     theory = tmp_path / "theory.json"
     theory.write_text(to_json(read_theory_file(ROOT / "data/robot/expected.pl")))
-    try:
-        read_theory_file(theory)
-    except EvoltError:
-        pytest.xfail("read_theory_file does not read the JSON form yet (another helper adds it)")
     assert report_to_json(robot_test(HELDOUT, str(theory))).replace(str(theory), "T") == report_to_json(
         robot_test(HELDOUT)
     ).replace("data/robot/expected.pl", "T")
