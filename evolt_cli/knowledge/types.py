@@ -32,7 +32,7 @@ from __future__ import annotations
 import difflib
 from dataclasses import dataclass, field
 
-from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, list_items
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_ground, list_items
 
 
 @dataclass(frozen=True, slots=True)
@@ -212,7 +212,7 @@ class TypeSystem:
             if not isinstance(term, Atom) or term.name == "[]":
                 raise ValueError(f"{_article(shown)} {shown} value must be an atom (an object identifier)")
             return term
-        if _has_var(term):
+        if not is_ground(term):
             raise ValueError(f"{_article(shown)} {shown} value must not contain variables")
         return term
 
@@ -228,12 +228,3 @@ def _rebuild_list(items: tuple[Term, ...]) -> Term:
     return result
 
 
-def _has_var(term: Term) -> bool:
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        if isinstance(t, Var):
-            return True
-        if isinstance(t, Struct):
-            stack.extend(t.args)
-    return False

@@ -94,3 +94,18 @@ def is_typed(term: Term) -> bool:
     """``Value:Type`` -- the postfix typed-value notation."""
     return isinstance(term, Struct) and term.name == ":" and len(term.args) == 2
 
+
+def is_ground(term: Term) -> bool:
+    """No variable anywhere in ``term`` (iterative: deep terms are fine).
+
+    >>> is_ground(Struct("f", (Atom("a"), mklist([Num(1)])))), is_ground(Struct("f", (Var("X"),)))
+    (True, False)
+    """
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, Var):
+            return False
+        if isinstance(t, Struct):
+            stack.extend(t.args)
+    return True

@@ -53,7 +53,7 @@ from typing import Any
 from ..errors import DataError, EvoltError
 from ..syntax.parser import parse_text
 from ..syntax.printer import term_to_text
-from ..syntax.terms import Atom, Pos, Struct, Term, Var
+from ..syntax.terms import Atom, Pos, Struct, Term, is_ground
 from .core import (
     DEFAULT_MAX_STEPS,
     JSON_VERSION,
@@ -163,7 +163,7 @@ class _Doc:
         if not isinstance(text, str):
             raise self.fail("a feature id must be a string", text)
         term = self.term(text, "the feature")
-        if not isinstance(term, (Atom, Struct)) or _has_var(term):
+        if not isinstance(term, (Atom, Struct)) or not is_ground(term):
             raise self.fail(f"the feature {text!r} must be a ground atom or compound term", text)
         return term
 
@@ -174,17 +174,6 @@ class _Doc:
         if not isinstance(term, (Atom, Struct)):
             raise self.fail(f"the test {text!r} must be a goal", text)
         return term
-
-
-def _has_var(term: Term) -> bool:
-    stack = [term]
-    while stack:
-        t = stack.pop()
-        if isinstance(t, Var):
-            return True
-        if isinstance(t, Struct):
-            stack.extend(t.args)
-    return False
 
 
 def _count(doc: _Doc, obj: dict, key: str, where: str) -> int:

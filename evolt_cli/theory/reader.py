@@ -29,7 +29,7 @@ from typing import Callable, Iterable, Sequence
 from ..errors import DataError, Related
 from ..syntax.parser import parse_text, read_source
 from ..syntax.printer import quote_atom, term_to_text
-from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, list_items
+from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, is_ground, list_items
 from .json import from_json
 from .core import (
     DEFAULT_ATOL,
@@ -207,16 +207,8 @@ def _count(term: Term, what: str, ind: tuple[str, int]) -> int:
     raise _shape_error(f"{what} must be an integer >= 0", term, ind)
 
 
-def _is_ground(term: Term) -> bool:
-    if isinstance(term, Var):
-        return False
-    if isinstance(term, Struct):
-        return all(_is_ground(a) for a in term.args)
-    return True
-
-
 def _feature(term: Term, ind: tuple[str, int]) -> Term:
-    if isinstance(term, (Atom, Struct)) and _is_ground(term):  # '[]' names an entry too
+    if isinstance(term, (Atom, Struct)) and is_ground(term):  # '[]' names an entry too
         return term
     raise _shape_error("a feature id must be a ground atom or compound term (r_pos, obj_pos(obst)/2)", term, ind)
 
