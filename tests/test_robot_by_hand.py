@@ -7,6 +7,10 @@ each action with the states around it, and checks hand-written versions of
 the relations of ``bk/std.pl`` and ``bk/robot.pl`` (their meaning as in the
 README's table, their heads as printed) -- no parser, no engine, no pipeline.
 The goldens must say the same, feature by feature and candidate by candidate.
+
+Lifting (the default, ``--lift``) is done by hand too: in an occurrence whose
+parameter ``i`` is the object ``o``, ``obj_pos(o)`` -- the robot's only keyed
+feature -- is named ``obj_pos(param(i))``.
 """
 
 from __future__ import annotations
@@ -232,6 +236,19 @@ def text_of(cand, params) -> str:
     return printed(TERNARY[name][1].format(P=f"P{i}:{params[i - 1][1]}"), consts)
 
 
+def lifted(state: dict, params) -> dict:
+    """``obj_pos(o)`` renamed ``obj_pos(param(i))`` for every obj parameter ``i`` that is ``o``."""
+    out = {}
+    for f, v in state.items():
+        m = re.fullmatch(r"obj_pos\((\w+)\)", f)
+        at = [i for i, (p, t) in enumerate(params, 1) if t == "obj" and m and p == m.group(1)]
+        for i in at:
+            out[f"obj_pos(param({i}))"] = v
+        if not at:
+            out[f] = v
+    return out
+
+
 def by_hand(mode: str):
     states, actions = read_states(), read_actions()
     times = sorted(states)
@@ -243,12 +260,14 @@ def by_hand(mode: str):
                 continue
             before = [s for s in times if s <= t]
             after = [s for s in times if s > t]
-            occs.append((states[before[-1]], states[after[0]], params))  # every robot action is used
-        changed, every_pre, appeared = Counter(), None, Counter()
+            pre, post = states[before[-1]], states[after[0]]
+            occs.append((lifted(pre, params), lifted(post, params), params))  # every robot action is used
+        changed, every_pre, appeared, disappeared = Counter(), None, Counter(), Counter()
         survivors: dict[str, set] = {}
         for n, (pre, post, params) in enumerate(occs, 1):
             every_pre = set(pre) if every_pre is None else every_pre & set(pre)
             appeared.update(f for f in post if f not in pre)
+            disappeared.update(f for f in pre if f not in post)
             moved = {f for f in pre if f in post and pre[f] != post[f]}
             changed.update(moved)
             features = set(survivors) | moved if mode == "intersect" else moved
@@ -260,7 +279,13 @@ def by_hand(mode: str):
                 elif f in moved:
                     survivors[f] = occurrence_candidates(pre, post, params, f)
         params = occs[0][2]
+        used = len(occs)
+        at_least = 1 if mode == "changed" else used  # adds/deletes: in every occurrence, or at least once
+        support = changed + appeared + disappeared if mode == "changed" else Counter()
         theories[name] = {
+            "adds": sorted(f for f, k in appeared.items() if k >= at_least),
+            "deletes": sorted(f for f, k in disappeared.items() if k >= at_least),
+            "support": sorted((f, k, used) for f, k in support.items() if k),
             "relations": {f: sorted(text_of(c, params) for c in cs) for f, cs in survivors.items() if cs},
             "changes": sorted(f for f, k in changed.items() if k == len(occs)),
             "preserves": sorted(every_pre - set(changed) - set(appeared) - {f for o in occs for f in o[0] if f not in o[1]}),
@@ -281,3 +306,18 @@ def test_the_robot_golden_is_what_the_data_say(mode, golden):
         assert sorted(feature_text(f) for f in action.changes) == want["changes"], action.name
         assert sorted(feature_text(f) for f in action.preserves) == want["preserves"], action.name
         assert (action.used, action.seen) == want["observed"], action.name
+        assert sorted(feature_text(f) for f in action.adds) == want["adds"], action.name
+        assert sorted(feature_text(f) for f in action.deletes) == want["deletes"], action.name
+        assert sorted((feature_text(f), c, u) for f, c, u in action.support) == want["support"], action.name
+
+
+@pytest.mark.parametrize("mode", ["intersect", "changed"])
+def test_grab_deletes_and_drop_adds_the_position_of_the_object_passed(mode):
+    """What lifting is for, written out by hand: grab(O) makes O's position vanish, drop(O) brings it back."""
+    theories = by_hand(mode)
+    assert theories["grab"]["deletes"] == ["obj_pos(param(1))"] and theories["grab"]["adds"] == []
+    assert theories["drop"]["adds"] == ["obj_pos(param(1))"] and theories["drop"]["deletes"] == []
+    for name in ("grab", "drop"):  # the other objects' positions are kept, under their own names
+        assert {"obj_pos(cup)", "obj_pos(obst)"} <= set(theories[name]["preserves"])
+        assert not any("ball" in f for f in theories[name]["preserves"])
+    assert "obj_pos(ball)" in theories["wait"]["preserves"]  # no parameter: nothing to lift

@@ -10,11 +10,11 @@ action_theory(drop, [_P1:obj], relation_is([
 action_observed(drop, 3, 3).
 action_preserves(drop, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
 action_changes(drop, [obj_grab/1, obj_grab/2, obj_num]).
-action_adds(drop, [obj_pos(ball)]).
+action_adds(drop, [obj_pos(param(1))]).
 effect_support(drop, obj_grab/1, 3, 3).
 effect_support(drop, obj_grab/2, 3, 3).
 effect_support(drop, obj_num, 3, 3).
-effect_support(drop, obj_pos(ball), 3, 3).
+effect_support(drop, obj_pos(param(1)), 3, 3).
 
 action_theory(grab, [P1:obj], relation_is([
     [obj_grab/1, [acquired(none:obj, O:obj), obj_set_to(_:obj, P1:obj, O:obj)]],
@@ -24,11 +24,11 @@ action_theory(grab, [P1:obj], relation_is([
 action_observed(grab, 3, 3).
 action_preserves(grab, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
 action_changes(grab, [obj_grab/1, obj_grab/2, obj_num]).
-action_deletes(grab, [obj_pos(ball)]).
+action_deletes(grab, [obj_pos(param(1))]).
 effect_support(grab, obj_grab/1, 3, 3).
 effect_support(grab, obj_grab/2, 3, 3).
 effect_support(grab, obj_num, 3, 3).
-effect_support(grab, obj_pos(ball), 3, 3).
+effect_support(grab, obj_pos(param(1)), 3, 3).
 
 action_theory(move_forward, [P1:dist], relation_is([
     [r_battery, [decreased(X:num, Y:num), sub_from(X:num, P1:dist, Z:num), where(scaled_add(X:num, P1:dist, Z:num), ['C' = -1])]],

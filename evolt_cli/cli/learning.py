@@ -23,7 +23,7 @@ from rich.console import Console
 from rich.table import Table
 
 from ..errors import ErrorList, EvoltError, UsageError, flatten
-from .options import Jobs, bk_options, condition_options, handles_errors, learn_options
+from .options import Jobs, bk_options, condition_options, handles_errors, learn_options, lift_option
 from .output import (
     EXIT_BAD,
     check_output,
@@ -36,7 +36,7 @@ from .output import (
 )
 
 DEFAULTS = dict(refine="intersect", min_support=1.0, atol=1e-9, rtol=1e-9, max_steps=100_000, conditions=False,
-                max_tests=2)
+                max_tests=2, lift=True)
 
 
 def resolve_options(like: str | None, **given):
@@ -53,6 +53,7 @@ def resolve_options(like: str | None, **given):
             base["max_steps"] = steps
         if theory.max_tests is not None:
             base.update(conditions=True, max_tests=theory.max_tests)
+        base["lift"] = theory.lift
     if given.get("max_tests") is not None and given.get("conditions") is None:
         given["conditions"] = True  # --max-tests says --conditions
     if given.get("refine") == "intersect" and given.get("min_support") is None:
@@ -92,17 +93,18 @@ def _fail_on_warnings(count: int) -> None:
               help="Write the theory here (atomically; '-' is stdout; a device is written in place).")
 @learn_options
 @condition_options
+@lift_option()
 @click.option("--like", metavar="THEORY", type=click.Path(dir_okay=False),
               help="Use the options recorded in THEORY's header (refine, min-support, atol, rtol, max-steps, "
-                   "conditions); options given explicitly win.")
+                   "conditions, lift); options given explicitly win.")
 @click.option("--jobs", type=Jobs(), default=1, show_default=True,
               help="Worker processes, or 'auto' for one per CPU (the output is identical for any value).")
 @click.option("--format", "fmt", type=click.Choice(["prolog", "json"]), default="prolog", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="No summary, notes or progress (warnings and errors still print).")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 and write nothing (for CI).")
 @handles_errors
-def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, conditions, max_tests, like,
-          jobs, fmt, quiet, strict) -> None:
+def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, conditions, max_tests, lift,
+          like, jobs, fmt, quiet, strict) -> None:
     """Learn a theory for every action in the logs.
 
     FILES are state and action logs in any order (states and actions may share
@@ -120,7 +122,7 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
     from ..theory.model import to_json, to_prolog
 
     options = resolve_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                              max_steps=max_steps, conditions=conditions, max_tests=max_tests)
+                              max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
     check_output(output, list(files) + list(bk_files))
     inputs = read_inputs([relative(f) for f in files])
     console = stderr_console()

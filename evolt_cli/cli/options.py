@@ -180,3 +180,13 @@ def condition_options(func: Callable) -> Callable:
     return click.option("--conditions", is_flag=True, default=None,
                         help="Also learn when each sometimes-effect happens (action_when) and what held every "
                              "time an action was taken (action_requires).")(func)
+
+
+def lift_option(default: str = "--lift") -> Callable[[Callable], Callable]:
+    """``--lift/--no-lift``, default None (so ``--like`` or the theory's header can fill it)."""
+    return click.option(
+        "--lift/--no-lift",
+        default=None,
+        help="Name a feature keyed by the action's object parameters through them: in grab(ball), "
+             f"obj_pos(ball) is obj_pos(param(1)); --no-lift keeps plain ids.  [default: {default}]",
+    )

@@ -17,7 +17,7 @@ import sys
 import click
 
 from ..errors import EvoltError
-from .options import bk_options, condition_options, handles_errors, learn_options, tolerance_options
+from .options import bk_options, condition_options, handles_errors, learn_options, lift_option, tolerance_options
 from .output import EXIT_DIFFERENT, EXIT_OK, read_inputs, stdout_console, write_output
 
 DEFAULT_LIMIT = 20
@@ -64,12 +64,13 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
 @bk_options
 @learn_options
 @condition_options
+@lift_option()
 @click.option("--limit", type=click.IntRange(min=0), default=DEFAULT_LIMIT, show_default=True, metavar="N",
               help="Show the first N occurrences (0: all); the summary says how many were left out.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @handles_errors
-def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, limit,
-            fmt) -> None:
+def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, lift,
+            limit, fmt) -> None:
     """Show, occurrence by occurrence, how ACTION's theory came about.
 
     For each occurrence: the features that changed, the candidates proved
@@ -88,7 +89,7 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
     from .render import render_explanation
 
     options = resolve_options(None, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                              max_steps=max_steps, conditions=conditions, max_tests=max_tests)
+                              max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
     inputs = read_inputs(list(files))
     try:
         result = explain_action(action, inputs.files, bk_files, use_std=not no_std, options=options,

@@ -16,7 +16,7 @@ import click
 
 from ..errors import UsageError
 from .learning import Bar
-from .options import POSITIVE, TOLERANCE, bk_options, handles_errors
+from .options import POSITIVE, TOLERANCE, bk_options, handles_errors, lift_option
 from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_console, stdout_console, write_output
 
 
@@ -29,10 +29,11 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @click.option("--max-steps", type=POSITIVE, default=100_000, show_default=True, help="Resolution steps per proof before it is abandoned.")
 @click.option("--min-accuracy", type=float, default=1.0, show_default=True, help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
 @click.option("--limit", type=click.IntRange(min=0), default=20, show_default=True, help="Failures shown per action.")
+@lift_option("the theory's")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="Only the verdict line (text); no notes, warnings or progress.")
 @handles_errors
-def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, fmt, quiet) -> None:
+def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, lift, fmt, quiet) -> None:
     """Check THEORY against new logs; exit 0 if it holds, 1 if refuted.
 
     Every occurrence of every action the theory names is checked against its
@@ -51,7 +52,7 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
 
     if not 0 <= min_accuracy <= 1:
         raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
-    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit)
+    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit, lift)
     err = stderr_console()
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if quiet or not err.is_terminal:

@@ -42,6 +42,12 @@ Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
 *condition relation*: an arity-1 BK predicate whose clause heads are typed,
 proved with the feature's pre-value in a context whose post-state is empty,
 so ``post/2`` fails inside it.
+
+A theory learned with lifted feature ids (SPEC 13.1, the default) names the
+features of an occurrence through its parameters (``obj_pos(param(1))``), so
+:meth:`Checker.check` lifts the occurrence's maps with the learner's own
+:func:`~evolt_cli.pipeline.lifting.lift` before checking any claim; the
+background knowledge, as when learning, reads the plain maps.
 """
 
 from __future__ import annotations
@@ -55,6 +61,7 @@ from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import Value
 from ..pipeline.effects import Effects, effects
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
+from ..pipeline.lifting import lift
 from ..pipeline.transitions import transitions
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
 from ..theory.model import ActionTheory, Candidate
@@ -153,8 +160,9 @@ def condition_of(test: Term) -> str | None:
 class Checker:
     """Checks occurrences against claims; one engine for the whole run."""
 
-    def __init__(self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int) -> None:
+    def __init__(self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int, lift: bool = True) -> None:
         self.tol = tol
+        self.lift = lift  # the theory was learned with lifted feature ids (SPEC 13.1)
         self.engine = Engine(bk, tol, max_steps)
         self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates)
         self.conditions = condition_relations(bk)
@@ -166,10 +174,16 @@ class Checker:
             return params[i - 1] if 1 <= i <= len(params) else None
         return pre.get(term)
 
-    def holds(self, test: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> bool:
-        """Is the test true in this pre-state with these parameters?"""
+    def holds(
+        self, test: Term, pre: Mapping[Term, Value], params: tuple[Value, ...], plain: Mapping[Term, Value] | None = None
+    ) -> bool:
+        """Is the test true in this pre-state with these parameters?
+
+        ``plain``: the pre-state by real feature ids, for the BK's ``pre/2``
+        when ``pre`` is lifted (default: ``pre``).
+        """
         if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
-            return not self.holds(test.args[0], pre, params)
+            return not self.holds(test.args[0], pre, params, plain)
         if not isinstance(test, Struct):
             raise ValueError(f"not a test: {test!r}")
         if test.name in _COMPARISONS and len(test.args) == 2:
@@ -190,7 +204,7 @@ class Checker:
             relation = self.conditions.get(test.name)
             if value is None or relation is None:
                 return False
-            return self.engine.prove(relation, (value,), Context(pre, {}, params)).proved
+            return self.engine.prove(relation, (value,), Context(pre if plain is None else plain, {}, params)).proved
         raise ValueError(f"not a test: {test!r}")
 
     # -- one occurrence ------------------------------------------------------------
@@ -201,7 +215,14 @@ class Checker:
         post: Mapping[Term, Value],
         params: tuple[Value, ...],
     ) -> list[Refutation]:
-        """Every claim of ``claims`` this occurrence refutes (empty: consistent)."""
+        """Every claim of ``claims`` this occurrence refutes (empty: consistent).
+
+        ``pre`` and ``post`` are the plain feature maps; with :attr:`lift` the
+        claims are checked on their lifted forms.
+        """
+        plain_pre, plain_post = pre, post
+        if self.lift:
+            pre, post = lift(pre, params), lift(post, params)
         eff = effects(pre, post, self.tol)
         theory = claims.theory
         out: list[Refutation] = []
@@ -224,27 +245,26 @@ class Checker:
         for f in theory.preserves:
             if f in pre and f not in eff.unchanged:
                 refute("preserves", "disappeared" if f not in post else "changed", f)
-        out.extend(self._relations(claims, eff, pre, post, params))
+        out.extend(self._relations(claims, eff, pre, post, params, Context(plain_pre, plain_post, params)))
         for f, tests in claims.when:
             had_effect = f in eff.changed or f in eff.appeared or f in eff.disappeared
-            condition = all(self.holds(t, pre, params) for t in tests)
+            condition = all(self.holds(t, pre, params, plain_pre) for t in tests)
             if had_effect != condition:
                 why = "had an effect although its condition is false" if had_effect else (
                     "had no effect although its condition holds"
                 )
                 refute("when", why, f, tests=tests)
         for t in claims.requires:
-            if not self.holds(t, pre, params):
+            if not self.holds(t, pre, params, plain_pre):
                 refute("requires", "does not hold in the pre-state", tests=(t,))
         return out
 
-    def _relations(self, claims, eff: Effects, pre, post, params) -> list[Refutation]:
+    def _relations(self, claims, eff: Effects, pre, post, params, ctx: Context) -> list[Refutation]:
         wanted = [(f, cands) for f, cands in claims.relations if f in eff.changed]
         if not wanted:
             return []
         changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
         trans = transitions(changed, pre, post, params)
-        ctx = Context(pre, post, params)
         by_slot = {(t.feature, t.param): t for t in trans}
         out = []
         for f, cands in wanted:

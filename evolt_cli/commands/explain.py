@@ -169,7 +169,7 @@ def explain_action(
     def items():
         return (item for item in pair_actions(log) if item.action.name == action)
 
-    totals = change_totals(items(), log.features, tol) if fold.needs_totals else None
+    totals = change_totals(items(), log.features, fold) if fold.needs_totals else None
     cond = make_condition_prover(bk, prover, options)
     runs = fold_items(items(), log.features, prover, fold, totals, observe, conditions=cond)
     found = conditions_of({action: runs[action]}, options).get(action, {})

@@ -70,6 +70,7 @@ class LearnOptions:
     max_steps: int = 100_000
     conditions: bool = False  # --conditions (SPEC 11)
     max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
+    lift: bool = True  # --lift / --no-lift: object parameters name features (SPEC 13.1)
 
     @property
     def tol(self) -> Tolerance:
@@ -155,7 +156,7 @@ class LearnResult:
 
 def settings(options: LearnOptions) -> FoldSettings:
     """The options the fold reads (SPEC 6.4)."""
-    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions)
+    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions, options.lift)
 
 
 def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
@@ -186,7 +187,7 @@ def learn_log(
     """Learn from a log held in memory: pair (SPEC 2.5), then fold (SPEC 6)."""
     prover = prover or make_prover(bk, options)
     fold = settings(options)
-    totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
+    totals = change_totals(pair_actions(log), log.features, fold) if fold.needs_totals else None
     cond = make_condition_prover(bk, prover, options)
     runs = fold_items(
         pair_actions(log), log.features, prover, fold, totals, observer, _advance(progress), conditions=cond
@@ -226,7 +227,7 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
     construction, whatever the split.
     """
     fold = settings(options)
-    totals = change_totals(pair_actions(log), log.features, options.tol) if fold.needs_totals else None
+    totals = change_totals(pair_actions(log), log.features, fold) if fold.needs_totals else None
     shares = split_evenly(_episodes(log), jobs)
 
     def work(episodes: tuple[str, ...]):
@@ -400,7 +401,7 @@ def _stream_once(files, bk, options, progress, watch):
     def items():
         return pair_stream(merged_facts(files, bk.types, watch), snapshot_check(watch.keys))
 
-    totals = change_totals(items(), FeatureCache(watch.keys), options.tol) if fold.needs_totals else None
+    totals = change_totals(items(), FeatureCache(watch.keys), fold) if fold.needs_totals else None
     prover = make_prover(bk, options)
     cond = make_condition_prover(bk, prover, options)
     runs = fold_items(items(), FeatureCache(watch.keys), prover, fold, totals, None, _advance(progress), conditions=cond)
@@ -471,6 +472,7 @@ def learn(
         min_support=options.min_support,
         max_steps=options.max_steps,
         max_tests=options.max_tests if options.conditions else None,
+        lift=options.lift,
     )
     summary = tuple(
         ActionSummary(

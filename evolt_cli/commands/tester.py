@@ -30,7 +30,9 @@ at least ``min_accuracy`` (default 1).  When nothing was tested (no occurrence
 of a theory action could be paired), the accuracy is undefined and the run
 fails -- a CI job whose log glob matched the wrong files must not go green --
 unless ``min_accuracy`` is 0.  The tolerance defaults to the one recorded in
-the theory's header.
+the theory's header, and so does lifting (SPEC 13.1: a theory learned with
+lifted feature ids is checked on lifted occurrences, one learned with
+``--no-lift`` on plain ones).
 
 JSON (:func:`report_to_json`, keys sorted, 2-space indent, newline at the end)::
 
@@ -105,6 +107,7 @@ class TesterOptions:
     max_steps: int = 100_000
     min_accuracy: float = 1.0
     limit: int = DEFAULT_LIMIT  # failures kept per action
+    lift: bool | None = None  # None: as the theory was learned (its header; SPEC 13.1)
 
 
 @dataclass(frozen=True, slots=True)
@@ -330,7 +333,8 @@ def check_theory(
         theory.atol if options.atol is None else options.atol,
         theory.rtol if options.rtol is None else options.rtol,
     )
-    checker = Checker(bk, tol, options.max_steps)
+    lifted = theory.lift if options.lift is None else options.lift
+    checker = Checker(bk, tol, options.max_steps, lifted)
     claims = action_claims(theory, bk, checker, str(theory_file))
     notes = list(bk.notes)
     if theory.bk and tuple(theory.bk) != tuple(bk.files):
@@ -343,7 +347,7 @@ def check_theory(
             folded = _stream(files, bk, claims, checker, options.limit, progress)
             relocate(folded[0])
         except NotStreamable as why:
-            checker = Checker(bk, tol, options.max_steps)
+            checker = Checker(bk, tol, options.max_steps, lifted)
             notes.append(f"tested in memory, not streaming: {why}")
             folded = None
     if folded is None:

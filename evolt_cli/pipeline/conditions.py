@@ -209,8 +209,13 @@ def record(
     had_effect: Iterable[Term],
     post: Mapping[Term, Value],
     prover: ConditionProver | None,
+    plain_pre: Mapping[Term, Value] | None = None,
 ) -> None:
-    """Append one used occurrence to ``log`` (SPEC 11.1's truth values)."""
+    """Append one used occurrence to ``log`` (SPEC 11.1's truth values).
+
+    ``plain_pre``: the pre-state by real feature ids, which condition
+    relations read through ``pre/2`` when ``pre`` is lifted (SPEC 13.1).
+    """
     i = log.n
     log.present.update(pre.keys())
     log.present.update(post.keys())
@@ -229,7 +234,7 @@ def record(
     for feature in had_effect:
         log.effects.setdefault(feature, []).append(i)
     if prover is not None and prover.relations:
-        ctx = Context(pre, {}, tuple(params))
+        ctx = Context(pre if plain_pre is None else plain_pre, {}, tuple(params))
         done = set()
         for key in prover.relations:
             for subject, value in seen:

@@ -11,6 +11,12 @@ together.  For each item of the paired log (SPEC 2.5) in (episode, time) order:
     new hypotheses where one could still survive: hypotheses(Tr)    # step 3
     pool, counts  <- refinement rules                  # step 4
 
+With ``--lift`` (the default, SPEC 13.1) the pre- and post-state maps are
+lifted first (:func:`~evolt_cli.pipeline.lifting.lift`): the occurrence's
+object parameters name its features, and every step above works on those
+ids; the engine's context keeps the plain maps, so background knowledge reads
+features by their real ids.  :func:`occurrence_features` is that one place.
+
 With ``--conditions`` (SPEC 11) each used occurrence is also recorded for the
 conditions step (:mod:`~evolt_cli.pipeline.conditions`): its pre-state, its
 parameters and the features that had an effect.  And hypotheses are then
@@ -39,6 +45,7 @@ from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
 from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
+from .lifting import lift
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
 from .transitions import Transition, transitions
@@ -55,6 +62,7 @@ class FoldSettings:
     min_support: float = 1.0
     tol: Tolerance = field(default_factory=Tolerance)
     conditions: bool = False  # --conditions: record for SPEC 11, count over changes
+    lift: bool = True  # --lift: object parameters name features (SPEC 13.1)
 
     @property
     def counting(self) -> str:
@@ -96,6 +104,19 @@ class Step:
 
 Observer = Callable[[str, Step], None]
 
+FeatureMap = Mapping[Term, object]
+
+
+def occurrence_features(
+    occ: Occurrence, features: Features, settings: FoldSettings
+) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
+    """``(pre, post, plain pre, plain post)``: the maps the steps use, lifted with ``--lift``, and the BK's."""
+    plain_pre, plain_post = features(occ.pre), features(occ.post)
+    if not settings.lift:
+        return plain_pre, plain_post, plain_pre, plain_post
+    params = occ.action.params
+    return lift(plain_pre, params), lift(plain_post, params), plain_pre, plain_post
+
 
 def fold_occurrence(
     run: ActionFold,
@@ -110,16 +131,17 @@ def fold_occurrence(
     tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
     act = occ.action
-    pre, post = features(occ.pre), features(occ.post)
+    pre, post, plain_pre, plain_post = occurrence_features(occ, features, settings)
     eff = effects(pre, post, tol)
     trans = transitions(eff, pre, post, act.params)
-    ctx = Context(pre, post, act.params)
+    ctx = Context(plain_pre, plain_post, act.params)
     state = run.state
     count_effects(state, eff, frozenset(pre))
     if settings.conditions:
         if run.conditions is None:
             run.conditions = ConditionLog()
-        record(run.conditions, pre, act.params, eff.changed | eff.appeared | eff.disappeared, post, conditions)
+        had_effect = eff.changed | eff.appeared | eff.disappeared
+        record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre)
     prover.occurrence = (act.episode, act.time)
     by_slot = {(t.feature, t.param): t for t in trans}
 
@@ -190,12 +212,15 @@ def fold_items(
     return runs
 
 
-def change_totals(items: Iterable[Occurrence | Skipped], features: Features, tol: Tolerance) -> dict[tuple[str, Term], int]:
-    """Per action and feature, the used occurrences in which the feature changed."""
+def change_totals(
+    items: Iterable[Occurrence | Skipped], features: Features, settings: FoldSettings
+) -> dict[tuple[str, Term], int]:
+    """Per action and feature (lifted as the fold lifts), the used occurrences in which it changed."""
     totals: Counter = Counter()
     for item in items:
         if isinstance(item, Occurrence):
-            eff = effects(features(item.pre), features(item.post), tol)
+            pre, post, _, _ = occurrence_features(item, features, settings)
+            eff = effects(pre, post, settings.tol)
             name = item.action.name
             totals.update((name, f) for f in eff.changed)
     return dict(totals)

@@ -102,6 +102,7 @@ class Theory:
     min_support: float = DEFAULT_MIN_SUPPORT
     max_steps: int = DEFAULT_MAX_STEPS
     max_tests: int | None = None  # conditions: the learner's bound on tests per condition
+    lift: bool = True  # learned with lifted feature ids (SPEC 13.1); --no-lift: False
 
     @property
     def tolerance(self) -> Tolerance:

@@ -24,7 +24,7 @@ trailing newline)::
         }
       ],
       "atol": 1e-09, "bk": ["bk/std.pl"], "format": "evolt-theory",
-      "inputs": ["data/robot/states.pl"], "max_steps": 100000,
+      "inputs": ["data/robot/states.pl"], "lift": true, "max_steps": 100000,
       "max_tests": null, "min_support": 1.0,
       "refine": "intersect", "rtol": 1e-09, "version": 1
     }
@@ -112,6 +112,7 @@ def to_json(theory: Theory) -> str:
         "min_support": float(theory.min_support),
         "max_steps": theory.max_steps,
         "max_tests": theory.max_tests,
+        "lift": theory.lift,
         "actions": [_action_json(a) for a in theory.actions],
     }
     return json.dumps(document, sort_keys=True, indent=2, allow_nan=False) + "\n"
@@ -256,6 +257,9 @@ def from_json(text: str, file: str = "<string>") -> Theory:
     max_tests = data.get("max_tests")
     if max_tests is not None and (isinstance(max_tests, bool) or not isinstance(max_tests, int) or max_tests < 0):
         raise doc.fail("'max_tests' must be null or an integer >= 0", max_tests)
+    lift = data.get("lift", True)  # absent (written before the field existed): the default, as in the Prolog header
+    if not isinstance(lift, bool):
+        raise doc.fail("'lift' must be true or false", lift)
     actions = tuple(_action(doc, a) for a in doc.get(data, "actions", list, "the theory"))
     names = [a.name for a in actions]
     for i, name in enumerate(names):
@@ -274,5 +278,6 @@ def from_json(text: str, file: str = "<string>") -> Theory:
         min_support=_number(doc, data, "min_support"),
         max_steps=_count(doc, data, "max_steps", "the theory") if "max_steps" in data else DEFAULT_MAX_STEPS,
         max_tests=max_tests,
+        lift=lift,
     )
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))

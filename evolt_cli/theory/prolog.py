@@ -23,7 +23,9 @@ The layout::
 
 * Header line 3 holds ``; min-support: P`` only when ``refine`` is
   ``changed``, then always ``; max-steps: N`` (the learner's step budget), then
-  ``; conditions: max-tests K`` only when :attr:`Theory.max_tests` is set.
+  ``; conditions: max-tests K`` only when :attr:`Theory.max_tests` is set,
+  then ``; no-lift`` only when the theory was learned without lifted feature
+  ids (:attr:`Theory.lift` false, ``--no-lift``).
   Header numbers are Python's ``repr`` of the float (the shortest
   text that reads back as the same float): ``1e-09``, ``0.001``, ``2.5e-07``,
   ``1.0``.  Paths in the ``inputs``/``bk`` line are separated by one space and
@@ -148,6 +150,8 @@ def _header(theory: Theory) -> list[str]:
     settings += f"; max-steps: {theory.max_steps}"
     if theory.max_tests is not None:
         settings += f"; conditions: max-tests {theory.max_tests}"
+    if not theory.lift:
+        settings += "; no-lift"
     return [BANNER, f"% inputs:{inputs}; bk:{bk}", settings]
 
 

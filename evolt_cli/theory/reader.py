@@ -2,10 +2,10 @@
 
 The header lines are comments, so the parser never sees them: the reader
 takes ``inputs``, ``bk``, ``refine``, ``atol``, ``rtol``, ``min-support``,
-``max-steps`` and ``conditions: max-tests`` from the leading comment lines
-with regular expressions, and falls back to ``()``, ``()``, ``intersect``,
-``1e-9``, ``1e-9``, ``1.0``, ``100000`` and none when a line or a field is
-absent (files written before a field existed still read).  The writer's
+``max-steps``, ``conditions: max-tests`` and ``no-lift`` from the leading
+comment lines with regular expressions, and falls back to ``()``, ``()``,
+``intersect``, ``1e-9``, ``1e-9``, ``1.0``, ``100000``, none and lifted when a
+line or a field is absent (files written before a field existed still read).  The writer's
 ``:- discontiguous(...)`` directive is skipped, and ``_Name`` variables are
 read as ``Name`` (the canonical form), so files with and without these marks
 give equal models.  Every clause must be one of the facts the writer writes
@@ -65,6 +65,7 @@ class Header:
     min_support: float = DEFAULT_MIN_SUPPORT
     max_steps: int = DEFAULT_MAX_STEPS
     max_tests: int | None = None
+    lift: bool = True
 
 
 _INPUTS_LINE = re.compile(r"%\s*inputs:(?P<rest>.*)\Z")
@@ -72,7 +73,8 @@ _SETTINGS_LINE = re.compile(
     r"%\s*refine:\s*(?P<refine>[^\s;]+)\s*;\s*atol:\s*(?P<atol>[^\s;]+)\s*;\s*rtol:\s*(?P<rtol>[^\s;]+)"
     r"(?:\s*;\s*min-support:\s*(?P<min_support>[^\s;]+))?"
     r"(?:\s*;\s*max-steps:\s*(?P<max_steps>[^\s;]+))?"
-    r"(?:\s*;\s*conditions:\s*max-tests\s+(?P<max_tests>[^\s;]+))?\s*\Z"
+    r"(?:\s*;\s*conditions:\s*max-tests\s+(?P<max_tests>[^\s;]+))?"
+    r"(?:\s*;\s*(?P<no_lift>no-lift))?\s*\Z"
 )
 _PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\x[0-9a-fA-F]+\\|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
 _UNESCAPE = re.compile(r"\\x([0-9a-fA-F]+)\\|\\(.)")
@@ -145,6 +147,8 @@ def _settings(match: re.Match[str], pos: Pos) -> dict:
             if not match[key].isdigit():
                 raise DataError(f"the header's {what} is not an integer >= 0: {match[key]!r}", pos, _HEADER_HINT)
             out[key] = int(match[key])
+    if match["no_lift"] is not None:
+        out["lift"] = False
     return out
 
 
@@ -438,6 +442,7 @@ def theory_from_clauses(clauses: Iterable[Term], header: Header = Header()) -> T
         min_support=header.min_support,
         max_steps=header.max_steps,
         max_tests=header.max_tests,
+        lift=header.lift,
     )
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))
 
