@@ -230,7 +230,7 @@ def test_expected_lifted_reads_back():
     assert export_theory(theory).text == export_theory(lifted_model(LOGISTICS / "expected-lifted.pl")).text
 
 
-@pytest.mark.xfail(reason="needs --lift, SPEC 13.1", strict=False)
+@pytest.mark.xfail(reason="--lift (SPEC 13.1) gives the logical effects; the numeric ones need bindings, SPEC 13.3", strict=False)
 def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
     runner = CliRunner()
     learned = tmp_path / "lifted.pl"

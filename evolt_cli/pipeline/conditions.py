@@ -81,6 +81,7 @@ from ..knowledge.engine import Context, Engine
 from ..knowledge.types import TypeSystem, Value
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, is_typed
+from .lifting import is_lifted, shape
 
 ABSENT = -1
 """The value index of a subject that is absent from a pre-state."""
@@ -210,15 +211,18 @@ def record(
     post: Mapping[Term, Value],
     prover: ConditionProver | None,
     plain_pre: Mapping[Term, Value] | None = None,
+    plain_post: Mapping[Term, Value] | None = None,
 ) -> None:
     """Append one used occurrence to ``log`` (SPEC 11.1's truth values).
 
-    ``plain_pre``: the pre-state by real feature ids, which condition
-    relations read through ``pre/2`` when ``pre`` is lifted (SPEC 13.1).
+    ``plain_pre`` / ``plain_post``: the states by real feature ids when
+    ``pre`` and ``post`` are lifted (SPEC 13.1); condition relations read
+    ``plain_pre`` through ``pre/2``, and what was absent from a snapshot is
+    counted on them (:func:`sometimes_absent`).
     """
     i = log.n
-    log.present.update(pre.keys())
-    log.present.update(post.keys())
+    log.present.update((pre if plain_pre is None else plain_pre).keys())
+    log.present.update((post if plain_post is None else plain_post).keys())
     log.states += 2
     seen = subjects_of(pre, params)
     touched = set()
@@ -466,13 +470,22 @@ def conditions(
 
 
 def sometimes_absent(logs: Iterable[ConditionLog]) -> Callable[[Term], bool]:
-    """Was a feature missing from some pre- or post-state the learner used (any action)?"""
+    """Was a feature missing from some pre- or post-state the learner used (any action)?
+
+    Snapshots hold plain ids; a lifted id (SPEC 13.1) was missing when some
+    feature of its shape (name, key length, ``/J``) was.
+    """
     logs = list(logs)
     states = sum(log.states for log in logs)
     present: Counter = Counter()
     for log in logs:
         present.update(log.present)
-    return lambda feature: present[feature] < states
+    shapes = {shape(f) for f, n in present.items() if n < states}
+
+    def absent(feature: Term) -> bool:
+        return shape(feature) in shapes if is_lifted(feature) else present[feature] < states
+
+    return absent
 
 
 def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) -> tuple[AtomicTest, ...]:

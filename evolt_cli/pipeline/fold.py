@@ -141,7 +141,7 @@ def fold_occurrence(
         if run.conditions is None:
             run.conditions = ConditionLog()
         had_effect = eff.changed | eff.appeared | eff.disappeared
-        record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre)
+        record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post)
     prover.occurrence = (act.episode, act.time)
     by_slot = {(t.feature, t.param): t for t in trans}
 

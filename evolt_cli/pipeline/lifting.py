@@ -71,6 +71,44 @@ def atom_positions(params: Sequence[Value]) -> _Positions:
     return tuple(sorted((name, tuple(at)) for name, at in found.items()))
 
 
+def _split(feature: Term) -> tuple[Term, Term | None]:
+    """``(base, J)`` of ``base/J``, else ``(feature, None)``."""
+    if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
+        first, second = feature.args
+        if isinstance(second, Num) and isinstance(first, (Atom, Struct)):
+            return first, second
+    return feature, None
+
+
+def is_param(term: Term) -> bool:
+    """Is ``term`` a ``param(I)`` key component?"""
+    return isinstance(term, Struct) and term.name == "param" and len(term.args) == 1 and isinstance(term.args[0], Num)
+
+
+def is_lifted(feature: Term) -> bool:
+    """Is ``feature`` a lifted id, every key component a ``param(I)``?
+
+    >>> is_lifted(Struct("obj_pos", (param_term(1),))), is_lifted(Struct("obj_pos", (Atom("ball"),)))
+    (True, False)
+    """
+    base, _ = _split(feature)
+    return isinstance(base, Struct) and bool(base.args) and all(is_param(k) for k in base.args)
+
+
+def shape(feature: Term) -> tuple[str, int, Term | None] | None:
+    """A keyed id's name, number of key components and ``/J`` part (``None``: not keyed).
+
+    A lifted id and the plain ids it can stand for have the same shape.
+
+    >>> shape(Struct("/", (Struct("at", (Atom("a"), Atom("b"))), Num(2)))) == shape(Struct("/", (Struct("at", (param_term(1), param_term(2))), Num(2))))
+    True
+    """
+    base, part = _split(feature)
+    if not isinstance(base, Struct) or not base.args:
+        return None
+    return base.name, len(base.args), part
+
+
 @functools.lru_cache(maxsize=1 << 16)
 def lifted_ids(feature: Term, positions: _Positions) -> tuple[Term, ...] | None:
     """The lifted ids of one feature id, or ``None`` when it is not liftable.
@@ -84,11 +122,7 @@ def lifted_ids(feature: Term, positions: _Positions) -> tuple[Term, ...] | None:
     >>> lifted_ids(Atom("r_pos"), at) is None                           # not keyed
     True
     """
-    base, part = feature, None
-    if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
-        first, second = feature.args
-        if isinstance(second, Num) and isinstance(first, (Atom, Struct)):
-            base, part = first, second  # name(k_1, ..)/J
+    base, part = _split(feature)  # name(k_1, ..)/J: lift the base, keep J
     if not isinstance(base, Struct) or not base.args:
         return None
     where = dict(positions)
