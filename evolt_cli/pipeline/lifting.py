@@ -100,7 +100,9 @@ def shape(feature: Term) -> tuple[str, int, Term | None] | None:
 
     A lifted id and the plain ids it can stand for have the same shape.
 
-    >>> shape(Struct("/", (Struct("at", (Atom("a"), Atom("b"))), Num(2)))) == shape(Struct("/", (Struct("at", (param_term(1), param_term(2))), Num(2))))
+    >>> plain = Struct("/", (Struct("at", (Atom("a"), Atom("b"))), Num(2)))
+    >>> lifted = Struct("/", (Struct("at", (param_term(1), param_term(2))), Num(2)))
+    >>> shape(plain) == shape(lifted) == ("at", 2, Num(2))
     True
     """
     base, part = _split(feature)
