@@ -322,3 +322,33 @@ def test_the_lifted_logistics_theory_exports_the_domains_logical_effects(tmp_pat
     for name, action in truth.actions.items():
         assert logical(exported.actions[name]) == logical(action), name
     assert effects_of(exported.actions["refuel"]) == effects_of(truth.actions["refuel"])  # (increase (fuel ?t) 10)
+
+
+def push_log(episodes: list[list[str]]) -> str:
+    """``push(O)`` moves object ``O`` one step; the other objects stay where they are."""
+    lines = []
+    for e, pushes in enumerate(episodes):
+        lines.append(f"episode(e{e}).")
+        where = {o: 0 for o in "abc"}
+        for t, o in enumerate(pushes):
+            lines.append(f"state_spec({2 * t}, [" + ", ".join(f"[pos, {k}:obj, {v}:num]" for k, v in where.items()) + "]).")
+            lines.append(f"action(push, {2 * t + 1}, [{o}:obj]).")
+            where[o] += 1
+        lines.append(f"state_spec({2 * len(pushes)}, [" + ", ".join(f"[pos, {k}:obj, {v}:num]" for k, v in where.items()) + "]).")
+    return "\n".join(lines) + "\n"
+
+
+@settings(deadline=None, max_examples=12)
+@given(st.lists(st.lists(st.sampled_from("abc"), min_size=1, max_size=4), min_size=1, max_size=3))
+def test_random_pushes_are_learned_lifted_alike_by_every_route(episodes):
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        log = Path(tmp, "push.pl")
+        log.write_text(push_log(episodes))
+        files = [str(log)]
+        one = to_prolog(learn(files, stream=False).theory)
+        assert "[pos(param(1)), [" in one and "where(offset(X:num, Y:num), ['C' = 1])" in one
+        assert "action_changes(push, [pos(param(1))])." in one
+        assert to_prolog(learn(files, jobs=2).theory) == one
+        assert to_prolog(learn(files, stream=True).theory) == one
