@@ -384,7 +384,7 @@ def _when(old: ActionTheory, new: ActionTheory) -> tuple[FeatureDiff, ...]:
 
 
 _SETTINGS = (("refine", "refine"), ("min-support", "min_support"), ("atol", "atol"), ("rtol", "rtol"),
-             ("max-steps", "max_steps"), ("max-tests", "max_tests"))
+             ("max-steps", "max_steps"), ("max-tests", "max_tests"), ("lift", "lift"))
 
 
 def settings_changes(old: Theory, new: Theory) -> tuple[SettingChange, ...]:
