@@ -140,3 +140,62 @@ def test_like_picks_the_conditions_up_from_the_header(tmp_path):
     again = tmp_path / "again.pl"
     assert run("learn", *GRID, *bk_args(GRID_BK), "--like", str(theory), "-q", "-o", str(again)).exit_code == 0
     assert again.read_text() == theory.read_text()
+
+
+# -- evolt test on the real environment's held-out episodes (issue 12) -----------
+
+
+def _without_blocked_forwards(tmp_path):
+    """The training log with every forward that did not move removed (its states stay)."""
+    import re
+
+    states = (ROOT / "data/minigrid/train/states.pl").read_text().splitlines()
+    pos = {}
+    episode = None
+    for line in states:
+        if line.startswith("episode("):
+            episode = line
+        m = re.match(r"state_spec\((\d+), \[\[agent_pos, (\[[^]]*\])", line)
+        if m:
+            pos[(episode, int(m.group(1)))] = m.group(2)
+    kept, episode = [], None
+    for line in (ROOT / "data/minigrid/train/actions.pl").read_text().splitlines():
+        if line.startswith("episode("):
+            episode = line
+        m = re.match(r"action\(forward, (\d+), \[\]\)\.", line)
+        if m and pos[(episode, int(m.group(1)) - 1)] == pos[(episode, int(m.group(1)) + 1)]:
+            continue  # blocked: the agent stayed where it was
+        kept.append(line)
+    (tmp_path / "actions.pl").write_text("\n".join(kept) + "\n")
+    return [str(ROOT / "data/minigrid/train/states.pl"), str(tmp_path / "actions.pl")]
+
+
+def test_a_theory_learned_without_blocked_moves_is_refuted_at_the_blocked_moves(tmp_path):
+    result = learn(_without_blocked_forwards(tmp_path), MG_BK)
+    text = to_prolog(result.theory)
+    assert "action_changes(forward, [agent_pos])." in text
+    theory = tmp_path / "theory.pl"
+    theory.write_text(text)
+    out = run("test", str(theory), *HELDOUT, *bk_args(MG_BK), "--format", "json", "--limit", "0")
+    assert out.exit_code == 1
+    report = json.loads(out.output)
+    (forward,) = [a for a in report["actions"] if a["name"] == "forward"]
+    failures = forward["failures"]
+    assert failures and {f["claim"] for f in failures} <= {"changes", "relation"}
+    actions = (ROOT / "data/minigrid/heldout/actions.pl").read_text().splitlines()
+    for f in failures:  # each located at its action fact: a forward that did not move
+        line = actions[f["location"]["line"] - 1] if isinstance(f.get("location"), dict) else None
+        assert line is not None and line.startswith("action(forward,"), f
+
+
+def test_an_altered_constant_is_refuted_in_json_naming_the_relation(minigrid, tmp_path):
+    text = to_prolog(minigrid.theory)
+    assert "['C' = 270]" in text
+    theory = tmp_path / "theory.pl"
+    theory.write_text(text.replace("['C' = 270]", "['C' = 90]", 1))
+    out = run("test", str(theory), *HELDOUT, *bk_args(MG_BK), "--format", "json")
+    assert out.exit_code == 1
+    report = json.loads(out.output)
+    claims = {(a["name"], f["claim"]) for a in report["actions"] for f in a["failures"]}
+    assert ("turn_left", "relation") in claims
+    assert "rotated" in out.output

@@ -28,7 +28,7 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @click.option("--rtol", type=TOLERANCE, default=None, help="Relative tolerance (finite, >= 0).  [default: the theory's]")
 @click.option("--max-steps", type=POSITIVE, default=100_000, show_default=True, help="Resolution steps per proof before it is abandoned.")
 @click.option("--min-accuracy", type=float, default=1.0, show_default=True, help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
-@click.option("--limit", type=click.IntRange(min=0), default=20, show_default=True, help="Failures shown per action.")
+@click.option("--limit", type=click.IntRange(min=0), default=20, show_default=True, help="Failures shown per action (0: all).")
 @lift_option("the theory's")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="Only the verdict line (text); no notes, warnings or progress.")
@@ -52,7 +52,7 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
 
     if not 0 <= min_accuracy <= 1:
         raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
-    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit, lift)
+    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift)  # 0: all, as in explain
     err = stderr_console()
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if quiet or not err.is_terminal:
