@@ -97,12 +97,15 @@ def _fail_on_warnings(count: int) -> None:
                    "conditions); options given explicitly win.")
 @click.option("--jobs", type=Jobs(), default=1, show_default=True,
               help="Worker processes, or 'auto' for one per CPU (the output is identical for any value).")
+@click.option("--dask", "dask", metavar="ADDRESS", envvar="EVOLT_DASK",
+              help="Learn on the Dask scheduler at ADDRESS (tcp://host:port; also $EVOLT_DASK): workers read and "
+                   "learn shares of the episodes; the paths must be visible to them. Needs pip install 'evolt[dask]'.")
 @click.option("--format", "fmt", type=click.Choice(["prolog", "json"]), default="prolog", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="No summary, notes or progress (warnings and errors still print).")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 and write nothing (for CI).")
 @handles_errors
 def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, conditions, max_tests, like,
-          jobs, fmt, quiet, strict) -> None:
+          jobs, dask, fmt, quiet, strict) -> None:
     """Learn a theory for every action in the logs.
 
     FILES are state and action logs in any order (states and actions may share
@@ -125,8 +128,14 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
     inputs = read_inputs([relative(f) for f in files])
     console = stderr_console()
     try:
+        runner = None
+        if dask:
+            from ..commands.distributed import dask_runner, dask_workers
+
+            runner = dask_runner(dask)
+            jobs = max(jobs, dask_workers(dask))
         result = _run_with_progress(run_learn, inputs.files, [relative(b) for b in bk_files], no_std, options,
-                                    jobs, console, quiet)
+                                    jobs, console, quiet, runner)
     except EvoltError as err:
         raise located(err, inputs) from None
     finally:
@@ -188,10 +197,12 @@ class Bar:
             self.bar.advance(self.task, n)
 
 
-def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console, quiet: bool):
+def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console, quiet: bool, runner=None):
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if jobs > 1:
         kwargs["jobs"] = jobs
+    if runner is not None:
+        kwargs["runner"] = runner
     if quiet or not console.is_terminal:
         return run_learn(files, **kwargs)
     from rich.progress import Progress

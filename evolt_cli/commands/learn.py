@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass, field
-from typing import Iterable, Mapping, Protocol, Sequence
+from typing import Callable, Iterable, Mapping, Protocol, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
 from ..logs.read import FeatureCache, Log, read_logs
@@ -48,7 +48,9 @@ from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
-from .parallel import run_parallel, split_evenly
+from .parallel import run_chain, run_parallel, split_evenly
+from .setup import LearnOptions, make_condition_prover, make_prover, settings
+from .shares import ShareRunner, learn_shares
 
 REFINE_MODES = ("intersect", "changed")
 
@@ -59,21 +61,6 @@ class Progress(Protocol):
     def stage(self, description: str, total: int | None) -> None: ...
 
     def advance(self, n: int) -> None: ...
-
-
-@dataclass(frozen=True)
-class LearnOptions:
-    refine: str = "intersect"
-    min_support: float = 1.0
-    atol: float = 1e-9
-    rtol: float = 1e-9
-    max_steps: int = 100_000
-    conditions: bool = False  # --conditions (SPEC 11)
-    max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
-
-    @property
-    def tol(self) -> Tolerance:
-        return Tolerance(self.atol, self.rtol)
 
 
 @dataclass(frozen=True)
@@ -151,24 +138,6 @@ class LearnResult:
     inferred_keys: tuple[str, ...]
     notes: list[str] = field(default_factory=list)
     warnings: list[EvoltError] = field(default_factory=list)
-
-
-def settings(options: LearnOptions) -> FoldSettings:
-    """The options the fold reads (SPEC 6.4)."""
-    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions)
-
-
-def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
-    """With ``--conditions``: the condition relations of the BK (SPEC 11.1), on the run's engine."""
-    if not options.conditions:
-        return None
-    return ConditionProver(prover.engine, bk.types, condition_relations(bk))
-
-
-def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
-    """An engine and prover for one run (``compile``/``memo`` off: the plain paths, for tests)."""
-    engine = Engine(bk, options.tol, options.max_steps, compile=compile)
-    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo)
 
 
 def _advance(progress: "Progress | None"):
@@ -252,6 +221,7 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
     seen = {str(w) for w in warnings}
     warnings += [w for w in prover.engine.warnings if str(w) not in seen]
     return runs, warnings
+
 
 
 # -- from folded state to the theory ----------------------------------------------
@@ -422,6 +392,7 @@ def learn(
     progress: "Progress | None" = None,
     jobs: int = 1,
     stream: bool | None = None,
+    runner: ShareRunner | None = None,
 ) -> LearnResult:
     """Read, learn and build the theory; raises :class:`EvoltError` on bad input.
 
@@ -436,7 +407,13 @@ def learn(
         condition_relations(bk)  # an undeclared head type is bad input: say so before reading the logs
     notes = list(bk.notes)
     streamed = None
-    if jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
+    if jobs > 1 or runner is not None:
+        if progress is not None:
+            progress.stage("learning (workers read their shares)", None)
+        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner or run_chain)
+        if streamed is not None and progress is not None:
+            progress.advance(sum(run.seen for run in streamed[0].values()))
+    elif jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
         try:
             if progress is not None:
                 progress.stage("learning (streaming)", None)

@@ -14,7 +14,18 @@ pipe.  An exception in a worker is raised again in the parent.
 from __future__ import annotations
 
 import multiprocessing
+import os
+import re
+from dataclasses import dataclass
 from typing import Any, Callable, Sequence, TypeVar
+
+from ..errors import EvoltError
+from ..knowledge.types import TypeSystem
+from ..logs.fastread import read_text
+from ..logs.records import DEFAULT_EPISODE, Reader, episode_key
+from ..syntax.parser import read_source
+from ..syntax.printer import term_to_text
+from ..syntax.terms import Atom
 
 T = TypeVar("T")
 
@@ -55,3 +66,147 @@ def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
             raise result
         results.append(result)
     return results
+
+
+def run_chain(start: Callable[[Any], Any], resume: Callable[[Any, Any], Any], shares: Sequence[Any]) -> Any:
+    """``resume(p[n-1], ... resume(p[1], resume(p[0], None)))`` with ``p[k] = start(shares[k])``.
+
+    Every ``start`` runs at once, each in its own forked process, and keeps its
+    result ``p[k]`` in that process; then the accumulated value travels from
+    worker to worker, in the order of the shares, and each ``resume`` s it with
+    what it kept.  Only the accumulated value crosses the pipes.
+    """
+    ctx = multiprocessing.get_context("fork")
+    workers = []
+    for share in shares:
+        parent_end, child_end = ctx.Pipe(duplex=True)
+        proc = ctx.Process(target=_chain_worker, args=(start, resume, share, child_end), daemon=True)
+        proc.start()
+        child_end.close()
+        workers.append((proc, parent_end))
+    acc: Any = None
+    try:
+        for proc, conn in workers:
+            conn.send(acc)
+            acc = conn.recv()
+            if isinstance(acc, BaseException):
+                raise acc
+    finally:
+        for proc, conn in workers:
+            conn.close()
+            proc.join(timeout=1)
+            if proc.is_alive():  # only after an error: its share is no longer wanted
+                proc.terminate()
+                proc.join()
+    return acc
+
+
+def _chain_worker(start, resume, share, conn) -> None:
+    try:
+        try:
+            kept = start(share)
+        except BaseException as exc:  # raised again by the parent, in order
+            kept = exc
+        acc = conn.recv()
+        conn.send(kept if isinstance(kept, BaseException) else resume(kept, acc))
+    except BaseException as exc:
+        try:
+            conn.send(exc)
+        except Exception:  # the parent is gone
+            pass
+    finally:
+        conn.close()
+
+
+# -- partitions of the log files by episode ------------------------------------
+
+# An episode marker alone on its line: the one kind of fact that is cut at.
+_MARKER_TEXT = r"^[ \t]*episode\([ \t]*([a-z][A-Za-z0-9_]*)[ \t]*\)[ \t]*\.(?=[ \t]*(?:%[^\n]*)?\r?$)"
+_MARKER = re.compile(_MARKER_TEXT, re.M)
+
+# Where quotes or block comments occur, markers are searched for among them:
+# a marker inside a quoted atom or a comment is no marker.
+_TOKENS = re.compile(
+    r"%[^\n]*|/\*.*?\*/|'(?:[^'\\]|\\.|'')*'|\"(?:[^\"\\]|\\.|\"\")*\"|`(?:[^`\\]|\\.)*`|(?P<m>" + _MARKER_TEXT + ")",
+    re.M | re.S,
+)
+
+
+def _markers(text: str) -> list[tuple[int, str]] | None:
+    """``(offset, episode)`` of every marker; None when the text cannot be cut safely."""
+    if "0'" in text:
+        return None  # a character code: quotes no longer pair up
+    if "'" in text or '"' in text or "`" in text or "/*" in text:
+        found = [(m.start(), m.group(2)) for m in _TOKENS.finditer(text) if m.group("m")]
+    else:
+        found = []
+        i = text.find("episode(")
+        while i >= 0:
+            start = text.rfind("\n", 0, i) + 1
+            m = _MARKER.match(text, start)
+            if m is not None:
+                found.append((start, m.group(1)))
+            i = text.find("episode(", i + 8)
+    return [(at, term_to_text(Atom(name))) for at, name in found]
+
+
+@dataclass(frozen=True)
+class Share:
+    """Which stretches of which files a worker reads: a run of whole episodes.
+
+    ``pieces`` holds ``(path, start, stop, line, episode)``: the characters
+    ``start:stop`` of the file, which begin on line ``line`` in episode
+    ``episode``.  Only names and offsets: a worker reads the text itself.
+    """
+
+    episodes: tuple[str, ...]
+    pieces: tuple[tuple[str, int, int, int, str], ...]
+    files: tuple[str, ...]
+
+
+def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
+    """The episodes of ``files`` in at most ``jobs`` shares, by episode markers.
+
+    One cheap pass over the text (a regular expression for markers alone on
+    their lines, outside quotes and comments; no parsing).  None when the
+    files cannot be cut safely: a character code ``0'c`` (quotes no longer pair), an
+    unreadable or repeated file; the caller then reads the whole log.  A cut
+    that is wrong after all (a marker inside an unfinished clause) makes a
+    share fail to read, which also sends the caller to the whole log.
+    """
+    pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
+    if len({os.path.realpath(f) for f in files}) != len(files):
+        return None
+    for path in files:
+        try:
+            text = read_source(path)
+        except EvoltError:
+            return None
+        markers = _markers(text)
+        if markers is None:
+            return None
+        start, line, episode = 0, 1, DEFAULT_EPISODE
+        for at, name in markers:
+            if at > start:
+                pieces.setdefault(episode, []).append((path, start, at, line, episode))
+            line += text.count("\n", start, at)
+            start, episode = at, name
+        if len(text) > start:
+            pieces.setdefault(episode, []).append((path, start, len(text), line, episode))
+    order = sorted(pieces, key=episode_key)
+    return [
+        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files))
+        for share in split_evenly(order, jobs)
+    ]
+
+
+def read_share(share: Share, types: TypeSystem) -> Reader:
+    """Read the stretches of one share (fast reader, Lark where it must); positions are the whole file's."""
+    reader = Reader(types)
+    texts: dict[str, str] = {}
+    for path, start, stop, line, episode in share.pieces:
+        text = texts.get(path)
+        if text is None:
+            text = texts[path] = read_source(path)
+        read_text(reader, "\n" * (line - 1) + text[start:stop], path, episode)
+    return reader
