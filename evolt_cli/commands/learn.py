@@ -49,7 +49,7 @@ from ..syntax.terms import Atom, Struct, Term, Var
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
 from .parallel import run_chain, run_parallel, split_evenly
-from .setup import LearnOptions, make_condition_prover, make_prover, settings
+from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
 from .shares import ShareRunner, learn_shares
 
 REFINE_MODES = ("intersect", "changed")
@@ -401,7 +401,11 @@ def learn(
     streams, None (the default) streams logs larger than
     :data:`~evolt_cli.logs.stream.STREAM_ABOVE_BYTES`.
     """
-    files = tuple(files)
+    with paused_gc():
+        return _learn(tuple(files), bk_files, use_std, options, progress, jobs, stream, runner)
+
+
+def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) -> LearnResult:
     bk = load_bk(list(bk_files), use_std=use_std)
     if options.conditions:
         condition_relations(bk)  # an undeclared head type is bad input: say so before reading the logs

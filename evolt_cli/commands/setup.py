@@ -6,11 +6,20 @@ per-occurrence fold reads of them, and :func:`make_prover` /
 live here, below :mod:`~evolt_cli.commands.learn` and
 :mod:`~evolt_cli.commands.shares`, so that the in-process driver and the
 workers of ``--jobs`` and ``--dask`` set a run up in exactly one way.
+
+A run also pauses Python's cyclic garbage collector (:func:`paused_gc`):
+reading and folding allocate millions of small, acyclic, long-lived objects
+(values, entries, hypotheses), and every collection walks all of them again,
+which cost about 40 % of a run on the benchmark logs.  Reference counting
+still frees everything as usual; the collector runs again after the run.
 """
 
 from __future__ import annotations
 
+import contextlib
+import gc
 from dataclasses import dataclass
+from typing import Iterator
 
 from ..knowledge.bk import BackgroundKnowledge
 from ..knowledge.engine import Engine
@@ -53,3 +62,15 @@ def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = 
     return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo)
 
 
+
+
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """No cyclic garbage collection inside (restored after, also when it was already off)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()

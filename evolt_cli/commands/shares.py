@@ -36,7 +36,7 @@ from ..logs.read import Log, build_log
 from ..pipeline.fold import ActionFold, fold_items
 from ..pipeline.occurrences import pair_actions
 from .parallel import Share, plan_shares, read_share, run_chain
-from .setup import LearnOptions, make_condition_prover, make_prover, settings
+from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
 
 
 @dataclass(frozen=True)
@@ -121,6 +121,11 @@ def _summary(log: Log) -> ShareSummary:
 
 def start_share(job: ShareJob) -> ShareKept | ShareFailed:
     """In a worker: read the share; fold it if it is the first, else fold it only to record proofs."""
+    with paused_gc():
+        return _start_share(job)
+
+
+def _start_share(job: ShareJob) -> ShareKept | ShareFailed:
     bk = share_bk(job)
     reader = read_share(job.share, bk.types)
     if reader.errors:
@@ -143,6 +148,11 @@ def start_share(job: ShareJob) -> ShareKept | ShareFailed:
 
 def resume_share(kept: ShareKept | ShareFailed, acc: ShareFold | ShareFailed | None) -> ShareFold | ShareFailed:
     """In a worker: continue the fold ``acc`` over this share, its recorded proofs at hand (the merge)."""
+    with paused_gc():
+        return _resume_share(kept, acc)
+
+
+def _resume_share(kept: ShareKept | ShareFailed, acc: ShareFold | ShareFailed | None) -> ShareFold | ShareFailed:
     if isinstance(kept, ShareFailed):
         return kept
     if isinstance(acc, ShareFailed):

@@ -54,6 +54,7 @@ followed by ``:type`` with a plain atom type.
 
 from __future__ import annotations
 
+import gc
 import re
 
 from ..syntax.lexis import QUOTED, SYMBOL_CHARS
@@ -310,7 +311,13 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     end of the text, wherever its last marker stands.
     """
     fast = _Scan(reader, text, path)
-    facts, gaps = fast.scan(episode)
+    was = gc.isenabled()
+    gc.disable()  # millions of small acyclic records: collections would walk them again and again
+    try:
+        facts, gaps = fast.scan(episode)
+    finally:
+        if was:
+            gc.enable()
     clauses: tuple = ()
     if gaps:
         clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
