@@ -33,6 +33,10 @@ Why the merge is exact:
   thrown away and the whole file is read by Lark, as before: error recovery
   and the error limit then behave exactly as they always did.
 
+A snapshot read by the fast path also carries its *shape*: the recognised
+layout of its entries list, shared by every snapshot with the same text (see
+:class:`~evolt_cli.logs.records.Snapshot`).
+
 What the fast path builds differs from Lark's result in one invisible way:
 the terms inside a :class:`~evolt_cli.knowledge.types.Value` carry no source position
 (``pos`` is ``None``) and equal values are shared.  Positions are excluded
@@ -171,6 +175,7 @@ class _Scan(Recogniser):
                     continue
                 p = m.end()
                 entries: list = []
+                shape = None
                 if kind == "state_spec":
                     # The fact's END is the first one after p: searching for
                     # "])." instead could run into later facts (quadratic).
@@ -197,6 +202,7 @@ class _Scan(Recogniser):
                         make_entry(name, comps, make_pos(path, bline + dl, k if dl else base + k))
                         for name, comps, dl, k in layout
                     ]
+                    shape = layout
                 elif _EMPTY_TAIL.match(text, p) is not None:
                     e = _EMPTY_TAIL.match(text, p).end()  # type: ignore[union-attr]
                 else:  # state/2, key-value entries
@@ -232,7 +238,7 @@ class _Scan(Recogniser):
                     if tm is None:
                         continue
                     e = tm.end()
-                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1))
+                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1), shape)
             elif kind == "action":
                 m = _ACTION.match(text, head.end())
                 if m is None or m.group(1) in OPWORDS:
@@ -360,7 +366,7 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
             episode = fact
         elif cls is Snapshot:
             if fact.episode != episode:
-                fact = Snapshot(episode, fact.time, fact.entries, fact.pos)
+                fact = Snapshot(episode, fact.time, fact.entries, fact.pos, fact.shape)
             snapshots.append(fact)
         else:
             if fact.episode != episode:

@@ -66,10 +66,20 @@ class Entry:
 
 @dataclass(frozen=True, slots=True)
 class Snapshot:
+    """One state snapshot.
+
+    ``shape`` (optional, never compared) is a token shared by snapshots whose
+    entries have equal names and components -- the fast reader gives every
+    snapshot with the same entries text the same one.  What depends on the
+    entries alone (feature maps, the checks of :func:`check_entries` and
+    :func:`decide_keys`) is then worked out once per shape.
+    """
+
     episode: str
     time: int | float
     entries: tuple[Entry, ...]
     pos: Pos | None = field(default=None, compare=False)
+    shape: object = field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -155,27 +165,42 @@ class FeatureCache:
 
     Occurrences come in time order, so the post-state of one is usually the
     pre-state of the next: remembering the last maps saves half the work
-    without holding the whole log's features in memory.  The cache keeps a
+    without holding the whole log's features in memory.  A snapshot with a
+    ``shape`` shares the map of every snapshot of that shape (a bounded
+    number of shapes is remembered), so a robot that idles or repeats a
+    state costs one map, not one per snapshot.  The cache keeps a
     reference to each snapshot it holds, so an ``id`` is never reused while
     it is cached.
     """
 
-    def __init__(self, keys: Mapping[str, int], size: int = 8) -> None:
+    def __init__(self, keys: Mapping[str, int], size: int = 8, shapes: int = 4096) -> None:
         self.keys = keys
         self.size = size
+        self.shapes = shapes
         self._maps: dict[int, tuple[Snapshot, dict[Term, Value]]] = {}
+        self._shaped: dict[int, tuple[object, dict[Term, Value]]] = {}
         self._ids: dict[tuple, Term] = {}
 
     def __call__(self, snapshot: Snapshot) -> dict[Term, Value]:
         hit = self._maps.get(id(snapshot))
         if hit is not None and hit[0] is snapshot:
             return hit[1]
+        shape = snapshot.shape
+        if shape is not None:  # the same entries as an earlier snapshot: the same map
+            seen = self._shaped.get(id(shape))
+            if seen is not None and seen[0] is shape:
+                return seen[1]
         if len(self._maps) >= self.size:
             self._maps.clear()
         if len(self._ids) > 100_000:  # a log with unbounded object ids
             self._ids.clear()
         found = features_of(snapshot, self.keys, self._ids)
-        self._maps[id(snapshot)] = (snapshot, found)
+        if shape is not None:
+            if len(self._shaped) >= self.shapes:
+                self._shaped.clear()
+            self._shaped[id(shape)] = (shape, found)
+        else:
+            self._maps[id(snapshot)] = (snapshot, found)
         return found
 
 
@@ -380,7 +405,13 @@ class Reader:
 def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple[dict[str, int], tuple[str, ...]]:
     keys = dict(declared)
     inferred = set()
+    shapes: dict[int, object] = {}
     for snap in snapshots:
+        shape = snap.shape
+        if shape is not None:
+            if shapes.get(id(shape)) is shape:
+                continue  # the same entries: the same answer
+            shapes[id(shape)] = shape
         seen: set[str] = set()
         for entry in snap.entries:
             # a single-component entry cannot be keyed: its repeat is a plain duplicate
@@ -395,52 +426,69 @@ def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple
 def check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail) -> None:
     arity: dict[str, tuple[int, Pos | None]] = {}
     short: set[str] = set()
+    clean: dict[int, object] = {}  # shapes checked without a complaint: the same entries pass again
+    complaints = [0]
+
+    def complain(*args) -> None:
+        complaints[0] += 1
+        fail(*args)
+
     for snap in snapshots:
-        ids: dict[tuple | str, Entry] = {}
-        for entry in snap.entries:
-            n = keys.get(entry.name, 0)
-            count = len(entry.components)
-            if count <= n:
-                if entry.name in short:
-                    continue  # reported once per name: a big log would repeat it thousands of times
-                short.add(entry.name)
+        shape = snap.shape
+        if shape is not None and clean.get(id(shape)) is shape:
+            continue
+        before = complaints[0]
+        _check_snapshot(snap, keys, declared, complain, arity, short)
+        if shape is not None and complaints[0] == before:
+            clean[id(shape)] = shape
+
+
+def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
+    ids: dict[tuple | str, Entry] = {}
+    for entry in snap.entries:
+        n = keys.get(entry.name, 0)
+        count = len(entry.components)
+        if count <= n:
+            if entry.name in short:
+                continue  # reported once per name: a big log would repeat it thousands of times
+            short.add(entry.name)
+            fail(
+                f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
+                entry.pos,
+                f"an entry needs its key and at least one value; check key({entry.name}, {n})",
+            )
+            continue
+        first = arity.get(entry.name)
+        if first is None:
+            first = arity[entry.name] = (count, entry.pos)
+        elif first[0] != count:
+            fail(
+                f"{entry.name} has {count} components here but {first[0]} elsewhere",
+                entry.pos,
+                "every entry of a name needs the same components",
+                [Related(first[1], "first seen here")] if first[1] else [],
+            )
+        # the feature id is made of the key's terms, not its types (features_of)
+        key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
+        if key in ids:
+            other = ids[key]
+            related = [Related(other.pos, "the first one is here")] if other.pos else []
+            types = tuple(v.type for v in entry.components[:n])
+            other_types = tuple(v.type for v in other.components[:n])
+            if types != other_types:
+                shown = ", ".join(term_to_text(v.term) for v in entry.components[:n])
                 fail(
-                    f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
+                    f"two {entry.name} entries in one snapshot have the key {shown}, typed "
+                    f"{', '.join(other_types)} in the first and {', '.join(types)} here: "
+                    f"both would be the feature {term_to_text(feature_base(entry.name, entry.components[:n]))}",
                     entry.pos,
-                    f"an entry needs its key and at least one value; check key({entry.name}, {n})",
+                    "give the key the same type in every entry, or make the keys differ",
+                    related,
                 )
                 continue
-            first = arity.get(entry.name)
-            if first is None:
-                first = arity[entry.name] = (count, entry.pos)
-            elif first[0] != count:
-                fail(
-                    f"{entry.name} has {count} components here but {first[0]} elsewhere",
-                    entry.pos,
-                    "every entry of a name needs the same components",
-                    [Related(first[1], "first seen here")] if first[1] else [],
-                )
-            # the feature id is made of the key's terms, not its types (features_of)
-            key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
-            if key in ids:
-                other = ids[key]
-                related = [Related(other.pos, "the first one is here")] if other.pos else []
-                types = tuple(v.type for v in entry.components[:n])
-                other_types = tuple(v.type for v in other.components[:n])
-                if types != other_types:
-                    shown = ", ".join(term_to_text(v.term) for v in entry.components[:n])
-                    fail(
-                        f"two {entry.name} entries in one snapshot have the key {shown}, typed "
-                        f"{', '.join(other_types)} in the first and {', '.join(types)} here: "
-                        f"both would be the feature {term_to_text(feature_base(entry.name, entry.components[:n]))}",
-                        entry.pos,
-                        "give the key the same type in every entry, or make the keys differ",
-                        related,
-                    )
-                    continue
-                hint = None
-                if entry.name not in declared:
-                    hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
-                fail(f"a second {entry.name} entry with the same key in one snapshot", entry.pos, hint, related)
-            else:
-                ids[key] = entry
+            hint = None
+            if entry.name not in declared:
+                hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
+            fail(f"a second {entry.name} entry with the same key in one snapshot", entry.pos, hint, related)
+        else:
+            ids[key] = entry
