@@ -43,6 +43,9 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import variants  # noqa: E402  (bench/variants.py: the issue 15 rows)
+
 BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
 DEFAULT_SIZES = "10000,100000,1000000"
@@ -50,10 +53,10 @@ TAIL_LINES = 12
 MB = 1_000_000
 
 # Targets of issue 6.
-PARSE_MB_S_MIN = 5.0
+PARSE_MB_S_MIN = 12.0  # issue 15 (issue 6: 5)
 SWIPL_RATIO_MIN = 1 / 6
 LEARN_100K_MAX_S = 10.0
-LINEARITY_MAX = 12.0
+LINEARITY_MAX = 11.0  # issue 15 (issue 6: 12)
 RSS_1M_MAX_MB = 400.0
 
 
@@ -530,8 +533,19 @@ def support_table(rows: list[dict[str, Any]]):
     return table
 
 
+def run_variants(results: list[SizeResult], args: argparse.Namespace, say) -> dict[str, Any] | None:
+    """The issue 15 rows on the reference log (bench/variants.py)."""
+    ref = reference(results)
+    base, _how = evolt_command()
+    if ref is None or base is None:
+        return None
+    say(f"[bold]variants on {ref.snapshots:,} snapshots[/]")
+    return variants.bench_variants(Path(ref.data_dir), ref.snapshots, args, base, child_env(), run_measured, say)
+
+
 def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
-               results: list[SizeResult], items: list[Target], support: list | None = None) -> None:
+               results: list[SizeResult], items: list[Target], support: list | None = None,
+               found: dict[str, Any] | None = None) -> None:
     doc = {
         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0],
                     "platform": platform.platform(), "swipl": swipl_version(swipl)},
@@ -544,6 +558,7 @@ def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
         "linearity": linearity(results),
         "targets": [asdict(t) for t in items],
         "min_support": support or [],
+        "variants": found,
     }
     path.write_text(json.dumps(doc, indent=2) + "\n")
 
@@ -585,6 +600,12 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--support-sizes", type=sizes_arg, default=sizes_arg("250,1000,2000"),
                         help="occurrences of the noisy --min-support logs (default 250,1000,2000)")
     parser.add_argument("--no-support", action="store_true", help="skip the --min-support rows")
+    parser.add_argument("--repeat", type=int, default=2,
+                        help="runs per variant of the issue 15 rows; the best counts (default 2)")
+    parser.add_argument("--baseline", type=Path, default=None,
+                        help="also time evolt learn from this source tree (PYTHONPATH) on the reference log")
+    parser.add_argument("--no-variants", action="store_true",
+                        help="skip the issue 15 rows (--jobs 1/2, --conditions, baseline)")
     parser.add_argument("--strict", action="store_true",
                         help="exit 1 when a step failed or a target was missed")
     parser.add_argument("--parse-worker", type=Path, help=argparse.SUPPRESS)
@@ -603,11 +624,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         console.print("[yellow]swipl not on PATH: SWI-Prolog comparison skipped[/]")
     results = [bench_size(n, args, swipl, console.print) for n in args.sizes]
     support = [] if args.no_support else bench_support(args, console.print)
-    items = targets(results)
+    found = None if args.no_variants or args.no_learn else run_variants(results, args, console.print)
+    items = targets(results) + variants.variant_targets(found, check)
     report(console, results, items)
+    if found:
+        console.print(variants.variants_table(found))
     if support:
         console.print(support_table(support))
-    write_json(args.out / "results.json", args, swipl, results, items, support)
+    write_json(args.out / "results.json", args, swipl, results, items, support, found)
     console.print(f"results written to {args.out / 'results.json'}")
     missed = any(t.passed is False for t in items) or bool(failures(results))
     return 1 if args.strict and missed else 0

@@ -1,14 +1,20 @@
-"""``--jobs N``: running one function on shares of the work in parallel processes.
+"""``--jobs N``: shares of the work in parallel processes, and the shares of a log.
 
-This module knows nothing of learning: :func:`run_parallel` forks one worker
-per share, calls ``work(share)`` in each and returns the results in the order
-of the shares.  ``learn`` gives it the shares (consecutive runs of episodes,
-:func:`split_evenly`) and a function that folds them, and decides itself how
-the results are used -- so the driver calls the runner, never the reverse.
+This module knows nothing of learning.  :func:`run_parallel` forks one
+worker per share, calls ``work(share)`` in each and returns the results in
+the order of the shares; :func:`run_chain` also lets each worker keep what it
+made and pass an accumulated value on to the next worker, in order (the
+``--jobs`` learner's merge).  An exception in a worker is raised again in the
+parent.  Workers are forked: they inherit the background knowledge instead of
+pickling copies; only results travel, through pipes.
 
-Workers are forked processes: they inherit the parsed log and the background
-knowledge instead of pickling copies; only the results travel back, through a
-pipe.  An exception in a worker is raised again in the parent.
+:func:`plan_shares` cuts log files into runs of whole episodes -- one cheap
+pass over the text for ``episode(Id).`` markers alone on their lines,
+outside quotes and comments -- and :func:`read_share` reads one share's
+stretches of the files, so that every worker reads only its own part of the
+log.  The stretches keep the files' line numbers (each is read after as many
+newlines as precede it), so positions and messages are those of reading the
+whole file.
 """
 
 from __future__ import annotations

@@ -1,0 +1,122 @@
+"""Issue 15 rows of ``make bench``: variants of ``evolt learn`` on one log, best of N runs.
+
+On the reference log (100 000 snapshots when measured), ``run.py`` times:
+
+* ``--jobs 1`` and ``--jobs 2`` (the speed-up, and whether the theories are
+  byte-identical);
+* ``--conditions`` (its cost over plain learning);
+* with ``--baseline DIR``: the same ``evolt learn`` run from another source
+  tree (``PYTHONPATH=DIR``), e.g. a checkout of the previous release, so
+  "today" and "after" are measured in one run on the same machine.
+
+Every command runs ``--repeat`` times (default 2) and the best wall time
+counts: the development machine is shared, and the best run is the one least
+disturbed by others.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+JOBS_SPEEDUP_MIN = 1.7
+CONDITIONS_RATIO_MAX = 1.5
+BASELINE_RATIO_MAX = 0.5
+
+
+@dataclass
+class Variant:
+    name: str
+    seconds: float | None = None
+    peak_rss_mb: float | None = None
+    sha256: str | None = None
+    runs: list[float] = field(default_factory=list)
+    error: str | None = None
+
+
+def measure(name: str, cmd: Sequence[str], theory: Path, env: dict[str, str], repeat: int,
+            run_measured: Callable, timeout: float, cwd: Path | None = None) -> Variant:
+    out = Variant(name)
+    for _ in range(max(1, repeat)):
+        extra = {} if cwd is None else {"cwd": cwd}
+        proc = run_measured([*cmd, "-o", str(theory)], timeout, env=env, **extra)
+        if proc.returncode != 0:
+            out.error = f"exit {proc.returncode}: {(proc.stderr or '').strip()[-300:]}"
+            return out
+        out.runs.append(proc.seconds)
+        if out.seconds is None or proc.seconds < out.seconds:
+            out.seconds, out.peak_rss_mb = proc.seconds, proc.peak_rss_mb
+        out.sha256 = hashlib.sha256(theory.read_bytes()).hexdigest()
+    return out
+
+
+def bench_variants(data_dir: Path, snapshots: int, args, base_cmd: Sequence[str], env: dict[str, str],
+                   run_measured: Callable, say) -> dict[str, Any]:
+    data_dir = Path(data_dir).resolve()
+    learn = [*base_cmd, "learn", str(data_dir / "states.pl"), str(data_dir / "actions.pl"),
+             "--bk", str(data_dir / "bk.pl"), "--quiet"]
+    plans: list[tuple[str, list[str], dict[str, str], Path | None]] = [
+        ("--jobs 1", [*learn, "--jobs", "1"], env, None),
+        ("--jobs 2", [*learn, "--jobs", "2"], env, None),
+        ("--conditions", [*learn, "--conditions"], env, None),
+    ]
+    if args.baseline is not None:
+        # run from inside the baseline tree: `python -m` puts the working directory first on sys.path
+        tree = Path(args.baseline).resolve()
+        base_env = dict(os.environ, PYTHONPATH=str(tree))
+        plans.insert(0, ("baseline --jobs 1", [sys.executable, "-m", "evolt_cli", *learn[len(base_cmd):]],
+                         base_env, tree))
+    rows = []
+    for name, cmd, e, cwd in plans:
+        say(f"  {name} (best of {args.repeat})")
+        slug = name.replace("-", "").replace(" ", "_")
+        rows.append(measure(name, cmd, args.out.resolve() / f"variant-{slug}-n{snapshots}.pl", e, args.repeat,
+                            run_measured, args.timeout, cwd))
+    got = {v.name: v for v in rows}
+    one, two, cond, base = (got.get(k) for k in ("--jobs 1", "--jobs 2", "--conditions", "baseline --jobs 1"))
+    speedup = one.seconds / two.seconds if one and two and one.seconds and two.seconds else None
+    cond_ratio = cond.seconds / one.seconds if cond and one and cond.seconds and one.seconds else None
+    base_ratio = one.seconds / base.seconds if base and one and base.seconds and one.seconds else None
+    identical = None if not (one and two and one.sha256 and two.sha256) else one.sha256 == two.sha256
+    return {
+        "snapshots": snapshots,
+        "rows": [v.__dict__ for v in rows],
+        "jobs_speedup": speedup,
+        "jobs_identical": identical,
+        "conditions_ratio": cond_ratio,
+        "over_baseline": base_ratio,
+        "baseline_identical": None if not (base and one and base.sha256) else base.sha256 == one.sha256,
+    }
+
+
+def variant_targets(found: dict[str, Any] | None, check) -> list:
+    if not found:
+        return []
+    return [
+        check("--jobs 2 speed-up over --jobs 1", found["jobs_speedup"], f">= {JOBS_SPEEDUP_MIN}",
+              lambda v: v >= JOBS_SPEEDUP_MIN),
+        check("--jobs 2 theory == --jobs 1", None if found["jobs_identical"] is None else float(found["jobs_identical"]),
+              "identical", lambda v: v == 1.0),
+        check("--conditions / plain", found["conditions_ratio"], f"<= {CONDITIONS_RATIO_MAX}",
+              lambda v: v <= CONDITIONS_RATIO_MAX),
+        check("learn / baseline learn", found["over_baseline"], f"<= {BASELINE_RATIO_MAX}",
+              lambda v: v <= BASELINE_RATIO_MAX),
+    ]
+
+
+def variants_table(found: dict[str, Any]):
+    from rich.table import Table
+
+    table = Table(title=f"evolt learn variants on {found['snapshots']:,} snapshots (best of the runs)")
+    for col in ("variant", "best s", "runs s", "peak RSS MB", "theory sha256"):
+        table.add_column(col, justify="left" if col in ("variant", "theory sha256") else "right")
+    for v in found["rows"]:
+        table.add_row(v["name"], "-" if v["seconds"] is None else f"{v['seconds']:.2f}",
+                      " ".join(f"{s:.2f}" for s in v["runs"]) or (v["error"] or "-"),
+                      "-" if v["peak_rss_mb"] is None else f"{v['peak_rss_mb']:.0f}",
+                      (v["sha256"] or "-")[:12])
+    return table
