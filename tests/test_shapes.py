@@ -68,7 +68,7 @@ def test_shapes_give_what_snapshots_give(bodies):
 
 
 SCRAP = st.sampled_from([
-    "", "% episode(x).\n", "/* episode(y).\n*/\n", "q('episode(z).').\n", "% it's\n", "\n",
+    "", "% episode(x).\n", "/* episode(y).\n*/\n", ":- x('\\\nepisode(z).').\n", "% it's\n", "\n",
 ])
 
 
@@ -92,4 +92,4 @@ def test_shares_read_what_the_whole_log_holds(tmp_path_factory, bodies, markers,
     assert [(s, s.pos) for s in got_snaps] == [(s, s.pos) for s in sorted(whole.snapshots, key=key)]
     got_acts = sorted((a for r in parts for a in r.actions), key=key)
     assert [(a, a.pos) for a in got_acts] == [(a, a.pos) for a in sorted(whole.actions, key=key)]
-    assert [e.message for r in parts for e in r.errors] == [e.message for e in whole.errors]
+    assert not whole.errors and not any(r.errors for r in parts)  # an error in a share: the whole log is read

@@ -69,13 +69,19 @@ def dask_runner(address: str) -> Callable[[Callable, Callable, Sequence[ShareJob
     _client(address).close()  # fail early, before anything is read
 
     def run(start: Callable, resume: Callable, jobs: Sequence[ShareJob]) -> ShareFold | ShareFailed:
+        from distributed import wait
+
         client = _client(address)
         try:
             kept = [client.submit(start, job, key=f"evolt-start-{i}-{os.getpid()}-{id(job)}", pure=False)
                     for i, job in enumerate(jobs)]
             acc = None
             for i, k in enumerate(kept):
-                acc = client.submit(resume, k, acc, key=f"evolt-resume-{i}-{os.getpid()}-{id(k)}", pure=False)
+                # a share's log stays where it was read: its resume runs on that worker
+                wait([k])
+                where = list(client.who_has([k]).get(k.key, ()))
+                acc = client.submit(resume, k, acc, key=f"evolt-resume-{i}-{os.getpid()}-{id(k)}", pure=False,
+                                    workers=where or None, allow_other_workers=not where)
             return acc.result()  # type: ignore[union-attr]
         finally:
             client.close()
