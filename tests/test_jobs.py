@@ -60,3 +60,51 @@ def test_jobs_with_few_recorded_proofs_give_the_same_theory(log_dir, monkeypatch
     one = CliRunner().invoke(main, [*args, "--jobs", "1"], catch_exceptions=False).stdout
     monkeypatch.setattr(hypotheses, "RECORD_LIMIT", 5)  # the parent proves nearly everything itself
     assert CliRunner().invoke(main, [*args, "--jobs", "3"], catch_exceptions=False).stdout == one
+
+
+def _write_log(tmp_path, second_episode_extra: str = "") -> list[str]:
+    """Two episodes; ``o`` repeats within a snapshot only in the second, so only it infers the key."""
+    lines = []
+    for ep, objs in (("e1", ["a"]), ("e2", ["a", "b"])):
+        lines.append(f"episode({ep}).")
+        for t in range(0, 12, 2):
+            items = ", ".join(f"[o, {o}:obj, {t + i}:num]" for i, o in enumerate(objs))
+            lines.append(f"state_spec({t}, [[x, {t}:num], {items}]).")
+            lines.append(f"action(go, {t + 1}, [2:num]).")
+        lines.append(second_episode_extra if ep == "e2" else "")
+    path = tmp_path / "log.pl"
+    path.write_text("\n".join(lines) + "\n")
+    return [str(path)]
+
+
+def _cli(args: list[str]):
+    return CliRunner().invoke(main, ["learn", *args, "-q"], catch_exceptions=False)
+
+
+def test_jobs_infer_a_key_seen_in_one_share_only(tmp_path, monkeypatch):
+    from evolt_cli.commands import learn as learn_module
+
+    done = []
+    real = learn_module.learn_shares
+    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+    args = _write_log(tmp_path)
+    one = _cli([*args, "--jobs", "1"])
+    assert one.exit_code == 0 and "o(" in one.stdout
+    two = _cli([*args, "--jobs", "2"])
+    assert two.stdout == one.stdout
+    assert done and done[-1] is not None and done[-1][2] == ("o",)  # learned by the workers, key inferred
+
+
+def test_jobs_report_an_error_in_a_later_share_as_one_job_does(tmp_path):
+    args = _write_log(tmp_path, "state_spec(99, [[x, oops:angle]]).")
+    one, two = _cli([*args, "--jobs", "1"]), _cli([*args, "--jobs", "2"])
+    assert one.exit_code == two.exit_code == 2
+    assert two.output == one.output and "log.pl:" in one.output
+
+
+def test_run_chain_resumes_in_order_and_raises():
+    from evolt_cli.commands.parallel import run_chain
+
+    assert run_chain(lambda s: s * 10, lambda kept, acc: (acc or []) + [kept], [3, 1, 2]) == [30, 10, 20]
+    with pytest.raises(ZeroDivisionError):
+        run_chain(lambda s: 1 // s, lambda kept, acc: kept, [1, 0, 2])
