@@ -260,8 +260,17 @@ def parse_worker(path: Path) -> int:
     result = reader(str(path))
     terms = len(result) if hasattr(result, "__len__") else sum(1 for _ in result)
     seconds = time.perf_counter() - start
-    print(json.dumps({"reader": name, "seconds": seconds, "terms": terms,
-                      "bytes": path.stat().st_size}))
+    info = {"reader": name, "seconds": seconds, "terms": terms, "bytes": path.stat().st_size}
+    if name.endswith("fastread.read_file"):
+        # the same read once more with the standard BK's types already loaded (evolt learn loads the
+        # BK before it reads a log): the reader alone, without the fixed cost of the BK and the grammar
+        from evolt_cli.knowledge.bk import load_bk
+        types = load_bk([]).types
+        del result
+        start = time.perf_counter()
+        reader(str(path), types)
+        info["reader_only_seconds"] = time.perf_counter() - start
+    print(json.dumps(info))
     return 0
 
 
@@ -284,6 +293,8 @@ def measure_parse(states: Path, args: argparse.Namespace) -> Step:
         return Step(ok=False, error="parse worker printed no result", stderr_tail=tail(proc.stderr))
     detail = {**info, "file": str(path), "prefix": path != states,
               "mb_s": info["bytes"] / MB / info["seconds"], "peak_rss_mb": proc.peak_rss_mb}
+    if info.get("reader_only_seconds"):
+        detail["reader_only_mb_s"] = info["bytes"] / MB / info["reader_only_seconds"]
     return Step(ok=True, seconds=info["seconds"], detail=detail)
 
 
@@ -489,6 +500,10 @@ def report(console, results: list[SizeResult], items: list[Target]) -> None:
     readers = sorted({r.parse.detail["reader"] for r in results if r.parse and r.parse.ok})
     if readers:
         console.print(f"parse: {', '.join(readers)} (in a worker process, time of the call only)")
+        alone = [f"{r.snapshots:,}: {r.parse.detail['reader_only_mb_s']:.2f}" for r in results
+                 if r.parse and r.parse.ok and r.parse.detail.get("reader_only_mb_s")]
+        if alone:
+            console.print("parse MB/s of the reader alone (standard BK loaded before the clock): " + ", ".join(alone))
     lin = linearity(results)
     console.print(f"linearity (learn time at 1M / at 100k): {fmt(lin)}"
                   + ("" if lin is None else f"  (target <= {LINEARITY_MAX})"))

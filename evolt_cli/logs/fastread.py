@@ -169,10 +169,14 @@ class _Scan(Recogniser):
                 m = _TIME_LIST.match(text, head.end())
                 if m is None:
                     continue
-                try:
-                    time = number(m.group(1)).value
-                except ValueError:
-                    continue
+                t = m.group(1)
+                if t.isdigit() and len(t) <= 18:  # the common case: a plain natural number (within MAX_DIGITS)
+                    time = int(t)
+                else:
+                    try:
+                        time = number(t).value
+                    except ValueError:
+                        continue
                 p = m.end()
                 entries: list = []
                 shape = None
@@ -378,15 +382,17 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
     return episode
 
 
-def read_file(path: str) -> list:
-    """Read one log file (standard types) and return its facts, in file order.
+def read_file(path: str, types=None) -> list:
+    """Read one log file (with ``types``, default the standard ones) and return its facts, in file order.
 
     The entry point ``make bench`` times: the same work ``evolt learn`` does
     to read a log, without the learning.
     """
-    from ..knowledge.bk import load_bk
+    if types is None:
+        from ..knowledge.bk import load_bk
 
-    reader = Reader(load_bk([]).types)
+        types = load_bk([]).types
+    reader = Reader(types)
     read_text(reader, read_source(path), path)
     if reader.errors:
         raise reader.errors[0]
