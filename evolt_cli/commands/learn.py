@@ -8,12 +8,17 @@ ways that give the same theory:
 
 * in memory (:func:`learn_log`);
 * streaming, for logs too large to hold (:func:`_learn_streaming`);
-* ``--jobs N`` (:func:`_learn_jobs`): forked workers fold shares of the
-  episodes; the first share's fold is the sequential one, the others only
-  *prove* -- they record every proof they make -- and the parent continues
-  the fold over those shares, in order, looking proofs up before making
-  them.  A proof is a function of its occurrence, relation, clause and bound
-  constants, so the result is the sequential one whatever the split.
+* ``--jobs N`` and ``--dask``: workers read and learn shares of the
+  episodes themselves (:mod:`~evolt_cli.commands.shares`); the first share's
+  fold is the sequential one, the others first only *prove* -- they record
+  every proof they make -- and then continue the fold they are handed over
+  their share, in order, looking proofs up before making them.  A proof is a
+  function of its occurrence, relation, clause and bound constants, so the
+  result is the sequential one whatever the split.  When the files cannot be
+  cut, a share has an error, or ``--min-support`` needs the final counts
+  first, :func:`_learn_jobs` does the same with the whole log read here.
+
+A run pauses the cyclic garbage collector (:func:`~evolt_cli.commands.setup.paused_gc`).
 
 At the end every action's folded state becomes an
 :class:`~evolt_cli.theory.model.ActionTheory` (:func:`action_theory`):
