@@ -8,12 +8,17 @@ ways that give the same theory:
 
 * in memory (:func:`learn_log`);
 * streaming, for logs too large to hold (:func:`_learn_streaming`);
-* ``--jobs N`` (:func:`_learn_jobs`): forked workers fold shares of the
-  episodes; the first share's fold is the sequential one, the others only
-  *prove* -- they record every proof they make -- and the parent continues
-  the fold over those shares, in order, looking proofs up before making
-  them.  A proof is a function of its occurrence, relation, clause and bound
-  constants, so the result is the sequential one whatever the split.
+* ``--jobs N`` and ``--dask``: workers read and learn shares of the
+  episodes themselves (:mod:`~evolt_cli.commands.shares`); the first share's
+  fold is the sequential one, the others first only *prove* -- they record
+  every proof they make -- and then continue the fold they are handed over
+  their share, in order, looking proofs up before making them.  A proof is a
+  function of its occurrence, relation, clause and bound constants, so the
+  result is the sequential one whatever the split.  When the files cannot be
+  cut, a share has an error, or ``--min-support`` needs the final counts
+  first, :func:`_learn_jobs` does the same with the whole log read here.
+
+A run pauses the cyclic garbage collector (:func:`~evolt_cli.commands.setup.paused_gc`).
 
 At the end every action's folded state becomes an
 :class:`~evolt_cli.theory.model.ActionTheory` (:func:`action_theory`):
@@ -31,24 +36,23 @@ from typing import Iterable, Mapping, Protocol, Sequence
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
 from ..logs.read import FeatureCache, Log, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
-from ..knowledge.engine import Engine
 from ..errors import EvoltError
 from ..pipeline.conditions import (
-    DEFAULT_MAX_TESTS,
     Condition,
-    ConditionProver,
     condition_relations,
     conditions,
     requirements,
     sometimes_absent,
 )
-from ..pipeline.fold import ActionFold, FoldSettings, Observer, change_totals, final_facts, fold_items
+from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
-from .parallel import run_parallel, split_evenly
+from .parallel import run_chain, run_parallel, split_evenly
+from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
+from .shares import ShareRunner, learn_shares
 
 REFINE_MODES = ("intersect", "changed")
 
@@ -59,22 +63,6 @@ class Progress(Protocol):
     def stage(self, description: str, total: int | None) -> None: ...
 
     def advance(self, n: int) -> None: ...
-
-
-@dataclass(frozen=True)
-class LearnOptions:
-    refine: str = "intersect"
-    min_support: float = 1.0
-    atol: float = 1e-9
-    rtol: float = 1e-9
-    max_steps: int = 100_000
-    conditions: bool = False  # --conditions (SPEC 11)
-    max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
-    lift: bool = True  # --lift / --no-lift: object parameters name features (SPEC 13.1)
-
-    @property
-    def tol(self) -> Tolerance:
-        return Tolerance(self.atol, self.rtol)
 
 
 @dataclass(frozen=True)
@@ -152,24 +140,6 @@ class LearnResult:
     inferred_keys: tuple[str, ...]
     notes: list[str] = field(default_factory=list)
     warnings: list[EvoltError] = field(default_factory=list)
-
-
-def settings(options: LearnOptions) -> FoldSettings:
-    """The options the fold reads (SPEC 6.4)."""
-    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions, options.lift)
-
-
-def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
-    """With ``--conditions``: the condition relations of the BK (SPEC 11.1), on the run's engine."""
-    if not options.conditions:
-        return None
-    return ConditionProver(prover.engine, bk.types, condition_relations(bk))
-
-
-def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
-    """An engine and prover for one run (``compile``/``memo`` off: the plain paths, for tests)."""
-    engine = Engine(bk, options.tol, options.max_steps, compile=compile)
-    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo)
 
 
 def _advance(progress: "Progress | None"):
@@ -253,6 +223,7 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
     seen = {str(w) for w in warnings}
     warnings += [w for w in prover.engine.warnings if str(w) not in seen]
     return runs, warnings
+
 
 
 # -- from folded state to the theory ----------------------------------------------
@@ -423,6 +394,7 @@ def learn(
     progress: "Progress | None" = None,
     jobs: int = 1,
     stream: bool | None = None,
+    runner: ShareRunner | None = None,
 ) -> LearnResult:
     """Read, learn and build the theory; raises :class:`EvoltError` on bad input.
 
@@ -431,13 +403,23 @@ def learn(
     streams, None (the default) streams logs larger than
     :data:`~evolt_cli.logs.stream.STREAM_ABOVE_BYTES`.
     """
-    files = tuple(files)
+    with paused_gc():
+        return _learn(tuple(files), bk_files, use_std, options, progress, jobs, stream, runner)
+
+
+def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) -> LearnResult:
     bk = load_bk(list(bk_files), use_std=use_std)
     if options.conditions:
         condition_relations(bk)  # an undeclared head type is bad input: say so before reading the logs
     notes = list(bk.notes)
     streamed = None
-    if jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
+    if jobs > 1 or runner is not None:
+        if progress is not None:
+            progress.stage("learning (workers read their shares)", None)
+        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner or run_chain)
+        if streamed is not None and progress is not None:
+            progress.advance(sum(run.seen for run in streamed[0].values()))
+    elif jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
         try:
             if progress is not None:
                 progress.stage("learning (streaming)", None)

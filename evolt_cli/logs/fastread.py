@@ -33,6 +33,10 @@ Why the merge is exact:
   thrown away and the whole file is read by Lark, as before: error recovery
   and the error limit then behave exactly as they always did.
 
+A snapshot read by the fast path also carries its *shape*: the recognised
+layout of its entries list, shared by every snapshot with the same text (see
+:class:`~evolt_cli.logs.records.Snapshot`).
+
 What the fast path builds differs from Lark's result in one invisible way:
 the terms inside a :class:`~evolt_cli.knowledge.types.Value` carry no source position
 (``pos`` is ``None``) and equal values are shared.  Positions are excluded
@@ -54,6 +58,7 @@ followed by ``:type`` with a plain atom type.
 
 from __future__ import annotations
 
+import gc
 import re
 
 from ..syntax.lexis import QUOTED, SYMBOL_CHARS
@@ -164,12 +169,17 @@ class _Scan(Recogniser):
                 m = _TIME_LIST.match(text, head.end())
                 if m is None:
                     continue
-                try:
-                    time = number(m.group(1)).value
-                except ValueError:
-                    continue
+                t = m.group(1)
+                if t.isdigit() and len(t) <= 18:  # the common case: a plain natural number (within MAX_DIGITS)
+                    time = int(t)
+                else:
+                    try:
+                        time = number(t).value
+                    except ValueError:
+                        continue
                 p = m.end()
                 entries: list = []
+                shape = None
                 if kind == "state_spec":
                     # The fact's END is the first one after p: searching for
                     # "])." instead could run into later facts (quadratic).
@@ -196,6 +206,7 @@ class _Scan(Recogniser):
                         make_entry(name, comps, make_pos(path, bline + dl, k if dl else base + k))
                         for name, comps, dl, k in layout
                     ]
+                    shape = layout
                 elif _EMPTY_TAIL.match(text, p) is not None:
                     e = _EMPTY_TAIL.match(text, p).end()  # type: ignore[union-attr]
                 else:  # state/2, key-value entries
@@ -231,7 +242,7 @@ class _Scan(Recogniser):
                     if tm is None:
                         continue
                     e = tm.end()
-                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1))
+                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1), shape)
             elif kind == "action":
                 m = _ACTION.match(text, head.end())
                 if m is None or m.group(1) in OPWORDS:
@@ -310,7 +321,13 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     end of the text, wherever its last marker stands.
     """
     fast = _Scan(reader, text, path)
-    facts, gaps = fast.scan(episode)
+    was = gc.isenabled()
+    gc.disable()  # millions of small acyclic records: collections would walk them again and again
+    try:
+        facts, gaps = fast.scan(episode)
+    finally:
+        if was:
+            gc.enable()
     clauses: tuple = ()
     if gaps:
         clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
@@ -353,7 +370,7 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
             episode = fact
         elif cls is Snapshot:
             if fact.episode != episode:
-                fact = Snapshot(episode, fact.time, fact.entries, fact.pos)
+                fact = Snapshot(episode, fact.time, fact.entries, fact.pos, fact.shape)
             snapshots.append(fact)
         else:
             if fact.episode != episode:
@@ -365,15 +382,17 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
     return episode
 
 
-def read_file(path: str) -> list:
-    """Read one log file (standard types) and return its facts, in file order.
+def read_file(path: str, types=None) -> list:
+    """Read one log file (with ``types``, default the standard ones) and return its facts, in file order.
 
     The entry point ``make bench`` times: the same work ``evolt learn`` does
     to read a log, without the learning.
     """
-    from ..knowledge.bk import load_bk
+    if types is None:
+        from ..knowledge.bk import load_bk
 
-    reader = Reader(load_bk([]).types)
+        types = load_bk([]).types
+    reader = Reader(types)
     read_text(reader, read_source(path), path)
     if reader.errors:
         raise reader.errors[0]
