@@ -63,7 +63,7 @@ from ..pipeline.effects import Effects, effects
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.lifting import lift
 from ..pipeline.transitions import transitions
-from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed, variable_names
 from ..theory.model import ActionTheory, Candidate
 
 CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
@@ -291,7 +291,7 @@ class Checker:
         return any(
             proved(replace(h, clause=i), by_slot, ctx, self.prover)
             for i, clause in enumerate(relation.clauses)
-            if names <= _var_names(clause.head, clause.body)
+            if names <= variable_names(clause.head, clause.body)
         )
 
     def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
@@ -312,17 +312,6 @@ class Checker:
             constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
             for _, solved in self.prover.solutions(h.relation, t, ctx)
         )
-
-
-def _var_names(*terms: Term) -> set[str]:
-    names, todo = set(), list(terms)
-    while todo:
-        term = todo.pop()
-        if isinstance(term, Var):
-            names.add(term.name)
-        elif isinstance(term, Struct):
-            todo.extend(term.args)
-    return names
 
 
 def _no_change(f: Term, pre, post, eff: Effects) -> str:

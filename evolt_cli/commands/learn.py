@@ -47,7 +47,7 @@ from ..pipeline.conditions import (
 from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
-from ..syntax.terms import Atom, Struct, Term, Var
+from ..syntax.terms import Atom, Struct, Term, Var, variable_names
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
 from .parallel import run_chain, run_parallel, split_evenly
@@ -229,15 +229,6 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
 # -- from folded state to the theory ----------------------------------------------
 
 
-def _var_names(term: Term, out: set[str]) -> set[str]:
-    if isinstance(term, Var):
-        out.add(term.name)
-    elif isinstance(term, Struct):
-        for a in term.args:
-            _var_names(a, out)
-    return out
-
-
 def candidate_head(relation: Relation, param: int, param_types: Sequence[str]) -> Term:
     """The relation's first head, the parameter slot replaced by ``Pi:ti``.
 
@@ -250,9 +241,9 @@ def candidate_head(relation: Relation, param: int, param_types: Sequence[str]) -
     if not param_types:
         return head
     reserved = {f"P{i}" for i in range(1, len(param_types) + 1)}
-    taken = _var_names(head, set()) | reserved
+    taken = variable_names(head) | reserved
     renames: dict[str, str] = {}
-    for name in sorted(_var_names(head, set()) & reserved):
+    for name in sorted(variable_names(head) & reserved):
         new = name + "_"
         while new in taken:
             new += "_"

@@ -109,3 +109,20 @@ def is_ground(term: Term) -> bool:
         if isinstance(t, Struct):
             stack.extend(t.args)
     return True
+
+
+def variable_names(*terms: Term) -> set[str]:
+    """The names of the variables in ``terms`` (iterative).
+
+    >>> sorted(variable_names(Struct("f", (Var("X"), mklist([Var("Y")]))), Var("X")))
+    ['X', 'Y']
+    """
+    names: set[str] = set()
+    stack = list(terms)
+    while stack:
+        t = stack.pop()
+        if isinstance(t, Var):
+            names.add(t.name)
+        elif isinstance(t, Struct):
+            stack.extend(t.args)
+    return names
