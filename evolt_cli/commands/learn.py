@@ -96,15 +96,12 @@ def skip_reasons(run: ActionFold) -> tuple[tuple[str, int], ...]:
     )
 
 
-def learn_warnings(
-    runs: dict[str, ActionFold], options: LearnOptions, found: Mapping[str, Mapping[Term, Condition]] | None = None
-) -> list[LearnWarning]:
+def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[LearnWarning]:
     """Warnings about the input as learned: unusable actions, sometimes-effects (issue 14).
 
-    A sometimes-effect for which ``--conditions`` found a condition is
-    explained, not lost: no warning for it.
+    With ``--conditions`` the sometimes-effects are not warned about: the
+    conditions step explains them, or a note names those it cannot.
     """
-    found = found or {}
     out: list[LearnWarning] = []
     if not runs:
         out.append(LearnWarning("the logs have no actions: the theory is empty",
@@ -118,11 +115,10 @@ def learn_warnings(
                 run.first,
                 hint="log a snapshot at or before each action and one after it, with no other action in between",
             ))
-        elif options.refine == "intersect" and not options.conditions:  # with conditions, a note names them
+        elif options.refine == "intersect" and not options.conditions:
             used = run.state.used
-            explained = {f for f, c in found.get(name, {}).items() if c.tests is not None}
             for f, n in sorted(run.state.changed.items(), key=lambda item: feature_text(item[0])):
-                if 0 < n < used and f not in explained:
+                if 0 < n < used:
                     out.append(LearnWarning(
                         f"action {name}: {feature_text(f)} changed in {n} of {used} used occurrences, so it is in "
                         "neither action_changes nor action_preserves and none of its candidates survives",
@@ -459,4 +455,4 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         )
         for a in actions
     )
-    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options, found))
+    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options))
