@@ -135,3 +135,32 @@ acquired(none:obj, O:obj) :- O \== none.
 
 % released(O, none): from object O to no object.
 released(O:obj, none:obj) :- O \== none.
+
+% ---------------------------------------------------------------------------
+% Changes explained by another feature (bindings)
+%
+% F, F1 and F2 are *bindings*: pre/2 is called with the feature unbound, so it
+% tries every numeric feature of the pre-state, and each feature that fits is
+% a candidate of its own.  The theory names it, through the action's
+% parameters when it can: where(plus_feature(X:num, Y:num),
+% ['F' = weight(param(2))]) reads "Y = X + the weight of parameter 2".  Later
+% observations are proved with the feature bound.
+
+% plus_feature(X, Y): Y = X + V, V the value of a numeric feature F.
+plus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V.
+
+% minus_feature(X, Y): Y = X - V, V the value of a numeric feature F.
+minus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X - V.
+
+% set_to_feature(_, Y): Y = V, the value of a numeric feature F.
+set_to_feature(_:num, Y:num) :- pre(F, V:num), Y =:= V.
+
+% scaled_feature(X, Y): Y = X + C * V, V the value of a numeric feature F,
+% C a theory constant.
+scaled_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + C * V.
+
+% plus_product(X, Y): Y = X + V1 * V2, the values of numeric features F1, F2.
+plus_product(X:num, Y:num) :- pre(F1, V1:num), pre(F2, V2:num), Y =:= X + V1 * V2.
+
+% minus_product(X, Y): Y = X - V1 * V2, the values of numeric features F1, F2.
+minus_product(X:num, Y:num) :- pre(F1, V1:num), pre(F2, V2:num), Y =:= X - V1 * V2.

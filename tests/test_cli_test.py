@@ -49,8 +49,8 @@ def test_heldout_log_is_what_its_script_writes(tmp_path):
 
 
 def test_min_accuracy_decides_the_exit_code():
-    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.8").exit_code == 0
-    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.9").exit_code == 1
+    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.7").exit_code == 0
+    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.8").exit_code == 1
     assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "1.5").exit_code == 2
 
 
@@ -127,7 +127,7 @@ def test_nothing_tested_warns_and_exits_1_unless_min_accuracy_0(tmp_path):
 def test_quiet_prints_only_the_verdict():
     result = run(THEORY, *HELDOUT, *BK, "-q")
     assert result.exit_code == 1 and result.stderr == ""
-    assert result.stdout == "9 tested, 8 consistent (88.9%), 0 skipped, 1 unknown; required 100%: FAIL\n"
+    assert result.stdout == "9 tested, 7 consistent (77.8%), 0 skipped, 1 unknown; required 100%: FAIL\n"
 
 
 def test_limit_caps_the_failures_shown():

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.syntax.parser import parse_text
-from evolt_cli.syntax.terms import Atom, Num, mklist
+from evolt_cli.syntax.terms import Atom, Num, Struct, mklist
 from evolt_cli.knowledge.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 
@@ -105,9 +105,13 @@ def contexts(draw) -> Context:
     return Context(pre=pre, post=post, params=params)
 
 
-def _constants(draw) -> dict[str, int | float] | None:
-    names = draw(st.lists(st.sampled_from(["C", "CX", "CY", "D", "X", "N"]), max_size=2, unique=True))
-    return {name: draw(NUMBERS) for name in names} or None
+FEATURE_IDS = st.sampled_from([Atom("speed"), Atom("orient"), Atom("r_orient"), Struct("weight", (Atom("a"),))])
+
+
+def _constants(draw) -> dict | None:
+    """Theory constants (numbers) and bindings (feature ids, for F, F1, F2: SPEC 13.3) to prove with."""
+    names = draw(st.lists(st.sampled_from(["C", "CX", "CY", "D", "X", "N", "F", "F1", "F2"]), max_size=3, unique=True))
+    return {name: draw(FEATURE_IDS if name.startswith("F") else NUMBERS) for name in names} or None
 
 
 def _same(a, b) -> None:
@@ -193,11 +197,22 @@ def test_other_clauses_stay_with_the_interpreter_for_a_named_reason(name):
     assert _reasons(EXTRA, (name, 2)) == (FALLS_BACK[name],)
 
 
+BINDING_RELATIONS = {
+    "plus_feature/2": {"F"}, "minus_feature/2": {"F"}, "set_to_feature/2": {"F"}, "scaled_feature/2": {"F"},
+    "plus_product/2": {"F1", "F2"}, "minus_product/2": {"F1", "F2"},
+}
+
+
 def test_std_compiles_all_but_the_angle_relations_with_if_then_else():
     report = Engine(STD).compile_report()
     left = {name for name, reasons in report.items() if any(reasons)}
-    assert left == {"rotated_by/3", "rotated_by_neg/3"}
+    assert left == {"rotated_by/3", "rotated_by_neg/3"} | set(BINDING_RELATIONS)
     assert report["rotated_by/3"] == ("the control construct ;/2",)
+    # enumerating a feature is the machine's; proving with the feature bound is compiled
+    assert report["plus_feature/2"] == ("pre/2 whose first argument may be unbound (it would enumerate)",)
+    bound = Engine(STD).compile_report({k: frozenset(v) for k, v in BINDING_RELATIONS.items()})
+    assert all(bound[k] == (None,) for k in BINDING_RELATIONS)
+    assert Engine(STD).compile_report({"plus_product/2": frozenset({"F1"})})["plus_product/2"] != (None,)
 
 
 def test_the_report_says_when_compilation_is_off():

@@ -11,7 +11,6 @@ from hypothesis import given, settings, strategies as st
 from evolt_cli.cli import main
 from evolt_cli.commands.pddl import effects_of, read_domain
 from evolt_cli.commands.pddl_export import export_theory, pddl_number
-from evolt_cli.errors import DataError
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.printer import term_to_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, Term, list_items
@@ -224,13 +223,11 @@ def test_lifted_theory_exports_the_domains_effects(tmp_path):
     assert result.left_out == 11  # toggled/2 beside the six predicate effects, increased/decreased beside the five numeric ones
 
 
-@pytest.mark.xfail(raises=DataError, strict=False, reason="the theory reader lacks action_requires and bindings (SPEC 11.4, 13.3)")
 def test_expected_lifted_reads_back():
     theory = read_theory_file(LOGISTICS / "expected-lifted.pl")
     assert export_theory(theory).text == export_theory(lifted_model(LOGISTICS / "expected-lifted.pl")).text
 
 
-@pytest.mark.xfail(reason="--lift (SPEC 13.1) gives the logical effects; the numeric ones need bindings, SPEC 13.3", strict=False)
 def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
     runner = CliRunner()
     learned = tmp_path / "lifted.pl"

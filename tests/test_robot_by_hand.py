@@ -184,11 +184,69 @@ BINARY = {
 }
 
 
+# The relations that read another numeric feature F (F1, F2): a binding, by hand.  ``own`` is the
+# feature being explained (a binding to it is dropped); ``c`` as above, the bindings among the constants.
+
+
+def numeric(pre, own):
+    return [(f, v) for f, (v, t) in pre.items() if t in SUB["num"] and f != own]
+
+
+def read_one(op):
+    def holds(x, y, pre, own, c):
+        if c is not None:
+            f = dict(c)["F"]
+            return [c] if f in dict(numeric(pre, own)) and close(y, op(x, dict(numeric(pre, own))[f])) else []
+        return [(("F", f),) for f, v in numeric(pre, own) if close(y, op(x, v))]
+
+    return holds
+
+
+def read_two(op):
+    def holds(x, y, pre, own, c):
+        values = dict(numeric(pre, own))
+        if c is not None:
+            f1, f2 = dict(c)["F1"], dict(c)["F2"]
+            return [c] if f1 in values and f2 in values and close(y, op(x, values[f1] * values[f2])) else []
+        return [(("F1", f1), ("F2", f2)) for f1, v1 in values.items() for f2, v2 in values.items() if close(y, op(x, v1 * v2))]
+
+    return holds
+
+
+def scaled_feature(x, y, pre, own, c):
+    values = dict(numeric(pre, own))
+    if c is not None:
+        c = dict(c)
+        if c["F"] not in values:
+            return []
+        v = values[c["F"]]
+        if "C" not in c:  # the constant stayed open: solved here it would be a different hypothesis
+            return [(("F", c["F"]),)] if v == 0 and close(y, x) else []
+        return [(("C", c["C"]), ("F", c["F"]))] if close(y, x + c["C"] * v) else []
+    out = []
+    for f, v in values.items():
+        for sol in linear("C", lambda k: y - (x + k * v), v, None):
+            out.append(tuple(sorted(sol + (("F", f),))))
+    return out
+
+
+BOUND = {
+    "plus_feature": ("plus_feature(X:num, Y:num)", read_one(lambda x, v: x + v)),
+    "minus_feature": ("minus_feature(X:num, Y:num)", read_one(lambda x, v: x - v)),
+    "set_to_feature": ("set_to_feature(_:num, Y:num)", read_one(lambda x, v: v)),
+    "scaled_feature": ("scaled_feature(X:num, Y:num)", scaled_feature),
+    "plus_product": ("plus_product(X:num, Y:num)", read_two(lambda x, p: x + p)),
+    "minus_product": ("minus_product(X:num, Y:num)", read_two(lambda x, p: x - p)),
+}
+
+
 def fits(types, declared) -> bool:
     return all(t in SUB[d] for t, d in zip(types, declared))
 
 
 def constant_text(v) -> str:
+    if isinstance(v, str):  # a binding: the feature's id
+        return v
     if close(round(v), v):
         return str(int(round(v)))
     return f"{v:.9f}".rstrip("0")
@@ -208,6 +266,9 @@ def occurrence_candidates(pre, post, params, feature, constants_of=None):
         if fits((tx, ty), types):
             for sols in [holds(x, y, pre, None)]:
                 found.update((name, 0, s) for s in sols)
+    if fits((tx, ty), ("num", "num")):
+        for name, (head, holds) in BOUND.items():
+            found.update((name, 0, s) for s in holds(x, y, pre, feature, None))
     for i, (p, tp) in enumerate(params, 1):
         for name, (types, head, holds) in TERNARY.items():
             if fits((tx, tp, ty), types):
@@ -218,6 +279,8 @@ def occurrence_candidates(pre, post, params, feature, constants_of=None):
 def still_holds(cand, pre, post, params, feature) -> bool:
     name, i, consts = cand
     (x, tx), (y, ty) = pre[feature], post[feature]
+    if name in BOUND:
+        return fits((tx, ty), ("num", "num")) and bool(BOUND[name][1](x, y, pre, feature, consts))
     if i == 0:
         types, _, holds = BINARY[name]
         return fits((tx, ty), types) and bool(holds(x, y, pre, consts or None) if consts else holds(x, y, pre, None))
@@ -228,6 +291,8 @@ def still_holds(cand, pre, post, params, feature) -> bool:
 
 def text_of(cand, params) -> str:
     name, i, consts = cand
+    if name in BOUND:
+        return printed(BOUND[name][0], consts)
     if i == 0:
         head = BINARY[name][1]
         for j in range(1, len(params) + 1):

@@ -224,12 +224,13 @@ def test_robot_theory_on_blocked_logs_fails_at_the_blocked_moves():
 
 def test_heldout_log_refutes_one_relation_and_counts_the_unknown_action():
     report = robot_test(HELDOUT)
-    assert (report.tested, report.consistent, report.unknown) == (9, 8, (("beep", 1),))
-    [failure] = [f for a in report.actions for f in a.failures]
+    assert (report.tested, report.consistent, report.unknown) == (9, 7, (("beep", 1),))
+    failure, coincidence = [f for a in report.actions for f in a.failures]
     assert failure.refutation.claim == "relation" and failure.refutation.hypothesis.relation == ("travel_x", 3)
     assert str(failure.pos) == "data/robot-heldout/new-actions.pl:5:1"
-    assert robot_test(HELDOUT, min_accuracy=0.8).passed and not robot_test(HELDOUT, min_accuracy=0.9).passed
-    assert robot_test(HELDOUT, min_accuracy=8 / 9).passed
+    assert coincidence.refutation.hypothesis.relation == ("scaled_feature", 2)  # a binding refuted by new data
+    assert robot_test(HELDOUT, min_accuracy=0.7).passed and not robot_test(HELDOUT, min_accuracy=0.8).passed
+    assert robot_test(HELDOUT, min_accuracy=7 / 9).passed
 
 
 def test_limit_keeps_counts_complete():
@@ -267,7 +268,7 @@ def test_relation_missing_from_the_bk_is_located_in_the_theory(tmp_path):
 
 def test_json_schema():
     doc = json.loads(report_to_json(robot_test(HELDOUT)))
-    assert (doc["format"], doc["version"], doc["passed"], doc["accuracy"]) == ("evolt-test", 1, False, 0.888888889)
+    assert (doc["format"], doc["version"], doc["passed"], doc["accuracy"]) == ("evolt-test", 1, False, 0.777777778)
     assert {"theory", "inputs", "bk", "atol", "rtol", "min_accuracy", "tested", "consistent", "skipped", "unknown",
             "actions", "unknown_actions", "notes", "warnings"} <= set(doc)  # fmt: skip
     assert doc["unknown_actions"] == [{"name": "beep", "count": 1}]
@@ -282,6 +283,10 @@ def test_json_schema():
     assert f["candidate"]["head"]["functor"] == "travel_x"
     assert f["location"] == {"file": "data/robot-heldout/new-actions.pl", "line": 5, "column": 1}
     assert (f["episode"], f["time"], f["claim"]) == ("default", 6, "relation")
+    assert f["candidate"]["bindings"] == {}
+    # the robot recharges with 2 objects in every training log: "r_battery grows by 10 * obj_num" held there
+    [b] = next(a for a in doc["actions"] if a["name"] == "recharge")["failures"]
+    assert b["candidate"]["constants"] == {"C": 10} and b["candidate"]["bindings"] == {"F": {"atom": "obj_num"}}
 
 
 def test_json_theory_input(tmp_path):

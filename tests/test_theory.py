@@ -261,8 +261,8 @@ def test_json_has_the_same_content():
     assert grab["relations"][0] == {
         "feature": "obj_grab/1",
         "candidates": [
-            {"head": "acquired(none:obj, O:obj)", "constants": {}},
-            {"head": "obj_set_to(_:obj, P1:obj, P1:obj)", "constants": {}},
+            {"head": "acquired(none:obj, O:obj)", "constants": {}, "bindings": {}},
+            {"head": "obj_set_to(_:obj, P1:obj, P1:obj)", "constants": {}, "bindings": {}},
         ],
     }
     assert grab["deletes"] == ["obj_pos(box)", "obj_pos(cup)"]
@@ -367,7 +367,7 @@ BAD = [
     ("action_theory(a, [x], relation_is([])).", 1, 19, "Pi:type", None),
     ("action_theory(a, [], relation_is([[f]])).", 1, 35, "[Feature, [Candidate", None),
     ("action_theory(a, [], relation_is([[f, [3]]])).", 1, 40, "candidate must be", None),
-    ("action_theory(a, [], relation_is([[f, [where(g(X:num, Y:num), ['C' = x])]]])).", 1, 64, "'Name' = Number", None),
+    ("action_theory(a, [], relation_is([[f, [where(g(X:num, Y:num), ['C' = f(_)])]]])).", 1, 64, "'Name' = Number", None),
     ("action_theory(a, [], relation_is([[f, [g(X:num), g(X:num)]]])).", 1, 50, "listed twice", None),
     ("action_theory(a, [], relation_is([[X, [g(X:num)]]])).", 1, 36, "feature id", None),
     ("action_theory(a, [], relation_is([])).\naction_observed(a, 1, 1).\naction_changes(a, [r, r]).", 3, 23, "listed twice", None),

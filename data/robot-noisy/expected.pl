@@ -31,7 +31,7 @@ action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), o
 action_changes(move_forward, [r_battery, r_pos]).
 
 action_theory(recharge, [], relation_is([
-    [r_battery, [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 20])]]
+    [r_battery, [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 20]), where(scaled_feature(X:num, Y:num), ['C' = 10, 'F' = obj_num])]]
 ])).
 action_observed(recharge, 2, 2).
 action_preserves(recharge, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), obj_pos(obst), r_orient, r_pos]).

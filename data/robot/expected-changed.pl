@@ -41,7 +41,7 @@ effect_support(move_forward, r_battery, 12, 12).
 effect_support(move_forward, r_pos, 12, 12).
 
 action_theory(recharge, [], relation_is([
-    [r_battery, [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 20])]]
+    [r_battery, [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 20]), where(scaled_feature(X:num, Y:num), ['C' = 10, 'F' = obj_num])]]
 ])).
 action_observed(recharge, 2, 2).
 action_preserves(recharge, [obj_grab/1, obj_grab/2, obj_num, obj_pos(cup), obj_pos(obst), r_orient, r_pos]).

@@ -60,6 +60,7 @@ from ..knowledge.engine import Context, Engine
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import Value
 from ..pipeline.effects import Effects, effects
+from ..knowledge.constants import grounded
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.lifting import lift
 from ..pipeline.transitions import transitions
@@ -164,7 +165,7 @@ class Checker:
         self.tol = tol
         self.lift = lift  # the theory was learned with lifted feature ids (SPEC 13.1)
         self.engine = Engine(bk, tol, max_steps)
-        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates)
+        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates, lift=lift)
         self.conditions = condition_relations(bk)
 
     # -- tests (SPEC 11.1) ---------------------------------------------------------
@@ -307,7 +308,7 @@ class Checker:
         """
         if not h.constants or t is None or not self.prover.fits(h.relation, t.args):
             return False
-        written = h.constants
+        written = grounded(h.constants, ctx.params)  # lifted bindings name this occurrence's features
         return any(
             constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
             for _, solved in self.prover.solutions(h.relation, t, ctx)

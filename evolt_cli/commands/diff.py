@@ -253,12 +253,18 @@ class TheoryDiff:
 # --------------------------------------------------------------------------
 
 
-def _identity(candidate: Candidate) -> tuple[str, tuple[str, ...]]:
-    return term_to_text(candidate.head, 999), tuple(sorted(name for name, _ in candidate.constants))
+def _numbers(candidate: Candidate) -> list[tuple[str, Number]]:
+    """The theory constants; bindings (feature ids, SPEC 13.3) are part of the identity instead."""
+    return sorted((n, v) for n, v in candidate.constants if isinstance(v, (int, float)))
+
+
+def _identity(candidate: Candidate) -> tuple[str, tuple[str, ...], tuple[tuple[str, str], ...]]:
+    bindings = tuple(sorted((n, feature_text(v)) for n, v in candidate.constants if not isinstance(v, (int, float))))
+    return term_to_text(candidate.head, 999), tuple(name for name, _ in _numbers(candidate)), bindings
 
 
 def _values(candidate: Candidate) -> tuple[Number, ...]:
-    return tuple(value for _, value in sorted(candidate.constants))
+    return tuple(value for _, value in _numbers(candidate))
 
 
 def _same_constants(old: Candidate, new: Candidate, tol: Tolerance) -> bool:
@@ -266,7 +272,7 @@ def _same_constants(old: Candidate, new: Candidate, tol: Tolerance) -> bool:
 
 
 def _constant_changes(old: Candidate, new: Candidate, tol: Tolerance) -> tuple[ConstantChange, ...]:
-    olds, news = dict(old.constants), dict(new.constants)
+    olds, news = dict(_numbers(old)), dict(_numbers(new))
     return tuple(
         ConstantChange(name, olds[name], news[name]) for name in sorted(olds) if not tol.eq(news[name], olds[name])
     )

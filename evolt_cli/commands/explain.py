@@ -35,7 +35,7 @@ from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
 from ..syntax.printer import format_number, term_to_text
-from ..theory.model import Candidate, candidate_text, constant_value, feature_text
+from ..theory.model import Candidate, candidate_text, canonical_constant, feature_text
 
 
 @dataclass(frozen=True)
@@ -132,7 +132,7 @@ def explain_action(
 
     def show(h: Hypothesis) -> str:
         ((feature, (candidate,)),) = candidates_of((h,), bk, params, tol).items()
-        constants = tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in candidate.constants)
+        constants = tuple((n, canonical_constant(v, tol.atol, tol.rtol)) for n, v in candidate.constants)
         return f"{feature_text(feature)}: {candidate_text(Candidate(candidate.head, constants))}"
 
     def observe(name: str, step: Step) -> None:

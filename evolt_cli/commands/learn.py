@@ -48,7 +48,7 @@ from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fo
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var, variable_names
-from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
+from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, canonical_constant, feature_text
 from ..knowledge.tolerance import Tolerance
 from .parallel import run_chain, run_parallel, split_evenly
 from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
@@ -271,7 +271,7 @@ def candidates_of(
     out: dict[Term, dict[str, Candidate]] = {}
     for h in sorted(hyps, key=repr):
         head = candidate_head(bk.candidates[h.relation], h.param, params)
-        shown = Candidate(head, tuple((n, constant_value(v, tol.atol, tol.rtol)) for n, v in h.constants))
+        shown = Candidate(head, tuple((n, canonical_constant(v, tol.atol, tol.rtol)) for n, v in h.constants))
         out.setdefault(h.feature, {}).setdefault(candidate_text(shown), Candidate(head, h.constants))
     return {f: list(c.values()) for f, c in out.items()}
 

@@ -184,6 +184,24 @@ def _text(candidate) -> str:
     return term_to_text(Struct("where", (candidate.head, mklist(items))), 999)
 
 
+def _rank(candidate) -> int:
+    """Which effect to state first: a relation reading features named by the
+    parameters (0), then one with constants only (1), then one reading
+    features of particular objects (2), which a lifted action cannot name."""
+    name = candidate.head.name if isinstance(candidate.head, Struct) else ""
+    if name not in _BOUND:
+        return 1
+    bound = [v for _, v in _constants(candidate) if isinstance(v, (Atom, Struct))]
+    return 0 if bound and all(_names_params(v) for v in bound) else 2
+
+
+def _names_params(feature: Term) -> bool:
+    """Is ``feature`` nameable in the lifted action: 0-ary, or every key a ``param(I)``?"""
+    if isinstance(feature, Atom):
+        return True
+    return isinstance(feature, Struct) and all(_param_index(k) is not None for k in feature.args)
+
+
 def _number(v) -> int | float | None:
     if isinstance(v, Num):
         v = v.value
@@ -293,7 +311,7 @@ class _Writer:
             usable = [(c, e) for c, e in forms if e]
             if usable:
                 self.domain.atom(feature, kind)
-            usable.sort(key=lambda ce: getattr(ce[0].head, "name", "") not in _BOUND)  # stable: theory order
+            usable.sort(key=lambda ce: _rank(ce[0]))  # stable: theory order within a rank
             for c, e in forms:
                 if not e:
                     self.left_out(lines, f"{_text(c)} for {key} ({self.why(c, f)})")

@@ -60,7 +60,7 @@ def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: Lear
 def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
     """An engine and prover for one run (``compile``/``memo`` off: the plain paths, for tests)."""
     engine = Engine(bk, options.tol, options.max_steps, compile=compile)
-    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo)
+    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo, lift=options.lift)
 
 
 

@@ -458,7 +458,8 @@ def _failure_json(f: Failure) -> dict:
             "relation": f"{name}/{arity}",
             "param": r.hypothesis.param,
             "head": term_json(r.candidate.head),
-            "constants": dict(r.candidate.constants),
+            "constants": {n: v for n, v in r.candidate.constants if isinstance(v, (int, float))},
+            "bindings": {n: term_json(v) for n, v in r.candidate.constants if not isinstance(v, (int, float))},
         }
     return {
         "claim": r.claim,

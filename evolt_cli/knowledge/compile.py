@@ -46,6 +46,7 @@ from typing import Any, Callable, Mapping
 from ..syntax.terms import Num, Struct, Var
 from .builtins import BUILTIN_PREDICATES, CONTROL_PREDICATES, EvalError
 from .arith import ORDERINGS
+from .constants import constant_term
 from .clauses import ClauseCode, PStruct, Slot, is_typed_pattern, rename, slot_occurrences
 from .closures import (
     Call,
@@ -348,9 +349,9 @@ class CompiledClause:
             if i is None:
                 continue
             if env[i] is None:
-                env[i] = Num(value)
+                env[i] = constant_term(value)
                 fixed.append((name, value))
-            elif not terms_eq(env[i], Num(value)):
+            elif not terms_eq(env[i], constant_term(value)):
                 return found
         # the head binds every head variable (the values are ground): the rest are eligible constants
         st.eligible = frozenset(i for i in self.free if env[i] is None) if fixed else self.free
@@ -364,12 +365,20 @@ class CompiledClause:
         return found
 
 
-def compile_relation(engine: Any, clauses: tuple[ClauseCode, ...]) -> tuple[CompiledClause | str, ...]:
-    """Each clause compiled, or the reason it stays with the machine."""
+def compile_relation(
+    engine: Any, clauses: tuple[ClauseCode, ...], prebound: frozenset[str] = frozenset()
+) -> tuple[CompiledClause | str, ...]:
+    """Each clause compiled, or the reason it stays with the machine.
+
+    ``prebound`` names the clause variables that every proof of this
+    compilation starts with bound (the constants and bindings given to
+    :meth:`CompiledClause.run`); they count as surely bound from the start.
+    """
     out: list[CompiledClause | str] = []
     for c in clauses:
         compiler = _Compiler(engine, c)
-        bound = frozenset(slot_occurrences(c.head_args))
+        given = frozenset(c.slot_of[name] for name in prebound if name in c.slot_of)
+        bound = frozenset(slot_occurrences(c.head_args)) | given
         try:
             goals, _ = compiler.body(c.goals, c, bound)
         except Declined as declined:

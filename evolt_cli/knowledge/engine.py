@@ -103,6 +103,7 @@ from .bk import BackgroundKnowledge, Relation
 from .builtins import BUILTIN_PREDICATES, StepLimit, StepLimitExceeded, term_text
 from .clauses import ClauseCode, compile_clause
 from .compile import CompiledClause, compile_relation
+from .constants import ConstantValue, Constants, constant_term, constants_match
 from .machine import Machine
 from .tolerance import Tolerance
 from .types import Value
@@ -111,11 +112,15 @@ Subst = dict[Var, Term]
 
 __all__ = [
     "BUILTIN_PREDICATES",
+    "ConstantValue",
+    "Constants",
     "Context",
     "Engine",
     "Outcome",
     "Solution",
     "StepLimitExceeded",
+    "constant_term",
+    "constants_match",
     "Subst",
 ]
 
@@ -126,18 +131,59 @@ __all__ = [
 
 @dataclass(frozen=True, slots=True)
 class Context:
-    """The occurrence being explained: what ``pre/2``, ``post/2``, ``param/2`` read."""
+    """The occurrence being explained: what ``pre/2``, ``post/2``, ``param/2`` read.
+
+    :meth:`entries` is the index a ``pre(F, V:num)`` that enumerates features
+    reads (SPEC 13.3): the state's entries of one type, or of one name and
+    arity, built once per context and kept in it.
+    """
 
     pre: Mapping[Term, "Value"] = field(default_factory=dict)
     post: Mapping[Term, "Value"] = field(default_factory=dict)
     params: tuple["Value", ...] = ()
+    index: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def entries(
+        self, which: str, functor: tuple[str, int] | None, declared: str | None, admits: Any
+    ) -> list[tuple[Term, "Value"]]:
+        """The entries of ``pre`` or ``post`` (``which``), in the state's order, with
+        the functor ``functor`` (None: any) and, when ``declared`` names a type, a
+        value whose type ``admits(type)`` (called once per distinct value type)."""
+        key = (which, functor, declared)
+        found = self.index.get(key)
+        if found is not None:
+            return found
+        if declared is None:
+            state = self.pre if which == "pre" else self.post
+            found = list(state.items()) if functor is None else [
+                (k, v) for k, v in state.items() if _functor(k) == functor
+            ]
+        else:
+            verdict: dict[str, bool] = {}
+            found = []
+            for k, v in self.entries(which, functor, None, None):
+                ok = verdict.get(v.type)
+                if ok is None:
+                    ok = verdict[v.type] = bool(admits(v.type))
+                if ok:
+                    found.append((k, v))
+        self.index[key] = found
+        return found
+
+
+def _functor(term: Term) -> tuple[str, int] | None:
+    if type(term) is Struct:
+        return term.name, len(term.args)
+    if type(term) is Atom:
+        return term.name, 0
+    return None
 
 
 @dataclass(frozen=True, slots=True)
 class Solution:
     """One way a relation was proved: its theory constants and the clause used."""
 
-    constants: tuple[tuple[str, int | float], ...]
+    constants: Constants
     clause: int
 
 
@@ -169,7 +215,7 @@ class Engine:
         self.steps = 0  # steps the last prove() took (past the limit: max_steps + 1)
         self.serial = itertools.count(1)  # fresh variables of the machine
         self._predicates: dict[tuple[str, int], tuple[ClauseCode, ...] | None] = {}
-        self._relations: dict[int, tuple[Any, tuple[ClauseCode, ...], tuple[CompiledClause | str, ...]]] = {}
+        self._relations: dict[tuple[int, frozenset[str]], tuple[Any, tuple[ClauseCode, ...], tuple[CompiledClause | str, ...]]] = {}
         self._matches: dict[tuple[str, str], bool] = {}
         self._warned: set[tuple[str, str]] = set()
 
@@ -184,21 +230,37 @@ class Engine:
             self._predicates[key] = compiled
             return compiled
 
-    def _relation(self, relation: Relation) -> tuple[tuple[ClauseCode, ...], tuple[CompiledClause | str, ...]]:
-        """The relation's clause patterns and, per clause, its closures or why it has none."""
-        entry = self._relations.get(id(relation.clauses))
+    def _relation(
+        self, relation: Relation, bound: frozenset[str] = frozenset()
+    ) -> tuple[tuple[ClauseCode, ...], tuple[CompiledClause | str, ...]]:
+        """The relation's clause patterns and, per clause, its closures or why it has none.
+
+        ``bound`` names the constants and bindings the proof starts with: a
+        clause is compiled once per such set, so a clause that enumerates
+        features when proved freely (``pre(F, V)``, F unbound) is compiled
+        for the proofs that have ``F`` bound (SPEC 13.3).
+        """
+        entry = self._relations.get((id(relation.clauses), bound))
         if entry is None or entry[0] is not relation.clauses:
             code = tuple(compile_clause(c.head, c.body, c.pos) for c in relation.clauses)
-            fast = compile_relation(self, code) if self.compile else ("compilation is off",) * len(code)
-            entry = self._relations[id(relation.clauses)] = (relation.clauses, code, fast)
+            if self.compile:
+                fast = compile_relation(self, code, bound)
+            else:
+                fast = ("compilation is off",) * len(code)
+            entry = self._relations[(id(relation.clauses), bound)] = (relation.clauses, code, fast)
         return entry[1], entry[2]
 
-    def compile_report(self) -> dict[str, tuple[str | None, ...]]:
+    def compile_report(self, bound: Mapping[str, frozenset[str]] | None = None) -> dict[str, tuple[str | None, ...]]:
         """Per candidate relation (``name/arity``), per clause: None when it is
-        compiled to closures, else the reason it is left to the machine."""
+        compiled to closures, else the reason it is left to the machine.
+
+        ``bound`` (relation name/arity -> variable names) reports the clauses
+        as compiled for proofs that start with those constants or bindings bound.
+        """
         report = {}
         for key in sorted(self.bk.candidates):
-            _, fast = self._relation(self.bk.candidates[key])
+            names = (bound or {}).get(f"{key[0]}/{key[1]}", frozenset())
+            _, fast = self._relation(self.bk.candidates[key], frozenset(names))
             report[f"{key[0]}/{key[1]}"] = tuple(None if isinstance(f, CompiledClause) else f for f in fast)
         return report
 
@@ -233,16 +295,17 @@ class Engine:
         relation: Relation,
         args: tuple[Value, ...],
         ctx: Context,
-        constants: Mapping[str, int | float] | None = None,
+        constants: Mapping[str, ConstantValue] | None = None,
     ) -> Outcome:
         """Prove ``relation`` on typed values: every clause, every solution (SPEC 6.3).
 
         Each clause whose declared head types match the values' types is tried;
-        ``constants`` (by BK variable name) are bound before its body runs.  A
+        ``constants`` (by BK variable name; numbers, or terms for bindings,
+        SPEC 13.3) are bound before its body runs.  A
         step-limit overrun or a BK error makes the whole proof fail and is
         recorded once per relation in :attr:`warnings`.
         """
-        code, fast = self._relation(relation)
+        code, fast = self._relation(relation, frozenset(constants) if constants else frozenset())
         budget = [self.max_steps]
         found: list[Solution] = []
         fixed = constants or {}
@@ -278,21 +341,21 @@ class Engine:
         terms: tuple[Term, ...],
         ctx: Context,
         budget: list[int],
-        constants: Mapping[str, int | float],
-    ) -> Iterator[tuple[tuple[str, int | float], ...]]:
+        constants: Mapping[str, ConstantValue],
+    ) -> Iterator[Constants]:
         m = Machine(self, ctx, budget)
         slots: list[Any] = [None] * len(c.names)
         if not m.unify_head(c, terms, slots):
             return
-        fixed: list[tuple[str, int | float]] = []
+        fixed: list[tuple[str, ConstantValue]] = []
         for name, value in constants.items():
             i = c.slot_of.get(name)
             if i is None:
                 continue
             if slots[i] is None:
-                slots[i] = Num(value)
+                slots[i] = constant_term(value)
                 fixed.append((name, value))
-            elif not m.unify(slots[i], Num(value)):
+            elif not m.unify(slots[i], constant_term(value)):
                 return
         m.eligible = {m.slot(slots, c.names, i) for i in range(len(slots)) if slots[i] is None}
         frames = m.push_body(c, slots, 0, None)
@@ -301,9 +364,7 @@ class Engine:
 
     def _add_distinct(self, found: list[Solution], new: Solution) -> None:
         for old in found:
-            if old.clause == new.clause and len(old.constants) == len(new.constants) and all(
-                a[0] == b[0] and self.tol.eq(a[1], b[1]) for a, b in zip(old.constants, new.constants)
-            ):
+            if old.clause == new.clause and constants_match(old.constants, new.constants, self.tol):
                 return
         found.append(new)
 

@@ -51,7 +51,11 @@ variable, occurring once, and that variable belongs to the candidate's own
 clause (the *eligible* variables), the equation is solved for it with
 :func:`~evolt_cli.knowledge.arith.solve_linear`; the solved constant is an
 ordinary binding (so backtracking undoes it) and is noted on a small trail of
-its own, from which a solution reads its constants.
+its own, from which a solution reads its constants.  **Bindings** (SPEC 13.3)
+use the same trail: when ``pre/2``, ``post/2`` or ``param/2`` enumerates
+(its first argument an unbound eligible variable), each alternative it offers
+notes that variable (:meth:`Machine.binding`), and a solution reports the
+feature id or position it was bound to beside the constants.
 """
 
 from __future__ import annotations
@@ -426,10 +430,24 @@ class Machine:
         self.bind(var, Num(value))
         return True
 
-    def constants(self) -> list[tuple[str, int | float]]:
-        out = []
+    def binding(self, var: Var, alternatives: list[Any]) -> Iterator[Any]:
+        """``alternatives`` of an enumerating ``pre/post/param``, each noting that it
+        binds the candidate's own variable ``var`` (a binding, SPEC 13.3).
+
+        The note is made at the trail height the alternative starts from, so
+        backtracking past it (:meth:`undo`) forgets it, as for a solved constant.
+        """
+        for pairs in alternatives:
+            self.solved.append((len(self.trail), var))
+            yield pairs
+
+    def constants(self) -> list[tuple[str, Any]]:
+        """The solved constants (numbers) and bindings (ground terms) of this solution."""
+        out: list[tuple[str, Any]] = []
         for _, var in self.solved:
             t = self.deref(var)
             if type(t) is Num:
                 out.append((var.name, t.value))
+            elif type(t) is Atom or type(t) is Struct:
+                out.append((var.name, self.resolve(t)))
         return out

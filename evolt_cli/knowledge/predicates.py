@@ -25,6 +25,7 @@ choicepoint's trail mark past it), exactly as Prolog's recursive definition
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from typing import Any, Callable, Iterator, Mapping
@@ -268,13 +269,39 @@ def _state_lookup(which: str) -> Callable[[Any, tuple[Term, ...]], Any]:
             pairs = _typed_pairs(m, args[1], value)
             return pairs is not None and m.unify_pairs(pairs)
         options = []
-        for key, value in state.items():
+        for key, value in _enumerated(m, which, feature, args[1]):
             pairs = _typed_pairs(m, args[1], value)
             if pairs is not None:
                 options.append(((feature, key),) + pairs)
-        return iter(options)
+        return _offer(m, feature, options)
 
     return lookup
+
+
+def _offer(m: Any, first: Term, options: list[Any]) -> Any:
+    """The alternatives of an enumeration; a binding when ``first`` is the candidate's own variable."""
+    if type(first) is Var and first in m.eligible:
+        return m.binding(first, options)
+    return iter(options)
+
+
+def _enumerated(m: Any, which: str, feature: Term, pattern: Term) -> Any:
+    """The state entries a ``pre/post`` with a non-ground feature may meet (SPEC 13.3).
+
+    Read from the context's index: only entries with the feature's functor
+    (when it is a compound or an atom), and only values of the type the
+    pattern names (``V:num``); anything else is the whole state, in order.
+    """
+    entries = getattr(m.ctx, "entries", None)
+    if entries is None:
+        return getattr(m.ctx, which).items()
+    functor = (feature.name, len(feature.args)) if type(feature) is Struct else None
+    p = m.deref(pattern)
+    if type(p) is Struct and p.name == ":" and len(p.args) == 2:
+        declared = m.deref(p.args[1])
+        if type(declared) is Atom:
+            return entries(which, functor, declared.name, functools.partial(admits, m.engine, declared.name))
+    return entries(which, functor, None, None)
 
 
 def _b_param(m: Any, args: tuple[Term, ...]) -> Any:
@@ -290,7 +317,7 @@ def _b_param(m: Any, args: tuple[Term, ...]) -> Any:
         pairs = _typed_pairs(m, args[1], value)
         if pairs is not None:
             options.append(((args[0], Num(i)),) + pairs)
-    return iter(options)
+    return _offer(m, m.deref(args[0]), options)
 
 
 def _type_test(test: Callable[[Any, Term], bool]) -> Callable[[Any, tuple[Term, ...]], bool]:

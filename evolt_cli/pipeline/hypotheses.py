@@ -14,6 +14,17 @@ constants bound (:func:`proved`), never a sibling clause that happens to use a
 variable of the same name.  Two hypotheses that print the same are one; that
 is decided when the theory is printed, not here.
 
+A *binding* (SPEC 13.3) is kept the same way: a relation such as
+``plus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V`` is proved
+once per feature ``F`` can be, and each feature it was proved with is its own
+hypothesis.  The engine reports the plain id it enumerated (``weight(c1)``);
+with ``--lift`` it is lifted by the rule of 13.1
+(:func:`~evolt_cli.pipeline.lifting.lifted_bindings`, ``weight(param(2))``),
+and a later occurrence proves the clause with it grounded in *its* parameters
+(:func:`~evolt_cli.knowledge.constants.grounded`).  A binding to the very
+feature being explained is dropped: ``X`` is already its value, so such a
+candidate only restates a relation on ``X`` (``Y = X + X``).
+
 Proofs of relations that never read ``pre/2``, ``post/2`` or ``param/2``
 depend on their arguments alone and are remembered (:class:`Prover`).  The
 memo key holds the *kind* of every number (integer or float) next to its
@@ -27,13 +38,16 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from ..knowledge.bk import Relation
+from ..knowledge.constants import Constants, constants_match, grounded
 from ..knowledge.engine import Context, Engine
 from ..syntax.terms import Atom, Num, Struct, Term
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import TypeSystem
+from .lifting import lifted_bindings
 from .transitions import Transition
 
-Constants = tuple[tuple[str, "int | float"], ...]
+__all__ = ["Constants", "Hypothesis", "Prover", "constants_match", "hypotheses", "proved", "same_hypothesis"]
+
 Solutions = tuple[tuple[int, Constants], ...]  # (clause index, constants) per proof
 
 
@@ -44,12 +58,6 @@ class Hypothesis:
     param: int  # 0: the parameter-free pair; i: action parameter i
     constants: Constants = ()
     clause: int = 0  # the clause that solved the constants (SPEC 5.3)
-
-
-def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
-    return len(a) == len(b) and all(
-        na == nb and tol.eq(float(va), float(vb)) for (na, va), (nb, vb) in zip(a, b)
-    )
 
 
 def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
@@ -136,6 +144,7 @@ class Prover:
     table: dict | None = None
     record: dict | None = None
     occurrence: Any = None  # the key of the occurrence being proved (for table/record)
+    lift: bool = True  # --lift: bindings to liftable features are lifted (SPEC 13.3)
     _fits: dict = field(default_factory=dict)
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
     _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
@@ -219,7 +228,9 @@ def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> f
             if key[1] != arity or not prover.fits(key, t.args):
                 continue
             for clause, consts in prover.solutions(key, t, ctx):
-                found.add(Hypothesis(t.feature, key, t.param, consts, clause))
+                for lifted in lifted_bindings(consts, ctx.params) if prover.lift else (consts,):
+                    if not any(v == t.feature for _, v in lifted):  # a binding reads *another* feature
+                        found.add(Hypothesis(t.feature, key, t.param, lifted, clause))
     return frozenset(found)
 
 
@@ -228,5 +239,6 @@ def proved(h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: C
     t = by_slot.get((h.feature, h.param))
     if t is None or not prover.fits(h.relation, t.args, h.clause):
         return False
-    sols = prover.solutions(h.relation, t, ctx, h.constants, h.clause)
-    return any(constants_match(c, h.constants, prover.tol) for _, c in sols)
+    constants = grounded(h.constants, ctx.params)  # a lifted binding names this occurrence's feature
+    sols = prover.solutions(h.relation, t, ctx, constants, h.clause)
+    return any(constants_match(c, constants, prover.tol) for _, c in sols)

@@ -40,6 +40,7 @@ import functools
 import itertools
 from typing import Mapping, Sequence, TypeVar
 
+from ..knowledge.constants import Constants, is_binding
 from ..knowledge.types import Value
 from ..syntax.terms import Atom, Num, Struct, Term
 
@@ -179,3 +180,27 @@ def lift(features: Mapping[Term, V], params: Sequence[Value]) -> Mapping[Term, V
             out[lifted] = value
             lifted_here.add(lifted)
     return out
+
+
+def lifted_bindings(constants: Constants, params: Sequence[Value]) -> tuple[Constants, ...]:
+    """Every lifted form of a solution's bindings (SPEC 13.3), by the rule of :func:`lifted_ids`.
+
+    A binding to a liftable feature id is lifted, one form per choice of
+    positions; any other binding, and every number, stays as it is.
+
+    >>> from evolt_cli.syntax.printer import term_to_text
+    >>> params = [Value(Atom("t1"), "obj"), Value(Atom("c1"), "obj")]
+    >>> found = (("C", 2), ("F", Struct("weight", (Atom("c1"),))))
+    >>> [[(n, term_to_text(v) if is_binding(v) else v) for n, v in c] for c in lifted_bindings(found, params)]
+    [[('C', 2), ('F', 'weight(param(2))')]]
+    >>> lifted_bindings((("F", Atom("fuel_cost")),), params)
+    ((('F', Atom(name='fuel_cost')),),)
+    """
+    positions = atom_positions(params)
+    if not positions or not any(is_binding(v) for _, v in constants):
+        return (constants,)
+    choices = []
+    for name, value in constants:
+        ids = lifted_ids(value, positions) if is_binding(value) else None
+        choices.append([(name, value)] if ids is None else [(name, i) for i in ids])
+    return tuple(tuple(c) for c in itertools.product(*choices))

@@ -53,7 +53,9 @@ DEFAULT_MIN_SUPPORT = 1.0
 DEFAULT_MAX_STEPS = 100000
 JSON_VERSION = 1
 
-Constant = tuple[str, int | float]
+Constant = tuple[str, "int | float | Term"]
+"""``(name, value)`` in ``where/2``: a number for a theory constant, a term
+(a feature id, lifted or plain) for a binding (SPEC 13.3)."""
 
 
 # --------------------------------------------------------------------------
@@ -154,6 +156,17 @@ def _shortest_decimal(value: float, tol: Tolerance) -> float:
     return value  # pragma: no cover - 17 significant digits always round-trip
 
 
+def canonical_constant(value: "int | float | Term", atol: float = DEFAULT_ATOL, rtol: float = DEFAULT_RTOL):
+    """A constant's canonical number (:func:`constant_value`); a binding (a term) as it is.
+
+    >>> canonical_constant(2.0000000001), canonical_constant(Atom("fuel_cost"))
+    (2, Atom(name='fuel_cost'))
+    """
+    if isinstance(value, (Atom, Struct, Num, Var)):
+        return value
+    return constant_value(value, atol, rtol)
+
+
 def format_constant(value: int | float, atol: float = DEFAULT_ATOL, rtol: float = DEFAULT_RTOL) -> str:
     """A constant as written in ``where/2``.
 
@@ -171,7 +184,11 @@ def format_header_number(value: float) -> str:
 
 
 def _canonical_constants(constants: Iterable[Constant], tol: Tolerance) -> tuple[Constant, ...]:
-    return tuple(sorted((name, constant_value(v, tol.atol, tol.rtol)) for name, v in constants))
+    return tuple(sorted(((name, canonical_constant(v, tol.atol, tol.rtol)) for name, v in constants), key=_by_name))
+
+
+def _by_name(constant: Constant) -> str:
+    return constant[0]
 
 
 def candidate_term(candidate: Candidate) -> Term:
@@ -181,7 +198,10 @@ def candidate_term(candidate: Candidate) -> Term:
     """
     if not candidate.constants:
         return candidate.head
-    items = [Struct("=", (Atom(name), Num(value))) for name, value in sorted(candidate.constants)]
+    items = [
+        Struct("=", (Atom(name), value if isinstance(value, (Atom, Struct, Num, Var)) else Num(value)))
+        for name, value in sorted(candidate.constants, key=_by_name)
+    ]
     return Struct("where", (candidate.head, mklist(items)))
 
 

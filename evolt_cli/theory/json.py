@@ -14,7 +14,8 @@ trailing newline)::
           "preserves": ["obj_num", "r_orient"],
           "relations": [
             {"candidates": [
-               {"constants": {"C": 2},        # numbers, canonical as above
+               {"bindings": {},               # feature ids bound by pre/2 (as text)
+                "constants": {"C": 2},        # numbers, canonical as above
                 "head": "travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos)"}],
              "feature": "r_pos"}
           ],
@@ -75,7 +76,9 @@ FORMAT = "evolt-theory"
 
 
 def _candidate_json(candidate: Candidate) -> dict:
-    return {"head": term_to_text(candidate.head, 999), "constants": dict(candidate.constants)}
+    numbers = {n: v for n, v in candidate.constants if not isinstance(v, (Atom, Struct))}
+    bindings = {n: feature_text(v) for n, v in candidate.constants if isinstance(v, (Atom, Struct))}
+    return {"head": term_to_text(candidate.head, 999), "constants": numbers, "bindings": bindings}
 
 
 def _action_json(action: ActionTheory) -> dict:
@@ -200,7 +203,12 @@ def _candidate(doc: _Doc, obj: Any) -> Candidate:
     for name, value in constants.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise doc.fail(f"the constant {name!r} must be a number", name)
-    return Candidate(head, tuple(constants.items()))
+    bindings = doc.get(obj, "bindings", dict, "a candidate") if "bindings" in obj else {}
+    for name in bindings:
+        if name in constants:
+            raise doc.fail(f"{name!r} is both a constant and a binding", name)
+    bound = tuple((name, doc.feature(text)) for name, text in bindings.items())
+    return Candidate(head, tuple(sorted((*constants.items(), *bound), key=lambda c: c[0])))
 
 
 def _action(doc: _Doc, obj: Any) -> ActionTheory:

@@ -28,6 +28,7 @@ from .core import (
     candidate_term,
     candidate_text,
     canonical,
+    canonical_constant,
     constant_value,
     feature_text,
     format_constant,
@@ -41,6 +42,6 @@ from .reader import Header, read_header, read_theory, read_theory_file, theory_f
 __all__ = [
     "BANNER", "DEFAULT_ATOL", "DEFAULT_MAX_STEPS", "DEFAULT_MIN_SUPPORT", "DEFAULT_REFINE", "DEFAULT_RTOL", "JSON_VERSION",
     "REFINE_MODES", "ActionTheory", "Candidate", "Constant", "Header", "Theory", "candidate_term",
-    "candidate_text", "canonical", "from_json", "constant_value", "feature_text", "format_constant", "format_header_number",
+    "candidate_text", "canonical", "canonical_constant", "from_json", "constant_value", "feature_text", "format_constant", "format_header_number",
     "read_header", "read_theory", "read_theory_file", "theory_from_clauses", "test_text", "to_json", "to_prolog",
 ]  # fmt: skip

@@ -242,15 +242,16 @@ def _features(term: Term, ind: tuple[str, int]) -> tuple[Term, ...]:
 
 
 def _constant(term: Term, ind: tuple[str, int]) -> Constant:
-    if (
-        isinstance(term, Struct)
-        and term.name == "="
-        and len(term.args) == 2
-        and isinstance(term.args[0], Atom)
-        and isinstance(term.args[1], Num)
-    ):
-        return (term.args[0].name, term.args[1].value)
-    raise _shape_error("a constant must be written 'Name' = Number", term, ind)
+    """``'C' = 2`` (a theory constant) or ``'F' = weight(param(2))`` (a binding, a ground feature id)."""
+    if isinstance(term, Struct) and term.name == "=" and len(term.args) == 2 and isinstance(term.args[0], Atom):
+        value = term.args[1]
+        if isinstance(value, Num):
+            return (term.args[0].name, value.value)
+        if isinstance(value, (Atom, Struct)) and is_ground(value) and not (isinstance(value, Struct) and value.name == ":"):
+            return (term.args[0].name, value)
+    raise _shape_error(
+        "a constant must be written 'Name' = Number, a binding 'Name' = FeatureId (a ground term)", term, ind
+    )
 
 
 def _is_where(term: Term) -> bool:

@@ -1,0 +1,89 @@
+"""Theory constants and bindings as values (SPEC 5.3, 13.3).
+
+A solution of a candidate relation carries, by the name of the clause
+variable, what the data fixed about the hypothesis: a *theory constant* is a
+number solved from an equation (``C = 2``); a *binding* is what an
+enumeration chose -- a feature id bound by ``pre(F, V)`` / ``post(F, V)``
+(a term, ``weight(c1)``), or a parameter position bound by ``param(I, V)``
+(an integer, so it is kept like a constant).  Both are re-bound before the
+clause is proved on a later observation (:func:`constant_term`), and two
+solutions are the same when they agree name by name, numbers within the
+tolerance and terms alike up to it (:func:`constants_match`).
+"""
+
+from __future__ import annotations
+
+from ..syntax.terms import Atom, Num, Struct, Term, Var
+from .tolerance import Tolerance
+
+__all__ = ["ConstantValue", "Constants", "constant_term", "constants_match", "ground_params", "grounded", "is_binding"]
+
+ConstantValue = int | float | Term
+"""A solved theory constant (a number) or a binding (SPEC 13.3: a feature id, a term)."""
+
+Constants = tuple[tuple[str, ConstantValue], ...]
+
+
+def is_binding(value: ConstantValue) -> bool:
+    """Is ``value`` a feature binding (a term) rather than a number?"""
+    return isinstance(value, (Atom, Struct, Num, Var))
+
+
+def constant_term(value: ConstantValue) -> Term:
+    """The term a constant or binding is bound to when a clause is proved with it."""
+    return value if isinstance(value, (Atom, Struct, Num, Var)) else Num(value)
+
+
+def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
+    """Same names; numbers within the tolerance, bindings (terms) alike up to it.
+
+    >>> tol = Tolerance()
+    >>> constants_match((("C", 2),), (("C", 2.0000000001),), tol)
+    True
+    >>> constants_match((("F", Atom("w")),), (("F", Atom("v")),), tol), constants_match((("F", Atom("w")),), (("F", 2),), tol)
+    (False, False)
+    """
+    if len(a) != len(b):
+        return False
+    for (na, va), (nb, vb) in zip(a, b):
+        if na != nb:
+            return False
+        na_num, nb_num = not is_binding(va), not is_binding(vb)
+        if na_num and nb_num:
+            if not tol.eq(float(va), float(vb)):  # type: ignore[arg-type]
+                return False
+        elif na_num or nb_num or not tol.terms_eq(va, vb):  # type: ignore[arg-type]
+            return False
+    return True
+
+
+def ground_params(term: Term, params: tuple) -> Term:
+    """``term`` with every ``param(I)`` (``1 <= I <= len(params)``) replaced by parameter I's term.
+
+    A lifted feature id names features through the action's parameters (SPEC
+    13.1, 13.2); this is the plain id it stands for in one occurrence.
+
+    >>> from evolt_cli.knowledge.types import Value
+    >>> from evolt_cli.syntax.printer import term_to_text
+    >>> lifted = Struct("distance", (Struct("param", (Num(2),)), Struct("param", (Num(3),))))
+    >>> term_to_text(ground_params(lifted, (Value(Atom("t1"), "obj"), Value(Atom("a"), "obj"), Value(Atom("b"), "obj"))))
+    'distance(a, b)'
+    >>> term_to_text(ground_params(lifted, (Value(Atom("t1"), "obj"),)))   # no parameter 2: left as it is
+    'distance(param(2), param(3))'
+    """
+    if type(term) is not Struct:
+        return term
+    if term.name == "param" and len(term.args) == 1:
+        index = term.args[0]
+        if type(index) is Num and type(index.value) is int and 1 <= index.value <= len(params):
+            return params[index.value - 1].term
+        return term
+    args = tuple(ground_params(a, params) for a in term.args)
+    return term if all(a is b for a, b in zip(args, term.args)) else Struct(term.name, args, term.pos)
+
+
+def grounded(constants: Constants, params: tuple) -> Constants:
+    """``constants`` with their bindings grounded in an occurrence's parameters (:func:`ground_params`)."""
+    if not any(type(v) is Struct for _, v in constants):
+        return constants
+    return tuple((n, ground_params(v, params) if type(v) is Struct else v) for n, v in constants)
