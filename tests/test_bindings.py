@@ -30,7 +30,7 @@ from evolt_cli.pipeline.lifting import lifted_bindings
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.printer import term_to_text
 from evolt_cli.syntax.terms import Atom, Num, Struct
-from evolt_cli.theory.model import candidate_text, from_json, read_theory, to_json, to_prolog
+from evolt_cli.theory.model import candidate_text, feature_text, from_json, read_theory, to_json, to_prolog
 
 from golden import ROOT
 
@@ -192,18 +192,32 @@ def test_the_trucks_example_states_the_true_effects_exactly():
     assert texts("refuel", "fuel(param(1))") == {"where(offset(X:num, Y:num), ['C' = 10])"}
 
 
-def test_the_trucks_theory_exports_the_domain(tmp_path):
+@pytest.mark.parametrize("domain", ["trucks", "zenotravel"])
+def test_the_learned_theory_exports_the_domain_it_was_simulated_from(tmp_path, domain):
+    """Random problems of a numeric PDDL domain, imported: learning with the std BK alone and
+    exporting gives back exactly the domain's effects, numeric ones included."""
     pytest.importorskip("pddl")
     from evolt_cli.commands.pddl import effects_of, read_domain
 
     runner = CliRunner(catch_exceptions=False)
-    learned, out = tmp_path / "trucks.pl", tmp_path / "trucks.pddl"
-    assert runner.invoke(main, ["learn", *TRUCKS, "--bk", *TRUCKS_BK, "-q", "-o", str(learned)]).exit_code == 0
+    learned, out = tmp_path / "learned.pl", tmp_path / "learned.pddl"
+    logs = [f"data/{domain}/states.pl", f"data/{domain}/actions.pl", "--bk", f"data/{domain}/domain.pl"]
+    assert runner.invoke(main, ["learn", *logs, "-q", "-o", str(learned)]).exit_code == 0
     assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out)]).exit_code == 0
-    truth, exported = read_domain("data/trucks/domain.pddl"), read_domain(str(out))
+    truth, exported = read_domain(f"data/{domain}/domain.pddl"), read_domain(str(out))
     assert set(exported.actions) == set(truth.actions)
     for name, action in truth.actions.items():
         assert effects_of(exported.actions[name]) == effects_of(action), name
+
+
+def test_zenotravel_refuels_to_the_capacity_and_burns_by_the_rate():
+    theory = read_theory(to_prolog(learn(["data/zenotravel/states.pl", "data/zenotravel/actions.pl"],
+                                         ["data/zenotravel/domain.pl"]).theory))
+    by_action = {a.name: {feature_text(f): {candidate_text(c) for c in cs} for f, cs in a.relations} for a in theory.actions}
+    assert "where(set_to_feature(_:num, Y:num), ['F' = capacity(param(1))])" in by_action["refuel"]["fuel(param(1))"]
+    zoom = by_action["zoom"]["'total-fuel-used'"]
+    assert "where(plus_product(X:num, Y:num), ['F1' = 'fast-burn'(param(1)), 'F2' = distance(param(2), param(3))])" in zoom
+    assert not any("slow-burn" in t for t in zoom)
 
 
 def test_no_lift_keeps_bindings_plain():

@@ -296,14 +296,18 @@ def _conjuncts(x: SExpr | None) -> list[SExpr]:
 def _renamed(x: SExpr, names: dict[str, str]) -> str:
     if isinstance(x, Sym):
         return names.get(x.text, x.text)
-    return "(" + " ".join(_renamed(i, names) for i in x.items) + ")"
+    items = [_renamed(i, names) for i in x.items]
+    if len(items) == 3 and items[0] in ("*", "+"):  # commutative: one order
+        items[1:] = sorted(items[1:])
+    return "(" + " ".join(items) + ")"
 
 
 def effects_of(action: Action) -> list[str]:
     """The action's effects as sorted texts, parameters renamed ``?1``, ``?2``, ...
 
-    So two domains that name parameters differently (``?t`` or ``?p1``) but
-    mean the same effects give the same list.
+    So two domains that name parameters differently (``?t`` or ``?p1``), or
+    write a product or a sum the other way round, but mean the same effects
+    give the same list.
     """
     names = {var: f"?{i}" for i, (var, _) in enumerate(action.signature.params, 1)}
     return sorted(_renamed(e, names) for e in _conjuncts(action.effect))

@@ -1,0 +1,118 @@
+"""Simulate random problems of domain.pddl (numeric Zenotravel) and write their trajectories.
+
+    python data/zenotravel/make.py
+    evolt import pddl data/zenotravel/domain.pddl data/zenotravel/problem*.trajectory -o data/zenotravel
+
+Each problem draws its own distances (symmetric), burn rates, capacities and
+starting places from one ``random.Random(seed)``, integers only, so the files
+are the same on every machine; the plan is a random walk over the applicable
+actions (fly and zoom between distinct cities).  The format is the one N-SAM
+and SAM publish: ``(:init ...)``, then ``(operator: (name args))`` and
+``(:state ...)`` alternately.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+from pathlib import Path
+
+HERE = Path(__file__).parent
+AIRCRAFT, CITIES, PEOPLE = ("plane1", "plane2"), ("c1", "c2", "c3"), ("ann", "bob", "cy")
+PROBLEMS, STEPS = 6, 30
+
+
+def problem(seed: int) -> dict:
+    rng = random.Random(seed)
+    num: dict[tuple[str, ...], int] = {("total-fuel-used",): 0}
+    for a, b in itertools.combinations(CITIES, 2):
+        num[("distance", a, b)] = num[("distance", b, a)] = rng.randint(2, 9)
+    for c in CITIES:
+        num[("distance", c, c)] = 0
+    for p in AIRCRAFT:
+        slow = rng.randint(1, 3)
+        num[("slow-burn", p)], num[("fast-burn", p)] = slow, slow + rng.randint(1, 3)
+        num[("capacity", p)] = rng.randint(60, 120)
+        num[("fuel", p)] = rng.randint(20, num[("capacity", p)])
+        num[("onboard", p)], num[("zoom-limit", p)] = 0, rng.randint(1, 3)
+    facts = {("at", x, rng.choice(CITIES)) for x in AIRCRAFT + PEOPLE}
+    return {"rng": rng, "num": num, "facts": facts}
+
+
+def where(facts, x) -> str:
+    return next(f[2] for f in facts if f[0] == "at" and f[1] == x)
+
+
+def applicable(s: dict) -> list[tuple[str, ...]]:
+    num, facts, out = s["num"], s["facts"], []
+    for a in AIRCRAFT:
+        here = where(facts, a)
+        for c in CITIES:
+            if c == here:
+                continue
+            if num[("fuel", a)] >= num[("distance", here, c)] * num[("slow-burn", a)]:
+                out.append(("fly", a, here, c))
+            if (num[("fuel", a)] >= num[("distance", here, c)] * num[("fast-burn", a)]
+                    and num[("zoom-limit", a)] >= num[("onboard", a)]):
+                out.append(("zoom", a, here, c))
+        for p in PEOPLE:
+            if ("at", p, here) in facts:
+                out.append(("board", p, a, here))
+            if ("in", p, a) in facts:
+                out.append(("debark", p, a, here))
+        if num[("capacity", a)] > num[("fuel", a)]:
+            out.append(("refuel", a, here))
+    return out
+
+
+def apply(s: dict, op: tuple[str, ...]) -> None:
+    num, facts = s["num"], s["facts"]
+    if op[0] in ("fly", "zoom"):
+        _, a, c1, c2 = op
+        burn = num[("distance", c1, c2)] * num[("slow-burn" if op[0] == "fly" else "fast-burn", a)]
+        facts -= {("at", a, c1)}
+        facts |= {("at", a, c2)}
+        num[("fuel", a)] -= burn
+        num[("total-fuel-used",)] += burn
+    elif op[0] == "board":
+        _, p, a, c = op
+        facts -= {("at", p, c)}
+        facts |= {("in", p, a)}
+        num[("onboard", a)] += 1
+    elif op[0] == "debark":
+        _, p, a, c = op
+        facts -= {("in", p, a)}
+        facts |= {("at", p, c)}
+        num[("onboard", a)] -= 1
+    else:
+        num[("fuel", op[1])] = num[("capacity", op[1])]
+
+
+def state_text(s: dict) -> str:
+    parts = [f"(= ({' '.join(k)}) {v}.0)" for k, v in sorted(s["num"].items())]
+    parts += [f"({' '.join(f)})" for f in sorted(s["facts"])]
+    return " ".join(parts)
+
+
+def trajectory(seed: int) -> str:
+    s = problem(seed)
+    lines = [
+        f"; Problem {seed} of numeric Zenotravel, simulated by make.py (a random walk of {STEPS} actions).",
+        f"((:init {state_text(s)})",
+    ]
+    for _ in range(STEPS):
+        op = s["rng"].choice(applicable(s))
+        apply(s, op)
+        lines.append(f"(operator: ({' '.join(op)}))")
+        lines.append(f"(:state {state_text(s)})")
+    lines[-1] += ")"
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    for seed in range(1, PROBLEMS + 1):
+        (HERE / f"problem{seed}.trajectory").write_text(trajectory(seed), encoding="utf-8", newline="\n")
+
+
+if __name__ == "__main__":
+    main()
