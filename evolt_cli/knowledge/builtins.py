@@ -55,6 +55,7 @@ LIBRARY_PREDICATES: frozenset[tuple[str, int]] = frozenset(
         ("pre", 2), ("post", 2), ("param", 2),
         ("var", 1), ("nonvar", 1), ("number", 1), ("integer", 1), ("float", 1),
         ("atom", 1), ("atomic", 1), ("compound", 1), ("is_list", 1),
+        ("=..", 2), ("functor", 3), ("arg", 3),
     }
 )  # fmt: skip
 """Built-in predicates proper: they succeed, fail, or offer alternatives."""

@@ -31,6 +31,7 @@ from .arith import CONSTANTS, FUNCTIONS, Lin, NonLinear, apply, evaluate, linear
 from .builtins import EvalError, StepLimit, Unbound, located, type_error
 from .clauses import ClauseCode, PStruct, Slot, is_typed_pattern, rebuild
 from .predicates import admits
+from .termops import ground_params
 
 Env = list[Any]
 
@@ -67,6 +68,14 @@ class State:
         budget[0] -= 1
         if budget[0] < 0:
             raise StepLimit()
+
+    def charge(self, steps: int) -> None:
+        """Pay ``steps`` more steps (list cells walked or built), as the machine's ``charge``."""
+        if steps > 0:
+            budget = self.budget
+            budget[0] -= steps
+            if budget[0] < 0:
+                raise StepLimit()
 
     def bind(self, i: int, term: Any) -> None:
         self.env[i] = term
@@ -380,7 +389,7 @@ def state_goal(which: str, feature: Any, pattern: Any, terms_eq: Callable) -> Ca
     p, declared = value_pattern(pattern)
 
     def lookup(env: Env, st: State) -> bool:
-        value = getattr(st.ctx, which).get(build(feature, env))
+        value = getattr(st.ctx, which).get(ground_params(build(feature, env), st.ctx.params))
         return value is not None and meet(p, declared, value, st, terms_eq)
 
     return lookup

@@ -22,9 +22,11 @@ bound at each goal (the head's, then whatever each goal is sure to bind) and
 :meth:`~evolt_cli.knowledge.engine.Engine.compile_report` lists -- when it
 meets something it does not compile: a control construct (``;``, ``->``,
 ``\\+``, ``!``), a list built-in, a recursive helper, a ``pre/2`` feature or
-``param/2`` index that may be unbound, or a unification in which both sides
-may hold unbound variables (the only way a variable could be bound to a
-non-ground term).  Everything else is proved here to the end; nothing at run
+``param/2`` index that may be unbound, a term built-in (``=..``,
+``functor/3``, ``arg/3``) in a mode that would make unbound variables or
+enumerate (:mod:`~evolt_cli.knowledge.termgoals`), or a unification in which
+both sides may hold unbound variables (the only way a variable could be bound
+to a non-ground term).  Everything else is proved here to the end; nothing at run
 time sends a proof back to the machine.
 
 **One semantic core.**  Arithmetic, the linear solve of theory constants, the
@@ -47,6 +49,7 @@ from ..syntax.terms import Num, Struct, Var
 from .builtins import BUILTIN_PREDICATES, CONTROL_PREDICATES, EvalError
 from .arith import ORDERINGS
 from .clauses import ClauseCode, PStruct, Slot, is_typed_pattern, rename, slot_occurrences
+from .termgoals import TERM_GOALS, term_goal
 from .closures import (
     Call,
     Declined,
@@ -142,6 +145,9 @@ class _Compiler:
             return unify_goal(args[0], args[1], self.terms_eq), bound | frozenset(slot_occurrences(args))
         if key in (("==", 2), ("\\==", 2)):
             return identical_goal(args[0], args[1], negate=name == "\\=="), bound
+        if key in TERM_GOALS:
+            test = term_goal(key, args, lambda p: _surely_ground(p, bound), self.terms_eq)
+            return test, bound | frozenset(slot_occurrences(args))
         if key in (("pre", 2), ("post", 2), ("param", 2)):
             if not _surely_ground(args[0], bound):
                 raise Declined(f"{name}/2 whose first argument may be unbound (it would enumerate)")

@@ -5,7 +5,9 @@ bindings made), ``False`` (fail), or an iterator of *alternatives*: tuples of
 ``(term, term)`` pairs to unify, tried in order on backtracking.  The machine
 (:mod:`evolt_cli.knowledge.machine`) owns bindings and choicepoints; a
 built-in only reads through ``m.deref`` and binds through ``m.unify``.
-Arithmetic is :mod:`evolt_cli.knowledge.arith`.
+Arithmetic is :mod:`evolt_cli.knowledge.arith`; the term built-ins ``=..``,
+``functor/3`` and ``arg/3``, the list walk and ``param(I)`` inside the feature
+id of ``pre/2`` and ``post/2`` are :mod:`evolt_cli.knowledge.termops`.
 
 **Bounded work per step.**  A step is one goal resolved, but some built-ins
 do an amount of work that the data decides: ``length(L, 100000000)`` would
@@ -32,11 +34,11 @@ from typing import Any, Callable, Iterator, Mapping
 from ..syntax.terms import CONS, NIL, Atom, Num, Struct, Term, Var
 from .arith import ORDERINGS
 from .builtins import LIBRARY_PREDICATES, EvalError, Unbound, type_error
+from .termops import TERM_BUILTINS, ground_params
+from .termops import int_arg as _int_arg
+from .termops import list_walk as _list_walk
 
 __all__ = ["BUILTINS", "Keep", "admits"]
-
-_FREE_CELLS = 16
-"""List cells a built-in may walk before walking costs steps (one per 16 cells)."""
 
 
 class Keep:
@@ -114,22 +116,6 @@ def _ordering(op: Callable[[Any, Any], bool]) -> Callable[[Any, tuple[Term, ...]
     return compare
 
 
-def _list_walk(m: Any, term: Term) -> tuple[list[Term], Term]:
-    """The elements of a (possibly partial) list and the dereferenced tail.
-
-    Terms are never cyclic (the machine unifies with the occurs check), so the
-    walk ends; its length is paid for in steps beyond the free cells.
-    """
-    items = []
-    t = m.deref(term)
-    while type(t) is Struct and t.name == CONS and len(t.args) == 2:
-        items.append(t.args[0])
-        t = m.deref(t.args[1])
-    if len(items) > _FREE_CELLS:
-        m.charge((len(items) - _FREE_CELLS) // _FREE_CELLS)
-    return items, t
-
-
 def _open_list(m: Any, n: int, tail: Term) -> Term:
     """``[_1, ..., _n | tail]`` of fresh variables, each cell paid for with a step."""
     m.charge(n)
@@ -156,17 +142,6 @@ def _b_member(m: Any, args: tuple[Term, ...]) -> Iterator[Any]:
                 open_tail = nxt
 
     return alternatives()
-
-
-def _int_arg(m: Any, term: Term, allow_var: bool = True) -> int | None:
-    t = m.deref(term)
-    if type(t) is Var and allow_var:
-        return None
-    if type(t) is Var:
-        raise Unbound(t)
-    if type(t) is not Num or not isinstance(t.value, int):
-        raise type_error("integer", t)
-    return t.value
 
 
 def _nth(base: int) -> Callable[[Any, tuple[Term, ...]], Any]:
@@ -262,7 +237,7 @@ def _state_lookup(which: str) -> Callable[[Any, tuple[Term, ...]], Any]:
         state: Mapping[Term, Any] = getattr(m.ctx, which)
         feature = m.resolve(args[0])
         if not m.unbound_vars((feature,)):
-            value = state.get(feature)
+            value = state.get(ground_params(feature, m.ctx.params))  # type: ignore[arg-type]
             if value is None:
                 return False
             pairs = _typed_pairs(m, args[1], value)
@@ -330,5 +305,6 @@ BUILTINS: Mapping[tuple[str, int], Callable[[Any, tuple[Term, ...]], Any]] = {
     ("atomic", 1): _type_test(lambda m, t: type(t) in (Atom, Num)),
     ("compound", 1): _type_test(lambda m, t: type(t) is Struct),
     ("is_list", 1): _type_test(_is_list),
+    **TERM_BUILTINS,
 }
 assert frozenset(BUILTINS) == LIBRARY_PREDICATES, "the built-in table and builtins.LIBRARY_PREDICATES disagree"
