@@ -1,7 +1,8 @@
 """Both ways of proving agree: the machine and the closure compiler (issue 9).
 
 Hypothesis writes small background knowledge -- candidate clauses whose bodies
-are random conjunctions of built-ins (every built-in, compiled or not), of
+are random conjunctions of built-ins (every built-in, compiled or not, the
+term built-ins ``=..``, ``functor/3``, ``arg/3`` included), of
 arithmetic over random expressions, and of calls to random helper predicates
 -- and proves it on random values, with and without pre-bound theory
 constants, once with ``Engine(compile=False)`` and once compiled.  The two
@@ -73,7 +74,7 @@ def expressions(draw, depth: int = 2) -> str:
 def goals(draw, helpers: bool = True) -> str:
     v = st.sampled_from(VARS)
     term = st.one_of(v, st.sampled_from(LITERALS))
-    kind = draw(st.integers(0, 17 if helpers else 15))
+    kind = draw(st.integers(0, 20 if helpers else 18))
     if kind <= 3:
         op = draw(st.sampled_from(["=:=", "=:=", "=\\=", "<", ">", "=<", ">="]))
         return f"{draw(expressions())} {op} {draw(expressions())}"
@@ -107,6 +108,12 @@ def goals(draw, helpers: bool = True) -> str:
     if kind == 15:
         return draw(st.sampled_from(["var(C)", "nonvar(D)", "number(X)", "integer(Y)", "float(X)", "atom(E)",
                                      "atomic(E)", "compound(E)", "is_list([X])", "is_list(E)"]))  # fmt: skip
+    if kind == 16:
+        return f"{draw(term)} =.. {draw(st.sampled_from(['[f, X]', '[f, C, D]', '[E|D]', 'D', '[X]', '[E]', '[]']))}"
+    if kind == 17:
+        return f"functor({draw(term)}, {draw(st.sampled_from(['E', 'f', 'X']))}, {draw(st.sampled_from(['D', '0', '1', 'X']))})"
+    if kind == 18:
+        return f"arg({draw(st.sampled_from(['1', '2', 'D', 'X']))}, {draw(term)}, {draw(v)})"
     return f"h{draw(st.integers(1, 2))}({draw(term)}, {draw(term)})"
 
 
