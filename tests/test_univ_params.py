@@ -138,7 +138,8 @@ def swi_answers(queries: list[str], tmp_path) -> list[str]:
         facts.append(f"q(({q}), [{', '.join(names)}]).\n")
     program = tmp_path / "univ.pl"
     program.write_text("".join(facts) + DRIVER, encoding="utf-8")
-    proc = subprocess.run([SWIPL, "-q", "-g", "main", "-t", "halt", str(program)], capture_output=True, text=True, timeout=60)
+    command = [SWIPL, "-q", "-g", "main", "-t", "halt", str(program)]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     assert len(lines) == len(queries), proc.stdout + proc.stderr
@@ -283,7 +284,8 @@ def term_goals(draw) -> str:
     if kind == 2:
         return f"{pick(TERMS)} =.. {pick(LISTS)}"
     if kind == 3:
-        return f"functor({pick(TERMS)}, {pick(['N', 'foo', 'weight', '3', 'foo(a)'])}, {pick(['A', '0', '1', '2', '-1', 'a', '1.0'])})"
+        name, arity = pick(["N", "foo", "weight", "3", "foo(a)"]), pick(["A", "0", "1", "2", "-1", "a", "1.0"])
+        return f"functor({pick(TERMS)}, {name}, {arity})"
     if kind == 4:
         return f"arg({pick(['1', '2', '0', '-1', 'a', 'N', 'I'])}, {pick(TERMS)}, {pick(['X', 'Y', 'P', 'a', 'V'])})"
     if kind == 5:

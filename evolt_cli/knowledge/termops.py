@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterator, Mapping, Sequence
 
-from ..syntax.terms import CONS, NIL, Atom, Num, Struct, Term, Var
+from ..syntax.terms import CONS, NIL, Atom, Num, Struct, Term, Var, mklist
 from .builtins import EvalError, Unbound, type_error
 from .clauses import rebuild
 
@@ -273,10 +273,7 @@ def _b_univ(m: Any, args: tuple[Term, ...]) -> bool:
     univ_tail_check(tail, m.resolve)
     parts = univ_parts(t)
     m.charge(walk_cost(len(parts)))
-    lst: Term = NIL
-    for item in reversed(parts):
-        lst = Struct(CONS, (item, lst))
-    return m.unify(args[1], lst)
+    return m.unify(args[1], mklist(parts))
 
 
 def _b_functor(m: Any, args: tuple[Term, ...]) -> bool:
@@ -284,7 +281,10 @@ def _b_functor(m: Any, args: tuple[Term, ...]) -> bool:
     if type(t) is not Var:
         name, arity = functor_of(t)
         return m.unify(args[1], name) and m.unify(args[2], arity)
-    name, n = functor_compose(m.deref(args[1]), lambda: int_arg(m, args[2], allow_var=False), m.resolve)  # type: ignore[arg-type, return-value]
+    def read_arity() -> int:
+        return read_int(m.deref(args[2]), m.resolve)
+
+    name, n = functor_compose(m.deref(args[1]), read_arity, m.resolve)
     if n == 0:
         return m.unify(t, name)
     m.charge(n)
