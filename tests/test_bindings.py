@@ -22,7 +22,8 @@ from hypothesis import strategies as st
 from evolt_cli.cli import main
 from evolt_cli.commands.learn import LearnOptions, learn
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk, std_bk_path
-from evolt_cli.knowledge.constants import constants_match, ground_params, grounded
+from evolt_cli.knowledge.constants import constants_match, grounded
+from evolt_cli.knowledge.termops import ground_params
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.knowledge.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
@@ -124,7 +125,7 @@ def test_lifting_and_grounding_bindings():
         [2, "weight(param(2))"], [2, "weight(param(3))"]
     ]
     assert lifted_bindings((("F", fid("weight(c9)")),), params) == ((("F", fid("weight(c9)")),),)
-    assert term_to_text(ground_params(fid("distance(param(2), param(3))"), (o("t"), o("a"), o("b")))) == "distance(a, b)"
+    assert term_to_text(grounded((("F", fid("distance(param(2), param(3))")),), (o("t"), o("a"), o("b")))[0][1]) == "distance(a, b)"
     assert grounded((("C", 1.5),), params) == (("C", 1.5),)
 
 

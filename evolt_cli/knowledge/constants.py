@@ -14,9 +14,10 @@ tolerance and terms alike up to it (:func:`constants_match`).
 from __future__ import annotations
 
 from ..syntax.terms import Atom, Num, Struct, Term, Var
+from .termops import ground_params
 from .tolerance import Tolerance
 
-__all__ = ["ConstantValue", "Constants", "constant_term", "constants_match", "ground_params", "grounded", "is_binding"]
+__all__ = ["ConstantValue", "Constants", "constant_term", "constants_match", "grounded", "is_binding"]
 
 ConstantValue = int | float | Term
 """A solved theory constant (a number) or a binding (SPEC 13.3: a feature id, a term)."""
@@ -57,33 +58,28 @@ def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
     return True
 
 
-def ground_params(term: Term, params: tuple) -> Term:
-    """``term`` with every ``param(I)`` (``1 <= I <= len(params)``) replaced by parameter I's term.
+def grounded(constants: Constants, params: tuple) -> Constants:
+    """``constants`` with their bindings grounded in an occurrence's parameters.
 
-    A lifted feature id names features through the action's parameters (SPEC
-    13.1, 13.2); this is the plain id it stands for in one occurrence.
+    A lifted binding names a feature through the parameters (SPEC 13.1,
+    13.3); grounded by :func:`~evolt_cli.knowledge.termops.ground_params`, the
+    rule ``pre/2`` reads ids by (13.2), it is the plain id it stands for in
+    one occurrence.  A ``param(I)`` beyond the occurrence's parameters is left
+    as it is (the proof then finds no such feature).
 
     >>> from evolt_cli.knowledge.types import Value
     >>> from evolt_cli.syntax.printer import term_to_text
     >>> lifted = Struct("distance", (Struct("param", (Num(2),)), Struct("param", (Num(3),))))
-    >>> term_to_text(ground_params(lifted, (Value(Atom("t1"), "obj"), Value(Atom("a"), "obj"), Value(Atom("b"), "obj"))))
-    'distance(a, b)'
-    >>> term_to_text(ground_params(lifted, (Value(Atom("t1"), "obj"),)))   # no parameter 2: left as it is
-    'distance(param(2), param(3))'
+    >>> params = (Value(Atom("t1"), "obj"), Value(Atom("a"), "obj"), Value(Atom("b"), "obj"))
+    >>> [(n, term_to_text(v)) for n, v in grounded((("F", lifted),), params)]
+    [('F', 'distance(a, b)')]
+    >>> grounded((("F", lifted),), params[:1]) == (("F", lifted),)
+    True
     """
-    if type(term) is not Struct:
-        return term
-    if term.name == "param" and len(term.args) == 1:
-        index = term.args[0]
-        if type(index) is Num and type(index.value) is int and 1 <= index.value <= len(params):
-            return params[index.value - 1].term
-        return term
-    args = tuple(ground_params(a, params) for a in term.args)
-    return term if all(a is b for a, b in zip(args, term.args)) else Struct(term.name, args, term.pos)
-
-
-def grounded(constants: Constants, params: tuple) -> Constants:
-    """``constants`` with their bindings grounded in an occurrence's parameters (:func:`ground_params`)."""
     if not any(type(v) is Struct for _, v in constants):
         return constants
-    return tuple((n, ground_params(v, params) if type(v) is Struct else v) for n, v in constants)
+    out = []
+    for n, v in constants:
+        g = ground_params(v, params) if type(v) is Struct else v
+        out.append((n, v if g is None else g))
+    return tuple(out)
