@@ -19,10 +19,8 @@ from evolt_cli.commands.diff import (
     SupportChange,
     diff_files,
     diff_theories,
-    diff_to_json,
-    report_lines,
-    to_text,
 )
+from evolt_cli.commands.diff_report import diff_to_json, report_lines, to_text
 from evolt_cli.cli.render import render_diff as render, render_text
 from evolt_cli.errors import DataError, EvoltError, ParseError
 from evolt_cli.theory.model import read_theory, to_prolog

@@ -17,7 +17,8 @@ from typing import Iterable
 from rich.console import Console
 from rich.text import Text
 
-from ..commands.diff import TheoryDiff, report_lines
+from ..commands.diff import TheoryDiff
+from ..commands.diff_report import report_lines
 from ..commands.explain import Explanation
 
 

@@ -46,7 +46,8 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
       evolt diff data/robot/expected.pl theory.pl
       evolt diff data/robot/expected.pl theory.pl --ignore-counts --format json
     """
-    from ..commands.diff import diff_files, diff_to_json
+    from ..commands.diff import diff_files
+    from ..commands.diff_report import diff_to_json
     from ..knowledge.tolerance import Tolerance
     from .render import render_diff
 
