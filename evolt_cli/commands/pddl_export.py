@@ -283,6 +283,12 @@ class _Writer:
         self.domain.left_out += 1
         lines.append(f"; left out: {what}")
 
+    def feature_atom(self, feature: Term, cands) -> tuple[str | None, str]:
+        """The feature as a PDDL atom (not yet declared) and its kind, ``bool`` or ``num``."""
+        kind = "bool" if any(getattr(c.head, "name", "") in _BOOL for c in cands) else "num"
+        kind = self.kinds.get(_feature_name(feature), kind)
+        return self.domain.atom(feature, kind, declare=False), kind
+
     def candidate_effect(self, c, f: str, kind: str) -> str | None:
         name = c.head.name if isinstance(c.head, Struct) else ""
         return None if name in self.redefined else _effect(c, f, kind, self.domain)
@@ -304,9 +310,7 @@ class _Writer:
         for feature, cands in action.relations:
             key = feature_text(feature)
             done.add(key)
-            kind = "bool" if any(getattr(c.head, "name", "") in _BOOL for c in cands) else "num"
-            kind = self.kinds.get(_feature_name(feature), kind)
-            f = self.domain.atom(feature, kind, declare=False)
+            f, kind = self.feature_atom(feature, cands)
             forms = [(c, self.candidate_effect(c, f, kind) if f else None) for c in cands]
             usable = [(c, e) for c, e in forms if e]
             if usable:
@@ -410,6 +414,25 @@ def export_theory(theory: Theory, name: str = "evolt", source: str = "a theory",
     writer = _Writer(theory, redefined)
     text = writer.text(name, source)
     return Exported(text, writer.domain.left_out)
+
+
+def effect_forms(theory: Theory, redefined: Mapping[str, str] = {}) -> dict[str, list[tuple[str, list[str | None]]]]:
+    """Per action, per feature of ``relation_is`` (theory order): the PDDL effect
+    of every candidate, ``None`` for one without a PDDL form.
+
+    These are the effects the export chooses from (it states one and lists
+    the others as ``; also fits:``); ``bench/nsam.py`` compares them with the
+    effects of the domain the trajectories came from.
+    """
+    writer = _Writer(theory, redefined)
+    out: dict[str, list[tuple[str, list[str | None]]]] = {}
+    for action in theory.actions:
+        rows = []
+        for feature, cands in action.relations:
+            f, kind = writer.feature_atom(feature, cands)
+            rows.append((feature_text(feature), [writer.candidate_effect(c, f, kind) if f else None for c in cands]))
+        out[action.name] = rows
+    return out
 
 
 def redefined_relations(bk_files: Sequence[str], use_std: bool = True) -> dict[str, str]:
