@@ -190,12 +190,22 @@ class Domain:
 
 
 def _typed_list(items: Sequence[SExpr], near: Pos) -> list[tuple[Sym, str]]:
-    """``a b - t c`` -> ``[(a, t), (b, t), (c, object)]``; ``(either t u)`` allowed."""
+    """``a b - t c`` -> ``[(a, t), (b, t), (c, object)]``; ``(either t u)`` allowed.
+
+    ``a b -t`` (no space after the dash, as some published domains write it)
+    is read as ``a b - t``: a PDDL name never starts with ``-``.
+    """
     out: list[tuple[Sym, str]] = []
     pending: list[Sym] = []
     i = 0
     while i < len(items):
         item = items[i]
+        if isinstance(item, Sym) and len(item.text) > 1 and item.text[0] == "-" and number(item.text) is None:
+            if not pending:
+                raise ParseError("a '-' must stand between names and their type", item.pos, "write ?x ?y - type")
+            out.extend((p, item.text[1:]) for p in pending)
+            pending, i = [], i + 1
+            continue
         if isinstance(item, Sym) and item.text == "-":
             if not pending or i + 1 >= len(items):
                 raise ParseError("a '-' must stand between names and their type", item.pos, "write ?x ?y - type")
@@ -231,6 +241,8 @@ def _functions(items: Sequence[SExpr], domain: Domain, near: Pos) -> None:
         i += 1
         if i < len(items) and isinstance(items[i], Sym) and items[i].text == "-":  # `- number`
             i += 2
+        elif i < len(items) and isinstance(items[i], Sym) and items[i].text.startswith("-"):  # `-number`
+            i += 1
 
 
 def _action(section: SList, domain: Domain) -> None:
