@@ -24,7 +24,10 @@ this repository: download the folders anywhere.  For each folder it
    ``evolt export pddl`` writes (not a ``; also fits:`` comment).  Candidates
    with a PDDL form that is not a true effect are **spurious**; candidates
    with no PDDL form (``increased``, ``toggled``, ...: true statements weaker
-   than an effect) are counted apart as **weak**.
+   than an effect) are counted apart as **weak**.  A spurious candidate that
+   names a particular object (``(distance city0 city1)``, read through a
+   binding to that object's feature) is also counted as **grounded**: the
+   lifted action cannot state it, and the export ranks it last.
 
 It prints one table (markdown) and writes ``--out``/results.json with every
 effect and what the theory had on its feature.  An action the trajectories
@@ -108,6 +111,23 @@ def _target(effect: str) -> str:
     return _canon(expr, {})
 
 
+_OPERATORS = {"increase", "decrease", "assign", "scale-up", "scale-down", "not", "when", "and", "*", "+", "-", "/"}
+
+
+def grounded(effect: str) -> bool:
+    """Does the effect name a particular object (``(distance city0 city1)``), which the
+    lifted action cannot?  Such a candidate is a coincidence of the data seen."""
+    def walk(x) -> bool:
+        if isinstance(x, Sym):
+            return False
+        head = x.head()
+        if head in _OPERATORS:
+            return any(walk(i) for i in x.items[1:])
+        return any(isinstance(a, Sym) and not a.text.startswith("?") for a in x.items[1:])
+    (expr,) = parse_sexprs(effect, "<effect>")
+    return walk(expr)
+
+
 def true_effects(domain_path: str) -> dict[str, list[str]]:
     """Per action of the domain, its effects in canonical form (a ``when`` kept whole)."""
     domain = read_domain(domain_path)
@@ -162,6 +182,7 @@ class ActionRow:
     stated: int = 0
     exported: int = 0
     spurious: int = 0
+    spurious_grounded: int = 0
     weak: int = 0
     observed: bool = True
     detail: list[dict] = field(default_factory=list)
@@ -200,6 +221,7 @@ def compare(truth: dict[str, list[str]], theory_path: str) -> list[ActionRow]:
         spurious = [c for c in sorted(all_forms) if c not in effects]
         row.spurious_effects = spurious
         row.spurious = sum(1 for cs in cands.values() for c in cs if c not in effects)
+        row.spurious_grounded = sum(1 for cs in cands.values() for c in cs if c not in effects and grounded(c))
         rows.append(row)
     return rows
 
@@ -240,7 +262,7 @@ def measure(folder: Path, out: Path, max_trajectories: int, timeout: float) -> d
         return result
     rows = compare(true_effects(str(domain)), str(theory))
     result["actions"] = [asdict(r) for r in rows]
-    result["totals"] = {k: sum(getattr(r, k) for r in rows) for k in ("effects", "stated", "exported", "spurious", "weak")}
+    result["totals"] = {k: sum(getattr(r, k) for r in rows) for k in ("effects", "stated", "exported", "spurious", "spurious_grounded", "weak")}
     result["schemas"] = len(rows)
     return result
 
@@ -269,7 +291,7 @@ def child(cmd: list[str]) -> None:
 
 
 def table(results: list[dict]) -> str:
-    lines = ["| domain | schemas | effects | stated | exported | spurious | weak | learn s | peak RSS MB | trajectories |",
+    lines = ["| domain | schemas | effects | stated | exported | spurious (of them grounded) | weak | learn s | peak RSS MB | trajectories |",
              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for r in results:
         name = Path(r["folder"]).name
@@ -278,7 +300,7 @@ def table(results: list[dict]) -> str:
             lines.append(f"| {name} | {step} failed: {r[step]['stderr'].splitlines()[-1] if r[step]['stderr'] else r[step]['exit']} |")
             continue
         t = r["totals"]
-        lines.append(f"| {name} | {r['schemas']} | {t['effects']} | {t['stated']} | {t['exported']} | {t['spurious']} | {t['weak']} "
+        lines.append(f"| {name} | {r['schemas']} | {t['effects']} | {t['stated']} | {t['exported']} | {t['spurious']} ({t['spurious_grounded']}) | {t['weak']} "
                      f"| {r['learn']['seconds']:.2f} | {r['learn']['peak_rss_mb']:.0f} | {len(r['trajectories'])} |")
     return "\n".join(lines)
 
