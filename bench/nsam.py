@@ -19,6 +19,7 @@ this repository: download the folders anywhere.  For each folder it
    both sides are put in one canonical form: parameters renamed ``?1 ?2 ..``
    by position, numbers written one way (``1.0`` is ``1``, ``(- 2)`` is
    ``-2``), ``(decrease F c)`` for a number ``c`` read as ``(increase F -c)``,
+   ``(* 1 G)`` as ``G`` and ``(increase F (* -1 G))`` as ``(decrease F G)``,
    the arguments of ``+`` and ``*`` sorted.  A true effect is **stated** when
    it is among the candidates, and **exported** when it is the one
    ``evolt export pddl`` writes (not a ``; also fits:`` comment).  Candidates
@@ -81,6 +82,12 @@ def _canon(x, names: dict[str, str]) -> str:
     parts = [_canon(i, names) for i in items]
     if parts and parts[0] in ("*", "+"):
         parts[1:] = sorted(parts[1:])
+    if len(parts) == 3 and parts[0] == "*" and "1" in parts[1:]:  # (* 1 G) is G
+        return parts[2] if parts[1] == "1" else parts[1]
+    if len(parts) == 3 and parts[0] in ("increase", "decrease") and parts[2].startswith("(* -1 "):
+        # (increase F (* -1 G)) is (decrease F G)
+        factor = parse_sexprs(parts[2], "<effect>")[0].items[2]
+        parts = ["decrease" if parts[0] == "increase" else "increase", parts[1], _canon(factor, {})]
     if len(parts) == 3 and parts[0] == "decrease" and _num(parts[2]) is not None:
         parts = ["increase", parts[1], _num(str(-float(parts[2])))]
     return "(" + " ".join(parts) + ")"

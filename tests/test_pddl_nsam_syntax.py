@@ -86,6 +86,9 @@ def test_effects_are_compared_in_one_form():
     assert nsam.canonical("(increase (f) (* (b ?p1) (a ?p2 ?p3)))") == "(increase (f) (* (a ?2 ?3) (b ?1)))"
     assert nsam.canonical("(decrease (fuel ?p1) (d ?p2))") == "(decrease (fuel ?1) (d ?2))"  # not a number: kept
     assert nsam.canonical("(increase (x ?p1) 1.5)") != nsam.canonical("(increase (x ?p1) 1)")
+    assert nsam.canonical("(increase (c ?p3) (* 1 (w ?p2)))") == "(increase (c ?3) (w ?2))"
+    assert nsam.canonical("(increase (c ?p3) (* -1 (w ?p2)))") == "(decrease (c ?3) (w ?2))"
+    assert nsam.grounded("(increase (f) (* (distance city0 city1) 2))") and not nsam.grounded("(increase (f ?p1) (g))")
 
 
 def test_the_benchmark_states_every_effect_of_the_simulated_zenotravel(tmp_path):
