@@ -84,10 +84,11 @@ def _canon(x, names: dict[str, str]) -> str:
         parts[1:] = sorted(parts[1:])
     if len(parts) == 3 and parts[0] == "*" and "1" in parts[1:]:  # (* 1 G) is G
         return parts[2] if parts[1] == "1" else parts[1]
-    if len(parts) == 3 and parts[0] in ("increase", "decrease") and parts[2].startswith("(* -1 "):
-        # (increase F (* -1 G)) is (decrease F G)
-        factor = parse_sexprs(parts[2], "<effect>")[0].items[2]
-        parts = ["decrease" if parts[0] == "increase" else "increase", parts[1], _canon(factor, {})]
+    if len(parts) == 3 and parts[0] in ("increase", "decrease") and parts[2].startswith("(*"):
+        factors = [_text(i) for i in parse_sexprs(parts[2], "<effect>")[0].items[1:]]
+        if len(factors) == 2 and "-1" in factors:  # (increase F (* -1 G)) is (decrease F G)
+            other = factors[1] if factors[0] == "-1" else factors[0]
+            parts = ["decrease" if parts[0] == "increase" else "increase", parts[1], other]
     if len(parts) == 3 and parts[0] == "decrease" and _num(parts[2]) is not None:
         parts = ["increase", parts[1], _num(str(-float(parts[2])))]
     return "(" + " ".join(parts) + ")"
