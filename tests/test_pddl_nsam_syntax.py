@@ -107,3 +107,12 @@ def test_the_benchmark_states_every_effect_of_the_simulated_zenotravel(tmp_path)
     # with two trajectories fewer, the same effects are there, perhaps among more candidates
     fewer = nsam.measure(folder, tmp_path / "out2", max_trajectories=4, timeout=600)
     assert fewer["totals"]["stated"] == 15 and fewer["totals"]["spurious"] >= result["totals"]["spurious"]
+
+
+def test_effect_forms_give_every_candidates_pddl_effect():
+    from evolt_cli.commands.pddl_export import effect_forms
+    from evolt_cli.theory.model import read_theory_file
+
+    forms = dict(effect_forms(read_theory_file(str(ROOT / "data/trucks/expected.pl")))["load"])
+    assert "(increase (current_load ?p2) (weight ?p1))" in forms["current_load(param(2))"]
+    assert None in forms["current_load(param(2))"]  # increased/2: no PDDL form
