@@ -156,8 +156,9 @@ minus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X - V.
 set_to_feature(_:num, Y:num) :- pre(F, V:num), Y =:= V.
 
 % scaled_feature(X, Y): Y = X + C * V, V the value of a numeric feature F,
-% C a theory constant.
-scaled_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + C * V.
+% C a theory constant other than 1 and -1 (those are plus_feature and
+% minus_feature).
+scaled_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + C * V, C =\= 1, C =\= -1.
 
 % plus_product(X, Y): Y = X + V1 * V2, the values of numeric features F1, F2.
 plus_product(X:num, Y:num) :- pre(F1, V1:num), pre(F2, V2:num), Y =:= X + V1 * V2.

@@ -179,14 +179,8 @@ def test_the_trucks_example_states_the_true_effects_exactly():
     def texts(action, feature):
         return {candidate_text(c) for c in by_action[action][fid(feature)] if c.constants}
 
-    assert texts("load", "current_load(param(2))") == {
-        "where(plus_feature(X:num, Y:num), ['F' = weight(param(1))])",
-        "where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = weight(param(1))])",
-    }
-    assert texts("unload", "current_load(param(2))") == {
-        "where(minus_feature(X:num, Y:num), ['F' = weight(param(1))])",
-        "where(scaled_feature(X:num, Y:num), ['C' = -1, 'F' = weight(param(1))])",
-    }
+    assert texts("load", "current_load(param(2))") == {"where(plus_feature(X:num, Y:num), ['F' = weight(param(1))])"}
+    assert texts("unload", "current_load(param(2))") == {"where(minus_feature(X:num, Y:num), ['F' = weight(param(1))])"}
     fuel = texts("drive", "fuel(param(1))")
     assert "where(minus_product(X:num, Y:num), ['F1' = distance(param(2), param(3)), 'F2' = slow_burn(param(1))])" in fuel
     assert all("minus_product" in t and "slow_burn(param(1))" in t for t in fuel)  # distances are symmetric

@@ -226,7 +226,8 @@ def scaled_feature(x, y, pre, own, c):
     out = []
     for f, v in values.items():
         for sol in linear("C", lambda k: y - (x + k * v), v, None):
-            out.append(tuple(sorted(sol + (("F", f),))))
+            if not any(close(dict(sol)["C"], one) for one in (1, -1)):  # those are plus/minus_feature
+                out.append(tuple(sorted(sol + (("F", f),))))
     return out
 
 

@@ -3,10 +3,10 @@
 % refine: intersect; atol: 1e-09; rtol: 1e-09; max-steps: 100000
 :- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2)).
 action_theory(drive, [_P1:obj, _P2:obj, _P3:obj], relation_is([
-    ['fuel-used', [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(plus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = distance(param(2), param(3))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = distance(param(3), param(2))])]],
+    ['fuel-used', [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(plus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))])]],
     [at(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
     [at(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
-    [fuel(param(1)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(minus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))]), where(scaled_feature(X:num, Y:num), ['C' = -1, 'F' = distance(param(2), param(3))]), where(scaled_feature(X:num, Y:num), ['C' = -1, 'F' = distance(param(3), param(2))])]]
+    [fuel(param(1)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(minus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))])]]
 ])).
 action_observed(drive, 7, 7).
 action_preserves(drive, [current_load(param(1)), distance(param(2), param(3)), distance(param(3), param(2)), road(param(2), param(3)), road(param(3), param(2)), weight(p1), weight(p2), weight(p3)]).
@@ -14,7 +14,7 @@ action_changes(drive, ['fuel-used', at(param(1), param(2)), at(param(1), param(3
 
 action_theory(load, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(param(1), param(3)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
-    [current_load(param(2)), [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = weight(param(1))]), where(set_to_feature(_:num, Y:num), ['F' = weight(param(1))])]],
+    [current_load(param(2)), [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(set_to_feature(_:num, Y:num), ['F' = weight(param(1))])]],
     [in(param(1), param(2)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]]
 ])).
 action_observed(load, 3, 3).
@@ -30,7 +30,7 @@ action_changes(refuel, [fuel(param(1))]).
 
 action_theory(unload, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
-    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled(X:num, Y:num), ['C' = 0]), where(scaled_feature(X:num, Y:num), ['C' = -1, 'F' = weight(param(1))])]],
+    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled(X:num, Y:num), ['C' = 0])]],
     [in(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]]
 ])).
 action_observed(unload, 4, 4).

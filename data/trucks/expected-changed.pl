@@ -3,7 +3,7 @@
 % refine: changed; atol: 1e-09; rtol: 1e-09; min-support: 1.0; max-steps: 100000
 :- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, effect_support/4)).
 action_theory(drive, [_P1:obj, _P2:obj, _P3:obj], relation_is([
-    ['fuel-used', [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(plus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = distance(param(2), param(3))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = distance(param(3), param(2))])]],
+    ['fuel-used', [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = distance(param(2), param(3))]), where(plus_feature(X:num, Y:num), ['F' = distance(param(3), param(2))])]],
     [at(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
     [at(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
     [fuel(param(1)), [decreased(X:num, Y:num), where(minus_product(X:num, Y:num), ['F1' = distance(param(2), param(3)), 'F2' = slow_burn(param(1))]), where(minus_product(X:num, Y:num), ['F1' = distance(param(3), param(2)), 'F2' = slow_burn(param(1))]), where(minus_product(X:num, Y:num), ['F1' = slow_burn(param(1)), 'F2' = distance(param(2), param(3))]), where(minus_product(X:num, Y:num), ['F1' = slow_burn(param(1)), 'F2' = distance(param(3), param(2))])]]
@@ -18,7 +18,7 @@ effect_support(drive, fuel(param(1)), 75, 75).
 
 action_theory(load, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(param(1), param(3)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
-    [current_load(param(2)), [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled_feature(X:num, Y:num), ['C' = 1, 'F' = weight(param(1))])]],
+    [current_load(param(2)), [increased(X:num, Y:num), where(plus_feature(X:num, Y:num), ['F' = weight(param(1))])]],
     [in(param(1), param(2)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]]
 ])).
 action_observed(load, 17, 17).
@@ -38,7 +38,7 @@ effect_support(refuel, fuel(param(1)), 38, 38).
 
 action_theory(unload, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
-    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled_feature(X:num, Y:num), ['C' = -1, 'F' = weight(param(1))])]],
+    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))])]],
     [in(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]]
 ])).
 action_observed(unload, 14, 14).
