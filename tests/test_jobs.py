@@ -54,9 +54,11 @@ def test_run_parallel_returns_results_in_order_and_raises():
 
 
 def test_jobs_with_few_recorded_proofs_give_the_same_theory(log_dir, monkeypatch):
+    """--min-support below 1 does not merge: the parent folds in order with the workers' recorded proofs."""
     from evolt_cli.pipeline import hypotheses
 
-    args = ["learn", str(log_dir / "states.pl"), str(log_dir / "actions.pl"), "--bk", str(log_dir / "bk.pl"), "-q"]
+    args = ["learn", str(log_dir / "states.pl"), str(log_dir / "actions.pl"), "--bk", str(log_dir / "bk.pl"), "-q",
+            "--refine", "changed", "--min-support", "0.8"]
     one = CliRunner().invoke(main, [*args, "--jobs", "1"], catch_exceptions=False).stdout
     monkeypatch.setattr(hypotheses, "RECORD_LIMIT", 5)  # the parent proves nearly everything itself
     assert CliRunner().invoke(main, [*args, "--jobs", "3"], catch_exceptions=False).stdout == one
@@ -102,9 +104,20 @@ def test_jobs_report_an_error_in_a_later_share_as_one_job_does(tmp_path):
     assert two.output == one.output and "log.pl:" in one.output
 
 
-def test_run_chain_resumes_in_order_and_raises():
-    from evolt_cli.commands.parallel import run_chain
+def test_run_rounds_keeps_each_share_for_the_second_round_and_raises():
+    from evolt_cli.commands.parallel import run_rounds
 
-    assert run_chain(lambda s: s * 10, lambda kept, acc: (acc or []) + [kept], [3, 1, 2]) == [30, 10, 20]
+    seen = []
+
+    def plan(reports):
+        seen.append(reports)
+        return [f"q{r}" for r in reports]
+
+    reports, answers = run_rounds(lambda s: s * 10, lambda kept: kept + 1, lambda kept, q: (kept, q), [3, 1, 2], plan)
+    assert reports == seen[0] == [31, 11, 21]
+    assert answers == [(30, "q31"), (10, "q11"), (20, "q21")]
+    assert run_rounds(lambda s: s, lambda k: k, lambda k, q: 1 // 0, [1, 2], lambda r: None) == ([1, 2], None)
     with pytest.raises(ZeroDivisionError):
-        run_chain(lambda s: 1 // s, lambda kept, acc: kept, [1, 0, 2])
+        run_rounds(lambda s: 1 // s, lambda k: k, lambda k, q: k, [1, 0, 2], lambda r: r)
+    with pytest.raises(ZeroDivisionError):
+        run_rounds(lambda s: s, lambda k: k, lambda k, q: 1 // q, [1, 2], lambda r: [1, 0])

@@ -1,15 +1,16 @@
 """``evolt learn --dask ADDRESS``: the shares of a log learned on a Dask cluster.
 
-The same two functions as ``--jobs``
-(:func:`~evolt_cli.commands.shares.start_share` and
-:func:`~evolt_cli.commands.shares.resume_share`) run as tasks of a
+The same functions as ``--jobs``
+(:func:`~evolt_cli.commands.shares.start_share`,
+:func:`~evolt_cli.commands.shares.share_report` and
+:func:`~evolt_cli.commands.shares.finish_share`) run as tasks of a
 ``dask.distributed`` scheduler: one ``start_share`` task per share (the worker
-reads the share's stretches of the files itself and folds or proves them),
-then a chain of ``resume_share`` tasks, each taking the fold of the one
-before, in the order of the shares.  What a share's ``start_share`` keeps
-(its log and recorded proofs) stays on the worker that made it, as a task
-result; only file names, offsets, options, the fold's state and summaries
-cross the network, never the logs.  The client gathers the last fold only.
+reads the share's stretches of the files itself and folds them), whose
+result -- the share's log and partial fold -- stays on that worker; the
+client gathers only the reports (the partial folds), merges them, and sends
+each share's request to a ``finish_share`` task on the worker that holds the
+share.  Only file names, offsets, options, partial folds, requests and
+summaries cross the network, never the logs.
 
 The workers must see the log and BK files under the same paths as the client
 (a shared file system).  ``distributed`` is an optional dependency
@@ -20,10 +21,10 @@ The workers must see the log and BK files under the same paths as the client
 from __future__ import annotations
 
 import os
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from ..errors import UsageError
-from .shares import ShareFailed, ShareFold, ShareJob
+from .shares import ShareJob
 
 DASK_ENV = "EVOLT_DASK"
 """The environment variable that gives the scheduler address when ``--dask`` is not given."""
@@ -64,25 +65,28 @@ def _client(address: str):
         ) from None
 
 
-def dask_runner(address: str) -> Callable[[Callable, Callable, Sequence[ShareJob]], ShareFold | ShareFailed]:
+def dask_runner(address: str) -> Callable[..., tuple[list, "list | None"]]:
     """A share runner (:data:`~evolt_cli.commands.shares.ShareRunner`) on the scheduler at ``address``."""
     _client(address).close()  # fail early, before anything is read
 
-    def run(start: Callable, resume: Callable, jobs: Sequence[ShareJob]) -> ShareFold | ShareFailed:
-        from distributed import wait
-
+    def run(start: Callable, report: Callable, finish: Callable, jobs: Sequence[ShareJob],
+            plan: Callable[[list], Sequence[Any] | None]) -> tuple[list, list | None]:
         client = _client(address)
+        tag = f"{os.getpid()}-{id(jobs)}"
         try:
-            kept = [client.submit(start, job, key=f"evolt-start-{i}-{os.getpid()}-{id(job)}", pure=False)
-                    for i, job in enumerate(jobs)]
-            acc = None
-            for i, k in enumerate(kept):
-                # a share's log stays where it was read: its resume runs on that worker
-                wait([k])
+            kept = [client.submit(start, job, key=f"evolt-start-{i}-{tag}", pure=False) for i, job in enumerate(jobs)]
+            reports = client.gather([client.submit(report, k, key=f"evolt-report-{i}-{tag}", pure=False)
+                                     for i, k in enumerate(kept)])
+            requests = plan(reports)
+            if requests is None:
+                return reports, None
+            answers = []
+            for i, (k, request) in enumerate(zip(kept, requests)):
+                # a share's log stays where it was read: its second round runs on that worker
                 where = list(client.who_has([k]).get(k.key, ()))
-                acc = client.submit(resume, k, acc, key=f"evolt-resume-{i}-{os.getpid()}-{id(k)}", pure=False,
-                                    workers=where or None, allow_other_workers=not where)
-            return acc.result()  # type: ignore[union-attr]
+                answers.append(client.submit(finish, k, request, key=f"evolt-finish-{i}-{tag}", pure=False,
+                                             workers=where or None, allow_other_workers=not where))
+            return reports, client.gather(answers)
         finally:
             client.close()
 

@@ -8,15 +8,14 @@ ways that give the same theory:
 
 * in memory (:func:`learn_log`);
 * streaming, for logs too large to hold (:func:`_learn_streaming`);
-* ``--jobs N`` and ``--dask``: workers read and learn shares of the
-  episodes themselves (:mod:`~evolt_cli.commands.shares`); the first share's
-  fold is the sequential one, the others first only *prove* -- they record
-  every proof they make -- and then continue the fold they are handed over
-  their share, in order, looking proofs up before making them.  A proof is a
-  function of its occurrence, relation, clause and bound constants, so the
-  result is the sequential one whatever the split.  When the files cannot be
-  cut, a share has an error, or ``--min-support`` needs the final counts
-  first, :func:`_learn_jobs` does the same with the whole log read here.
+* ``--jobs N`` and ``--dask``: workers read and fold shares of the episodes
+  themselves, each from an empty state, all at once
+  (:mod:`~evolt_cli.commands.shares`), and the partial folds are merged into
+  the sequential one (:mod:`~evolt_cli.pipeline.merge`; a second round asks
+  a share about the hypotheses only it can tell).  When the files cannot be
+  cut or a share has an error, :func:`_learn_jobs` does the same with the
+  whole log read here; with ``--min-support`` below 1, which does not merge,
+  it folds in order with the workers' proofs at hand.
 
 A run pauses the cyclic garbage collector (:func:`~evolt_cli.commands.setup.paused_gc`).
 
@@ -44,15 +43,17 @@ from ..pipeline.conditions import (
     requirements,
     sometimes_absent,
 )
+from ..pipeline.failures import merged_warnings
 from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fold_items
+from ..pipeline.merge import finish_merge, mergeable, plan_merge
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
 from ..syntax.terms import Atom, Struct, Term, Var, variable_names
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, constant_value, feature_text
 from ..knowledge.tolerance import Tolerance
-from .parallel import run_chain, run_parallel, split_evenly
+from .parallel import run_parallel, run_rounds, split_evenly
 from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
-from .shares import ShareRunner, learn_shares
+from .shares import ShareRunner, fold_share, learn_shares, refold_share
 
 REFINE_MODES = ("intersect", "changed")
 
@@ -164,14 +165,14 @@ def learn_log(
 # -- --jobs: workers prove, the parent folds --------------------------------------
 
 
-def _episodes(log: Log) -> list[str]:
+def episodes_of(log: Log) -> list[str]:
     """Every episode, with or without snapshots, in the order the pairing visits them."""
     seen = dict.fromkeys(a.episode for a in log.actions)
     seen.update(dict.fromkeys(e for e in log.snapshots if e not in seen))
     return list(seen)
 
 
-def _sub_log(log: Log, episodes: tuple[str, ...]) -> Log:
+def sub_log(log: Log, episodes: tuple[str, ...]) -> Log:
     wanted = set(episodes)
     return Log(
         {e: log.snapshots[e] for e in episodes if e in log.snapshots},
@@ -183,43 +184,55 @@ def _sub_log(log: Log, episodes: tuple[str, ...]) -> Log:
 
 
 def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: int, progress):
-    """``--jobs N``: the log's episodes in ``N`` consecutive shares, one worker each.
+    """``--jobs N`` on a log read here: its episodes in ``N`` consecutive shares, one forked worker each.
 
-    The first worker's fold *is* the sequential fold over the first share.
-    Every other worker folds its share from an empty state only to prove: it
-    records its proofs.  The parent then continues the first worker's state
-    over the other shares, in order, with those proofs at hand, proving itself
-    only what no worker proved.  So the theory is the sequential one by
-    construction, whatever the split.
+    With ``P = 1`` every worker folds its share from an empty state and the
+    partial folds are merged (:mod:`~evolt_cli.pipeline.merge`), as for the
+    shares the workers read themselves.  With ``P < 1`` the fold is
+    sequential: the workers fold their shares only to record their proofs,
+    and the parent folds the whole log in order with those proofs at hand,
+    proving itself only what no worker proved.
     """
     fold = settings(options)
+    shares = split_evenly(episodes_of(log), jobs)
+    if mergeable(fold):
+        planned = []
+
+        def start(share: tuple[int, tuple[str, ...]]):
+            part = sub_log(log, share[1])
+            return (share[0], part), fold_share(part, bk, options, share[0])
+
+        def finish(kept, request):
+            (index, part), _ = kept
+            return refold_share(part, bk, options, index, request)
+
+        def plan(reports):
+            planned.append(plan_merge([r[0] for r in reports], fold))
+            return planned[0].requests
+
+        reports, answers = run_rounds(start, lambda kept: kept[1], finish, list(enumerate(shares)), plan)
+        assert answers is not None
+        runs = finish_merge(planned[0], [a[0] for a in answers])
+        warnings = merged_warnings(planned[0], [r[1] for r in reports] + [a[1] for a in answers])
+        if progress is not None:
+            progress.advance(sum(run.seen for run in runs.values()))
+        return runs, warnings
     totals = change_totals(pair_actions(log), log.features, fold) if fold.needs_totals else None
-    shares = split_evenly(_episodes(log), jobs)
 
-    def work(episodes: tuple[str, ...]):
-        part = _sub_log(log, episodes)
+    def record(episodes: tuple[str, ...]):
+        part = sub_log(log, episodes)
         prover = make_prover(bk, options)
-        first = episodes == shares[0]
-        prover.record = None if first else {}
-        cond = make_condition_prover(bk, prover, options) if first else None
-        runs = fold_items(pair_actions(part), part.features, prover, fold, totals, conditions=cond)
-        return (runs, list(prover.engine.warnings)) if first else prover.record
+        prover.record = {}
+        fold_items(pair_actions(part), part.features, prover, fold, totals)
+        return prover.record
 
-    (runs, warnings), *records = run_parallel(work, shares)
-    if progress is not None:
-        progress.advance(sum(run.seen for run in runs.values()))
     prover = make_prover(bk, options)
     prover.table = {}
-    for record in records:
-        prover.table.update(record)
+    for recorded in run_parallel(record, shares):
+        prover.table.update(recorded)
     cond = make_condition_prover(bk, prover, options)
-    for share in shares[1:]:
-        part = _sub_log(log, share)
-        fold_items(pair_actions(part), log.features, prover, fold, totals, None, _advance(progress), runs, cond)
-    seen = {str(w) for w in warnings}
-    warnings += [w for w in prover.engine.warnings if str(w) not in seen]
-    return runs, warnings
-
+    runs = fold_items(pair_actions(log), log.features, prover, fold, totals, None, _advance(progress), conditions=cond)
+    return runs, list(prover.engine.warnings)
 
 
 # -- from folded state to the theory ----------------------------------------------
@@ -332,6 +345,28 @@ def action_theory(
     )
 
 
+def theory_of(
+    runs: Mapping[str, ActionFold], bk: BackgroundKnowledge, options: LearnOptions, files: Sequence[str]
+) -> tuple[Theory, list[str]]:
+    """The theory of folded states (the conditions step included), and the notes it makes."""
+    found = conditions_of(runs, options)
+    absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
+    actions = tuple(action_theory(name, runs[name], bk, options, found.get(name), absent) for name in sorted(runs))
+    theory = Theory(
+        actions=actions,
+        inputs=tuple(sorted(files)),
+        bk=tuple(bk.files),
+        refine=options.refine,
+        atol=options.atol,
+        rtol=options.rtol,
+        min_support=options.min_support,
+        max_steps=options.max_steps,
+        max_tests=options.max_tests if options.conditions else None,
+        lift=options.lift,
+    )
+    return theory, condition_notes(found, options)
+
+
 def _input_bytes(files: Sequence[str]) -> int:
     total = 0
     for f in files:
@@ -403,7 +438,7 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
     if jobs > 1 or runner is not None:
         if progress is not None:
             progress.stage("learning (workers read their shares)", None)
-        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner or run_chain)
+        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner or run_rounds)
         if streamed is not None and progress is not None:
             progress.advance(sum(run.seen for run in streamed[0].values()))
     elif jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
@@ -422,27 +457,14 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         inferred = log.inferred_keys
         if progress is not None:
             progress.stage("learning", len(log.actions))
-        if jobs > 1 and len(_episodes(log)) > 1:
+        if jobs > 1 and len(episodes_of(log)) > 1:
             runs, warnings = _learn_jobs(log, bk, options, jobs, progress)
         else:
             runs, prover = learn_log(log, bk, options, progress)
             warnings = list(prover.engine.warnings)
-    found = conditions_of(runs, options)
-    absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
-    actions = tuple(action_theory(name, runs[name], bk, options, found.get(name), absent) for name in sorted(runs))
-    notes += condition_notes(found, options)
-    theory = Theory(
-        actions=actions,
-        inputs=tuple(sorted(files)),
-        bk=tuple(bk.files),
-        refine=options.refine,
-        atol=options.atol,
-        rtol=options.rtol,
-        min_support=options.min_support,
-        max_steps=options.max_steps,
-        max_tests=options.max_tests if options.conditions else None,
-        lift=options.lift,
-    )
+    theory, more = theory_of(runs, bk, options, files)
+    notes += more
+    actions = theory.actions
     summary = tuple(
         ActionSummary(
             a.name,

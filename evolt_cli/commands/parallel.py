@@ -2,10 +2,11 @@
 
 This module knows nothing of learning.  :func:`run_parallel` forks one
 worker per share, calls ``work(share)`` in each and returns the results in
-the order of the shares; :func:`run_chain` also lets each worker keep what it
-made and pass an accumulated value on to the next worker, in order (the
-``--jobs`` learner's merge).  An exception in a worker is raised again in the
-parent.  Workers are forked: they inherit the background knowledge instead of
+the order of the shares; :func:`run_rounds` keeps the workers alive for a
+second round: each keeps what it made in the first, the parent turns their
+reports into one request per worker, and each answers its request from what
+it kept (the ``--jobs`` learner's merge asks a share to fold again over some
+hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
 pickling copies; only results travel, through pipes.
 
 :func:`plan_shares` cuts log files into runs of whole episodes -- one cheap
@@ -74,29 +75,38 @@ def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
     return results
 
 
-def run_chain(start: Callable[[Any], Any], resume: Callable[[Any, Any], Any], shares: Sequence[Any]) -> Any:
-    """``resume(p[n-1], ... resume(p[1], resume(p[0], None)))`` with ``p[k] = start(shares[k])``.
+def run_rounds(
+    start: Callable[[Any], Any],
+    report: Callable[[Any], Any],
+    finish: Callable[[Any, Any], Any],
+    shares: Sequence[Any],
+    plan: Callable[[list], Sequence[Any] | None],
+) -> tuple[list, list | None]:
+    """Two rounds of work on persistent forked workers, one per share.
 
-    Every ``start`` runs at once, each in its own forked process, and keeps its
-    result ``p[k]`` in that process; then the accumulated value travels from
-    worker to worker, in the order of the shares, and each ``resume`` s it with
-    what it kept.  Only the accumulated value crosses the pipes.
+    Round one: every worker computes ``kept = start(share)``, keeps it, and
+    sends ``report(kept)``.  The parent turns the reports into one request per
+    share, ``plan(reports)`` (None: stop here).  Round two: every worker sends
+    ``finish(kept, request)``.  Returns the reports and the answers (None
+    when ``plan`` stopped).  Only reports, requests and answers cross the
+    pipes; an exception in a worker is raised again in the parent, the first
+    share's first.
     """
     ctx = multiprocessing.get_context("fork")
     workers = []
     for share in shares:
         parent_end, child_end = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=_chain_worker, args=(start, resume, share, child_end), daemon=True)
+        proc = ctx.Process(target=_round_worker, args=(start, report, finish, share, child_end), daemon=True)
         proc.start()
         child_end.close()
         workers.append((proc, parent_end))
-    acc: Any = None
     try:
-        for proc, conn in workers:
-            conn.send(acc)
-            acc = conn.recv()
-            if isinstance(acc, BaseException):
-                raise acc
+        reports = [_received(conn) for _, conn in workers]
+        requests = plan(reports)
+        for k, (_, conn) in enumerate(workers):
+            conn.send((requests is not None, None if requests is None else requests[k]))
+        answers = None if requests is None else [_received(conn) for _, conn in workers]
+        return reports, answers
     finally:
         for proc, conn in workers:
             conn.close()
@@ -104,17 +114,28 @@ def run_chain(start: Callable[[Any], Any], resume: Callable[[Any, Any], Any], sh
             if proc.is_alive():  # only after an error: its share is no longer wanted
                 proc.terminate()
                 proc.join()
-    return acc
 
 
-def _chain_worker(start, resume, share, conn) -> None:
+def _received(conn) -> Any:
+    got = conn.recv()
+    if isinstance(got, BaseException):
+        raise got
+    return got
+
+
+def _round_worker(start, report, finish, share, conn) -> None:
     try:
         try:
             kept = start(share)
+            conn.send(report(kept))
         except BaseException as exc:  # raised again by the parent, in order
-            kept = exc
-        acc = conn.recv()
-        conn.send(kept if isinstance(kept, BaseException) else resume(kept, acc))
+            conn.send(exc)
+            return
+        go, request = conn.recv()
+        if go:
+            conn.send(finish(kept, request))
+    except EOFError:  # the parent stopped after another share's error
+        pass
     except BaseException as exc:
         try:
             conn.send(exc)

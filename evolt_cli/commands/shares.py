@@ -3,14 +3,13 @@
 A log is cut at its episode markers into consecutive runs of whole episodes
 (:func:`~evolt_cli.commands.parallel.plan_shares`: file names and character
 offsets, no parsing), and each share is read by the worker that learns it.
-The first worker's fold *is* the sequential fold over the first share.
-Every other worker at the same time folds its share from an empty state only
-to prove -- it records every proof -- and then continues the fold it is
-handed over its share, looking proofs up before making them
-(:func:`resume_share`, the merge).  A proof is a function of its occurrence,
-relation, clause and bound constants, so the result is the sequential one
-whatever the split.  The fold passes from share to share in order; only it
-and the summaries travel, never the log.
+Every worker folds its share from an empty state, all at once
+(:func:`start_share`), and reports the partial fold; the parent merges the
+reports (:mod:`~evolt_cli.pipeline.merge`) and asks each worker, which still
+holds its share, to fold again over just the hypotheses whose fate in that
+share its own fold does not tell (:func:`finish_share`).  The merged state is
+the sequential fold's, whatever the split.  Only the partial folds, the
+requests and the summaries travel, never the log.
 
 What only the whole input decides is checked afterwards from each share's
 :class:`ShareSummary`: a key inferred in one share must be a key in all (else
@@ -19,9 +18,11 @@ types must agree.  A share with any error, a file that cannot be cut safely,
 or a disagreement sends the caller back to reading the whole log, which
 reports the problem with its full context.
 
-The same two functions, :func:`start_share` and :func:`resume_share`, run in
-forked processes (:func:`~evolt_cli.commands.parallel.run_chain`) and on Dask
-workers (:mod:`~evolt_cli.commands.distributed`).
+The same functions run in forked processes
+(:func:`~evolt_cli.commands.parallel.run_rounds`) and on Dask workers
+(:mod:`~evolt_cli.commands.distributed`).  ``--min-support`` below 1 is not
+merged (:func:`~evolt_cli.pipeline.merge.mergeable`): the caller then folds
+the whole log in order.
 """
 
 from __future__ import annotations
@@ -33,9 +34,11 @@ from typing import Callable, Sequence
 from ..errors import EvoltError
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..logs.read import Log, build_log
-from ..pipeline.fold import ActionFold, fold_items
+from ..pipeline.failures import Failures, merged_warnings
+from ..pipeline.fold import Trace, fold_items, fold_pools
+from ..pipeline.merge import Answer, FoldPart, MergePlan, Request, finish_merge, mergeable, plan_merge
 from ..pipeline.occurrences import pair_actions
-from .parallel import Share, plan_shares, read_share, run_chain
+from .parallel import Share, plan_shares, read_share, run_rounds
 from .setup import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
 
 
@@ -44,7 +47,7 @@ class ShareJob:
     """One worker's task, picklable: which share, the BK files and the options."""
 
     share: Share
-    index: int  # 0: the first share, folded; every other one first only proves
+    index: int  # the share's place in the order
     bk_files: tuple[str, ...]
     use_std: bool
     options: LearnOptions
@@ -68,22 +71,29 @@ class ShareFailed:
 
 
 @dataclass
-class ShareKept:
-    """What a worker keeps between proving its share and continuing the fold over it."""
+class ShareReport:
+    """What a worker reports after folding its share: the partial fold, its failed proofs, the summary."""
 
-    job: ShareJob
     summary: ShareSummary
-    log: Log | None
-    found: object  # the first share: (runs, warnings); the others: the recorded proofs
+    part: FoldPart
+    failures: dict
 
 
 @dataclass
-class ShareFold:
-    """The fold so far, passed along the shares: the state, warnings and every share's summary."""
+class ShareAnswer:
+    """A worker's answer to its request: which of the asked hypotheses survive its share."""
 
-    runs: dict[str, ActionFold]
-    warnings: list
-    summaries: list[ShareSummary]
+    survivors: Answer
+    failures: dict
+
+
+@dataclass
+class ShareKept:
+    """What a worker keeps between the rounds: its share's log and its report."""
+
+    job: ShareJob
+    log: Log
+    report: ShareReport
 
 
 _BK_CACHE: dict[tuple, BackgroundKnowledge] = {}
@@ -120,7 +130,7 @@ def _summary(log: Log) -> ShareSummary:
 
 
 def start_share(job: ShareJob) -> ShareKept | ShareFailed:
-    """In a worker: read the share; fold it if it is the first, else fold it only to record proofs."""
+    """In a worker: read the share and fold it from an empty state, tracing admissions for the merge."""
     with paused_gc():
         return _start_share(job)
 
@@ -134,47 +144,49 @@ def _start_share(job: ShareJob) -> ShareKept | ShareFailed:
         log = build_log(reader.snapshots, reader.actions, dict(job.declared), job.share.files, reader.errors)
     except EvoltError as err:
         return ShareFailed(str(err))
-    options = job.options
+    part, failures = fold_share(log, bk, job.options, job.index)
+    return ShareKept(job, log, ShareReport(_summary(log), part, failures))
+
+
+def _ranks(log: Log) -> dict[str, int]:
+    return {e: i for i, e in enumerate(dict.fromkeys(a.episode for a in log.actions))}
+
+
+def fold_share(log: Log, bk: BackgroundKnowledge, options: LearnOptions, index: int) -> tuple[FoldPart, dict]:
+    """Round one of share ``index``: its fold from an empty state, traced, and its failed proofs."""
     prover = make_prover(bk, options)
-    fold = settings(options)
-    if job.index == 0:
-        cond = make_condition_prover(bk, prover, options)
-        runs = fold_items(pair_actions(log), log.features, prover, fold, None, conditions=cond)
-        return ShareKept(job, _summary(log), None, (runs, list(prover.engine.warnings)))
-    prover.record = {}
-    fold_items(pair_actions(log), log.features, prover, fold, None)
-    return ShareKept(job, _summary(log), log, prover.record)
-
-
-def resume_share(kept: ShareKept | ShareFailed, acc: ShareFold | ShareFailed | None) -> ShareFold | ShareFailed:
-    """In a worker: continue the fold ``acc`` over this share, its recorded proofs at hand (the merge)."""
-    with paused_gc():
-        return _resume_share(kept, acc)
-
-
-def _resume_share(kept: ShareKept | ShareFailed, acc: ShareFold | ShareFailed | None) -> ShareFold | ShareFailed:
-    if isinstance(kept, ShareFailed):
-        return kept
-    if isinstance(acc, ShareFailed):
-        return acc
-    if kept.job.index == 0:
-        runs, warnings = kept.found  # type: ignore[misc]
-        return ShareFold(runs, warnings, [kept.summary])
-    assert acc is not None and kept.log is not None
-    bk = share_bk(kept.job)
-    options = kept.job.options
-    prover = make_prover(bk, options)
-    prover.table = kept.found  # type: ignore[assignment]
     cond = make_condition_prover(bk, prover, options)
-    log = kept.log
-    fold_items(pair_actions(log), log.features, prover, settings(options), None, None, None, acc.runs, cond)
-    seen = {str(w) for w in acc.warnings}
-    warnings = acc.warnings + [w for w in prover.engine.warnings if str(w) not in seen]
-    return ShareFold(acc.runs, warnings, acc.summaries + [kept.summary])
+    trace = Trace()
+    failures = Failures(index, _ranks(log), trace, fresh=lambda: make_prover(bk, options))
+    failures.attach(prover, cond)
+    runs = fold_items(pair_actions(log), log.features, prover, settings(options), conditions=cond, trace=trace)
+    return FoldPart(runs, trace.admitted), failures.first
 
 
-ShareRunner = Callable[[Callable, Callable, Sequence[ShareJob]], "ShareFold | ShareFailed"]
-"""Runs ``start_share`` on every job and chains ``resume_share`` over them in order (forks or Dask)."""
+def refold_share(log: Log, bk: BackgroundKnowledge, options: LearnOptions, index: int, request: Request):
+    """Round two of share ``index``: which requested candidates survive it, and the failed proofs."""
+    if not request:
+        return {}, {}
+    prover = make_prover(bk, options)
+    failures = Failures(index, _ranks(log), second=True, fresh=lambda: make_prover(bk, options))
+    failures.attach(prover)
+    return fold_pools(pair_actions(log), log.features, prover, settings(options), request), failures.first
+
+
+def share_report(kept: ShareKept | ShareFailed) -> ShareReport | ShareFailed:
+    """What the parent learns of a share after the first round."""
+    return kept if isinstance(kept, ShareFailed) else kept.report
+
+
+def finish_share(kept: ShareKept | ShareFailed, request: Request) -> ShareAnswer:
+    """In a worker: fold the share again over the requested hypotheses only."""
+    assert not isinstance(kept, ShareFailed)
+    with paused_gc():
+        return ShareAnswer(*refold_share(kept.log, share_bk(kept.job), kept.job.options, kept.job.index, request))
+
+
+ShareRunner = Callable[..., tuple[list, "list | None"]]
+"""Runs the two rounds over the jobs, as :func:`~evolt_cli.commands.parallel.run_rounds` does (forks or Dask)."""
 
 
 def _consistent(summaries: Sequence[ShareSummary]) -> bool:
@@ -197,20 +209,22 @@ def learn_shares(
     use_std: bool,
     options: LearnOptions,
     jobs: int,
-    runner: ShareRunner = run_chain,
+    runner: ShareRunner = run_rounds,
 ):
     """``--jobs`` / ``--dask``: workers read and learn shares of the episodes; None: learn the whole log instead.
 
     The files are cut at episode markers (:func:`~evolt_cli.commands.parallel.plan_shares`).
-    The first worker folds its share; every other one reads and proves its
-    share at the same time, then continues the fold it is handed over that
-    share (:func:`resume_share`), so the theory is the
-    sequential one.  What only the whole input decides is checked afterwards:
-    keys inferred in some share are the keys of all (else once more, with them
+    Every worker folds its share; the parent merges the partial folds into
+    the sequential one (:mod:`~evolt_cli.pipeline.merge`), with a second
+    round for the hypotheses whose fate in a share only that share can tell.
+    What only the whole input decides is checked between the rounds: keys
+    inferred in some share are the keys of all (else once more, with them
     declared), entry arities and parameter types agree across shares.  Any
-    doubt -- a file that cannot be cut, an error in a share -- returns None.
+    doubt -- a file that cannot be cut, an error in a share, ``P < 1`` --
+    returns None.
     """
-    if settings(options).needs_totals:
+    fold = settings(options)
+    if not mergeable(fold):
         return None
     shares = plan_shares(files, jobs)
     if shares is None or len(shares) < 2:
@@ -222,13 +236,25 @@ def learn_shares(
     for _attempt in range(2):
         given = tuple(sorted({**declared, **{k: 1 for k in inferred}}.items()))
         tasks = [ShareJob(s, i, tuple(bk_files), use_std, options, given) for i, s in enumerate(shares)]
-        done = runner(start_share, resume_share, tasks)
-        if isinstance(done, ShareFailed) or not _consistent(done.summaries):
-            return None
-        union = inferred.union(*(s.inferred for s in done.summaries))
-        if all(s.inferred | inferred == union for s in done.summaries):
-            return done.runs, done.warnings, tuple(sorted(union))
-        inferred = union
+        planned: list[MergePlan] = []
+
+        def plan(reports: list) -> list[Request] | None:
+            if any(isinstance(r, ShareFailed) for r in reports) or not _consistent([r.summary for r in reports]):
+                return None
+            union = inferred.union(*(r.summary.inferred for r in reports))
+            if any(r.summary.inferred | inferred != union for r in reports):
+                return None  # learned again with the union declared
+            planned.append(plan_merge([r.part for r in reports], fold))
+            return planned[0].requests
+
+        reports, answers = runner(start_share, share_report, finish_share, tasks, plan)
+        if answers is None:
+            if any(isinstance(r, ShareFailed) for r in reports) or not _consistent([r.summary for r in reports]):
+                return None
+            inferred = inferred.union(*(r.summary.inferred for r in reports))
+            continue
+        runs = finish_merge(planned[0], [a.survivors for a in answers])
+        warnings = merged_warnings(planned[0], [r.failures for r in reports] + [a.failures for a in answers])
+        union = inferred.union(*(r.summary.inferred for r in reports))
+        return runs, warnings, tuple(sorted(union))
     return None
-
-

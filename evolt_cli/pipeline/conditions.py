@@ -164,8 +164,12 @@ class ConditionProver:
             self._fits[memo] = found
         return found
 
+    failed: Callable | None = None  # called as failed(key, value, ctx, outcome) at every failed proof
+
     def proved(self, key: tuple[str, int], value: Value, ctx: Context) -> bool:
         outcome = self.engine.prove(self.relations[key], (value,), ctx)
+        if self.failed is not None and (outcome.step_limited or outcome.error is not None):
+            self.failed(key, value, ctx, outcome)
         return outcome.proved and not outcome.step_limited and outcome.error is None
 
 

@@ -107,6 +107,20 @@ Observer = Callable[[str, Step], None]
 FeatureMap = Mapping[Term, object]
 
 
+
+@dataclass
+class Trace:
+    """What the merge needs beyond the states: every admitted hypothesis, proved again at its admission.
+
+    ``admitted``: action -> hypothesis -> whether it also holds, its constants
+    bound, at the occurrence that admitted it; ``checking`` is True while
+    those proofs run (so that their failures are told apart).
+    """
+
+    admitted: dict[str, dict[Hypothesis, bool]] = field(default_factory=dict)
+    checking: bool = False
+
+
 def occurrence_features(
     occ: Occurrence, features: Features, settings: FoldSettings
 ) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
@@ -126,8 +140,13 @@ def fold_occurrence(
     settings: FoldSettings,
     totals: Totals | None = None,
     conditions: ConditionProver | None = None,
+    trace: Trace | None = None,
 ) -> Step:
-    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place."""
+    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place.
+
+    ``trace`` (for :mod:`~evolt_cli.pipeline.merge`) collects every admitted
+    hypothesis, with whether it is also proved here with its constants bound.
+    """
     tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
     act = occ.action
@@ -137,17 +156,51 @@ def fold_occurrence(
     ctx = Context(plain_pre, plain_post, act.params)
     state = run.state
     count_effects(state, eff, frozenset(pre))
+    prover.occurrence = (act.episode, act.time, act.name)
     if settings.conditions:
         if run.conditions is None:
             run.conditions = ConditionLog()
         had_effect = eff.changed | eff.appeared | eff.disappeared
         record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post)
-    prover.occurrence = (act.episode, act.time)
     by_slot = {(t.feature, t.param): t for t in trans}
 
     def total(feature: Term) -> int | None:
         return None if totals is None else totals.get((act.name, feature))
 
+    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total)
+    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
+    free = hypotheses(fresh, ctx, prover) if fresh else None
+    admitted = []
+    for h in sorted(free or (), key=repr):
+        entries = state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})
+        if h not in entries and not any(same_hypothesis(h, g, tol) for g in entries):
+            entries[h] = 1
+            admitted.append(h)
+    if trace is not None and admitted:  # for the merge: does it also hold here with its constants bound?
+        trace.checking = True
+        mine = trace.admitted.setdefault(act.name, {})
+        for h in admitted:
+            mine[h] = proved(h, by_slot, ctx, prover)
+        trace.checking = False
+    return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+
+
+
+def check_pool(
+    state: Evolving,
+    eff: Effects,
+    by_slot: Mapping[tuple[Term, int], Transition],
+    ctx: Context,
+    prover: Prover,
+    mode: str,
+    p: float,
+    total: Callable[[Term], int | None],
+) -> tuple[list[Hypothesis], list[Hypothesis]]:
+    """Step 4 at one occurrence: prove the pooled hypotheses of the features that count, drop the dead.
+
+    ``state`` has already counted the occurrence (:func:`count_effects`).
+    Returns the hypotheses proved (kept) and those dropped (eliminated).
+    """
     kept, eliminated = [], []
     checked = state.pool if mode == "intersect" else {f: state.pool[f] for f in eff.changed if f in state.pool}
     for feature, slots in list(checked.items()):
@@ -166,13 +219,7 @@ def fold_occurrence(
                 del slots[key]
         if not slots:
             del state.pool[feature]
-    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
-    free = hypotheses(fresh, ctx, prover) if fresh else None
-    for h in sorted(free or (), key=repr):
-        entries = state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})
-        if h not in entries and not any(same_hypothesis(h, g, tol) for g in entries):
-            entries[h] = 1
-    return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+    return kept, eliminated
 
 
 def fold_items(
@@ -185,6 +232,7 @@ def fold_items(
     progress: Callable[[int], None] | None = None,
     runs: dict[str, ActionFold] | None = None,
     conditions: ConditionProver | None = None,
+    trace: Trace | None = None,
 ) -> dict[str, ActionFold]:
     """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
 
@@ -204,12 +252,62 @@ def fold_items(
             run.skipped[item.reason] += 1
             step = Step(item)
         else:
-            step = fold_occurrence(run, item, features, prover, settings, totals, conditions)
+            step = fold_occurrence(run, item, features, prover, settings, totals, conditions, trace)
         if observer is not None:
             observer(act.name, step)
         if progress is not None and i % 256 == 0:
             progress(256)
     return runs
+
+
+
+def fold_pools(
+    items: Iterable[Occurrence | Skipped],
+    features: Features,
+    prover: Prover,
+    settings: FoldSettings,
+    wanted: Mapping[str, Iterable[Hypothesis]],
+) -> dict[str, frozenset[Hypothesis]]:
+    """The fold restricted to given hypotheses: which of them survive these items.
+
+    Per action, ``wanted`` is a pool entering the items (in pool order); each
+    is proved at every occurrence that counts for its feature, exactly as the
+    fold proves a pooled hypothesis (:func:`check_pool`), and nothing new is
+    admitted.  Only for ``P = 1``, where one miss is fatal, so the hits before
+    the items do not matter (:mod:`~evolt_cli.pipeline.merge`).
+    """
+    mode = settings.counting
+    p = required(mode, settings.min_support)
+    assert p >= 1, "the restricted fold is for P = 1"
+    states: dict[str, Evolving] = {}
+    for name, hyps in wanted.items():
+        state = states[name] = Evolving()
+        for h in hyps:
+            state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})[h] = 0
+    alive = sum(1 for s in states.values() if s.pool)
+    for item in items:
+        if alive == 0:
+            break
+        state = states.get(item.action.name)
+        if state is None or not state.pool or isinstance(item, Skipped):
+            continue
+        act = item.action
+        pre, post, plain_pre, plain_post = occurrence_features(item, features, settings)
+        eff = effects(pre, post, settings.tol)
+        count_effects(state, eff, frozenset(pre))
+        if mode != "intersect" and not any(f in state.pool for f in eff.changed):
+            continue
+        trans = transitions(eff, pre, post, act.params)
+        prover.occurrence = (act.episode, act.time, act.name)
+        by_slot = {(t.feature, t.param): t for t in trans}
+        check_pool(state, eff, by_slot, Context(plain_pre, plain_post, act.params), prover, mode, p, _no_total)
+        if not state.pool:
+            alive -= 1
+    return {name: frozenset(h for h, _ in state.entries()) for name, state in states.items()}
+
+
+def _no_total(feature: Term) -> None:
+    return None
 
 
 def change_totals(

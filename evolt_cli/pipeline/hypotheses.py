@@ -136,8 +136,10 @@ class Prover:
     table: dict | None = None
     record: dict | None = None
     occurrence: Any = None  # the key of the occurrence being proved (for table/record)
+    failed: Any = None  # called as failed(key, trans, ctx, constants, clause, outcome) at every failed proof, memo hits too
     _fits: dict = field(default_factory=dict)
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
+    _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
     _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
     context_free: frozenset[tuple[str, int]] = frozenset()
 
@@ -193,9 +195,15 @@ class Prover:
             memo_key = (key, clause, trans.args, tuple(kinds(v.term) for v in trans.args), exact_constants(constants))
             found = self._memo.get(memo_key)
             if found is not None:
+                if self.failed is not None and memo_key in self._failures:
+                    self.failed(key, trans, ctx, constants, clause, self._failures[memo_key])
                 return found
         outcome = self.engine.prove(self._relation(key, clause), trans.args, ctx, dict(constants) if constants else None)
         failed = outcome.step_limited or outcome.error is not None
+        if failed and self.failed is not None:
+            self.failed(key, trans, ctx, constants, clause, outcome)
+            if memo_key is not None:
+                self._failures[memo_key] = outcome
         if failed:
             result: Solutions = ()
         else:
@@ -204,6 +212,7 @@ class Prover:
         if memo_key is not None:
             if len(self._memo) >= MEMO_LIMIT:
                 self._memo.clear()
+                self._failures.clear()
             self._memo[memo_key] = result
         if self.record is not None and not failed and len(self.record) < RECORD_LIMIT:
             self.record[shared] = result  # failures are not recorded: proved again, they warn again
