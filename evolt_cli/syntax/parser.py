@@ -213,7 +213,9 @@ class _ToTerms(Transformer):
 @functools.cache
 def _parser() -> tuple[Lark, _ToTerms]:
     transformer = _ToTerms()
-    options = dict(parser="lalr", strict=True, transformer=transformer, maybe_placeholders=False)
+    # cache: the parser built once (with the strict check) is kept in the temporary directory, so
+    # that a later process loads it in milliseconds instead of building it again (about 0.3 s)
+    options = dict(parser="lalr", strict=True, transformer=transformer, maybe_placeholders=False, cache=True)
     if resources.in_package("grammar", "evolt.lark"):
         lark = Lark.open_from_package(resources.PACKAGE, "evolt.lark", ("grammar",), **options)
     else:
