@@ -51,8 +51,8 @@ def _worker(work: Callable[[Any], Any], share: Any, conn) -> None:
         conn.send(work(share))
     except BaseException as exc:  # reported by the parent
         conn.send(exc)
-    finally:
-        conn.close()
+    conn.close()
+    os._exit(0)  # without freeing the worker's objects one by one (see _round_worker)
 
 
 def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
@@ -130,7 +130,8 @@ def _round_worker(start, report, finish, share, conn) -> None:
             conn.send(report(kept))
         except BaseException as exc:  # raised again by the parent, in order
             conn.send(exc)
-            return
+            conn.close()
+            os._exit(0)
         go, request = conn.recv()
         if go:
             conn.send(finish(kept, request))
@@ -141,8 +142,8 @@ def _round_worker(start, report, finish, share, conn) -> None:
             conn.send(exc)
         except Exception:  # the parent is gone
             pass
-    finally:
-        conn.close()
+    conn.close()
+    os._exit(0)  # at once: freeing what the worker holds, object by object, would keep the parent waiting
 
 
 # -- partitions of the log files by episode ------------------------------------
@@ -161,9 +162,10 @@ _TOKENS = re.compile(
 
 def _markers(text: str) -> list[tuple[int, str]] | None:
     """``(offset, episode)`` of every marker; None when the text cannot be cut safely."""
-    if "0'" in text:
+    quotes = "'" in text  # (one character is found faster than two)
+    if quotes and "0'" in text:
         return None  # a character code: quotes no longer pair up
-    if "'" in text or '"' in text or "`" in text or "/*" in text:
+    if quotes or '"' in text or "`" in text or ("*" in text and "/*" in text):
         found = [(m.start(), m.group(2)) for m in _TOKENS.finditer(text) if m.group("m")]
     else:
         found = []
