@@ -25,6 +25,12 @@ counted over the occurrences in which their feature changed even under
 over its positive occurrences only; :func:`final_facts` applies
 ``intersect``'s verdict to the features that end up without a condition.
 
+For ``--jobs`` and ``--dask`` (:mod:`~evolt_cli.pipeline.merge`) a share is
+folded from an empty state with a :class:`Trace` -- every admitted hypothesis
+is also proved, its constants bound, where it was admitted -- and the merge
+may then ask for :func:`fold_pools`: the same pool step (:func:`check_pool`)
+over the share again, for given hypotheses only.
+
 An *observer* (``explain``) receives one :class:`Step` per item -- what was
 proved, kept and eliminated -- so it tells the story of this very fold rather
 than of a copy of it.  :func:`final_facts` turns an action's state into the
