@@ -147,6 +147,7 @@ def fold_occurrence(
     totals: Totals | None = None,
     conditions: ConditionProver | None = None,
     trace: Trace | None = None,
+    verdicts: Verdicts | None = None,
 ) -> Step:
     """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place.
 
@@ -173,7 +174,7 @@ def fold_occurrence(
     def total(feature: Term) -> int | None:
         return None if totals is None else totals.get((act.name, feature))
 
-    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total)
+    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total, verdicts)
     fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
     free = hypotheses(fresh, ctx, prover) if fresh else None
     admitted = []
@@ -192,6 +193,42 @@ def fold_occurrence(
 
 
 
+VERDICT_LIMIT = 100_000
+"""Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
+
+
+class Verdicts:
+    """Whether a pooled hypothesis holds on a transition, remembered by identity.
+
+    A hypothesis of a relation that never reads the context holds or not by
+    its transition's values alone (the prover remembers such proofs by value
+    and number kind).  The reader shares equal values between snapshots, so
+    the same hypothesis meets the very same value objects again and again;
+    keyed by the identities of the hypothesis and of the values (kept alive
+    with the verdict, so an identity is never reused), the answer is found
+    without building the prover's key.  Used only with the prover's memo on
+    (``memo=False`` is the plain path the tests compare with).
+    """
+
+    def __init__(self) -> None:
+        self._known: dict[tuple[int, int, int, int], tuple] = {}
+
+    def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
+               prover: Prover) -> bool:
+        if h.relation not in prover.context_free:
+            return proved(h, by_slot, ctx, prover)
+        t = by_slot.get((h.feature, h.param))
+        if t is None:
+            return False
+        key = (id(h), id(t.before), id(t.value), id(t.after))
+        known = self._known.get(key)
+        if known is None:
+            if len(self._known) >= VERDICT_LIMIT:
+                self._known.clear()
+            known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after)
+        return known[0]
+
+
 def check_pool(
     state: Evolving,
     eff: Effects,
@@ -201,6 +238,7 @@ def check_pool(
     mode: str,
     p: float,
     total: Callable[[Term], int | None],
+    verdicts: Verdicts | None = None,
 ) -> tuple[list[Hypothesis], list[Hypothesis]]:
     """Step 4 at one occurrence: prove the pooled hypotheses of the features that count, drop the dead.
 
@@ -215,7 +253,7 @@ def check_pool(
             for h in list(entries):
                 if final is not None and supported(entries[h], final, p):
                     continue  # survives whatever comes: no need to prove it again
-                if proved(h, by_slot, ctx, prover):
+                if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover)):
                     entries[h] += 1
                     kept.append(h)
                 if dead(entries[h], n, final, p):
@@ -248,6 +286,7 @@ def fold_items(
     items (updated in place).
     """
     runs = {} if runs is None else runs
+    verdicts = Verdicts() if prover.memo else None
     for i, item in enumerate(items, start=1):
         act = item.action
         run = runs.get(act.name)
@@ -258,7 +297,7 @@ def fold_items(
             run.skipped[item.reason] += 1
             step = Step(item)
         else:
-            step = fold_occurrence(run, item, features, prover, settings, totals, conditions, trace)
+            step = fold_occurrence(run, item, features, prover, settings, totals, conditions, trace, verdicts)
         if observer is not None:
             observer(act.name, step)
         if progress is not None and i % 256 == 0:
@@ -291,6 +330,7 @@ def fold_pools(
         for h in hyps:
             state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})[h] = 0
     alive = sum(1 for s in states.values() if s.pool)
+    verdicts = Verdicts() if prover.memo else None
     for item in items:
         if alive == 0:
             break
@@ -306,7 +346,7 @@ def fold_pools(
         trans = transitions(eff, pre, post, act.params)
         prover.occurrence = (act.episode, act.time, act.name)
         by_slot = {(t.feature, t.param): t for t in trans}
-        check_pool(state, eff, by_slot, Context(plain_pre, plain_post, act.params), prover, mode, p, _no_total)
+        check_pool(state, eff, by_slot, Context(plain_pre, plain_post, act.params), prover, mode, p, _no_total, verdicts)
         if not state.pool:
             alive -= 1
     return {name: frozenset(h for h, _ in state.entries()) for name, state in states.items()}
