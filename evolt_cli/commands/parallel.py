@@ -191,6 +191,7 @@ class Share:
     episodes: tuple[str, ...]
     pieces: tuple[tuple[str, int, int, int, str], ...]
     files: tuple[str, ...]
+    ascii: frozenset[str] = frozenset()  # files of ASCII text alone: an offset is a byte offset
 
 
 def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
@@ -206,10 +207,13 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
     pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
     if len({os.path.realpath(f) for f in files}) != len(files):
         return None
+    ascii = set()
     for path in files:
         try:
             text = read_source(path)
-        except EvoltError:
+            if text.isascii() and os.path.getsize(path) == len(text):
+                ascii.add(path)
+        except (EvoltError, OSError):
             return None
         markers = _markers(text)
         if markers is None:
@@ -224,7 +228,7 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
             pieces.setdefault(episode, []).append((path, start, len(text), line, episode))
     order = sorted(pieces, key=episode_key)
     return [
-        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files))
+        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files), frozenset(ascii))
         for share in split_evenly(order, jobs)
     ]
 
@@ -234,8 +238,21 @@ def read_share(share: Share, types: TypeSystem) -> Reader:
     reader = Reader(types)
     texts: dict[str, str] = {}
     for path, start, stop, line, episode in share.pieces:
-        text = texts.get(path)
-        if text is None:
-            text = texts[path] = read_source(path)
-        read_text(reader, "\n" * (line - 1) + text[start:stop], path, episode)
+        if path in share.ascii:  # only the stretch itself
+            piece = _stretch(path, start, stop)
+        else:
+            text = texts.get(path)
+            if text is None:
+                text = texts[path] = read_source(path)
+            piece = text[start:stop]
+        read_text(reader, "\n" * (line - 1) + piece, path, episode)
     return reader
+
+
+def _stretch(path: str, start: int, stop: int) -> str:
+    try:
+        with open(path, "rb") as f:
+            f.seek(start)
+            return f.read(stop - start).decode("utf-8")
+    except (OSError, UnicodeDecodeError):  # changed since the plan: read as a whole, which says what is wrong
+        return read_source(path)[start:stop]

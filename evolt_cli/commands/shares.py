@@ -119,8 +119,13 @@ def share_bk(job: ShareJob) -> BackgroundKnowledge:
 
 def _summary(log: Log) -> ShareSummary:
     arity: dict[str, int] = {}
+    shapes: set[int] = set()
     for snaps in log.snapshots.values():
         for snap in snaps:
+            if snap.shape is not None:
+                if id(snap.shape) in shapes:
+                    continue  # the same entries as an earlier snapshot
+                shapes.add(id(snap.shape))
             for entry in snap.entries:
                 arity.setdefault(entry.name, len(entry.components))
     params: dict[str, tuple[str, ...]] = {}
