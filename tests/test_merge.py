@@ -174,6 +174,19 @@ def test_the_second_round_and_the_twins_were_both_exercised():
     assert STATS["asked"] > 0 and STATS["known"] > 0, STATS
 
 
+WARNS = """episode(e0).
+state_spec(3, [[x, 0:num], [k, 2:num], [flag, off:flag], [y, 1:num]]). action(go, 4, [0:num]).
+state_spec(5, [[x, 0:num], [k, 2:num], [flag, off:flag], [y, 1:num]]).
+episode(e1).
+action(stop, 2, []).
+episode(e2).
+state_spec(5, [[x, 1e-12:num], [k, 1:num], [flag, on:flag], [y, 1:num]]). action(go, 6, [0:num]).
+state_spec(7, [[x, 1.000001e-06:num], [k, 1:num], [flag, on:flag], [y, 1:num]]).
+"""  # halved/2 fails with a type error on the floats of e2, proved freely there in its own share only
+
+
+@example(log=WARNS, mode=0)
+@example(log=WARNS, mode=1)
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(log=logs(), mode=st.integers(0, len(MODES) - 1))
 def test_jobs_equal_one_job_warnings_included(log, mode):
