@@ -118,3 +118,21 @@ def test_dask_without_distributed_is_exit_2_with_the_install_hint(generated, mon
     result = CliRunner().invoke(main, ["learn", *generated, "-q", "--dask", "tcp://127.0.0.1:1"])
     assert result.exit_code == 2
     assert "pip install 'evolt[dask]'" in result.output
+
+
+def test_dask_runs_the_second_round_on_the_workers_that_hold_the_shares(cluster, tmp_path, monkeypatch):
+    """Float noise: a later share solves other constants, so its worker is asked to fold its share again."""
+    from evolt_cli.commands import shares
+
+    from test_merge import NOISY, TYPES, BK
+
+    (tmp_path / "log.pl").write_text(NOISY)
+    (tmp_path / "types.pl").write_text(TYPES)
+    (tmp_path / "rel.pl").write_text(BK)
+    args = [str(tmp_path / "log.pl"), "--no-std", "--bk", str(tmp_path / "types.pl"), "--bk", str(tmp_path / "rel.pl")]
+    asked = []
+    real = shares.plan_merge
+    monkeypatch.setattr(shares, "plan_merge", lambda *a: asked.append(real(*a)) or asked[-1])
+    for refine in ("intersect", "changed"):
+        assert _learn(args, "--dask", cluster, "--refine", refine) == _learn(args, "--jobs", "1", "--refine", refine)
+    assert asked and any(any(r) for plan in asked for r in plan.requests)
