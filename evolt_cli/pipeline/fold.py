@@ -193,6 +193,8 @@ def fold_occurrence(
 
 
 
+_NUMBERS = (int, float)
+
 VERDICT_LIMIT = 100_000
 """Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
 
@@ -215,8 +217,8 @@ class Verdicts:
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
                prover: Prover) -> bool:
-        if h.relation not in prover.context_free:
-            return proved(h, by_slot, ctx, prover)
+        if h.relation not in prover.context_free or not all(type(v) in _NUMBERS for _, v in h.constants):
+            return proved(h, by_slot, ctx, prover)  # a term constant may be grounded in the occurrence's parameters
         t = by_slot.get((h.feature, h.param))
         if t is None:
             return False

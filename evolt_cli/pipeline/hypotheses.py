@@ -133,15 +133,15 @@ class Prover:
     tol: Tolerance
     predicates: Mapping[tuple[str, int], tuple] = field(default_factory=dict)
     memo: bool = True
+    failed: Any = None  # called as failed(key, trans, ctx, constants, clause, outcome) at every failed proof, memo hits too
     table: dict | None = None
     record: dict | None = None
     occurrence: Any = None  # the key of the occurrence being proved (for table/record)
-    failed: Any = None  # called as failed(key, trans, ctx, constants, clause, outcome) at every failed proof, memo hits too
     _fits: dict = field(default_factory=dict)
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
-    _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
     _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
     context_free: frozenset[tuple[str, int]] = frozenset()
+    _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
 
     def __post_init__(self) -> None:
         self.context_free = frozenset(k for k in self.relations if not _reads_context(k, self.predicates))
