@@ -5,7 +5,7 @@ below and above the tolerance (so that a share solves constants of its own,
 within the tolerance of another share's, or none), zero parameters (a
 coefficient of zero leaves a constant free), a context-reading relation,
 keyed entries and a feature that vanish and reappear, object parameters
-(lifting), skipped actions -- are cut into shares at random episode
+(lifting), a relation that reads any feature of the pre-state, skipped actions -- are cut into shares at random episode
 boundaries.  Each share is folded from an empty state, the parts are merged
 (:mod:`evolt_cli.pipeline.merge`, with its second round), and the merged
 state must equal the sequential fold's field by field, its theory byte for
@@ -38,6 +38,7 @@ positive(X:num) :- X > 0.
 fresh_only(X:num, Y:num) :- var(C), C = 1, Y > X.
 kind_c(X:num, Y:num) :- Y =:= X + C, \\+ mixed(C, X).
 mixed(C, X) :- float(C), integer(X).
+with_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V.
 is_on(F:flag) :- F == on.
 """
 TYPES = "type(num).\ntype(obj).\ntype(flag).\n"
