@@ -23,7 +23,7 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.commands.learn import episodes_of, learn, learn_log, sub_log, theory_of
-from evolt_cli.commands.setup import LearnOptions
+from evolt_cli.commands.setup import LearnOptions, make_prover
 from evolt_cli.commands.setup import settings as fold_settings
 from evolt_cli.commands.shares import fold_share, refold_share
 from evolt_cli.pipeline.merge import FoldPart, finish_merge, mergeable, plan_merge
@@ -159,6 +159,8 @@ def test_merged_shares_equal_the_sequential_fold(log, mode, cuts):
     with tempfile.TemporaryDirectory() as tmp:
         files, _, bk, parsed = _prepare(tmp, log)
         sequential, _ = learn_log(parsed, bk, options)
+        plain, _ = learn_log(parsed, bk, options, prover=make_prover(bk, options, memo=False))
+        assert plain == sequential  # what the fold remembers (fold.Verdicts) changes nothing
         runs, plan = merged(parsed, bk, options, cuts)
         STATS["asked"] += sum(len(hs) for r in plan.requests for hs in r.values())
         STATS["known"] += len(plan.known)

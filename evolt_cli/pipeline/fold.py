@@ -50,7 +50,7 @@ from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
-from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
+from .hypotheses import Hypothesis, Prover, hypotheses, kinds, proved, same_hypothesis
 from .lifting import lift
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
@@ -131,10 +131,15 @@ def occurrence_features(
     occ: Occurrence, features: Features, settings: FoldSettings
 ) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
     """``(pre, post, plain pre, plain post)``: the maps the steps use, lifted with ``--lift``, and the BK's."""
-    plain_pre, plain_post = features(occ.pre), features(occ.post)
+    return lifted(features(occ.pre), features(occ.post), occ.action.params, settings)
+
+
+def lifted(
+    plain_pre: FeatureMap, plain_post: FeatureMap, params, settings: FoldSettings
+) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
+    """``(pre, post, plain pre, plain post)`` of :func:`occurrence_features`, from the plain maps."""
     if not settings.lift:
         return plain_pre, plain_post, plain_pre, plain_post
-    params = occ.action.params
     return lift(plain_pre, params), lift(plain_post, params), plain_pre, plain_post
 
 
@@ -157,24 +162,28 @@ def fold_occurrence(
     tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
     act = occ.action
-    pre, post, plain_pre, plain_post = occurrence_features(occ, features, settings)
-    eff = effects(pre, post, tol)
-    trans = transitions(eff, pre, post, act.params)
+    if verdicts is None:
+        pre, post, plain_pre, plain_post = occurrence_features(occ, features, settings)
+        eff = effects(pre, post, tol)
+        trans = transitions(eff, pre, post, act.params)
+        by_slot = {(t.feature, t.param): t for t in trans}
+        pre_set, here = frozenset(pre), None
+    else:
+        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here = verdicts.analysed(occ, features, settings)
     ctx = Context(plain_pre, plain_post, act.params)
     state = run.state
-    count_effects(state, eff, frozenset(pre))
+    count_effects(state, eff, pre_set)
     prover.occurrence = (act.episode, act.time, act.name)
     if settings.conditions:
         if run.conditions is None:
             run.conditions = ConditionLog()
         had_effect = eff.changed | eff.appeared | eff.disappeared
         record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post)
-    by_slot = {(t.feature, t.param): t for t in trans}
 
     def total(feature: Term) -> int | None:
         return None if totals is None else totals.get((act.name, feature))
 
-    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total, verdicts)
+    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total, verdicts, here)
     fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
     free = hypotheses(fresh, ctx, prover) if fresh else None
     admitted = []
@@ -200,23 +209,64 @@ VERDICT_LIMIT = 100_000
 
 
 class Verdicts:
-    """Whether a pooled hypothesis holds on a transition, remembered by identity.
+    """What a fold has worked out before, remembered by identity (the plain path recomputes it).
 
-    A hypothesis of a relation that never reads the context holds or not by
-    its transition's values alone (the prover remembers such proofs by value
-    and number kind).  The reader shares equal values between snapshots, so
-    the same hypothesis meets the very same value objects again and again;
-    keyed by the identities of the hypothesis and of the values (kept alive
-    with the verdict, so an identity is never reused), the answer is found
-    without building the prover's key.  Used only with the prover's memo on
-    (``memo=False`` is the plain path the tests compare with).
+    The reader shares equal values between snapshots, and the feature map of
+    every snapshot with the same entries (:class:`~evolt_cli.logs.records.FeatureCache`).
+    So, with everything kept alive with what is remembered (an identity is
+    then never reused), two things are found again instead of worked out:
+
+    * an occurrence whose pre- and post-state maps are the very same objects
+      as an earlier one's, and whose parameters are equal (in value and number
+      kind): its lifted maps, effects and transitions are the earlier ones,
+      and so is whether any hypothesis holds on it -- a proof is a function
+      of the relation, the arguments, the bound constants and the context
+      (:meth:`analysed` numbers it, ``here``);
+    * a hypothesis of a relation that never reads the context, with number
+      constants, holds on a transition by its values alone (the prover
+      remembers such proofs by value and number kind, at the cost of a key).
+
+    Used only with the prover's memo on (``memo=False`` is the plain path
+    the tests compare with).
     """
 
     def __init__(self) -> None:
         self._known: dict[tuple[int, int, int, int], tuple] = {}
+        self._analysed: dict[tuple, tuple] = {}
+        self._at: dict[tuple[int, int], tuple] = {}
+
+    def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
+        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here)``."""
+        plain_pre, plain_post = features(occ.pre), features(occ.post)
+        params = occ.action.params
+        key = (id(plain_pre), id(plain_post), tuple((v.type, v.term, kinds(v.term)) for v in params))
+        found = self._analysed.get(key)
+        if found is None:
+            if len(self._analysed) >= VERDICT_LIMIT:
+                self._analysed.clear()
+                self._at.clear()
+            pre, post, _, _ = lifted(plain_pre, plain_post, params, settings)
+            eff = effects(pre, post, settings.tol)
+            trans = transitions(eff, pre, post, params)
+            by_slot = {(t.feature, t.param): t for t in trans}
+            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed))
+            self._analysed[key] = found
+        return found
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
-               prover: Prover) -> bool:
+               prover: Prover, here: int | None = None) -> bool:
+        if here is None:
+            return self._by_values(h, by_slot, ctx, prover)
+        key = (id(h), here)
+        known = self._at.get(key)
+        if known is None:
+            if len(self._at) >= VERDICT_LIMIT:
+                self._at.clear()
+            known = self._at[key] = (self._by_values(h, by_slot, ctx, prover), h)
+        return known[0]
+
+    def _by_values(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
+                   prover: Prover) -> bool:
         if h.relation not in prover.context_free or not all(type(v) in _NUMBERS for _, v in h.constants):
             return proved(h, by_slot, ctx, prover)  # a term constant may be grounded in the occurrence's parameters
         t = by_slot.get((h.feature, h.param))
@@ -230,7 +280,6 @@ class Verdicts:
             known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after)
         return known[0]
 
-
 def check_pool(
     state: Evolving,
     eff: Effects,
@@ -241,6 +290,7 @@ def check_pool(
     p: float,
     total: Callable[[Term], int | None],
     verdicts: Verdicts | None = None,
+    here: int | None = None,
 ) -> tuple[list[Hypothesis], list[Hypothesis]]:
     """Step 4 at one occurrence: prove the pooled hypotheses of the features that count, drop the dead.
 
@@ -255,7 +305,7 @@ def check_pool(
             for h in list(entries):
                 if final is not None and supported(entries[h], final, p):
                     continue  # survives whatever comes: no need to prove it again
-                if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover)):
+                if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover, here)):
                     entries[h] += 1
                     kept.append(h)
                 if dead(entries[h], n, final, p):
