@@ -207,6 +207,9 @@ _NUMBERS = (int, float)
 VERDICT_LIMIT = 100_000
 """Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
 
+ANALYSED_LIMIT = 4096
+"""Occurrences whose maps, effects and transitions are remembered (as many as the feature maps of shapes)."""
+
 
 class Verdicts:
     """What a fold has worked out before, remembered by identity (the plain path recomputes it).
@@ -242,7 +245,7 @@ class Verdicts:
         key = (id(plain_pre), id(plain_post), tuple((v.type, v.term, kinds(v.term)) for v in params))
         found = self._analysed.get(key)
         if found is None:
-            if len(self._analysed) >= VERDICT_LIMIT:
+            if len(self._analysed) >= ANALYSED_LIMIT:
                 self._analysed.clear()
                 self._at.clear()
             pre, post, _, _ = lifted(plain_pre, plain_post, params, settings)
