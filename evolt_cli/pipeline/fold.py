@@ -204,7 +204,7 @@ def fold_occurrence(
 
 _NUMBERS = (int, float)
 
-VERDICT_LIMIT = 100_000
+VERDICT_LIMIT = 16_384
 """Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
 
 ANALYSED_LIMIT = 4096
