@@ -2,10 +2,11 @@
 
 This module knows nothing of learning.  :func:`run_parallel` forks one
 worker per share, calls ``work(share)`` in each and returns the results in
-the order of the shares; :func:`run_chain` also lets each worker keep what it
-made and pass an accumulated value on to the next worker, in order (the
-``--jobs`` learner's merge).  An exception in a worker is raised again in the
-parent.  Workers are forked: they inherit the background knowledge instead of
+the order of the shares; :func:`run_rounds` keeps the workers alive for a
+second round: each keeps what it made in the first, the parent turns their
+reports into one request per worker, and each answers its request from what
+it kept (the ``--jobs`` learner's merge asks a share to fold again over some
+hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
 pickling copies; only results travel, through pipes.
 
 :func:`plan_shares` cuts log files into runs of whole episodes -- one cheap
@@ -50,8 +51,8 @@ def _worker(work: Callable[[Any], Any], share: Any, conn) -> None:
         conn.send(work(share))
     except BaseException as exc:  # reported by the parent
         conn.send(exc)
-    finally:
-        conn.close()
+    conn.close()
+    os._exit(0)  # without freeing the worker's objects one by one (see _round_worker)
 
 
 def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
@@ -74,29 +75,38 @@ def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
     return results
 
 
-def run_chain(start: Callable[[Any], Any], resume: Callable[[Any, Any], Any], shares: Sequence[Any]) -> Any:
-    """``resume(p[n-1], ... resume(p[1], resume(p[0], None)))`` with ``p[k] = start(shares[k])``.
+def run_rounds(
+    start: Callable[[Any], Any],
+    report: Callable[[Any], Any],
+    finish: Callable[[Any, Any], Any],
+    shares: Sequence[Any],
+    plan: Callable[[list], Sequence[Any] | None],
+) -> tuple[list, list | None]:
+    """Two rounds of work on persistent forked workers, one per share.
 
-    Every ``start`` runs at once, each in its own forked process, and keeps its
-    result ``p[k]`` in that process; then the accumulated value travels from
-    worker to worker, in the order of the shares, and each ``resume`` s it with
-    what it kept.  Only the accumulated value crosses the pipes.
+    Round one: every worker computes ``kept = start(share)``, keeps it, and
+    sends ``report(kept)``.  The parent turns the reports into one request per
+    share, ``plan(reports)`` (None: stop here).  Round two: every worker sends
+    ``finish(kept, request)``.  Returns the reports and the answers (None
+    when ``plan`` stopped).  Only reports, requests and answers cross the
+    pipes; an exception in a worker is raised again in the parent, the first
+    share's first.
     """
     ctx = multiprocessing.get_context("fork")
     workers = []
     for share in shares:
         parent_end, child_end = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=_chain_worker, args=(start, resume, share, child_end), daemon=True)
+        proc = ctx.Process(target=_round_worker, args=(start, report, finish, share, child_end), daemon=True)
         proc.start()
         child_end.close()
         workers.append((proc, parent_end))
-    acc: Any = None
     try:
-        for proc, conn in workers:
-            conn.send(acc)
-            acc = conn.recv()
-            if isinstance(acc, BaseException):
-                raise acc
+        reports = [_received(conn) for _, conn in workers]
+        requests = plan(reports)
+        for k, (_, conn) in enumerate(workers):
+            conn.send((requests is not None, None if requests is None else requests[k]))
+        answers = None if requests is None else [_received(conn) for _, conn in workers]
+        return reports, answers
     finally:
         for proc, conn in workers:
             conn.close()
@@ -104,24 +114,36 @@ def run_chain(start: Callable[[Any], Any], resume: Callable[[Any, Any], Any], sh
             if proc.is_alive():  # only after an error: its share is no longer wanted
                 proc.terminate()
                 proc.join()
-    return acc
 
 
-def _chain_worker(start, resume, share, conn) -> None:
+def _received(conn) -> Any:
+    got = conn.recv()
+    if isinstance(got, BaseException):
+        raise got
+    return got
+
+
+def _round_worker(start, report, finish, share, conn) -> None:
     try:
         try:
             kept = start(share)
+            conn.send(report(kept))
         except BaseException as exc:  # raised again by the parent, in order
-            kept = exc
-        acc = conn.recv()
-        conn.send(kept if isinstance(kept, BaseException) else resume(kept, acc))
+            conn.send(exc)
+            conn.close()
+            os._exit(0)
+        go, request = conn.recv()
+        if go:
+            conn.send(finish(kept, request))
+    except EOFError:  # the parent stopped after another share's error
+        pass
     except BaseException as exc:
         try:
             conn.send(exc)
         except Exception:  # the parent is gone
             pass
-    finally:
-        conn.close()
+    conn.close()
+    os._exit(0)  # at once: freeing what the worker holds, object by object, would keep the parent waiting
 
 
 # -- partitions of the log files by episode ------------------------------------
@@ -140,9 +162,10 @@ _TOKENS = re.compile(
 
 def _markers(text: str) -> list[tuple[int, str]] | None:
     """``(offset, episode)`` of every marker; None when the text cannot be cut safely."""
-    if "0'" in text:
+    quotes = "'" in text  # (one character is found faster than two)
+    if quotes and "0'" in text:
         return None  # a character code: quotes no longer pair up
-    if "'" in text or '"' in text or "`" in text or "/*" in text:
+    if quotes or '"' in text or "`" in text or ("*" in text and "/*" in text):
         found = [(m.start(), m.group(2)) for m in _TOKENS.finditer(text) if m.group("m")]
     else:
         found = []
@@ -168,6 +191,7 @@ class Share:
     episodes: tuple[str, ...]
     pieces: tuple[tuple[str, int, int, int, str], ...]
     files: tuple[str, ...]
+    ascii: frozenset[str] = frozenset()  # files of ASCII text alone: an offset is a byte offset
 
 
 def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
@@ -183,10 +207,13 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
     pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
     if len({os.path.realpath(f) for f in files}) != len(files):
         return None
+    ascii = set()
     for path in files:
         try:
             text = read_source(path)
-        except EvoltError:
+            if text.isascii() and os.path.getsize(path) == len(text):
+                ascii.add(path)
+        except (EvoltError, OSError):
             return None
         markers = _markers(text)
         if markers is None:
@@ -201,7 +228,7 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
             pieces.setdefault(episode, []).append((path, start, len(text), line, episode))
     order = sorted(pieces, key=episode_key)
     return [
-        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files))
+        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files), frozenset(ascii))
         for share in split_evenly(order, jobs)
     ]
 
@@ -211,8 +238,21 @@ def read_share(share: Share, types: TypeSystem) -> Reader:
     reader = Reader(types)
     texts: dict[str, str] = {}
     for path, start, stop, line, episode in share.pieces:
-        text = texts.get(path)
-        if text is None:
-            text = texts[path] = read_source(path)
-        read_text(reader, "\n" * (line - 1) + text[start:stop], path, episode)
+        if path in share.ascii:  # only the stretch itself
+            piece = _stretch(path, start, stop)
+        else:
+            text = texts.get(path)
+            if text is None:
+                text = texts[path] = read_source(path)
+            piece = text[start:stop]
+        read_text(reader, "\n" * (line - 1) + piece, path, episode)
     return reader
+
+
+def _stretch(path: str, start: int, stop: int) -> str:
+    try:
+        with open(path, "rb") as f:
+            f.seek(start)
+            return f.read(stop - start).decode("utf-8")
+    except (OSError, UnicodeDecodeError):  # changed since the plan: read as a whole, which says what is wrong
+        return read_source(path)[start:stop]

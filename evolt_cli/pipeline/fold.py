@@ -25,6 +25,12 @@ counted over the occurrences in which their feature changed even under
 over its positive occurrences only; :func:`final_facts` applies
 ``intersect``'s verdict to the features that end up without a condition.
 
+For ``--jobs`` and ``--dask`` (:mod:`~evolt_cli.pipeline.merge`) a share is
+folded from an empty state with a :class:`Trace` -- every admitted hypothesis
+is also proved, its constants bound, where it was admitted -- and the merge
+may then ask for :func:`fold_pools`: the same pool step (:func:`check_pool`)
+over the share again, for given hypotheses only.
+
 An *observer* (``explain``) receives one :class:`Step` per item -- what was
 proved, kept and eliminated -- so it tells the story of this very fold rather
 than of a copy of it.  :func:`final_facts` turns an action's state into the
@@ -44,7 +50,7 @@ from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
-from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
+from .hypotheses import Hypothesis, Prover, hypotheses, kinds, proved, same_hypothesis
 from .lifting import lift
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
@@ -107,14 +113,33 @@ Observer = Callable[[str, Step], None]
 FeatureMap = Mapping[Term, object]
 
 
+
+@dataclass
+class Trace:
+    """What the merge needs beyond the states: every admitted hypothesis, proved again at its admission.
+
+    ``admitted``: action -> hypothesis -> whether it also holds, its constants
+    bound, at the occurrence that admitted it; ``checking`` is True while
+    those proofs run (so that their failures are told apart).
+    """
+
+    admitted: dict[str, dict[Hypothesis, bool]] = field(default_factory=dict)
+    checking: bool = False
+
+
 def occurrence_features(
     occ: Occurrence, features: Features, settings: FoldSettings
 ) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
     """``(pre, post, plain pre, plain post)``: the maps the steps use, lifted with ``--lift``, and the BK's."""
-    plain_pre, plain_post = features(occ.pre), features(occ.post)
+    return lifted(features(occ.pre), features(occ.post), occ.action.params, settings)
+
+
+def lifted(
+    plain_pre: FeatureMap, plain_post: FeatureMap, params, settings: FoldSettings
+) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
+    """``(pre, post, plain pre, plain post)`` of :func:`occurrence_features`, from the plain maps."""
     if not settings.lift:
         return plain_pre, plain_post, plain_pre, plain_post
-    params = occ.action.params
     return lift(plain_pre, params), lift(plain_post, params), plain_pre, plain_post
 
 
@@ -126,28 +151,155 @@ def fold_occurrence(
     settings: FoldSettings,
     totals: Totals | None = None,
     conditions: ConditionProver | None = None,
+    trace: Trace | None = None,
+    verdicts: Verdicts | None = None,
 ) -> Step:
-    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place."""
+    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place.
+
+    ``trace`` (for :mod:`~evolt_cli.pipeline.merge`) collects every admitted
+    hypothesis, with whether it is also proved here with its constants bound.
+    """
     tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
     act = occ.action
-    pre, post, plain_pre, plain_post = occurrence_features(occ, features, settings)
-    eff = effects(pre, post, tol)
-    trans = transitions(eff, pre, post, act.params)
+    if verdicts is None:
+        pre, post, plain_pre, plain_post = occurrence_features(occ, features, settings)
+        eff = effects(pre, post, tol)
+        trans = transitions(eff, pre, post, act.params)
+        by_slot = {(t.feature, t.param): t for t in trans}
+        pre_set, here = frozenset(pre), None
+    else:
+        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here = verdicts.analysed(occ, features, settings)
     ctx = Context(plain_pre, plain_post, act.params)
     state = run.state
-    count_effects(state, eff, frozenset(pre))
+    count_effects(state, eff, pre_set)
+    prover.occurrence = (act.episode, act.time, act.name)
     if settings.conditions:
         if run.conditions is None:
             run.conditions = ConditionLog()
         had_effect = eff.changed | eff.appeared | eff.disappeared
         record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post)
-    prover.occurrence = (act.episode, act.time)
-    by_slot = {(t.feature, t.param): t for t in trans}
 
     def total(feature: Term) -> int | None:
         return None if totals is None else totals.get((act.name, feature))
 
+    kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total, verdicts, here)
+    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
+    free = hypotheses(fresh, ctx, prover) if fresh else None
+    admitted = []
+    for h in sorted(free or (), key=repr):
+        entries = state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})
+        if h not in entries and not any(same_hypothesis(h, g, tol) for g in entries):
+            entries[h] = 1
+            admitted.append(h)
+    if trace is not None and admitted:  # for the merge: does it also hold here with its constants bound?
+        trace.checking = True
+        mine = trace.admitted.setdefault(act.name, {})
+        for h in admitted:
+            mine[h] = proved(h, by_slot, ctx, prover)
+        trace.checking = False
+    return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+
+
+
+_NUMBERS = (int, float)
+
+VERDICT_LIMIT = 16_384
+"""Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
+
+ANALYSED_LIMIT = 4096
+"""Occurrences whose maps, effects and transitions are remembered (as many as the feature maps of shapes)."""
+
+
+class Verdicts:
+    """What a fold has worked out before, remembered by identity (the plain path recomputes it).
+
+    The reader shares equal values between snapshots, and the feature map of
+    every snapshot with the same entries (:class:`~evolt_cli.logs.records.FeatureCache`).
+    So, with everything kept alive with what is remembered (an identity is
+    then never reused), two things are found again instead of worked out:
+
+    * an occurrence whose pre- and post-state maps are the very same objects
+      as an earlier one's, and whose parameters are equal (in value and number
+      kind): its lifted maps, effects and transitions are the earlier ones,
+      and so is whether any hypothesis holds on it -- a proof is a function
+      of the relation, the arguments, the bound constants and the context
+      (:meth:`analysed` numbers it, ``here``);
+    * a hypothesis of a relation that never reads the context, with number
+      constants, holds on a transition by its values alone (the prover
+      remembers such proofs by value and number kind, at the cost of a key).
+
+    Used only with the prover's memo on (``memo=False`` is the plain path
+    the tests compare with).
+    """
+
+    def __init__(self) -> None:
+        self._known: dict[tuple[int, int, int, int], tuple] = {}
+        self._analysed: dict[tuple, tuple] = {}
+        self._at: dict[tuple[int, int], tuple] = {}
+
+    def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
+        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here)``."""
+        plain_pre, plain_post = features(occ.pre), features(occ.post)
+        params = occ.action.params
+        key = (id(plain_pre), id(plain_post), tuple((v.type, v.term, kinds(v.term)) for v in params))
+        found = self._analysed.get(key)
+        if found is None:
+            if len(self._analysed) >= ANALYSED_LIMIT:
+                self._analysed.clear()
+                self._at.clear()
+            pre, post, _, _ = lifted(plain_pre, plain_post, params, settings)
+            eff = effects(pre, post, settings.tol)
+            trans = transitions(eff, pre, post, params)
+            by_slot = {(t.feature, t.param): t for t in trans}
+            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed))
+            self._analysed[key] = found
+        return found
+
+    def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
+               prover: Prover, here: int | None = None) -> bool:
+        if here is None:
+            return self._by_values(h, by_slot, ctx, prover)
+        key = (id(h), here)
+        known = self._at.get(key)
+        if known is None:
+            if len(self._at) >= VERDICT_LIMIT:
+                self._at.clear()
+            known = self._at[key] = (self._by_values(h, by_slot, ctx, prover), h)
+        return known[0]
+
+    def _by_values(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
+                   prover: Prover) -> bool:
+        if h.relation not in prover.context_free or not all(type(v) in _NUMBERS for _, v in h.constants):
+            return proved(h, by_slot, ctx, prover)  # a term constant may be grounded in the occurrence's parameters
+        t = by_slot.get((h.feature, h.param))
+        if t is None:
+            return False
+        key = (id(h), id(t.before), id(t.value), id(t.after))
+        known = self._known.get(key)
+        if known is None:
+            if len(self._known) >= VERDICT_LIMIT:
+                self._known.clear()
+            known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after)
+        return known[0]
+
+def check_pool(
+    state: Evolving,
+    eff: Effects,
+    by_slot: Mapping[tuple[Term, int], Transition],
+    ctx: Context,
+    prover: Prover,
+    mode: str,
+    p: float,
+    total: Callable[[Term], int | None],
+    verdicts: Verdicts | None = None,
+    here: int | None = None,
+) -> tuple[list[Hypothesis], list[Hypothesis]]:
+    """Step 4 at one occurrence: prove the pooled hypotheses of the features that count, drop the dead.
+
+    ``state`` has already counted the occurrence (:func:`count_effects`).
+    Returns the hypotheses proved (kept) and those dropped (eliminated).
+    """
     kept, eliminated = [], []
     checked = state.pool if mode == "intersect" else {f: state.pool[f] for f in eff.changed if f in state.pool}
     for feature, slots in list(checked.items()):
@@ -156,7 +308,7 @@ def fold_occurrence(
             for h in list(entries):
                 if final is not None and supported(entries[h], final, p):
                     continue  # survives whatever comes: no need to prove it again
-                if proved(h, by_slot, ctx, prover):
+                if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover, here)):
                     entries[h] += 1
                     kept.append(h)
                 if dead(entries[h], n, final, p):
@@ -166,13 +318,7 @@ def fold_occurrence(
                 del slots[key]
         if not slots:
             del state.pool[feature]
-    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
-    free = hypotheses(fresh, ctx, prover) if fresh else None
-    for h in sorted(free or (), key=repr):
-        entries = state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})
-        if h not in entries and not any(same_hypothesis(h, g, tol) for g in entries):
-            entries[h] = 1
-    return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+    return kept, eliminated
 
 
 def fold_items(
@@ -185,6 +331,7 @@ def fold_items(
     progress: Callable[[int], None] | None = None,
     runs: dict[str, ActionFold] | None = None,
     conditions: ConditionProver | None = None,
+    trace: Trace | None = None,
 ) -> dict[str, ActionFold]:
     """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
 
@@ -194,6 +341,7 @@ def fold_items(
     items (updated in place).
     """
     runs = {} if runs is None else runs
+    verdicts = Verdicts() if prover.memo else None
     for i, item in enumerate(items, start=1):
         act = item.action
         run = runs.get(act.name)
@@ -204,12 +352,63 @@ def fold_items(
             run.skipped[item.reason] += 1
             step = Step(item)
         else:
-            step = fold_occurrence(run, item, features, prover, settings, totals, conditions)
+            step = fold_occurrence(run, item, features, prover, settings, totals, conditions, trace, verdicts)
         if observer is not None:
             observer(act.name, step)
         if progress is not None and i % 256 == 0:
             progress(256)
     return runs
+
+
+
+def fold_pools(
+    items: Iterable[Occurrence | Skipped],
+    features: Features,
+    prover: Prover,
+    settings: FoldSettings,
+    wanted: Mapping[str, Iterable[Hypothesis]],
+) -> dict[str, frozenset[Hypothesis]]:
+    """The fold restricted to given hypotheses: which of them survive these items.
+
+    Per action, ``wanted`` is a pool entering the items (in pool order); each
+    is proved at every occurrence that counts for its feature, exactly as the
+    fold proves a pooled hypothesis (:func:`check_pool`), and nothing new is
+    admitted.  Only for ``P = 1``, where one miss is fatal, so the hits before
+    the items do not matter (:mod:`~evolt_cli.pipeline.merge`).
+    """
+    mode = settings.counting
+    p = required(mode, settings.min_support)
+    assert p >= 1, "the restricted fold is for P = 1"
+    states: dict[str, Evolving] = {}
+    for name, hyps in wanted.items():
+        state = states[name] = Evolving()
+        for h in hyps:
+            state.pool.setdefault(h.feature, {}).setdefault(slot(h), {})[h] = 0
+    alive = sum(1 for s in states.values() if s.pool)
+    verdicts = Verdicts() if prover.memo else None
+    for item in items:
+        if alive == 0:
+            break
+        state = states.get(item.action.name)
+        if state is None or not state.pool or isinstance(item, Skipped):
+            continue
+        act = item.action
+        pre, post, plain_pre, plain_post = occurrence_features(item, features, settings)
+        eff = effects(pre, post, settings.tol)
+        count_effects(state, eff, frozenset(pre))
+        if mode != "intersect" and not any(f in state.pool for f in eff.changed):
+            continue
+        trans = transitions(eff, pre, post, act.params)
+        prover.occurrence = (act.episode, act.time, act.name)
+        by_slot = {(t.feature, t.param): t for t in trans}
+        check_pool(state, eff, by_slot, Context(plain_pre, plain_post, act.params), prover, mode, p, _no_total, verdicts)
+        if not state.pool:
+            alive -= 1
+    return {name: frozenset(h for h, _ in state.entries()) for name, state in states.items()}
+
+
+def _no_total(feature: Term) -> None:
+    return None
 
 
 def change_totals(
