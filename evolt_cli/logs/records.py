@@ -423,10 +423,19 @@ def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple
     return keys, tuple(sorted(inferred))
 
 
-def check_entries(snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail) -> None:
+def check_entries(
+    snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail,
+    clean: dict[int, object] | None = None,
+) -> None:
+    """Check the entries of ``snapshots`` against the keys; ``fail`` receives each complaint.
+
+    ``clean`` remembers the shapes checked without a complaint (the same
+    entries pass again); a caller that checks snapshot by snapshot passes
+    the same dict every time.
+    """
     arity: dict[str, tuple[int, Pos | None]] = {}
     short: set[str] = set()
-    clean: dict[int, object] = {}  # shapes checked without a complaint: the same entries pass again
+    clean = {} if clean is None else clean  # shapes checked without a complaint: the same entries pass again
     complaints = [0]
 
     def complain(*args) -> None:

@@ -193,11 +193,15 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
     memory and reports the error with its full context.
     """
 
+    clean: dict[int, object] = {}  # shapes that passed: a snapshot of the same entries passes again
+
     def check(prev: Snapshot | None, fact: Snapshot) -> None:
         if prev is not None and fact.time == prev.time:
             raise NotStreamable("a repeated time stamp")
         problems: list = []
-        check_entries([fact], keys, {}, lambda *args: problems.append(args))
+        if len(clean) > 4096:  # bounded, as the reader's own shapes are
+            clean.clear()
+        check_entries([fact], keys, {}, lambda *args: problems.append(args), clean)
         if problems:
             raise NotStreamable("a repeated key")
 
