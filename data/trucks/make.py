@@ -14,7 +14,11 @@ from __future__ import annotations
 
 import itertools
 import random
+import sys
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent.parent))
+from random_walk import write_all  # noqa: E402  (data/random_walk.py)
 
 HERE = Path(__file__).parent
 TRUCKS, LOCATIONS, PACKAGES = ("t1", "t2"), ("l1", "l2", "l3", "l4"), ("p1", "p2", "p3")
@@ -79,30 +83,8 @@ def apply(s: dict, op: tuple[str, ...]) -> None:
         num[("fuel", op[1])] += 10
 
 
-def state_text(s: dict) -> str:
-    parts = [f"(= ({' '.join(k)}) {v}.0)" for k, v in sorted(s["num"].items())]
-    parts += [f"({' '.join(f)})" for f in sorted(s["facts"])]
-    return " ".join(parts)
-
-
-def trajectory(seed: int) -> str:
-    s = problem(seed)
-    lines = [
-        f"; Problem {seed} of domain trucks, simulated by make.py (a random walk of {STEPS} actions).",
-        f"((:init {state_text(s)})",
-    ]
-    for _ in range(STEPS):
-        op = s["rng"].choice(applicable(s))
-        apply(s, op)
-        lines.append(f"(operator: ({' '.join(op)}))")
-        lines.append(f"(:state {state_text(s)})")
-    lines[-1] += ")"
-    return "\n".join(lines) + "\n"
-
-
 def main() -> None:
-    for seed in range(1, PROBLEMS + 1):
-        (HERE / f"problem{seed}.trajectory").write_text(trajectory(seed), encoding="utf-8", newline="\n")
+    write_all(HERE, PROBLEMS, STEPS, "domain trucks", problem, applicable, apply)
 
 
 if __name__ == "__main__":
