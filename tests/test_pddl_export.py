@@ -285,3 +285,14 @@ def test_any_theory_exports_to_parsable_pddl(tmp_path_factory, acts):
     path.write_text(result.text)
     domain = pddl.parse_domain(str(path))
     assert len(domain.actions) == len(acts)
+
+
+def test_only_the_stated_effects_declare_what_they_read(tmp_path):
+    """`; also fits:` alternatives are comments: the objects and functions they read are not declared."""
+    learned = tmp_path / "l.pl"
+    runner = CliRunner()
+    args = ["learn", "data/logistics/states.pl", "data/logistics/actions.pl", "--bk", "data/logistics/domain.pl"]
+    assert runner.invoke(main, [*args, "-q", "-o", str(learned)]).exit_code == 0
+    text = export_theory(read_theory_file(learned)).text
+    assert "; also fits: (increase (fuel ?p1) (* (distance l3 l4) (weight p2)))" in text
+    assert "(:constants" not in text  # no stated effect (and, without --conditions, no precondition) names an object

@@ -210,7 +210,7 @@ def _number(v) -> int | float | None:
     return v if math.isfinite(v) else None
 
 
-def _effect(candidate, f: str, kind: str, domain: _Domain) -> str | None:
+def _effect(candidate, f: str, kind: str, domain: _Domain, declare: bool = True) -> str | None:
     """The PDDL effect of one candidate on the feature written ``f``, of ``kind`` (module table)."""
     name = candidate.head.name if isinstance(candidate.head, Struct) else ""
     values = dict(_constants(candidate))
@@ -228,7 +228,10 @@ def _effect(candidate, f: str, kind: str, domain: _Domain) -> str | None:
     if name == "scaled" and c is not None:
         return f"(assign {f} (* {pddl_number(c)} {f}))"
     if name in _BOUND:
-        g = [domain.atom(values[k], "num") if isinstance(values.get(k), (Atom, Struct)) else None for k in ("F", "F1", "F2")]
+        g = [
+            domain.atom(values[k], "num", declare) if isinstance(values.get(k), (Atom, Struct)) else None
+            for k in ("F", "F1", "F2")
+        ]
         if name == "plus_feature" and g[0]:
             return f"(increase {f} {g[0]})"
         if name == "minus_feature" and g[0]:
@@ -289,9 +292,10 @@ class _Writer:
         kind = self.kinds.get(_feature_name(feature), kind)
         return self.domain.atom(feature, kind, declare=False), kind
 
-    def candidate_effect(self, c, f: str, kind: str) -> str | None:
+    def candidate_effect(self, c, f: str, kind: str, declare: bool = True) -> str | None:
+        """The candidate's PDDL effect; ``declare``: declare the functions and constants it reads."""
         name = c.head.name if isinstance(c.head, Struct) else ""
-        return None if name in self.redefined else _effect(c, f, kind, self.domain)
+        return None if name in self.redefined else _effect(c, f, kind, self.domain, declare)
 
     def why(self, c, f: str | None) -> str:
         name = c.head.name if isinstance(c.head, Struct) else ""
@@ -311,11 +315,12 @@ class _Writer:
             key = feature_text(feature)
             done.add(key)
             f, kind = self.feature_atom(feature, cands)
-            forms = [(c, self.candidate_effect(c, f, kind) if f else None) for c in cands]
+            forms = [(c, self.candidate_effect(c, f, kind, declare=False) if f else None) for c in cands]
             usable = [(c, e) for c, e in forms if e]
-            if usable:
-                self.domain.atom(feature, kind)
             usable.sort(key=lambda ce: _rank(ce[0]))  # stable: theory order within a rank
+            if usable:  # only the effect stated declares what it reads; "also fits" are comments
+                self.domain.atom(feature, kind)
+                usable[0] = (usable[0][0], self.candidate_effect(usable[0][0], f, kind))
             for c, e in forms:
                 if not e:
                     self.left_out(lines, f"{_text(c)} for {key} ({self.why(c, f)})")
