@@ -38,10 +38,12 @@ from __future__ import annotations
 
 import functools
 import math
+import sys
 import threading
 from pathlib import Path
 
 from lark import Lark, Token, Transformer, v_args
+from lark import __version__ as lark_version
 from lark.exceptions import UnexpectedInput
 
 from .. import resources
@@ -213,9 +215,11 @@ class _ToTerms(Transformer):
 @functools.cache
 def _parser() -> tuple[Lark, _ToTerms]:
     transformer = _ToTerms()
-    # cache: the parser built once (with the strict check) is kept in the temporary directory, so
-    # that a later process loads it in milliseconds instead of building it again (about 0.3 s)
-    options = dict(parser="lalr", strict=True, transformer=transformer, maybe_placeholders=False, cache=True)
+    # cache: the parser built once (with the strict check) is kept in the user's own cache directory
+    # (never a shared one: it is a pickle), so that a later process loads it in milliseconds instead
+    # of building it again (about 0.3 s); Lark checks the file against the grammar and its version
+    cache = resources.cache_file(f"grammar-lark{lark_version}-py{sys.version_info[0]}{sys.version_info[1]}.cache")
+    options = dict(parser="lalr", strict=True, transformer=transformer, maybe_placeholders=False, cache=cache or False)
     if resources.in_package("grammar", "evolt.lark"):
         lark = Lark.open_from_package(resources.PACKAGE, "evolt.lark", ("grammar",), **options)
     else:
