@@ -52,7 +52,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from evolt_cli.commands.pddl import SList, Sym, parse_sexprs, read_domain  # noqa: E402
+from evolt_cli.commands.pddl import SList, Sym, conjuncts, parse_sexprs, read_domain  # noqa: E402
 from evolt_cli.commands.pddl_export import effect_forms, export_theory  # noqa: E402
 from evolt_cli.theory.model import read_theory_file  # noqa: E402
 
@@ -103,14 +103,6 @@ def canonical(text: str, names: dict[str, str] | None = None) -> str:
     return _canon(expr, names)
 
 
-def _conjuncts(x) -> list:
-    if x is None:
-        return []
-    if isinstance(x, SList) and x.head() == "and":
-        return [c for item in x.items[1:] for c in _conjuncts(item)]
-    return [x]
-
-
 def _target(effect: str) -> str:
     """The atom an effect changes: ``(increase (fuel ?1) 3)`` -> ``(fuel ?1)``."""
     (expr,) = parse_sexprs(effect, "<effect>")
@@ -142,7 +134,7 @@ def true_effects(domain_path: str) -> dict[str, list[str]]:
     out = {}
     for name, action in domain.actions.items():
         names = {var: f"?{i}" for i, (var, _) in enumerate(action.signature.params, 1)}
-        out[name] = sorted(_canon(e, names) for e in _conjuncts(action.effect))
+        out[name] = sorted(_canon(e, names) for e in conjuncts(action.effect))
     return out
 
 
@@ -207,7 +199,7 @@ def compare(truth: dict[str, list[str]], theory_path: str) -> list[ActionRow]:
         if isinstance(section, SList) and section.head() == ":action":
             name = section.items[1].text
             parts = dict(zip([i.text for i in section.items[2::2]], section.items[3::2]))
-            chosen[name] = {canonical_expr(e) for e in _conjuncts(parts.get(":effect"))}
+            chosen[name] = {canonical_expr(e) for e in conjuncts(parts.get(":effect"))}
     rows = []
     for action, effects in truth.items():
         row = ActionRow(action, effects=len(effects), observed=action in forms)

@@ -49,6 +49,7 @@ from typing import Iterable, Sequence
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Term
 from ..theory.model import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file, test_text
+from ..knowledge.constants import is_binding
 from ..knowledge.tolerance import Tolerance
 
 
@@ -187,11 +188,11 @@ class TheoryDiff:
 
 def _numbers(candidate: Candidate) -> list[tuple[str, Number]]:
     """The theory constants; bindings (feature ids, SPEC 13.3) are part of the identity instead."""
-    return sorted((n, v) for n, v in candidate.constants if isinstance(v, (int, float)))
+    return sorted((n, v) for n, v in candidate.constants if not is_binding(v))
 
 
 def _identity(candidate: Candidate) -> tuple[str, tuple[str, ...], tuple[tuple[str, str], ...]]:
-    bindings = tuple(sorted((n, feature_text(v)) for n, v in candidate.constants if not isinstance(v, (int, float))))
+    bindings = tuple(sorted((n, feature_text(v)) for n, v in candidate.constants if is_binding(v)))
     return term_to_text(candidate.head, 999), tuple(name for name, _ in _numbers(candidate)), bindings
 
 

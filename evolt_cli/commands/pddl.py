@@ -297,11 +297,12 @@ def read_domain(path: str) -> Domain:
     return domain
 
 
-def _conjuncts(x: SExpr | None) -> list[SExpr]:
+def conjuncts(x: SExpr | None) -> list[SExpr]:
+    """The parts of a (nested) ``(and ...)``; nothing for None, the thing itself otherwise."""
     if x is None:
         return []
     if isinstance(x, SList) and x.head() == "and":
-        return [c for item in x.items[1:] for c in _conjuncts(item)]
+        return [c for item in x.items[1:] for c in conjuncts(item)]
     return [x]
 
 
@@ -322,7 +323,7 @@ def effects_of(action: Action) -> list[str]:
     give the same list.
     """
     names = {var: f"?{i}" for i, (var, _) in enumerate(action.signature.params, 1)}
-    return sorted(_renamed(e, names) for e in _conjuncts(action.effect))
+    return sorted(_renamed(e, names) for e in conjuncts(action.effect))
 
 
 # --------------------------------------------------------------------------

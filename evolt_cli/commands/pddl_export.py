@@ -54,8 +54,10 @@ from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
 from ..knowledge.bk import STD_NAME, load_bk
+from ..knowledge.constants import is_binding
+from ..pipeline.lifting import is_lifted
 from ..syntax.printer import term_to_text
-from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist
+from ..syntax.terms import Atom, Num, Struct, Term
 from ..theory.model import Theory, candidate_text, feature_text, read_theory_file
 
 _BOOL = {"became_true": "add", "became_false": "delete"}
@@ -160,28 +162,14 @@ def _kinds(theory: Theory) -> dict[str, str]:
                 name = c.head.name if isinstance(c.head, Struct) else ""
                 if name in _ARITH or name in _BOUND or name in _PARAMETER:
                     out[_feature_name(feature)] = "num"
-                for _, v in _constants(c):
-                    if not isinstance(v, (int, float, Num)):
+                for _, v in c.constants:
+                    if is_binding(v):  # a feature a relation reads (SPEC 13.3) is numeric
                         out[_feature_name(v)] = "num"
     return out
 
 
 def _feature_name(feature: Term) -> str:
     return feature.name if isinstance(feature, (Atom, Struct)) else ""
-
-
-def _constants(candidate) -> list[tuple[str, object]]:
-    """Theory constants and bindings (SPEC 13.3), wherever the model keeps them."""
-    return [*candidate.constants, *getattr(candidate, "bindings", ())]
-
-
-def _text(candidate) -> str:
-    """The candidate as the theory writes it, bindings (terms) included."""
-    constants = sorted(_constants(candidate), key=lambda kv: kv[0])
-    if all(isinstance(v, (int, float)) for _, v in constants):
-        return candidate_text(candidate)
-    items = [Struct("=", (Atom(k), v if isinstance(v, (Atom, Num, Struct, Var)) else Num(v))) for k, v in constants]
-    return term_to_text(Struct("where", (candidate.head, mklist(items))), 999)
 
 
 def _rank(candidate) -> int:
@@ -191,15 +179,8 @@ def _rank(candidate) -> int:
     name = candidate.head.name if isinstance(candidate.head, Struct) else ""
     if name not in _BOUND:
         return 1
-    bound = [v for _, v in _constants(candidate) if isinstance(v, (Atom, Struct))]
-    return 0 if bound and all(_names_params(v) for v in bound) else 2
-
-
-def _names_params(feature: Term) -> bool:
-    """Is ``feature`` nameable in the lifted action: 0-ary, or every key a ``param(I)``?"""
-    if isinstance(feature, Atom):
-        return True
-    return isinstance(feature, Struct) and all(_param_index(k) is not None for k in feature.args)
+    bound = [v for _, v in candidate.constants if is_binding(v)]
+    return 0 if bound and all(isinstance(v, Atom) or is_lifted(v) for v in bound) else 2
 
 
 def _number(v) -> int | float | None:
@@ -213,7 +194,7 @@ def _number(v) -> int | float | None:
 def _effect(candidate, f: str, kind: str, domain: _Domain, declare: bool = True) -> str | None:
     """The PDDL effect of one candidate on the feature written ``f``, of ``kind`` (module table)."""
     name = candidate.head.name if isinstance(candidate.head, Struct) else ""
-    values = dict(_constants(candidate))
+    values = dict(candidate.constants)
     c = _number(values.get("C"))
     if (name in _BOOL) != (kind == "bool"):
         return None  # a predicate changes by add and delete, a function by arithmetic
@@ -323,9 +304,9 @@ class _Writer:
                 usable[0] = (usable[0][0], self.candidate_effect(usable[0][0], f, kind))
             for c, e in forms:
                 if not e:
-                    self.left_out(lines, f"{_text(c)} for {key} ({self.why(c, f)})")
+                    self.left_out(lines, f"{candidate_text(c)} for {key} ({self.why(c, f)})")
             for c, e in usable[1:]:
-                lines.append(f"; also fits: {e} ({_text(c)} for {key})")
+                lines.append(f"; also fits: {e} ({candidate_text(c)} for {key})")
             if usable:
                 lines.extend(self.conditional(key, usable[0][1], when))
         for features, positive in ((action.adds, True), (action.deletes, False)):

@@ -80,6 +80,7 @@ from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Sequence
 
 from ..errors import DataError, EvoltError, Pos
+from ..knowledge.constants import is_binding
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import Value
@@ -458,8 +459,8 @@ def _failure_json(f: Failure) -> dict:
             "relation": f"{name}/{arity}",
             "param": r.hypothesis.param,
             "head": term_json(r.candidate.head),
-            "constants": {n: v for n, v in r.candidate.constants if isinstance(v, (int, float))},
-            "bindings": {n: term_json(v) for n, v in r.candidate.constants if not isinstance(v, (int, float))},
+            "constants": {n: v for n, v in r.candidate.constants if not is_binding(v)},
+            "bindings": {n: term_json(v) for n, v in r.candidate.constants if is_binding(v)},
         }
     return {
         "claim": r.claim,

@@ -32,7 +32,7 @@ def is_binding(value: ConstantValue) -> bool:
 
 def constant_term(value: ConstantValue) -> Term:
     """The term a constant or binding is bound to when a clause is proved with it."""
-    return value if isinstance(value, (Atom, Struct, Num, Var)) else Num(value)
+    return value if is_binding(value) else Num(value)
 
 
 def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:

@@ -42,6 +42,7 @@ from typing import Callable, Iterable
 
 from ..syntax.printer import format_number, term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist
+from ..knowledge.constants import constant_term, is_binding
 from ..knowledge.tolerance import Tolerance
 
 BANNER = "% EVOLT theory. Do not edit: regenerate with `evolt learn`."
@@ -162,9 +163,7 @@ def canonical_constant(value: "int | float | Term", atol: float = DEFAULT_ATOL, 
     >>> canonical_constant(2.0000000001), canonical_constant(Atom("fuel_cost"))
     (2, Atom(name='fuel_cost'))
     """
-    if isinstance(value, (Atom, Struct, Num, Var)):
-        return value
-    return constant_value(value, atol, rtol)
+    return value if is_binding(value) else constant_value(value, atol, rtol)
 
 
 def format_constant(value: int | float, atol: float = DEFAULT_ATOL, rtol: float = DEFAULT_RTOL) -> str:
@@ -198,10 +197,7 @@ def candidate_term(candidate: Candidate) -> Term:
     """
     if not candidate.constants:
         return candidate.head
-    items = [
-        Struct("=", (Atom(name), value if isinstance(value, (Atom, Struct, Num, Var)) else Num(value)))
-        for name, value in sorted(candidate.constants, key=_by_name)
-    ]
+    items = [Struct("=", (Atom(name), constant_term(value))) for name, value in sorted(candidate.constants, key=_by_name)]
     return Struct("where", (candidate.head, mklist(items)))
 
 

@@ -52,6 +52,7 @@ import json
 from typing import Any
 
 from ..errors import DataError, EvoltError
+from ..knowledge.constants import is_binding
 from ..syntax.parser import parse_text
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Pos, Struct, Term, is_ground
@@ -76,8 +77,8 @@ FORMAT = "evolt-theory"
 
 
 def _candidate_json(candidate: Candidate) -> dict:
-    numbers = {n: v for n, v in candidate.constants if not isinstance(v, (Atom, Struct))}
-    bindings = {n: feature_text(v) for n, v in candidate.constants if isinstance(v, (Atom, Struct))}
+    numbers = {n: v for n, v in candidate.constants if not is_binding(v)}
+    bindings = {n: feature_text(v) for n, v in candidate.constants if is_binding(v)}
     return {"head": term_to_text(candidate.head, 999), "constants": numbers, "bindings": bindings}
 
 
