@@ -9,6 +9,7 @@ import pytest
 
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs.read import DEFAULT_EPISODE, features_of, read_logs
+from evolt_cli.logs.records import entry_pos
 from evolt_cli.errors import DataError, ErrorList, EvoltError, ParseError, flatten, format_error
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Pos, mklist
@@ -67,7 +68,7 @@ def test_state_spec(tmp_path):
     assert snap.entries[0].components == (Value(pos(9, 14), "pos"),)
     assert snap.entries[1].components == (Value(Num(90), "angle"),)
     assert snap.entries[2].components == (Value(Atom("none"), "obj"), Value(Num(0), "bool"))
-    assert snap.pos.line == 1 and snap.entries[1].pos.line == 3
+    assert snap.pos.line == 1 and entry_pos(snap, 1).line == 3
 
 
 def test_key_value_state_form(tmp_path):

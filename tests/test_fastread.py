@@ -23,6 +23,7 @@ from strategies import prologish_text, strict
 from evolt_cli.logs import fastlex, fastread
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs.read import Reader, read_logs
+from evolt_cli.logs.records import entry_pos
 from evolt_cli.syntax.parser import read_source
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,7 +41,7 @@ def _key(reader: Reader):
             type(s.time).__name__,
             s.time,
             s.pos,
-            tuple((e.name, tuple(_value_key(c) for c in e.components), e.pos) for e in s.entries),
+            tuple((e.name, tuple(_value_key(c) for c in e.components), entry_pos(s, i)) for i, e in enumerate(s.entries)),
         )
         for s in reader.snapshots
     ]

@@ -117,6 +117,18 @@ class _Scan(Recogniser):
         self.text = text
         self.path = path
 
+    def shared_body(self, body: str) -> tuple | None:
+        """``(layout, entries)`` of a state_spec body (:meth:`body`): one tuple of entries for every snapshot of it.
+
+        The entries carry no position (a snapshot's ``at`` and the layout
+        give it, :func:`~evolt_cli.logs.records.entry_pos`): most snapshots of
+        a log repeat an earlier one's text, and then cost no entries at all.
+        """
+        layout = self.body(body)
+        if layout is None:
+            return None
+        return layout, tuple([Entry(name, comps) for name, comps, _, _ in layout])
+
     def scan(self, episode: str = DEFAULT_EPISODE):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
@@ -178,8 +190,8 @@ class _Scan(Recogniser):
                     except ValueError:
                         continue
                 p = m.end()
-                entries: list = []
-                shape = None
+                entries: list | tuple = []
+                shape = at = None
                 if kind == "state_spec":
                     # The fact's END is the first one after p: searching for
                     # "])." instead could run into later facts (quadratic).
@@ -191,22 +203,18 @@ class _Scan(Recogniser):
                         continue
                     body = text[p:q]
                     try:
-                        layout = bodies[body]
+                        shared = bodies[body]
                     except KeyError:
-                        layout = remember(bodies, body, self.body(body))
-                    if layout is None:
+                        shared = remember(bodies, body, self.shared_body(body))
+                    if shared is None:
                         continue
                     e = q + 3
                     hl = text.count("\n", s, p)  # layout before the '[' may span lines
                     if hl:
-                        bline, base = line + hl, p - text.rfind("\n", s, p)
+                        at = (path, line + hl, p - text.rfind("\n", s, p))
                     else:
-                        bline, base = line, p - line_start + 1
-                    entries = [
-                        make_entry(name, comps, make_pos(path, bline + dl, k if dl else base + k))
-                        for name, comps, dl, k in layout
-                    ]
-                    shape = layout
+                        at = (path, line, p - line_start + 1)
+                    shape, entries = shared  # the entries of every snapshot of this text, without positions
                 elif _EMPTY_TAIL.match(text, p) is not None:
                     e = _EMPTY_TAIL.match(text, p).end()  # type: ignore[union-attr]
                 else:  # state/2, key-value entries
@@ -242,7 +250,7 @@ class _Scan(Recogniser):
                     if tm is None:
                         continue
                     e = tm.end()
-                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1), shape)
+                fact = make_snapshot(episode, time, tuple(entries), make_pos(path, line, s - line_start + 1), shape, at)
             elif kind == "action":
                 m = _ACTION.match(text, head.end())
                 if m is None or m.group(1) in OPWORDS:
@@ -370,7 +378,7 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
             episode = fact
         elif cls is Snapshot:
             if fact.episode != episode:
-                fact = Snapshot(episode, fact.time, fact.entries, fact.pos, fact.shape)
+                fact = Snapshot(episode, fact.time, fact.entries, fact.pos, fact.shape, fact.at)
             snapshots.append(fact)
         else:
             if fact.episode != episode:

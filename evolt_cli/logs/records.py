@@ -73,6 +73,12 @@ class Snapshot:
     snapshot with the same entries text the same one.  What depends on the
     entries alone (feature maps, the checks of :func:`check_entries` and
     :func:`decide_keys`) is then worked out once per shape.
+
+    The fast reader also shares the entries themselves: every snapshot of the
+    same entries text holds the very same tuple of entries, which carry no
+    position.  ``at`` is then ``(file, line, column)`` of that text's start, and
+    ``shape`` says where each entry lies from there; :func:`entry_pos` works an
+    entry's position out when a message needs it.
     """
 
     episode: str
@@ -80,6 +86,17 @@ class Snapshot:
     entries: tuple[Entry, ...]
     pos: Pos | None = field(default=None, compare=False)
     shape: object = field(default=None, compare=False, repr=False)
+    at: tuple[str, int, int] | None = field(default=None, compare=False, repr=False)
+
+
+def entry_pos(snapshot: Snapshot, i: int) -> Pos | None:
+    """Where entry ``i`` of ``snapshot`` is written (its '[' or, for ``state/2``, its name)."""
+    pos = snapshot.entries[i].pos
+    if pos is not None or snapshot.at is None:
+        return pos
+    file, line, column = snapshot.at
+    _, _, lines_down, k = snapshot.shape[i]  # type: ignore[index]  # the fast reader's layout
+    return Pos(file, line + lines_down, k if lines_down else column + k)
 
 
 @dataclass(frozen=True, slots=True)
@@ -453,8 +470,8 @@ def check_entries(
 
 
 def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
-    ids: dict[tuple | str, Entry] = {}
-    for entry in snap.entries:
+    ids: dict[tuple | str, tuple[Entry, int]] = {}
+    for i, entry in enumerate(snap.entries):
         n = keys.get(entry.name, 0)
         count = len(entry.components)
         if count <= n:
@@ -463,25 +480,26 @@ def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
             short.add(entry.name)
             fail(
                 f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
-                entry.pos,
+                entry_pos(snap, i),
                 f"an entry needs its key and at least one value; check key({entry.name}, {n})",
             )
             continue
         first = arity.get(entry.name)
         if first is None:
-            first = arity[entry.name] = (count, entry.pos)
+            first = arity[entry.name] = (count, entry_pos(snap, i))
         elif first[0] != count:
             fail(
                 f"{entry.name} has {count} components here but {first[0]} elsewhere",
-                entry.pos,
+                entry_pos(snap, i),
                 "every entry of a name needs the same components",
                 [Related(first[1], "first seen here")] if first[1] else [],
             )
         # the feature id is made of the key's terms, not its types (features_of)
         key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
         if key in ids:
-            other = ids[key]
-            related = [Related(other.pos, "the first one is here")] if other.pos else []
+            other, j = ids[key]
+            other_pos = entry_pos(snap, j)
+            related = [Related(other_pos, "the first one is here")] if other_pos else []
             types = tuple(v.type for v in entry.components[:n])
             other_types = tuple(v.type for v in other.components[:n])
             if types != other_types:
@@ -490,7 +508,7 @@ def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
                     f"two {entry.name} entries in one snapshot have the key {shown}, typed "
                     f"{', '.join(other_types)} in the first and {', '.join(types)} here: "
                     f"both would be the feature {term_to_text(feature_base(entry.name, entry.components[:n]))}",
-                    entry.pos,
+                    entry_pos(snap, i),
                     "give the key the same type in every entry, or make the keys differ",
                     related,
                 )
@@ -498,6 +516,6 @@ def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
             hint = None
             if entry.name not in declared:
                 hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
-            fail(f"a second {entry.name} entry with the same key in one snapshot", entry.pos, hint, related)
+            fail(f"a second {entry.name} entry with the same key in one snapshot", entry_pos(snap, i), hint, related)
         else:
-            ids[key] = entry
+            ids[key] = (entry, i)
