@@ -20,6 +20,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import prologish_text, strict
 
+from evolt_cli.errors import EvoltError
 from evolt_cli.logs import fastlex, fastread
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs.read import Reader, read_logs
@@ -407,3 +408,45 @@ def test_read_logs_uses_fast_path_and_agrees(bench_dir, monkeypatch):
     assert fast_log.actions == slow_log.actions
     assert fast_log.keys == slow_log.keys and fast_log.inferred_keys == slow_log.inferred_keys
     assert [a.pos for a in fast_log.actions] == [a.pos for a in slow_log.actions]
+
+
+def _log_errors(path: str, keys: dict) -> list:
+    try:
+        read_logs([path], TYPES, keys)
+    except EvoltError as err:
+        found = getattr(err, "errors", None) or [err]
+        return [(e.message, e.pos, e.hint, tuple((r.pos, r.message) for r in e.related)) for e in found]
+    return []
+
+
+_keyed_entry = st.builds(
+    lambda name, key, value, nl: f"[{name}, {key}:obj,{nl}{value}:num]",
+    st.sampled_from(["at", "at", "holds"]), st.sampled_from(["a", "b"]), st.integers(0, 3),
+    st.sampled_from(["", " ", "\n   "]),
+)
+_plain_entry = st.builds(
+    lambda name, value, nl: f"[{name},{nl}{value}:num]", st.sampled_from(["x", "x", "at"]), st.integers(0, 3),
+    st.sampled_from(["", "\n  "]),
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.lists(st.one_of(_keyed_entry, _plain_entry), max_size=4), min_size=1, max_size=6),
+    st.sampled_from([", ", ",\n    ", ",\n"]),
+    st.sampled_from([{}, {"at": 1}]),
+)
+def test_entry_errors_have_the_same_positions_on_both_paths(tmp_path_factory, snapshots, sep, keys):
+    """Entries the fast reader shares (without positions) are located in messages exactly as Lark's."""
+    text = "".join(f"state_spec({t},\n  [{sep.join(entries)}]).\n" for t, entries in enumerate(snapshots * 2))
+    path = str(tmp_path_factory.mktemp("errs") / "log.pl")
+    with open(path, "w") as fh:
+        fh.write(text)
+    fast = _log_errors(path, keys)
+    real = fastread.read_text
+    fastread.read_text = fastread.read_text_lark
+    try:
+        slow = _log_errors(path, keys)
+    finally:
+        fastread.read_text = real
+    assert fast == slow
