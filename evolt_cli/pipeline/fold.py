@@ -153,11 +153,13 @@ def fold_occurrence(
     conditions: ConditionProver | None = None,
     trace: Trace | None = None,
     verdicts: Verdicts | None = None,
-) -> Step:
+    observed: bool = True,
+) -> Step | None:
     """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place.
 
     ``trace`` (for :mod:`~evolt_cli.pipeline.merge`) collects every admitted
     hypothesis, with whether it is also proved here with its constants bound.
+    Returns what it did (None when nobody is ``observed`` to want it).
     """
     tol, mode = settings.tol, settings.counting
     p = required(mode, settings.min_support)
@@ -198,6 +200,8 @@ def fold_occurrence(
         for h in admitted:
             mine[h] = proved(h, by_slot, ctx, prover)
         trace.checking = False
+    if not observed:
+        return None
     return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
 
 
@@ -305,13 +309,14 @@ def check_pool(
     for feature, slots in list(checked.items()):
         n, final = counted(state, feature, mode), total(feature)
         for key, entries in list(slots.items()):
-            for h in list(entries):
-                if final is not None and supported(entries[h], final, p):
+            for h, hits in list(entries.items()):
+                if final is not None and supported(hits, final, p):
                     continue  # survives whatever comes: no need to prove it again
                 if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover, here)):
-                    entries[h] += 1
+                    hits += 1
+                    entries[h] = hits
                     kept.append(h)
-                if dead(entries[h], n, final, p):
+                if dead(hits, n, final, p):
                     del entries[h]
                     eliminated.append(h)
             if not entries:
@@ -352,9 +357,11 @@ def fold_items(
             run.skipped[item.reason] += 1
             step = Step(item)
         else:
-            step = fold_occurrence(run, item, features, prover, settings, totals, conditions, trace, verdicts)
+            step = fold_occurrence(
+                run, item, features, prover, settings, totals, conditions, trace, verdicts, observer is not None
+            )
         if observer is not None:
-            observer(act.name, step)
+            observer(act.name, step)  # type: ignore[arg-type]  # a Step: observed
         if progress is not None and i % 256 == 0:
             progress(256)
     return runs
