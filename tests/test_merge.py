@@ -39,6 +39,9 @@ fresh_only(X:num, Y:num) :- var(C), C = 1, Y > X.
 kind_c(X:num, Y:num) :- Y =:= X + C, \\+ mixed(C, X).
 mixed(C, X) :- float(C), integer(X).
 with_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V.
+when_on(X:num, Y:num) :- pre(flag, on), Y =:= X + C.
+after_k(X:num, Y:num) :- post(k, K), Y =:= X + K * C.
+by_first(X:num, Y:num) :- param(1, P:num), Y =:= X + P * C.
 is_on(F:flag) :- F == on.
 """
 TYPES = "type(num).\ntype(obj).\ntype(flag).\n"
@@ -146,6 +149,18 @@ state_spec(3, [[x, 3:num], [k, 1:num], [flag, on:flag]]).
 """  # kind_c solves C = 2.0 in a and 2 in b, equal numbers that are different proofs; fresh_only holds only freely
 
 
+READS = """episode(a).
+state_spec(1, [[x, 0:num], [k, 1:num], [flag, on:flag]]). action(go, 2, [1:num]).
+state_spec(3, [[x, 2:num], [k, 1:num], [flag, on:flag]]).
+state_spec(5, [[x, 0:num], [k, 1:num], [flag, on:flag]]). action(go, 6, [1:num]).
+state_spec(7, [[x, 2:num], [k, 1:num], [flag, on:flag]]).
+episode(b).
+state_spec(1, [[x, 0:num], [k, 2:num], [flag, off:flag]]). action(go, 2, [1:num]).
+state_spec(3, [[x, 2:num], [k, 2:num], [flag, off:flag]]).
+"""  # the same transition (the very same values) proved from the pool twice in a, then with other k and flag in b: after_k and when_on (C = 2) hold in a only
+
+
+@example(log=READS, mode=0, cuts=[1])
 @example(log=KINDS, mode=0, cuts=[1])
 @example(log=KINDS, mode=1, cuts=[1])
 @example(log=NOISY, mode=0, cuts=[1, 2])

@@ -50,7 +50,7 @@ from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
-from .hypotheses import Hypothesis, Prover, hypotheses, kinds, proved, same_hypothesis
+from .hypotheses import Hypothesis, Prover, hypotheses, kinds, proved, read_values, same_hypothesis
 from .lifting import lift
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
@@ -229,9 +229,10 @@ class Verdicts:
       and so is whether any hypothesis holds on it -- a proof is a function
       of the relation, the arguments, the bound constants and the context
       (:meth:`analysed` numbers it, ``here``);
-    * a hypothesis of a relation that never reads the context, with number
-      constants, holds on a transition by its values alone (the prover
-      remembers such proofs by value and number kind, at the cost of a key).
+    * a hypothesis with number constants, of a relation whose reads of the
+      context are fixed by its text (:func:`~evolt_cli.pipeline.hypotheses.read_set`:
+      none, or ground ``pre/2``, ``post/2``, ``param/2`` goals), holds on a
+      transition by its values and the values of those entries alone.
 
     Used only with the prover's memo on (``memo=False`` is the plain path
     the tests compare with).
@@ -274,17 +275,21 @@ class Verdicts:
 
     def _by_values(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
                    prover: Prover) -> bool:
-        if h.relation not in prover.context_free or not all(type(v) in _NUMBERS for _, v in h.constants):
+        reads = prover.read_sets.get(h.relation)
+        if reads is None or not all(type(v) in _NUMBERS for _, v in h.constants):
             return proved(h, by_slot, ctx, prover)  # a term constant may be grounded in the occurrence's parameters
         t = by_slot.get((h.feature, h.param))
         if t is None:
             return False
-        key = (id(h), id(t.before), id(t.value), id(t.after))
+        key: tuple = (id(h), id(t.before), id(t.value), id(t.after))
+        seen = read_values(reads, ctx) if reads else ()
+        if seen:
+            key += tuple([id(v) for v in seen])
         known = self._known.get(key)
         if known is None:
             if len(self._known) >= VERDICT_LIMIT:
                 self._known.clear()
-            known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after)
+            known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after, seen)
         return known[0]
 
 def check_pool(

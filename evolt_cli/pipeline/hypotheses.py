@@ -40,7 +40,7 @@ from typing import Any, Mapping
 from ..knowledge.bk import Relation
 from ..knowledge.constants import Constants, constants_match, grounded
 from ..knowledge.engine import Context, Engine
-from ..syntax.terms import Atom, Num, Struct, Term
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_ground
 from ..knowledge.tolerance import Tolerance
 from ..knowledge.types import TypeSystem
 from .lifting import lifted_bindings
@@ -111,6 +111,96 @@ def _reads_context(key: tuple[str, int], predicates: Mapping[tuple[str, int], tu
     return False
 
 
+_CONTROL = {(",", 2): (0, 1), (";", 2): (0, 1), ("->", 2): (0, 1), ("*->", 2): (0, 1), ("\\+", 1): (0,),
+            ("not", 1): (0,), ("once", 1): (0,), ("ignore", 1): (0,), ("forall", 2): (0, 1),
+            ("findall", 3): (1,), ("findall", 4): (1,), ("bagof", 3): (1,), ("setof", 3): (1,),
+            ("aggregate_all", 3): (1,), ("^", 2): (1,)}
+"""Control constructs and which of their arguments are goals."""
+
+_NAMES_CONTEXT = {"pre", "post", "param", "call"}
+
+Reads = tuple[tuple[str, Term], ...]
+
+
+def read_set(key: tuple[str, int], predicates: Mapping[tuple[str, int], tuple]) -> Reads | None:
+    """What of the context a relation's proofs can read, when that is fixed by its text.
+
+    ``()`` for a relation that reads nothing; ``(("pre", r_orient), ("param", Num(1)))``
+    when every ``pre/2``/``post/2`` goal reachable from it names a ground
+    feature id (no ``param(I)`` inside) and every ``param/2`` a literal
+    position.  Then a proof depends on its arguments, its constants and the
+    values of just those entries, and the fold may remember it by them.
+    ``None`` -- the proof may read anything -- when a goal enumerates
+    features, names one at run time, is a variable, or the names ``pre``,
+    ``post``, ``param`` or ``call`` appear in any other way (a goal could be
+    built from them).
+    """
+    reads: set[tuple[str, Term]] = set()
+    seen, todo = {key}, [key]
+    while todo:
+        for clause in predicates.get(todo.pop(), ()):
+            goals: list[Any] = [clause.body]
+            terms: list[Any] = []
+            while goals or terms:
+                at_goal = bool(goals)
+                t = goals.pop() if goals else terms.pop()
+                if isinstance(t, Var):
+                    if at_goal:
+                        return None  # a variable goal: any goal at run time
+                    continue
+                if isinstance(t, Atom):
+                    if t.name in _NAMES_CONTEXT:
+                        return None
+                    name = (t.name, 0)
+                elif isinstance(t, Struct):
+                    name = (t.name, len(t.args))
+                    if name in _CONTEXT:
+                        first = t.args[0]
+                        if not is_ground(first) or _mentions(first, _NAMES_CONTEXT):
+                            return None
+                        if t.name == "param" and not (isinstance(first, Num) and type(first.value) is int):
+                            return None
+                        reads.add((t.name, first))
+                        terms.append(t.args[1])
+                        continue
+                    if t.name in _NAMES_CONTEXT:
+                        return None
+                    control = _CONTROL.get(name, ()) if at_goal else ()
+                    for i, arg in enumerate(t.args):
+                        (goals if i in control else terms).append(arg)
+                else:
+                    continue
+                if at_goal and name in predicates and name not in seen:
+                    seen.add(name)
+                    todo.append(name)
+    return tuple(sorted(reads, key=repr))
+
+
+def _mentions(term: Any, names: set[str]) -> bool:
+    stack = [term]
+    while stack:
+        t = stack.pop()
+        if isinstance(t, Atom) and t.name in names:
+            return True
+        if isinstance(t, Struct):
+            if t.name in names:
+                return True
+            stack.extend(t.args)
+    return False
+
+
+def read_values(reads: Reads, ctx: Context) -> tuple:
+    """The values the entries of a :func:`read_set` have in ``ctx`` (None: absent)."""
+    out = []
+    for which, what in reads:
+        if which == "param":
+            i = what.value  # type: ignore[union-attr]
+            out.append(ctx.params[i - 1] if 1 <= i <= len(ctx.params) else None)
+        else:
+            out.append((ctx.pre if which == "pre" else ctx.post).get(what))
+    return tuple(out)
+
+
 def kinds(term: Any) -> Any:
     """The number kinds inside a term (``int``/``float``), for keys that must tell 4 from 4.0."""
     if isinstance(term, Num):
@@ -150,10 +240,12 @@ class Prover:
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
     _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
     context_free: frozenset[tuple[str, int]] = frozenset()
+    read_sets: dict[tuple[str, int], Reads | None] = field(default_factory=dict)  # per relation: read_set
     _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
 
     def __post_init__(self) -> None:
         self.context_free = frozenset(k for k in self.relations if not _reads_context(k, self.predicates))
+        self.read_sets = {k: () if k in self.context_free else read_set(k, self.predicates) for k in self.relations}
 
     def fits(self, key: tuple[str, int], args, clause: int | None = None) -> bool:
         """Does some clause (or clause ``clause``) of the relation accept values of these types?"""
