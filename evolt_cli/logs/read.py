@@ -67,7 +67,8 @@ def _check_times(snapshots: list[Snapshot], fail) -> dict[str, list[Snapshot]]:
     for snap in snapshots:
         by_episode.setdefault(snap.episode, []).append(snap)
     for episode, snaps in by_episode.items():
-        snaps.sort(key=lambda s: (s.time, _pos_key(s.pos)))
+        if not _rising(snaps):  # a log is almost always written in time order: then it is sorted already
+            snaps.sort(key=lambda s: (s.time, _pos_key(s.pos)))
         for a, b in zip(snaps, snaps[1:]):
             if a.time == b.time:
                 fail(
@@ -83,6 +84,8 @@ def _check_params(actions: list[ActionFact], fail) -> None:
     first: dict[str, ActionFact] = {}
     for act in actions:
         seen = first.setdefault(act.name, act)
+        if seen.params is act.params:  # the fast reader shares the parameters of one text
+            continue
         if tuple(p.type for p in seen.params) != tuple(p.type for p in act.params):
             want = ", ".join(p.type for p in seen.params) or "none"
             got = ", ".join(p.type for p in act.params) or "none"
@@ -92,6 +95,22 @@ def _check_params(actions: list[ActionFact], fail) -> None:
                 "an action must have the same number and types of parameters every time",
                 [Related(seen.pos, "first seen here")] if seen.pos else [],
             )
+
+
+def _rising(facts: list) -> bool:
+    """Are the times strictly increasing (so that sorting by time, then position, changes nothing)?"""
+    return all(a.time < b.time for a, b in zip(facts, facts[1:]))
+
+
+def _actions_in_order(actions: list[ActionFact]) -> bool:
+    """Is ``actions`` already sorted by (episode, time), with no time repeated within an episode?"""
+    for a, b in zip(actions, actions[1:]):
+        if a.episode == b.episode:
+            if not a.time < b.time:
+                return False
+        elif not episode_key(a.episode) < episode_key(b.episode):
+            return False
+    return True
 
 
 def _pos_key(pos: Pos | None) -> tuple:
@@ -113,7 +132,8 @@ def build_log(
     keys, inferred = decide_keys(snapshots, declared_keys)
     check_entries(snapshots, keys, declared_keys, fail)
     by_episode = _check_times(snapshots, fail)
-    actions = sorted(actions, key=lambda a: (episode_key(a.episode), a.time, a.name, _pos_key(a.pos)))
+    if not _actions_in_order(actions):
+        actions = sorted(actions, key=lambda a: (episode_key(a.episode), a.time, a.name, _pos_key(a.pos)))
     _check_params(actions, fail)
     if errors:
         raise errors[0] if len(errors) == 1 else ErrorList(errors)

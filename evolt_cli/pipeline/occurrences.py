@@ -12,7 +12,6 @@ time); :func:`pair_actions` feeds it a log held in memory.
 
 from __future__ import annotations
 
-import heapq
 from itertools import groupby
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
@@ -43,7 +42,14 @@ def pair_actions(log: Log) -> Iterator[Occurrence | Skipped]:
 
     def facts() -> Iterator[Snapshot | ActionFact]:
         for episode, actions in groupby(log.actions, key=lambda a: a.episode):
-            yield from heapq.merge(log.snapshots.get(episode, ()), actions, key=lambda f: f.time)
+            snaps = log.snapshots.get(episode, ())
+            i, n = 0, len(snaps)
+            for act in actions:  # merged by time, a state before an action of the same time
+                while i < n and snaps[i].time <= act.time:
+                    yield snaps[i]
+                    i += 1
+                yield act
+            yield from snaps[i:]
 
     return pair_stream(facts())
 
@@ -71,8 +77,11 @@ def pair_stream(
             continue
         if check is not None:
             check(prev, fact)
-        ready = [a for a in pending if a.time < fact.time]
-        pending = [a for a in pending if a.time >= fact.time]
+        if pending:
+            ready = [a for a in pending if a.time < fact.time]
+            pending = [a for a in pending if a.time >= fact.time]
+        else:
+            ready = pending
         if prev is None:
             for a in ready:
                 yield Skipped(a, "no pre-state")
