@@ -38,15 +38,28 @@ def same_value(a: Value, b: Value, tol: Tolerance) -> bool:
     return a.type == b.type and (a.term == b.term or tol.terms_eq(a.term, b.term))
 
 
+_NONE: frozenset = frozenset()
+
+
 def effects(pre: Mapping[Term, Value], post: Mapping[Term, Value], tol: Tolerance) -> Effects:
-    changed, unchanged, disappeared = [], [], []
+    if len(pre) == len(post):  # usually the very same feature ids in the same order: no lookups needed
+        changed = []
+        for (feature, before), (other, after) in zip(pre.items(), post.items()):
+            if feature is not other:
+                break
+            if before is not after and not same_value(before, after, tol):  # the reader shares equal values
+                changed.append(feature)
+        else:
+            found = frozenset(changed) if changed else _NONE
+            return Effects(found, _NONE, _NONE, frozenset(pre).difference(found))
+    changed, disappeared = [], []
     for feature, before in pre.items():
         after = post.get(feature)
         if after is None:
             disappeared.append(feature)
-        elif before is after or same_value(before, after, tol):  # the reader shares equal values
-            unchanged.append(feature)
-        else:
+        elif before is not after and not same_value(before, after, tol):
             changed.append(feature)
     appeared = [f for f in post if f not in pre] if len(post) != len(pre) - len(disappeared) else []
-    return Effects(frozenset(changed), frozenset(appeared), frozenset(disappeared), frozenset(unchanged))
+    gone = frozenset(disappeared)
+    found = frozenset(changed)
+    return Effects(found, frozenset(appeared), gone, frozenset(pre).difference(found, gone))

@@ -50,7 +50,7 @@ from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
-from .hypotheses import Hypothesis, Prover, hypotheses, kinds, proved, read_values, same_hypothesis
+from .hypotheses import Hypothesis, Prover, hypotheses, proved, read_values, same_hypothesis
 from .lifting import lift
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
@@ -135,12 +135,15 @@ def occurrence_features(
 
 
 def lifted(
-    plain_pre: FeatureMap, plain_post: FeatureMap, params, settings: FoldSettings
+    plain_pre: FeatureMap, plain_post: FeatureMap, params, settings: FoldSettings, lift_map=lift
 ) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
-    """``(pre, post, plain pre, plain post)`` of :func:`occurrence_features`, from the plain maps."""
+    """``(pre, post, plain pre, plain post)`` of :func:`occurrence_features`, from the plain maps.
+
+    ``lift_map`` is :func:`~evolt_cli.pipeline.lifting.lift` or a memo of it.
+    """
     if not settings.lift:
         return plain_pre, plain_post, plain_pre, plain_post
-    return lift(plain_pre, params), lift(plain_post, params), plain_pre, plain_post
+    return lift_map(plain_pre, params), lift_map(plain_post, params), plain_pre, plain_post
 
 
 def fold_occurrence(
@@ -223,9 +226,10 @@ class Verdicts:
     So, with everything kept alive with what is remembered (an identity is
     then never reused), two things are found again instead of worked out:
 
-    * an occurrence whose pre- and post-state maps are the very same objects
-      as an earlier one's, and whose parameters are equal (in value and number
-      kind): its lifted maps, effects and transitions are the earlier ones,
+    * an occurrence whose pre- and post-state maps and whose tuple of
+      parameters are the very same objects as an earlier one's (the fast
+      reader shares the parameters of one text): its lifted maps (a map is
+      lifted once per tuple of parameters), effects and transitions are the earlier ones,
       and so is whether any hypothesis holds on it -- a proof is a function
       of the relation, the arguments, the bound constants and the context
       (:meth:`analysed` numbers it, ``here``);
@@ -242,24 +246,35 @@ class Verdicts:
         self._known: dict[tuple[int, int, int, int], tuple] = {}
         self._analysed: dict[tuple, tuple] = {}
         self._at: dict[tuple[int, int], tuple] = {}
+        self._lifted: dict[tuple[int, int], tuple] = {}
 
     def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
         """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here)``."""
         plain_pre, plain_post = features(occ.pre), features(occ.post)
-        params = occ.action.params
-        key = (id(plain_pre), id(plain_post), tuple((v.type, v.term, kinds(v.term)) for v in params))
+        params = occ.action.params  # the fast reader shares the tuple of one parameters text
+        key = (id(plain_pre), id(plain_post), id(params))
         found = self._analysed.get(key)
         if found is None:
             if len(self._analysed) >= ANALYSED_LIMIT:
                 self._analysed.clear()
                 self._at.clear()
-            pre, post, _, _ = lifted(plain_pre, plain_post, params, settings)
+                self._lifted.clear()
+            pre, post, _, _ = lifted(plain_pre, plain_post, params, settings, self._lift)
             eff = effects(pre, post, settings.tol)
             trans = transitions(eff, pre, post, params)
             by_slot = {(t.feature, t.param): t for t in trans}
-            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed))
+            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed),
+                     params)
             self._analysed[key] = found
-        return found
+        return found[:9]
+
+    def _lift(self, plain: FeatureMap, params: tuple) -> FeatureMap:
+        """:func:`lift`, remembered: the post-state of one occurrence is usually the pre-state of the next."""
+        key = (id(plain), id(params))
+        found = self._lifted.get(key)
+        if found is None:
+            found = self._lifted[key] = (lift(plain, params), plain, params)
+        return found[0]
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
                prover: Prover, here: int | None = None) -> bool:
