@@ -174,7 +174,7 @@ def fold_occurrence(
         by_slot = {(t.feature, t.param): t for t in trans}
         pre_set, here = frozenset(pre), None
     else:
-        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here = verdicts.analysed(occ, features, settings)
+        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here, _ = verdicts.analysed(occ, features, settings)
     ctx = Context(plain_pre, plain_post, act.params)
     state = run.state
     count_effects(state, eff, pre_set)
@@ -247,9 +247,10 @@ class Verdicts:
         self._analysed: dict[tuple, tuple] = {}
         self._at: dict[tuple[int, int], tuple] = {}
         self._lifted: dict[tuple[int, int], tuple] = {}
+        self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
 
     def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
-        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here)``."""
+        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, params)``."""
         plain_pre, plain_post = features(occ.pre), features(occ.post)
         params = occ.action.params  # the fast reader shares the tuple of one parameters text
         key = (id(plain_pre), id(plain_post), id(params))
@@ -264,9 +265,9 @@ class Verdicts:
             trans = transitions(eff, pre, post, params)
             by_slot = {(t.feature, t.param): t for t in trans}
             found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed),
-                     params)
+                     params)  # the parameters kept alive with their id
             self._analysed[key] = found
-        return found[:9]
+        return found
 
     def _lift(self, plain: FeatureMap, params: tuple) -> FeatureMap:
         """:func:`lift`, remembered: the post-state of one occurrence is usually the pre-state of the next."""
@@ -278,34 +279,44 @@ class Verdicts:
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
                prover: Prover, here: int | None = None) -> bool:
-        if here is None:
-            return self._by_values(h, by_slot, ctx, prover)
-        key = (id(h), here)
-        known = self._at.get(key)
-        if known is None:
-            if len(self._at) >= VERDICT_LIMIT:
-                self._at.clear()
-            known = self._at[key] = (self._by_values(h, by_slot, ctx, prover), h)
-        return known[0]
+        """:func:`~evolt_cli.pipeline.hypotheses.proved`, remembered (``here``: the number :meth:`analysed` gave)."""
+        at = self._at
+        if here is not None:
+            known = at.get((id(h), here))
+            if known is not None:
+                return known[0]
+        plan = self._plans.get(id(h))
+        if plan is None or plan[0] is not h:
+            if len(self._plans) >= VERDICT_LIMIT:
+                self._plans.clear()
+            reads = prover.read_sets.get(h.relation)
+            if reads is not None and not all(type(v) in _NUMBERS for _, v in h.constants):
+                reads = None  # a term constant may be grounded in the occurrence's parameters
+            plan = self._plans[id(h)] = (h, reads, (h.feature, h.param))
+        reads = plan[1]
+        if reads is None:
+            verdict = proved(h, by_slot, ctx, prover)
+        else:
+            t = by_slot.get(plan[2])
+            if t is None:
+                return False
+            key: tuple = (id(h), id(t.before), id(t.value), id(t.after))
+            seen = read_values(reads, ctx) if reads else ()
+            if seen:
+                key += tuple([id(v) for v in seen])
+            known = self._known.get(key)
+            if known is None:
+                if len(self._known) >= VERDICT_LIMIT:
+                    self._known.clear()
+                known = self._known[key] = (proved(h, by_slot, ctx, prover, remember=False), h, t.before, t.value,
+                                            t.after, seen)
+            verdict = known[0]
+        if here is not None:
+            if len(at) >= VERDICT_LIMIT:
+                at.clear()
+            at[(id(h), here)] = (verdict, h)
+        return verdict
 
-    def _by_values(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
-                   prover: Prover) -> bool:
-        reads = prover.read_sets.get(h.relation)
-        if reads is None or not all(type(v) in _NUMBERS for _, v in h.constants):
-            return proved(h, by_slot, ctx, prover)  # a term constant may be grounded in the occurrence's parameters
-        t = by_slot.get((h.feature, h.param))
-        if t is None:
-            return False
-        key: tuple = (id(h), id(t.before), id(t.value), id(t.after))
-        seen = read_values(reads, ctx) if reads else ()
-        if seen:
-            key += tuple([id(v) for v in seen])
-        known = self._known.get(key)
-        if known is None:
-            if len(self._known) >= VERDICT_LIMIT:
-                self._known.clear()
-            known = self._known[key] = (proved(h, by_slot, ctx, prover), h, t.before, t.value, t.after, seen)
-        return known[0]
 
 def check_pool(
     state: Evolving,

@@ -277,12 +277,14 @@ class Prover:
         return (self.occurrence, key, clause, trans.feature, trans.param, exact_constants(constants))
 
     def solutions(
-        self, key, trans: Transition, ctx: Context, constants: Constants = (), clause: int | None = None
+        self, key, trans: Transition, ctx: Context, constants: Constants = (), clause: int | None = None,
+        remember: bool = True,
     ) -> Solutions:
         """``(clause, constants)`` of every proof of the relation (or of one clause of it).
 
         ``constants`` are bound before the body runs (SPEC 5.3).  Remembered
-        for relations that never read the context, by value *and* number kind.
+        for relations that never read the context, by value *and* number kind
+        (unless ``remember`` is False: a proof is the same either way).
         """
         shared = None
         if self.table is not None or self.record is not None:
@@ -292,7 +294,7 @@ class Prover:
                 if found is not None:
                     return found
         memo_key = None
-        if self.memo and key in self.context_free:
+        if remember and self.memo and key in self.context_free:
             memo_key = (key, clause, trans.args, tuple(kinds(v.term) for v in trans.args), exact_constants(constants))
             found = self._memo.get(memo_key)
             if found is not None:
@@ -335,11 +337,16 @@ def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> f
     return frozenset(found)
 
 
-def proved(h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context, prover: Prover) -> bool:
-    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (SPEC 5.3)?"""
+def proved(
+    h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context, prover: Prover, remember: bool = True
+) -> bool:
+    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (SPEC 5.3)?
+
+    ``remember=False``: not through the prover's memo (for a caller that remembers verdicts itself).
+    """
     t = by_slot.get((h.feature, h.param))
     if t is None or not prover.fits(h.relation, t.args, h.clause):
         return False
     constants = grounded(h.constants, ctx.params)  # a lifted binding names this occurrence's feature
-    sols = prover.solutions(h.relation, t, ctx, constants, h.clause)
+    sols = prover.solutions(h.relation, t, ctx, constants, h.clause, remember)
     return any(constants_match(c, constants, prover.tol) for _, c in sols)
