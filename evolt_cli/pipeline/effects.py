@@ -35,7 +35,12 @@ class Effects:
 
 
 def same_value(a: Value, b: Value, tol: Tolerance) -> bool:
-    return a.type == b.type and (a.term == b.term or tol.terms_eq(a.term, b.term))
+    """Equal types and terms, numbers within the tolerance.
+
+    ``terms_eq`` alone decides: it holds whenever ``==`` does, for logged
+    values cannot be NaN (the only number unequal to itself).
+    """
+    return a.type == b.type and tol.terms_eq(a.term, b.term)
 
 
 _NONE: frozenset = frozenset()

@@ -173,9 +173,9 @@ def fold_occurrence(
         trans = transitions(eff, pre, post, act.params)
         by_slot = {(t.feature, t.param): t for t in trans}
         pre_set, here = frozenset(pre), None
+        ctx = Context(plain_pre, plain_post, act.params)
     else:
-        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here, _ = verdicts.analysed(occ, features, settings)
-    ctx = Context(plain_pre, plain_post, act.params)
+        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here, ctx = verdicts.analysed(occ, features, settings)
     state = run.state
     count_effects(state, eff, pre_set)
     prover.occurrence = (act.episode, act.time, act.name)
@@ -250,7 +250,7 @@ class Verdicts:
         self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
 
     def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
-        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, params)``."""
+        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, context)``."""
         plain_pre, plain_post = features(occ.pre), features(occ.post)
         params = occ.action.params  # the fast reader shares the tuple of one parameters text
         key = (id(plain_pre), id(plain_post), id(params))
@@ -264,8 +264,8 @@ class Verdicts:
             eff = effects(pre, post, settings.tol)
             trans = transitions(eff, pre, post, params)
             by_slot = {(t.feature, t.param): t for t in trans}
-            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed),
-                     params)  # the parameters kept alive with their id
+            ctx = Context(plain_pre, plain_post, params)  # it keeps the parameters alive with their id
+            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed), ctx)
             self._analysed[key] = found
         return found
 

@@ -58,6 +58,20 @@ class Hypothesis:
     param: int  # 0: the parameter-free pair; i: action parameter i
     constants: Constants = ()
     clause: int = 0  # the clause that solved the constants (SPEC 5.3)
+    _hash: int = field(default=0, init=False, repr=False, compare=False)
+
+    def __hash__(self) -> int:
+        # The pool counts a hypothesis's hits in a dict at every occurrence:
+        # its hash is worked out once.  Never pickled (__reduce__): a hash of
+        # text differs from process to process.
+        h = self._hash
+        if not h:
+            h = hash((self.feature, self.relation, self.param, self.constants, self.clause)) or 1
+            object.__setattr__(self, "_hash", h)
+        return h
+
+    def __reduce__(self):
+        return (Hypothesis, (self.feature, self.relation, self.param, self.constants, self.clause))
 
 
 def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:

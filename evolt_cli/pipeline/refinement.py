@@ -93,11 +93,10 @@ def count_effects(state: Evolving, eff: Effects, pre_features: frozenset[Term]) 
     elif not state.in_every_pre <= pre_features:
         state.in_every_pre = state.in_every_pre & pre_features
     state.used += 1
-    state.changed.update(eff.changed)
-    if eff.appeared:
-        state.appeared.update(eff.appeared)
-    if eff.disappeared:
-        state.disappeared.update(eff.disappeared)
+    for counter, features in ((state.changed, eff.changed), (state.appeared, eff.appeared),
+                              (state.disappeared, eff.disappeared)):
+        for feature in features:  # usually one or none: cheaper than Counter.update
+            counter[feature] += 1
 
 
 def counted(state: Evolving, feature: Term, mode: str) -> int:
