@@ -262,10 +262,14 @@ class _Scan(Recogniser):
                     params = remember(params_cache, ptext, self.params(ptext))
                 if params is None:
                     continue
-                try:
-                    time = number(m.group(2)).value
-                except ValueError:
-                    continue
+                t = m.group(2)
+                if t.isdigit() and len(t) <= 18:  # a plain natural number, as for states
+                    time = int(t)
+                else:
+                    try:
+                        time = number(t).value
+                    except ValueError:
+                        continue
                 e = m.end()
                 fact = make_action(m.group(1), episode, time, params, make_pos(path, line, s - line_start + 1))
             else:  # episode
