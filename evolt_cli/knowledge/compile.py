@@ -323,7 +323,7 @@ def _arg_matcher(p: Any, terms_eq: Callable, seen: set[int]) -> Callable[[Any, E
 class CompiledClause:
     """A candidate clause compiled to closures; :meth:`run` proves it."""
 
-    __slots__ = ("head", "goals", "size", "free", "names", "slot_of", "terms_eq")
+    __slots__ = ("head", "goals", "size", "free", "names", "slot_of", "terms_eq", "_eligible")
 
     def __init__(self, c: ClauseCode, goals: tuple[Any, ...], names: tuple[str, ...], terms_eq: Callable) -> None:
         self.head = head_matcher(c.head_args, terms_eq)
@@ -333,6 +333,7 @@ class CompiledClause:
         self.names = names
         self.slot_of = c.slot_of
         self.terms_eq = terms_eq
+        self._eligible: dict[tuple[str, ...], frozenset[int]] = {}  # names fixed by constants -> eligible slots
 
     def run(
         self,
@@ -360,7 +361,14 @@ class CompiledClause:
             elif not terms_eq(env[i], constant_term(value)):
                 return found
         # the head binds every head variable (the values are ground): the rest are eligible constants
-        st.eligible = frozenset(i for i in self.free if env[i] is None) if fixed else self.free
+        if fixed:
+            names_fixed = tuple([name for name, _ in fixed])
+            eligible = self._eligible.get(names_fixed)
+            if eligible is None:
+                eligible = self._eligible[names_fixed] = frozenset(i for i in self.free if env[i] is None)
+            st.eligible = eligible
+        else:
+            st.eligible = self.free
         st.trail.clear()
         names = self.names
 

@@ -110,6 +110,8 @@ from .types import Value
 
 Subst = dict[Var, Term]
 
+_NO_NAMES: frozenset[str] = frozenset()
+
 __all__ = [
     "BUILTIN_PREDICATES",
     "ConstantValue",
@@ -217,6 +219,7 @@ class Engine:
         self._predicates: dict[tuple[str, int], tuple[ClauseCode, ...] | None] = {}
         self._relations: dict[tuple[int, frozenset[str]], tuple[Any, tuple[ClauseCode, ...], tuple[CompiledClause | str, ...]]] = {}
         self._matches: dict[tuple[str, str], bool] = {}
+        self._row_fits: dict[tuple[tuple[str, ...], tuple[str, ...]], bool] = {}  # (head types, value types)
         self._warned: set[tuple[str, str]] = set()
 
     # -- clauses --------------------------------------------------------------------
@@ -305,17 +308,20 @@ class Engine:
         step-limit overrun or a BK error makes the whole proof fail and is
         recorded once per relation in :attr:`warnings`.
         """
-        code, fast = self._relation(relation, frozenset(constants) if constants else frozenset())
+        code, fast = self._relation(relation, frozenset(constants) if constants else _NO_NAMES)
         budget = [self.max_steps]
         found: list[Solution] = []
         fixed = constants or {}
         terms = tuple([v.term for v in args])
-        types = [v.type for v in args]
-        matches = self.type_matches
+        types = tuple([v.type for v in args])
+        fits = self._row_fits
         try:
             for index, clause in enumerate(code):
                 row = relation.head_types[index]
-                if not all([matches(t, d) for t, d in zip(types, row)]):
+                fit = fits.get((row, types))
+                if fit is None:
+                    fit = fits[(row, types)] = all([self.type_matches(t, d) for t, d in zip(types, row)])
+                if not fit:
                     continue
                 compiled = fast[index]
                 if type(compiled) is not str:
