@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from evolt_cli.commands.parallel import plan_shares, read_share
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs import fastread
-from evolt_cli.logs.records import FeatureCache, Reader, check_entries, decide_keys, features_of
+from evolt_cli.logs.records import FeatureCache, Reader, check_entries, decide_keys, entry_pos, features_of
 
 TYPES = load_bk([], True).types
 
@@ -52,12 +52,18 @@ def _errors(snapshots, keys):
     return out
 
 
+def _plain(s):
+    """The snapshot as the Lark path builds it: no shape, its own entries with their positions."""
+    entries = tuple(dataclasses.replace(e, pos=entry_pos(s, i)) for i, e in enumerate(s.entries))
+    return dataclasses.replace(s, entries=entries, shape=None, at=None)
+
+
 @settings(deadline=None, max_examples=60)
 @given(st.lists(st.lists(BODY, min_size=1, max_size=3), min_size=1, max_size=6).map(lambda runs: [b for r in runs for b in r * 2]))
 def test_shapes_give_what_snapshots_give(bodies):
     snaps = _read(_text(bodies, [])).snapshots
     assert any(s.shape is not None for s in snaps)
-    plain = [dataclasses.replace(s, shape=None) for s in snaps]
+    plain = [_plain(s) for s in snaps]
     for declared in ({}, {"o": 1}):
         keys, inferred = decide_keys(snaps, declared)
         assert (keys, inferred) == decide_keys(plain, declared)

@@ -41,7 +41,8 @@ from typing import Iterable, Sequence
 from ..errors import ErrorList, EvoltError, UsageError, flatten
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..knowledge.engine import BUILTIN_PREDICATES
-from ..logs.read import Entry, Log, read_logs
+from ..logs.read import Log, Snapshot, read_logs
+from ..logs.records import entry_pos
 from ..syntax.parser import parse_text_collect, read_source
 from ..syntax.terms import Atom, Pos, Struct, Term, is_typed
 
@@ -183,23 +184,24 @@ def lint_types(log: Log) -> list[EvoltError]:
     """Components of one name logged with different types (``90:angle`` here,
     ``90`` -- a num -- there): values of different types differ, so the feature
     looks changed.  One warning per component, at the first minority value."""
-    seen: dict[tuple[str, int], dict[str, Entry]] = {}
+    seen: dict[tuple[str, int], dict[str, tuple[Snapshot, int]]] = {}
     for snapshots in log.snapshots.values():
         for snapshot in snapshots:
-            for entry in snapshot.entries:
+            for k, entry in enumerate(snapshot.entries):
                 for i, value in enumerate(entry.components, 1):
-                    seen.setdefault((entry.name, i), {}).setdefault(value.type, entry)
+                    seen.setdefault((entry.name, i), {}).setdefault(value.type, (snapshot, k))
     out: list[EvoltError] = []
     for (name, i), by_type in sorted(seen.items()):
         if len(by_type) < 2:
             continue
-        ordered = sorted(by_type.items(), key=lambda kv: _pos_key(kv[1].pos))
+        where = {t: entry_pos(snapshot, k) for t, (snapshot, k) in by_type.items()}
+        ordered = sorted(where.items(), key=lambda kv: _pos_key(kv[1]))
         (first_type, first), rest = ordered[0], ordered[1:]
-        for other_type, entry in rest:
+        for other_type, pos in rest:
             out.append(CheckWarning(
-                f"component {i} of {name} has type {other_type} here but {first_type} at {first.pos}: "
+                f"component {i} of {name} has type {other_type} here but {first_type} at {first}: "
                 "values of different types differ, so the feature looks changed",
-                entry.pos,
+                pos,
                 f"write every value of it with one type (an untyped number is a num), e.g. as {first_type}",
             ))
     return out
