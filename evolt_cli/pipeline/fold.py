@@ -211,11 +211,11 @@ def fold_occurrence(
 
 _NUMBERS = (int, float)
 
-VERDICT_LIMIT = 16_384
+VERDICT_LIMIT = 65_536
 """Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
 
-ANALYSED_LIMIT = 4096
-"""Occurrences whose maps, effects and transitions are remembered (as many as the feature maps of shapes)."""
+ANALYSED_LIMIT = 16_384
+"""Occurrences whose maps, effects and transitions are remembered (tens of megabytes at most)."""
 
 
 class Verdicts:
