@@ -51,7 +51,7 @@ from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
 from .hypotheses import Hypothesis, Prover, hypotheses, proved, read_values, same_hypothesis
-from .lifting import lift
+from .lifting import atom_positions, lift, lift_at
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
 from .transitions import Transition, transitions
@@ -246,7 +246,8 @@ class Verdicts:
         self._known: dict[tuple[int, int, int, int], tuple] = {}
         self._analysed: dict[tuple, tuple] = {}
         self._at: dict[tuple[int, int], tuple] = {}
-        self._lifted: dict[tuple[int, int], tuple] = {}
+        self._lifted: dict[tuple[int, tuple], tuple] = {}
+        self._positions: dict[int, tuple] = {}  # id(params) -> (params, their atom_positions)
         self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
 
     def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
@@ -270,11 +271,23 @@ class Verdicts:
         return found
 
     def _lift(self, plain: FeatureMap, params: tuple) -> FeatureMap:
-        """:func:`lift`, remembered: the post-state of one occurrence is usually the pre-state of the next."""
-        key = (id(plain), id(params))
+        """:func:`lift`, remembered: the post-state of one occurrence is usually the pre-state of the next.
+
+        A map is lifted once per placement of atoms among the parameters
+        (:func:`~evolt_cli.pipeline.lifting.atom_positions`), found once per tuple of parameters.
+        """
+        at = self._positions.get(id(params))
+        if at is None or at[0] is not params:
+            if len(self._positions) >= ANALYSED_LIMIT:
+                self._positions.clear()
+            at = self._positions[id(params)] = (params, atom_positions(params))
+        positions = at[1]
+        if not positions:
+            return plain
+        key = (id(plain), positions)
         found = self._lifted.get(key)
         if found is None:
-            found = self._lifted[key] = (lift(plain, params), plain, params)
+            found = self._lifted[key] = (lift_at(plain, positions), plain)
         return found[0]
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,

@@ -165,7 +165,11 @@ def lift(features: Mapping[Term, V], params: Sequence[Value]) -> Mapping[Term, V
     >>> {term_to_text(f): v for f, v in lift(state, [Value(a, "obj"), Value(a, "obj")]).items()}
     {'at(param(1))': 1, 'at(param(2))': 1, 'road(a, b)': 0, 'g(param(1))/2': 5, 'g(param(2))/2': 5}
     """
-    positions = atom_positions(params)
+    return lift_at(features, atom_positions(params))
+
+
+def lift_at(features: Mapping[Term, V], positions: _Positions) -> Mapping[Term, V]:
+    """:func:`lift` given the parameters' :func:`atom_positions` (the input map itself when there are none)."""
     if not positions:
         return features
     out: dict[Term, V] = {}
