@@ -109,6 +109,13 @@ _GAP_TOKEN = re.compile(
 )
 
 
+def _time_value(text: str) -> int | float:
+    """A time stamp's number; ValueError when it is none the reader takes."""
+    if text.isdigit() and len(text) <= 18:  # the common case: a plain natural number (within MAX_DIGITS)
+        return int(text)
+    return number(text).value
+
+
 class _Scan(Recogniser):
     """One file's scan: fact candidates, accepted facts and the gaps between them."""
 
@@ -181,14 +188,10 @@ class _Scan(Recogniser):
                 m = _TIME_LIST.match(text, head.end())
                 if m is None:
                     continue
-                t = m.group(1)
-                if t.isdigit() and len(t) <= 18:  # the common case: a plain natural number (within MAX_DIGITS)
-                    time = int(t)
-                else:
-                    try:
-                        time = number(t).value
-                    except ValueError:
-                        continue
+                try:
+                    time = _time_value(m.group(1))
+                except ValueError:
+                    continue
                 p = m.end()
                 entries: list | tuple = []
                 shape = at = None
@@ -262,14 +265,10 @@ class _Scan(Recogniser):
                     params = remember(params_cache, ptext, self.params(ptext))
                 if params is None:
                     continue
-                t = m.group(2)
-                if t.isdigit() and len(t) <= 18:  # a plain natural number, as for states
-                    time = int(t)
-                else:
-                    try:
-                        time = number(t).value
-                    except ValueError:
-                        continue
+                try:
+                    time = _time_value(m.group(2))
+                except ValueError:
+                    continue
                 e = m.end()
                 fact = make_action(m.group(1), episode, time, params, make_pos(path, line, s - line_start + 1))
             else:  # episode
