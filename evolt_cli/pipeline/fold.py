@@ -229,7 +229,8 @@ class Verdicts:
     * an occurrence whose pre- and post-state maps and whose tuple of
       parameters are the very same objects as an earlier one's (the fast
       reader shares the parameters of one text): its lifted maps (a map is
-      lifted once per tuple of parameters), effects and transitions are the earlier ones,
+      lifted once per placement of atoms among the parameters), effects,
+      transitions and context are the earlier ones,
       and so is whether any hypothesis holds on it -- a proof is a function
       of the relation, the arguments, the bound constants and the context
       (:meth:`analysed` numbers it, ``here``);
