@@ -157,7 +157,10 @@ state_spec(7, [[x, 2:num], [k, 1:num], [flag, on:flag]]).
 episode(b).
 state_spec(1, [[x, 0:num], [k, 2:num], [flag, off:flag]]). action(go, 2, [1:num]).
 state_spec(3, [[x, 2:num], [k, 2:num], [flag, off:flag]]).
-"""  # the same transition (the very same values) proved from the pool twice in a, then with other k and flag in b: after_k and when_on (C = 2) hold in a only
+episode(c).
+state_spec(1, [[x, 0:num], [k, 1:num], [flag, on:flag]]). action(go, 2, [2:num]).
+state_spec(3, [[x, 2:num], [k, 1:num], [flag, on:flag]]).
+"""  # the same pair (the very same values) proved from the pool twice in a, then with other k and flag in b and another parameter in c: after_k, when_on and by_first (C = 2) hold in a only
 
 
 @example(log=READS, mode=0, cuts=[1])
