@@ -313,14 +313,26 @@ def read_text_lark(reader: Reader, text: str, path: str, episode: str = DEFAULT_
     return reader.read_clauses(clauses, episode)
 
 
-def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE) -> str:
+_LEXICON = ("types_cache", "values", "kv_values", "entries", "bodies", "params_cache", "episodes")
+"""The recognition caches of a scan (:class:`~evolt_cli.logs.fastlex.Recogniser`) a ``lexicon`` carries."""
+
+
+def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE, lexicon: dict | None = None) -> str:
     """Read one file's text into ``reader``: fast where sure, Lark elsewhere.
 
     The text starts in ``episode`` (a chunk of a streamed file starts in the
     episode the previous chunk ended in); returns the episode in force at the
     end of the text, wherever its last marker stands.
+
+    ``lexicon`` (a dict the caller keeps, empty at first) carries the scan's
+    recognition caches from one text to the next, for the same types: the
+    chunks of a streamed file then share equal values and entry layouts as
+    one whole file does.  The caller bounds it (each cache is bounded too).
     """
     fast = _Scan(reader, text, path)
+    if lexicon is not None:
+        for name in _LEXICON:
+            setattr(fast, name, lexicon.setdefault(name, getattr(fast, name)))
     was = gc.isenabled()
     gc.disable()  # millions of small acyclic records: collections would walk them again and again
     try:

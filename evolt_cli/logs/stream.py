@@ -27,7 +27,9 @@ precisely because no message is ever printed from this path.
 
 from __future__ import annotations
 
-import heapq
+from bisect import bisect_right
+from itertools import chain
+from operator import itemgetter
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
@@ -40,6 +42,12 @@ CHUNK_BYTES = 4 << 20
 
 PEEK_BYTES = 256 << 10
 """How much of each file :func:`peek` reads to decide the keys."""
+
+SHAPES_LIMIT = 4096
+"""Entry layouts :class:`Watch` remembers as checked (then forgotten at once)."""
+
+LEXICON_LIMIT = 32_768
+"""Recognised texts a file's reading carries from chunk to chunk (then forgotten at once)."""
 
 STREAM_ABOVE_BYTES = 64 << 20
 """``learn`` streams automatically when the logs together are larger."""
@@ -71,6 +79,7 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     """
     chunk_bytes = chunk_bytes or CHUNK_BYTES
     episode = DEFAULT_EPISODE
+    lexicon: dict = {}  # the scan's caches, carried from chunk to chunk
     carry = ""
     try:
         fh = open(path, "r", encoding="utf-8-sig", newline="")  # -sig: skip a byte-order mark
@@ -88,7 +97,9 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
                 continue
             piece, carry = text[:cut], text[cut:]
             reader = Reader(types)
-            ends_in = read_text(reader, piece, path, episode)
+            if sum(len(cache) for cache in lexicon.values()) > LEXICON_LIMIT:
+                lexicon.clear()
+            ends_in = read_text(reader, piece, path, episode, lexicon)
             if reader.errors:
                 if at_eof:
                     raise NotStreamable("the logs have errors")
@@ -119,6 +130,7 @@ class Watch:
     inferred: set[str] = field(default_factory=set)
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    shapes: dict[int, object] = field(default_factory=dict)  # shapes whose component counts passed
 
     def chunk(self, reader: Reader) -> None:
         _, names = decide_keys(reader.snapshots, self.keys)
@@ -127,11 +139,18 @@ class Watch:
                 raise KeysChanged("a name is keyed only later in the log")
             self.inferred.update(names)
             self.keys.update({name: 1 for name in names})
-        counts = self.counts
+        counts, shapes = self.counts, self.shapes
+        if len(shapes) > SHAPES_LIMIT:
+            shapes.clear()
         for snap in reader.snapshots:
+            shape = snap.shape
+            if shape is not None and shapes.get(id(shape)) is shape:
+                continue  # the same entries as a snapshot that passed (the shape is kept alive here)
             for entry in snap.entries:
                 if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
                     raise NotStreamable("inconsistent entries")
+            if shape is not None:
+                shapes[id(shape)] = shape
         params = self.params
         for act in reader.actions:
             types_of = tuple(p.type for p in act.params)
@@ -140,32 +159,58 @@ class Watch:
 
 
 def _facts_in_order(reader: Reader) -> list:
+    """A chunk's facts in file order (the reader keeps each kind in file order)."""
+    if not reader.actions:
+        return reader.snapshots
+    if not reader.snapshots:
+        return reader.actions
     facts = reader.snapshots + reader.actions
     facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
     return facts
 
 
-def _file_facts(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[tuple]:
-    """One file's facts as merge items, checking that they are sorted."""
-    last = None
+def file_items(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[list[tuple]]:
+    """One file's facts as merge items, a list per chunk, checking that they are sorted.
+
+    An item is ``(episode key, time, index, n, fact)``, ``n`` counting the
+    file's facts: items of all files are ordered by these alone.  A fact out
+    of order ends its chunk's list, and the *next* step raises
+    :class:`NotStreamable`: the error comes when the merge wants that fact,
+    as it would fact by fact.
+    """
+    episode = ek = last = None
     seq = 0
     for reader in read_chunks(path, types, chunk_bytes):
         watch.chunk(reader)
+        items: list[tuple] = []
+        append = items.append
+        wrong = False
         for fact in _facts_in_order(reader):
-            key = (episode_key(fact.episode), fact.time)
-            if last is not None and key < last:
-                raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
-            last = key
+            time = fact.time
+            if fact.episode != episode:
+                key = episode_key(fact.episode)
+                if ek is not None and key < ek:
+                    wrong = True
+                    break
+                episode, ek = fact.episode, key
+            elif time < last:
+                wrong = True
+                break
+            last = time
             seq += 1
-            yield (key[0], key[1], index, seq, fact)
+            append((ek, time, index, seq, fact))
+        yield items
+        if wrong:
+            raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
 
 
 def peek(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
     """Keys from the first few hundred kilobytes of every file (usually all of them)."""
     watch = Watch(dict(declared))
     for i, path in enumerate(files):
-        for _ in _file_facts(path, types, i, watch, chunk_bytes=PEEK_BYTES):
-            break
+        for items in file_items(path, types, i, watch, chunk_bytes=PEEK_BYTES):
+            if items:
+                break
     return watch
 
 
@@ -173,16 +218,65 @@ def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int])
     """A whole pass that only gathers keys and checks consistency and order."""
     watch = Watch(dict(declared))
     for i, path in enumerate(files):
-        for _ in _file_facts(path, types, i, watch):
+        for _ in file_items(path, types, i, watch):
             pass
     return watch
 
 
 def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Iterator[Snapshot | ActionFact]:
     """Every fact of every file, in (episode, time) order, read lazily."""
-    streams = [_file_facts(p, types, i, watch) for i, p in enumerate(files)]
-    for *_, fact in heapq.merge(*streams, key=lambda item: item[:4]):
-        yield fact
+    streams = [file_items(p, types, i, watch) for i, p in enumerate(files)]
+    return chain.from_iterable(map(itemgetter(4), batch) for batch in merged_batches(streams))
+
+
+def merged_batches(streams: list[Iterator[list[tuple]]]) -> Iterator[list[tuple]]:
+    """The items of sorted streams of item lists, merged: what :func:`heapq.merge` of their items gives.
+
+    Every later item of a stream comes after the last item it has given so
+    far, so the smallest of these last items, the *horizon*, is a safe
+    bound: everything held up to it goes out at once, sorted (in C: the
+    held runs are merged by ``list.sort``), and the stream that gave the
+    horizon, now empty, is asked for its next list.  Each stream is asked
+    just when fact-by-fact merging would ask it (when its last item has gone
+    out), so its reading, checks and errors come at the same points.
+    Memory: a list per stream, as a chunk's reader holds.
+    """
+    held: list[list[tuple]] = []
+    live: list[Iterator[list[tuple]]] = []
+    for stream in streams:  # the first items of every stream, in order
+        for items in stream:
+            if items:
+                held.append(items)
+                live.append(stream)
+                break
+    while live:
+        j = min(range(len(held)), key=lambda i: held[i][-1])  # never equal: files differ
+        horizon = held[j][-1]
+        if len(held) == 1:
+            batch, held[0] = held[0], []
+        else:
+            bound = horizon[:4]  # below every item of another stream that comes later
+            batch = []
+            for i, items in enumerate(held):
+                n = len(items) if i == j else bisect_right(items, bound)
+                if n == len(items):
+                    batch += items
+                    held[i] = []
+                elif n:
+                    batch += items[:n]
+                    del items[:n]
+            batch.sort()
+        yield batch
+        for i in range(len(held)):  # only the horizon's stream is empty
+            if held[i]:
+                continue
+            for items in live[i]:
+                if items:
+                    held[i] = items
+                    break
+        gone = [i for i, items in enumerate(held) if not items]
+        for i in reversed(gone):
+            del held[i], live[i]
 
 
 def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapshot], None]:
