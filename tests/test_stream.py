@@ -228,3 +228,167 @@ def test_a_byte_order_mark_streams_like_memory(tmp_path, monkeypatch):
     assert not any("not streaming" in n for n in streamed.notes), streamed.notes
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert "action_observed(inc, 7, 8)." in to_prolog(memory.theory)  # the first fact was read, too
+
+
+# -- the chunked merge against the plain fact-by-fact merge ---------------------
+
+import heapq
+from itertools import chain
+
+from evolt_cli.logs.records import episode_key
+
+
+def _plain_items(path, types, index, watch, chunk_bytes=None):
+    """The plain path: every fact of a chunk in file order, checked and keyed one by one."""
+    last = None
+    seq = 0
+    for reader in stream.read_chunks(path, types, chunk_bytes):
+        watch.chunk(reader)
+        facts = sorted(reader.snapshots + reader.actions, key=lambda f: (f.pos.line, f.pos.column))
+        for fact in facts:
+            key = (episode_key(fact.episode), fact.time)
+            if last is not None and key < last:
+                raise stream.NotStreamable("time stamps decrease within an episode, or episodes are out of order")
+            last = key
+            seq += 1
+            yield (key[0], key[1], index, seq, fact)
+
+
+def _events(facts, watch):
+    """What a consumer sees: every fact (kind, episode, time, where), then the error if any, and the watch."""
+    out = []
+    try:
+        for f in facts:
+            out.append((type(f).__name__, f.episode, f.time, f.pos.file, f.pos.line, f.pos.column))
+    except stream.NotStreamable as exc:
+        out.append(("stops", type(exc).__name__, str(exc)))
+    return out, watch.keys, watch.counts, watch.inferred
+
+
+_fact = st.tuples(st.sampled_from(["s", "a", "s2", "%"]), st.sampled_from(["e1", "e2", "e10"]), st.integers(0, 5))
+
+
+def _write_log(path, facts, ordered):
+    if ordered:
+        facts = sorted(facts, key=lambda f: (episode_key(f[1]), f[2]))
+    lines, episode = [], None
+    for kind, ep, t in facts:
+        if ep != episode:
+            lines.append(f"episode({ep}).")
+            episode = ep
+        if kind == "%":
+            lines.append("% a comment line, long enough to make a chunk of its own")
+        elif kind == "a":
+            lines.append(f"action(go, {t}, [{t}:num]).")
+        else:
+            lines.append(f"state_spec({t}, [[x, {t}:num], [y, [o{len(kind)}]:obj, 1:num]]).")
+    path.write_text("\n".join(lines) + "\n")
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.lists(_fact, max_size=14), st.booleans()), min_size=1, max_size=3),
+    st.sampled_from([30, 64, 200, 4096]),
+)
+def test_merged_facts_are_the_plain_merge_of_every_file(tmp_path_factory, logs, chunk):
+    """Equal (episode, time) facts across files come in file order; errors come at the same fact."""
+    from evolt_cli.knowledge.bk import load_bk
+
+    types = load_bk([]).types
+    out = tmp_path_factory.mktemp("merge")
+    files = []
+    for i, (facts, ordered) in enumerate(logs):
+        _write_log(out / f"log{i}.pl", facts, ordered or i % 2 == 0)
+        files.append(str(out / f"log{i}.pl"))
+    old = stream.CHUNK_BYTES
+    stream.CHUNK_BYTES = chunk
+    try:
+        plain_watch, fast_watch = stream.Watch({}), stream.Watch({})
+        plain = heapq.merge(*(_plain_items(p, types, i, plain_watch) for i, p in enumerate(files)))
+        expected = _events((item[4] for item in plain), plain_watch)
+        assert _events(stream.merged_facts(files, types, fast_watch), fast_watch) == expected
+    finally:
+        stream.CHUNK_BYTES = old
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.lists(st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), max_size=5), max_size=4), max_size=4),
+       st.sets(st.integers(0, 3)))
+def test_merged_batches_ask_every_stream_when_the_plain_merge_would(streams, failing):
+    """The same items, and every stream asked for its next list (or failing) at the same point of the output."""
+
+    def make(log):
+        def source(i, lists):
+            seq = 0
+            for items in lists:
+                keyed = []
+                for a, b in sorted(items):
+                    seq += 1
+                    keyed.append((a, b, i, seq, f"{i}.{seq}"))
+                log.append(("ask", i))
+                yield keyed
+            log.append(("ask", i))
+            if i in failing:
+                raise stream.NotStreamable(f"stream {i}")
+
+        return [source(i, lists) for i, lists in enumerate(streams)]
+
+    def consume(items, log):
+        try:
+            for item in items:
+                log.append(("got", item[4]))
+        except stream.NotStreamable as exc:
+            log.append(("stops", str(exc)))
+        return log
+
+    # the keys of each stream never decrease across its lists
+    streams = [[sorted(items) for items in lists] for lists in streams]
+    for lists in streams:
+        flat = sorted(x for items in lists for x in items)
+        at = 0
+        for k, items in enumerate(lists):
+            lists[k] = flat[at : at + len(items)]
+            at += len(items)
+    plain_log: list = []
+    plain = consume(heapq.merge(*(chain.from_iterable(s) for s in make(plain_log))), plain_log)
+    fast_log: list = []
+    fast = consume(chain.from_iterable(stream.merged_batches(make(fast_log))), fast_log)
+    assert fast == plain
+
+
+def test_chunks_share_what_they_recognise_within_the_lexicon_limit(tmp_path, monkeypatch):
+    from evolt_cli.knowledge.bk import load_bk
+
+    types = load_bk([]).types
+    text = "".join(f"state_spec({t}, [[x, 1:num], [y, [o1]:obj, 2:num]]).\n" for t in range(40))
+    (tmp_path / "log.pl").write_text(text)
+    shapes = [s.shape for r in stream.read_chunks(str(tmp_path / "log.pl"), types, 200) for s in r.snapshots]
+    assert len(shapes) == 40 and all(s is shapes[0] for s in shapes)  # one layout for every chunk
+    monkeypatch.setattr(stream, "LEXICON_LIMIT", 1)  # forgotten after every chunk
+    shapes = [s.shape for r in stream.read_chunks(str(tmp_path / "log.pl"), types, 200) for s in r.snapshots]
+    assert len(shapes) == 40 and len({id(s) for s in shapes}) > 1
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(st.lists(_fact, max_size=12), min_size=1, max_size=3), st.sampled_from([40, 120, 4096]))
+def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, chunk):
+    out = tmp_path_factory.mktemp("multi")
+    files = []
+    for i, facts in enumerate(logs):
+        _write_log(out / f"log{i}.pl", facts, True)
+        files.append(str(out / f"log{i}.pl"))
+    old = stream.CHUNK_BYTES, stream.PEEK_BYTES
+    stream.CHUNK_BYTES = stream.PEEK_BYTES = chunk
+    try:
+        try:
+            memory = learn(files, [], stream=False)
+        except EvoltError as err:
+            with pytest.raises(EvoltError) as again:
+                learn(files, [], stream=True)
+            assert str(again.value) == str(err)
+            return
+        streamed = learn(files, [], stream=True)
+    finally:
+        stream.CHUNK_BYTES, stream.PEEK_BYTES = old
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.summary == memory.summary

@@ -28,8 +28,8 @@ precisely because no message is ever printed from this path.
 from __future__ import annotations
 
 from bisect import bisect_right
-from itertools import chain
-from operator import itemgetter
+from itertools import chain, count, groupby, islice, repeat
+from operator import attrgetter, itemgetter, le
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
@@ -176,32 +176,50 @@ def file_items(path: str, types: TypeSystem, index: int, watch: Watch, chunk_byt
     file's facts: items of all files are ordered by these alone.  A fact out
     of order ends its chunk's list, and the *next* step raises
     :class:`NotStreamable`: the error comes when the merge wants that fact,
-    as it would fact by fact.
+    as it would fact by fact.  The items of a run of one episode are built
+    at once (``zip``), its order checked by ``map``: no Python step per fact.
     """
-    episode = ek = last = None
+    episode = ek = last = None  # the episode of the last fact, its key and time
     seq = 0
     for reader in read_chunks(path, types, chunk_bytes):
         watch.chunk(reader)
         items: list[tuple] = []
-        append = items.append
         wrong = False
-        for fact in _facts_in_order(reader):
-            time = fact.time
-            if fact.episode != episode:
-                key = episode_key(fact.episode)
+        for name, run in groupby(_facts_in_order(reader), _EPISODE):
+            if name != episode:
+                key = episode_key(name)
                 if ek is not None and key < ek:
                     wrong = True
                     break
-                episode, ek = fact.episode, key
-            elif time < last:
+                episode, ek, last = name, key, None
+            facts = list(run)
+            times = [f.time for f in facts]
+            n = _in_order(times, last)
+            if n < len(facts):
                 wrong = True
+                times, facts = times[:n], facts[:n]
+            items += zip(repeat(ek), times, repeat(index), count(seq + 1), facts)
+            seq += n
+            if wrong:
                 break
-            last = time
-            seq += 1
-            append((ek, time, index, seq, fact))
+            last = times[-1]
         yield items
         if wrong:
             raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
+
+
+_EPISODE = attrgetter("episode")
+
+
+def _in_order(times: list, last) -> int:
+    """How many of ``times`` come in order (never decreasing), after ``last`` (None: nothing before)."""
+    if (last is None or last <= times[0]) and all(map(le, times, islice(times, 1, None))):
+        return len(times)
+    for n, time in enumerate(times):
+        if last is not None and time < last:
+            return n
+        last = time
+    return len(times)
 
 
 def peek(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
@@ -292,8 +310,11 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
     def check(prev: Snapshot | None, fact: Snapshot) -> None:
         if prev is not None and fact.time == prev.time:
             raise NotStreamable("a repeated time stamp")
+        shape = fact.shape
+        if shape is not None and clean.get(id(shape)) is shape:
+            return  # what check_entries would skip, without a call
         problems: list = []
-        if len(clean) > 4096:  # bounded, as the reader's own shapes are
+        if len(clean) > SHAPES_LIMIT:  # bounded, as the reader's own shapes are
             clean.clear()
         check_entries([fact], keys, {}, lambda *args: problems.append(args), clean)
         if problems:
