@@ -374,6 +374,15 @@ def test_chunks_share_what_they_recognise_within_the_lexicon_limit(tmp_path, mon
 def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, chunk):
     out = tmp_path_factory.mktemp("multi")
     files = []
+    states: set = set()  # one state per (episode, time) over all files (else an error): the rest become actions
+
+    def unique(fact):
+        if fact[0] in "a%" or fact[1:] not in states:
+            states.add(fact[1:]) if fact[0] not in "a%" else None
+            return fact
+        return ("a", *fact[1:])
+
+    logs = [[unique(f) for f in facts] for facts in logs]
     for i, facts in enumerate(logs):
         _write_log(out / f"log{i}.pl", facts, True)
         files.append(str(out / f"log{i}.pl"))
@@ -390,5 +399,6 @@ def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, ch
         streamed = learn(files, [], stream=True)
     finally:
         stream.CHUNK_BYTES, stream.PEEK_BYTES = old
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert streamed.summary == memory.summary
