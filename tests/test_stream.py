@@ -377,10 +377,13 @@ def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, ch
     states: set = set()  # one state per (episode, time) over all files (else an error): the rest become actions
 
     def unique(fact):
-        if fact[0] in "a%" or fact[1:] not in states:
-            states.add(fact[1:]) if fact[0] not in "a%" else None
+        kind, key = fact[0], fact[1:]
+        if kind in "a%":
             return fact
-        return ("a", *fact[1:])
+        if key in states:
+            return ("a", *key)
+        states.add(key)
+        return fact
 
     logs = [[unique(f) for f in facts] for facts in logs]
     for i, facts in enumerate(logs):
