@@ -158,13 +158,14 @@ class Watch:
                 raise NotStreamable("inconsistent parameters")
 
 
+_POS = attrgetter("pos")
+
+
 def _facts_in_order(reader: Reader) -> list:
-    """A chunk's facts in file order (the reader keeps each kind in file order)."""
-    if not reader.actions:
-        return reader.snapshots
-    if not reader.snapshots:
-        return reader.actions
+    """A chunk's facts in file order (the reader keeps each kind in file order: only a mix is sorted)."""
     facts = reader.snapshots + reader.actions
+    if (not reader.actions or not reader.snapshots) and all(map(_POS, facts)):  # a Pos is true
+        return facts
     facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
     return facts
 
