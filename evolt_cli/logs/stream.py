@@ -6,11 +6,24 @@ snapshots of an episode at a time.  For logs sorted by time within each
 episode, EVOLT therefore streams:
 
 1. The files are read in chunks of a few megabytes and their facts merged by
-   ``(episode, time)`` with :func:`heapq.merge`; each file must already be in
-   that order (episodes in their natural order, times never decreasing).
-   A small pairing automaton (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action its pre-
-   and post-state exactly as SPEC 2.5 does in memory, and the ordinary
-   learner folds the occurrences.  Snapshots are dropped once they are past.
+   ``(episode, time)``, ties in the order of the files; each file must
+   already be in that order (episodes in their natural order, times never
+   decreasing).  A small pairing automaton
+   (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action
+   its pre- and post-state exactly as SPEC 2.5 does in memory, and the
+   ordinary learner folds the occurrences.  Snapshots are dropped once they
+   are past.
+
+   Streaming must cost no more than reading the log whole, so nothing here
+   takes a Python step per fact that it can leave to C: a chunk's facts
+   become merge items a run of one episode at a time (:func:`file_items`),
+   and the chunks of all files are merged a batch at a time by ``list.sort``
+   (:func:`merged_batches`), exactly as :func:`heapq.merge` would merge the
+   facts one by one.  And the chunks of a file share what the reader
+   recognised in earlier chunks (a bounded *lexicon*, see
+   :func:`~evolt_cli.logs.fastread.read_text`): equal values and entry
+   layouts are then the very same objects in every chunk, as in a file read
+   whole, and the learner's memos, which go by identity, find them again.
 2. Which names are keyed is decided by the *whole* input (a name repeating
    within some snapshot).  :func:`peek` reads the first chunk of every file
    for that, which almost always settles it.  If a name first repeats later,
