@@ -172,16 +172,14 @@ class Watch:
 
 
 _POS = attrgetter("pos")
-_LINE_COLUMN = attrgetter("pos.line", "pos.column")
 
 
 def _facts_in_order(reader: Reader) -> list:
     """A chunk's facts in file order (the reader keeps each kind in file order: only a mix is sorted)."""
     facts = reader.snapshots + reader.actions
-    if not all(map(_POS, facts)):  # a Pos is true
-        facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
-    elif reader.actions and reader.snapshots:
-        facts.sort(key=_LINE_COLUMN)
+    if (not reader.actions or not reader.snapshots) and all(map(_POS, facts)):  # a Pos is true
+        return facts
+    facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
     return facts
 
 
