@@ -358,8 +358,13 @@ def test_merged_batches_ask_every_stream_when_the_plain_merge_would(streams, fai
 
 def test_chunks_share_what_they_recognise_within_the_lexicon_limit(tmp_path, monkeypatch):
     from evolt_cli.knowledge.bk import load_bk
+    from evolt_cli.logs.fastlex import Recogniser
+    from evolt_cli.logs.fastread import LEXICON_CACHES
+    from evolt_cli.logs.records import Reader
 
     types = load_bk([]).types
+    recogniser = Recogniser(Reader(types))
+    assert all(type(getattr(recogniser, name)) is dict for name in LEXICON_CACHES)  # the caches a lexicon carries
     text = "".join(f"state_spec({t}, [[x, 1:num], [y, [o1]:obj, 2:num]]).\n" for t in range(40))
     (tmp_path / "log.pl").write_text(text)
     shapes = [s.shape for r in stream.read_chunks(str(tmp_path / "log.pl"), types, 200) for s in r.snapshots]

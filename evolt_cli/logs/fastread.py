@@ -313,7 +313,7 @@ def read_text_lark(reader: Reader, text: str, path: str, episode: str = DEFAULT_
     return reader.read_clauses(clauses, episode)
 
 
-_LEXICON = ("types_cache", "values", "kv_values", "entries", "bodies", "params_cache", "episodes")
+LEXICON_CACHES = ("types_cache", "values", "kv_values", "entries", "bodies", "params_cache", "episodes")
 """The recognition caches of a scan (:class:`~evolt_cli.logs.fastlex.Recogniser`) a ``lexicon`` carries."""
 
 
@@ -331,7 +331,7 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     """
     fast = _Scan(reader, text, path)
     if lexicon is not None:
-        for name in _LEXICON:
+        for name in LEXICON_CACHES:
             setattr(fast, name, lexicon.setdefault(name, getattr(fast, name)))
     was = gc.isenabled()
     gc.disable()  # millions of small acyclic records: collections would walk them again and again

@@ -287,7 +287,7 @@ def merged_batches(streams: list[Iterator[list[tuple]]]) -> Iterator[list[tuple]
         if len(held) == 1:
             batch, held[0] = held[0], []
         else:
-            bound = horizon[:4]  # below every item of another stream that comes later
+            bound = horizon[:4]  # another stream's item is below it just when below the horizon (never equal)
             batch = []
             for i, items in enumerate(held):
                 n = len(items) if i == j else bisect_right(items, bound)
