@@ -410,3 +410,14 @@ def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, ch
     assert not any("not streaming" in n for n in streamed.notes), streamed.notes
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert streamed.summary == memory.summary
+
+
+def test_forgetting_every_memo_at_once_streams_the_same(bench_log, monkeypatch):
+    """The bounds of what streaming remembers (layouts checked, lexicon) change nothing but speed."""
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 4096)
+    monkeypatch.setattr(stream, "SHAPES_LIMIT", 1)
+    monkeypatch.setattr(stream, "LEXICON_LIMIT", 1)
+    files = [str(bench_log / "states.pl"), str(bench_log / "actions.pl")]
+    memory, streamed = both(files, [str(bench_log / "bk.pl")])
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)

@@ -56,7 +56,7 @@ CHUNK_BYTES = 4 << 20
 PEEK_BYTES = 256 << 10
 """How much of each file :func:`peek` reads to decide the keys."""
 
-SHAPES_LIMIT = 4096
+SHAPES_LIMIT = 16_384
 """Entry layouts :class:`Watch` remembers as checked (then forgotten at once)."""
 
 LEXICON_LIMIT = 32_768
