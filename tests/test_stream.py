@@ -128,7 +128,6 @@ def test_a_name_keyed_only_late_in_the_log_restarts_with_the_right_keys(tmp_path
         lines.append(f"state_spec({t}, [[x, {t}:num], {objects}]).")
         lines.append(f"action(tick, {t + 1}, []).")
     (tmp_path / "log.pl").write_text("\n".join(lines) + "\n")
-    monkeypatch.setattr(stream, "PEEK_BYTES", 200)
     monkeypatch.setattr(stream, "CHUNK_BYTES", 300)
     surveys = []
     real_survey = learn_module.survey
@@ -192,7 +191,6 @@ _LAYOUTS = [
 @pytest.mark.parametrize("chunk", [40, 97, 1000])
 def test_episode_markers_in_any_layout_stream_like_memory(tmp_path, monkeypatch, layout, chunk):
     monkeypatch.setattr(stream, "CHUNK_BYTES", chunk)
-    monkeypatch.setattr(stream, "PEEK_BYTES", chunk)
     def facts(e, times):
         return " ".join(f"state_spec({t}, [[x, {t * e}]]). action(inc, {t}, [])." for t in times)
 
@@ -394,8 +392,8 @@ def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, ch
     for i, facts in enumerate(logs):
         _write_log(out / f"log{i}.pl", facts, True)
         files.append(str(out / f"log{i}.pl"))
-    old = stream.CHUNK_BYTES, stream.PEEK_BYTES
-    stream.CHUNK_BYTES = stream.PEEK_BYTES = chunk
+    old = stream.CHUNK_BYTES
+    stream.CHUNK_BYTES = chunk
     try:
         try:
             memory = learn(files, [], stream=False)
@@ -406,7 +404,7 @@ def test_generated_multi_file_logs_stream_like_memory(tmp_path_factory, logs, ch
             return
         streamed = learn(files, [], stream=True)
     finally:
-        stream.CHUNK_BYTES, stream.PEEK_BYTES = old
+        stream.CHUNK_BYTES = old
     assert not any("not streaming" in n for n in streamed.notes), streamed.notes
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
     assert streamed.summary == memory.summary
@@ -421,3 +419,22 @@ def test_forgetting_every_memo_at_once_streams_the_same(bench_log, monkeypatch):
     memory, streamed = both(files, [str(bench_log / "bk.pl")])
     assert not any("not streaming" in n for n in streamed.notes)
     assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+
+
+def test_the_first_chunk_of_any_file_decides_keys_without_a_survey(tmp_path, monkeypatch):
+    """Keys repeating in the first chunk of the second file settle before any fact is learned."""
+    monkeypatch.setattr(stream, "CHUNK_BYTES", 300)
+    one = "".join(f"state_spec({t}, [[x, {t}:num], [obj_pos, [o1]:obj, [1, {t}]:pos]]).\naction(tick, {t + 1}, []).\n"
+                  for t in range(1, 40, 4))
+    two = "".join(f"state_spec({t}, [[x, {t}:num], [obj_pos, [o1]:obj, [1, {t}]:pos], [obj_pos, [o2]:obj, [5, 5]:pos]]).\n"
+                  f"action(tick, {t + 1}, []).\n" for t in range(3, 40, 4))
+    (tmp_path / "one.pl").write_text(one)
+    (tmp_path / "two.pl").write_text(two)
+    surveys = []
+    real_survey = learn_module.survey
+    monkeypatch.setattr(learn_module, "survey", lambda *a: surveys.append(1) or real_survey(*a))
+    memory, streamed = both([str(tmp_path / "one.pl"), str(tmp_path / "two.pl")], [])
+    assert surveys == []
+    assert not any("not streaming" in n for n in streamed.notes)
+    assert to_prolog(streamed.theory) == to_prolog(memory.theory)
+    assert streamed.inferred_keys == memory.inferred_keys == ("obj_pos",)

@@ -25,8 +25,9 @@ episode, EVOLT therefore streams:
    layouts are then the very same objects in every chunk, as in a file read
    whole, and the learner's memos, which go by identity, find them again.
 2. Which names are keyed is decided by the *whole* input (a name repeating
-   within some snapshot).  :func:`peek` reads the first chunk of every file
-   for that, which almost always settles it.  If a name first repeats later,
+   within some snapshot).  The first chunk of every file settles it almost
+   always, so the pass itself decides from them, before it gives out its
+   first fact (:func:`peek`: no reading of its own).  If a name first repeats later,
    :class:`KeysChanged` stops the learner, :func:`survey` reads everything
    once just for the keys, and learning starts again: two passes, still in
    bounded memory.
@@ -52,9 +53,6 @@ from ..knowledge.types import TypeSystem
 
 CHUNK_BYTES = 4 << 20
 """Text read per step of a pass; memory use grows with it, not with the log."""
-
-PEEK_BYTES = 256 << 10
-"""How much of each file :func:`peek` reads to decide the keys."""
 
 SHAPES_LIMIT = 16_384
 """Entry layouts :class:`Watch` remembers as checked (then forgotten at once)."""
@@ -135,7 +133,10 @@ class Watch:
     ``keys`` are the keys in force.  With ``strict``, a name found repeating
     in a snapshot that is not keyed yet raises :class:`KeysChanged`: the
     features of earlier snapshots were computed without that key, so the
-    learner must start again with the full survey.
+    learner must start again with the full survey.  While ``settling``, the
+    first chunks of a pass, read before it gives out a fact, may still add
+    keys (:func:`merged_facts` ends it); ``keys`` is changed in place, so
+    whoever holds it sees them.
     """
 
     keys: dict[str, int]
@@ -144,11 +145,12 @@ class Watch:
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
     shapes: dict[int, object] = field(default_factory=dict)  # shapes whose component counts passed
+    settling: bool = False
 
     def chunk(self, reader: Reader) -> None:
         _, names = decide_keys(reader.snapshots, self.keys)
         if names:
-            if self.strict:
+            if self.strict and not self.settling:
                 raise KeysChanged("a name is keyed only later in the log")
             self.inferred.update(names)
             self.keys.update({name: 1 for name in names})
@@ -237,13 +239,8 @@ def _in_order(times: list, last) -> int:
 
 
 def peek(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
-    """Keys from the first few hundred kilobytes of every file (usually all of them)."""
-    watch = Watch(dict(declared))
-    for i, path in enumerate(files):
-        for items in file_items(path, types, i, watch, chunk_bytes=PEEK_BYTES):
-            if items:
-                break
-    return watch
+    """A watch whose keys the first chunk of every file decides (usually all of them), read by the pass itself."""
+    return Watch(dict(declared), settling=True)
 
 
 def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
@@ -258,7 +255,15 @@ def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int])
 def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Iterator[Snapshot | ActionFact]:
     """Every fact of every file, in (episode, time) order, read lazily."""
     streams = [file_items(p, types, i, watch) for i, p in enumerate(files)]
-    return chain.from_iterable(map(itemgetter(4), batch) for batch in merged_batches(streams))
+    return chain.from_iterable(map(itemgetter(4), batch) for batch in _settled(merged_batches(streams), watch))
+
+
+def _settled(batches: Iterator[list[tuple]], watch: Watch) -> Iterator[list[tuple]]:
+    """``batches``, the watch settled once the first is made (every stream has given its first items)."""
+    for batch in batches:
+        watch.settling = False
+        yield batch
+    watch.settling = False
 
 
 def merged_batches(streams: list[Iterator[list[tuple]]]) -> Iterator[list[tuple]]:
