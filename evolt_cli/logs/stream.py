@@ -6,14 +6,28 @@ snapshots of an episode at a time.  For logs sorted by time within each
 episode, EVOLT therefore streams:
 
 1. The files are read in chunks of a few megabytes and their facts merged by
-   ``(episode, time)`` with :func:`heapq.merge`; each file must already be in
-   that order (episodes in their natural order, times never decreasing).
-   A small pairing automaton (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action its pre-
-   and post-state exactly as SPEC 2.5 does in memory, and the ordinary
-   learner folds the occurrences.  Snapshots are dropped once they are past.
+   ``(episode, time)``, ties in the order of the files; each file must
+   already be in that order (episodes in their natural order, times never
+   decreasing).  A small pairing automaton
+   (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action
+   its pre- and post-state exactly as SPEC 2.5 does in memory, and the
+   ordinary learner folds the occurrences.  Snapshots are dropped once they
+   are past.
+
+   Streaming must cost no more than reading the log whole, so nothing here
+   takes a Python step per fact that it can leave to C: a chunk's facts
+   become merge items a run of one episode at a time (:func:`file_items`),
+   and the chunks of all files are merged a batch at a time by ``list.sort``
+   (:func:`merged_batches`), exactly as :func:`heapq.merge` would merge the
+   facts one by one.  And the chunks of a file share what the reader
+   recognised in earlier chunks (a bounded *lexicon*, see
+   :func:`~evolt_cli.logs.fastread.read_text`): equal values and entry
+   layouts are then the very same objects in every chunk, as in a file read
+   whole, and the learner's memos, which go by identity, find them again.
 2. Which names are keyed is decided by the *whole* input (a name repeating
-   within some snapshot).  :func:`peek` reads the first chunk of every file
-   for that, which almost always settles it.  If a name first repeats later,
+   within some snapshot).  The first chunk of every file settles it almost
+   always, so the pass itself decides from them, before it gives out its
+   first fact (:func:`peek`: no reading of its own).  If a name first repeats later,
    :class:`KeysChanged` stops the learner, :func:`survey` reads everything
    once just for the keys, and learning starts again: two passes, still in
    bounded memory.
@@ -27,7 +41,9 @@ precisely because no message is ever printed from this path.
 
 from __future__ import annotations
 
-import heapq
+from bisect import bisect_right
+from itertools import chain, count, groupby, islice, repeat
+from operator import attrgetter, itemgetter, le
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
@@ -38,8 +54,11 @@ from ..knowledge.types import TypeSystem
 CHUNK_BYTES = 4 << 20
 """Text read per step of a pass; memory use grows with it, not with the log."""
 
-PEEK_BYTES = 256 << 10
-"""How much of each file :func:`peek` reads to decide the keys."""
+SHAPES_LIMIT = 16_384
+"""Entry layouts :class:`Watch` remembers as checked (then forgotten at once)."""
+
+LEXICON_LIMIT = 32_768
+"""Recognised texts a file's reading carries from chunk to chunk (then forgotten at once)."""
 
 STREAM_ABOVE_BYTES = 64 << 20
 """``learn`` streams automatically when the logs together are larger."""
@@ -71,6 +90,7 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     """
     chunk_bytes = chunk_bytes or CHUNK_BYTES
     episode = DEFAULT_EPISODE
+    lexicon: dict = {}  # the scan's caches, carried from chunk to chunk
     carry = ""
     try:
         fh = open(path, "r", encoding="utf-8-sig", newline="")  # -sig: skip a byte-order mark
@@ -88,7 +108,9 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
                 continue
             piece, carry = text[:cut], text[cut:]
             reader = Reader(types)
-            ends_in = read_text(reader, piece, path, episode)
+            if sum(len(cache) for cache in lexicon.values()) > LEXICON_LIMIT:
+                lexicon.clear()
+            ends_in = read_text(reader, piece, path, episode, lexicon)
             if reader.errors:
                 if at_eof:
                     raise NotStreamable("the logs have errors")
@@ -111,7 +133,10 @@ class Watch:
     ``keys`` are the keys in force.  With ``strict``, a name found repeating
     in a snapshot that is not keyed yet raises :class:`KeysChanged`: the
     features of earlier snapshots were computed without that key, so the
-    learner must start again with the full survey.
+    learner must start again with the full survey.  While ``settling``, the
+    first chunks of a pass, read before it gives out a fact, may still add
+    keys (:func:`merged_facts` ends it); ``keys`` is changed in place, so
+    whoever holds it sees them.
     """
 
     keys: dict[str, int]
@@ -119,19 +144,28 @@ class Watch:
     inferred: set[str] = field(default_factory=set)
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    shapes: dict[int, object] = field(default_factory=dict)  # shapes whose component counts passed
+    settling: bool = False
 
     def chunk(self, reader: Reader) -> None:
         _, names = decide_keys(reader.snapshots, self.keys)
         if names:
-            if self.strict:
+            if self.strict and not self.settling:
                 raise KeysChanged("a name is keyed only later in the log")
             self.inferred.update(names)
             self.keys.update({name: 1 for name in names})
-        counts = self.counts
+        counts, shapes = self.counts, self.shapes
+        if len(shapes) > SHAPES_LIMIT:
+            shapes.clear()
         for snap in reader.snapshots:
+            shape = snap.shape
+            if shape is not None and shapes.get(id(shape)) is shape:
+                continue  # the same entries as a snapshot that passed (the shape is kept alive here)
             for entry in snap.entries:
                 if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
                     raise NotStreamable("inconsistent entries")
+            if shape is not None:
+                shapes[id(shape)] = shape
         params = self.params
         for act in reader.actions:
             types_of = tuple(p.type for p in act.params)
@@ -139,50 +173,147 @@ class Watch:
                 raise NotStreamable("inconsistent parameters")
 
 
+_POS = attrgetter("pos")
+
+
 def _facts_in_order(reader: Reader) -> list:
+    """A chunk's facts in file order (the reader keeps each kind in file order: only a mix is sorted)."""
     facts = reader.snapshots + reader.actions
+    if (not reader.actions or not reader.snapshots) and all(map(_POS, facts)):  # a Pos is true
+        return facts
     facts.sort(key=lambda f: (f.pos.line, f.pos.column) if f.pos else (0, 0))
     return facts
 
 
-def _file_facts(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[tuple]:
-    """One file's facts as merge items, checking that they are sorted."""
-    last = None
+def file_items(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[list[tuple]]:
+    """One file's facts as merge items, a list per chunk, checking that they are sorted.
+
+    An item is ``(episode key, time, index, n, fact)``, ``n`` counting the
+    file's facts: items of all files are ordered by these alone.  A fact out
+    of order ends its chunk's list, and the *next* step raises
+    :class:`NotStreamable`: the error comes when the merge wants that fact,
+    as it would fact by fact.  The items of a run of one episode are built
+    at once (``zip``), its order checked by ``map``: no Python step per fact.
+    """
+    episode = ek = last = None  # the episode of the last fact, its key and time
     seq = 0
     for reader in read_chunks(path, types, chunk_bytes):
         watch.chunk(reader)
-        for fact in _facts_in_order(reader):
-            key = (episode_key(fact.episode), fact.time)
-            if last is not None and key < last:
-                raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
-            last = key
-            seq += 1
-            yield (key[0], key[1], index, seq, fact)
+        items: list[tuple] = []
+        wrong = False
+        for name, run in groupby(_facts_in_order(reader), _EPISODE):
+            if name != episode:
+                key = episode_key(name)
+                if ek is not None and key < ek:
+                    wrong = True
+                    break
+                episode, ek, last = name, key, None
+            facts = list(run)
+            times = [f.time for f in facts]
+            n = _in_order(times, last)
+            if n < len(facts):
+                wrong = True
+                times, facts = times[:n], facts[:n]
+            items += zip(repeat(ek), times, repeat(index), count(seq + 1), facts)
+            seq += n
+            if wrong:
+                break
+            last = times[-1]
+        yield items
+        if wrong:
+            raise NotStreamable("time stamps decrease within an episode, or episodes are out of order")
+
+
+_EPISODE = attrgetter("episode")
+
+
+def _in_order(times: list, last) -> int:
+    """How many of ``times`` come in order (never decreasing), after ``last`` (None: nothing before)."""
+    if (last is None or last <= times[0]) and all(map(le, times, islice(times, 1, None))):
+        return len(times)
+    for n, time in enumerate(times):
+        if last is not None and time < last:
+            return n
+        last = time
+    return len(times)
 
 
 def peek(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
-    """Keys from the first few hundred kilobytes of every file (usually all of them)."""
-    watch = Watch(dict(declared))
-    for i, path in enumerate(files):
-        for _ in _file_facts(path, types, i, watch, chunk_bytes=PEEK_BYTES):
-            break
-    return watch
+    """A watch whose keys the first chunk of every file decides (usually all of them), read by the pass itself."""
+    return Watch(dict(declared), settling=True)
 
 
 def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int]) -> Watch:
     """A whole pass that only gathers keys and checks consistency and order."""
     watch = Watch(dict(declared))
     for i, path in enumerate(files):
-        for _ in _file_facts(path, types, i, watch):
+        for _ in file_items(path, types, i, watch):
             pass
     return watch
 
 
 def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Iterator[Snapshot | ActionFact]:
     """Every fact of every file, in (episode, time) order, read lazily."""
-    streams = [_file_facts(p, types, i, watch) for i, p in enumerate(files)]
-    for *_, fact in heapq.merge(*streams, key=lambda item: item[:4]):
-        yield fact
+    streams = [file_items(p, types, i, watch) for i, p in enumerate(files)]
+    return chain.from_iterable(map(itemgetter(4), batch) for batch in _settled(merged_batches(streams), watch))
+
+
+def _settled(batches: Iterator[list[tuple]], watch: Watch) -> Iterator[list[tuple]]:
+    """``batches``, the watch settled once the first is made (every stream has given its first items)."""
+    for batch in batches:
+        watch.settling = False
+        yield batch
+    watch.settling = False
+
+
+def merged_batches(streams: list[Iterator[list[tuple]]]) -> Iterator[list[tuple]]:
+    """The items of sorted streams of item lists, merged: what :func:`heapq.merge` of their items gives.
+
+    Every later item of a stream comes after the last item it has given so
+    far, so the smallest of these last items, the *horizon*, is a safe
+    bound: everything held up to it goes out at once, sorted (in C: the
+    held runs are merged by ``list.sort``), and the stream that gave the
+    horizon, now empty, is asked for its next list.  Each stream is asked
+    just when fact-by-fact merging would ask it (when its last item has gone
+    out), so its reading, checks and errors come at the same points.
+    Memory: a list per stream, as a chunk's reader holds.
+    """
+    held: list[list[tuple]] = []
+    live: list[Iterator[list[tuple]]] = []
+    for stream in streams:  # the first items of every stream, in order
+        for items in stream:
+            if items:
+                held.append(items)
+                live.append(stream)
+                break
+    while live:
+        j = min(range(len(held)), key=lambda i: held[i][-1])  # never equal: files differ
+        horizon = held[j][-1]
+        if len(held) == 1:
+            batch, held[0] = held[0], []
+        else:
+            bound = horizon[:4]  # another stream's item is below it just when below the horizon (never equal)
+            batch = []
+            for i, items in enumerate(held):
+                n = len(items) if i == j else bisect_right(items, bound)
+                if n == len(items):
+                    batch += items
+                    held[i] = []
+                elif n:
+                    batch += items[:n]
+                    del items[:n]
+            batch.sort()
+        yield batch
+        for i in range(len(held)):  # only the horizon's stream is empty
+            if held[i]:
+                continue
+            for items in live[i]:
+                if items:
+                    held[i] = items
+                    break
+        gone = [i for i, items in enumerate(held) if not items]
+        for i in reversed(gone):
+            del held[i], live[i]
 
 
 def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapshot], None]:
@@ -198,8 +329,11 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
     def check(prev: Snapshot | None, fact: Snapshot) -> None:
         if prev is not None and fact.time == prev.time:
             raise NotStreamable("a repeated time stamp")
+        shape = fact.shape
+        if shape is not None and clean.get(id(shape)) is shape:
+            return  # what check_entries would skip, without a call
         problems: list = []
-        if len(clean) > 4096:  # bounded, as the reader's own shapes are
+        if len(clean) > SHAPES_LIMIT:  # bounded, as the reader's own shapes are
             clean.clear()
         check_entries([fact], keys, {}, lambda *args: problems.append(args), clean)
         if problems:
