@@ -9,9 +9,10 @@ On the reference log (100 000 snapshots when measured), ``run.py`` times:
   tree (``PYTHONPATH=DIR``), e.g. a checkout of the previous release, so
   "today" and "after" are measured in one run on the same machine.
 
-Every command runs ``--repeat`` times (default 2) and the best wall time
-counts: the development machine is shared, and the best run is the one least
-disturbed by others.
+Every command runs ``--repeat`` times (default 2), in rounds -- each round
+runs every variant once -- and the best wall time counts: the development
+machine is shared and its speed drifts, the best run is the one least
+disturbed, and rounds let a slow spell touch every variant alike.
 """
 
 from __future__ import annotations
@@ -38,20 +39,20 @@ class Variant:
     error: str | None = None
 
 
-def measure(name: str, cmd: Sequence[str], theory: Path, env: dict[str, str], repeat: int,
-            run_measured: Callable, timeout: float, cwd: Path | None = None) -> Variant:
-    out = Variant(name)
-    for _ in range(max(1, repeat)):
-        extra = {} if cwd is None else {"cwd": cwd}
-        proc = run_measured([*cmd, "-o", str(theory)], timeout, env=env, **extra)
-        if proc.returncode != 0:
-            out.error = f"exit {proc.returncode}: {(proc.stderr or '').strip()[-300:]}"
-            return out
-        out.runs.append(proc.seconds)
-        if out.seconds is None or proc.seconds < out.seconds:
-            out.seconds, out.peak_rss_mb = proc.seconds, proc.peak_rss_mb
-        out.sha256 = hashlib.sha256(theory.read_bytes()).hexdigest()
-    return out
+def measure_once(out: Variant, cmd: Sequence[str], theory: Path, env: dict[str, str],
+                 run_measured: Callable, timeout: float, cwd: Path | None = None) -> None:
+    """One more run of a variant (none after an error), the best one kept."""
+    if out.error is not None:
+        return
+    extra = {} if cwd is None else {"cwd": cwd}
+    proc = run_measured([*cmd, "-o", str(theory)], timeout, env=env, **extra)
+    if proc.returncode != 0:
+        out.error = f"exit {proc.returncode}: {(proc.stderr or '').strip()[-300:]}"
+        return
+    out.runs.append(proc.seconds)
+    if out.seconds is None or proc.seconds < out.seconds:
+        out.seconds, out.peak_rss_mb = proc.seconds, proc.peak_rss_mb
+    out.sha256 = hashlib.sha256(theory.read_bytes()).hexdigest()
 
 
 def bench_variants(data_dir: Path, snapshots: int, args, base_cmd: Sequence[str], env: dict[str, str],
@@ -70,12 +71,13 @@ def bench_variants(data_dir: Path, snapshots: int, args, base_cmd: Sequence[str]
         base_env = dict(os.environ, PYTHONPATH=str(tree))
         plans.insert(0, ("baseline --jobs 1", [sys.executable, "-m", "evolt_cli", *learn[len(base_cmd):]],
                          base_env, tree))
-    rows = []
-    for name, cmd, e, cwd in plans:
-        say(f"  {name} (best of {args.repeat})")
-        slug = name.replace("-", "").replace(" ", "_")
-        rows.append(measure(name, cmd, args.out.resolve() / f"variant-{slug}-n{snapshots}.pl", e, args.repeat,
-                            run_measured, args.timeout, cwd))
+    rows = [Variant(name) for name, *_ in plans]
+    for round_ in range(1, max(1, args.repeat) + 1):  # round after round, so that a slow spell of the machine hits every variant
+        say(f"  round {round_} of {args.repeat}: {', '.join(name for name, *_ in plans)}")
+        for out, (name, cmd, e, cwd) in zip(rows, plans):
+            slug = name.replace("-", "").replace(" ", "_")
+            measure_once(out, cmd, args.out.resolve() / f"variant-{slug}-n{snapshots}.pl", e, run_measured,
+                         args.timeout, cwd)
     got = {v.name: v for v in rows}
     one, two, cond, base = (got.get(k) for k in ("--jobs 1", "--jobs 2", "--conditions", "baseline --jobs 1"))
     speedup = one.seconds / two.seconds if one and two and one.seconds and two.seconds else None
