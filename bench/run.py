@@ -180,6 +180,18 @@ def failed_step(proc: Proc, what: str) -> Step:
                 stderr_tail=tail(proc.stderr or proc.stdout))
 
 
+def byte_compile(trees: Sequence[Path]) -> None:
+    """Byte-compile the source trees timed, as an installed package is (pip compiles at install).
+
+    Every timed run then starts as a user's does, whether or not the
+    environment forbids writing bytecode (``PYTHONDONTWRITEBYTECODE``): only
+    the interpreter's start and the imports remain, not compiling our sources.
+    """
+    for tree in trees:
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(Path(tree) / "evolt_cli")],
+                       check=False, capture_output=True)
+
+
 def child_env() -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
@@ -323,12 +335,17 @@ def measure_learn(data_dir: Path, snapshots: int, args: argparse.Namespace) -> S
            "--bk", str(data_dir / "bk.pl"), "-o", str(theory), "--quiet"]
     if args.jobs is not None:
         cmd += ["--jobs", str(args.jobs)]
-    proc = run_measured(cmd, args.timeout, env=child_env())
-    if proc.returncode != 0:
-        return failed_step(proc, "evolt learn")
+    runs, proc = [], None
+    for _ in range(max(1, args.repeat)):  # the best of --repeat runs, as for the variants
+        got = run_measured(cmd, args.timeout, env=child_env())
+        if got.returncode != 0:
+            return failed_step(got, "evolt learn")
+        runs.append(got.seconds)
+        if proc is None or got.seconds < proc.seconds:
+            proc = got
     detail = {"command": how, "peak_rss_mb": proc.peak_rss_mb,
               "snapshots_per_s": snapshots / proc.seconds, "theory": str(theory),
-              "stderr_tail": tail(proc.stderr) or None}
+              "stderr_tail": tail(proc.stderr) or None, "runs": runs}
     if theory.exists():
         detail["theory_sha256"] = hashlib.sha256(theory.read_bytes()).hexdigest()
     return Step(ok=True, seconds=proc.seconds, detail=detail)
@@ -616,7 +633,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="occurrences of the noisy --min-support logs (default 250,1000,2000)")
     parser.add_argument("--no-support", action="store_true", help="skip the --min-support rows")
     parser.add_argument("--repeat", type=int, default=2,
-                        help="runs per variant of the issue 15 rows; the best counts (default 2)")
+                        help="runs of each evolt learn (every size, every variant); the best counts (default 2)")
     parser.add_argument("--baseline", type=Path, default=None,
                         help="also time evolt learn from this source tree (PYTHONPATH) on the reference log")
     parser.add_argument("--no-variants", action="store_true",
@@ -637,6 +654,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     swipl = shutil.which("swipl")
     if swipl is None and not args.no_swipl:
         console.print("[yellow]swipl not on PATH: SWI-Prolog comparison skipped[/]")
+    byte_compile([REPO] + ([Path(args.baseline)] if args.baseline is not None else []))
     results = [bench_size(n, args, swipl, console.print) for n in args.sizes]
     support = [] if args.no_support else bench_support(args, console.print)
     found = None if args.no_variants or args.no_learn else run_variants(results, args, console.print)
