@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+DASK   := $(VENV)/.installed-dask
 
 .PHONY: help install run test docs bench examples golden wheel clean
 
@@ -17,10 +18,15 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP) ## Create .venv and install EVOLT with its test tools (editable)
 
+# The tests also start a real dask.distributed LocalCluster: the optional extra.
+$(DASK): $(STAMP)
+	$(BIN)/pip install --quiet -e '.[test,dask]'
+	@touch $(DASK)
+
 run: $(STAMP) ## Learn the theory of the shipped robot example and print it
 	$(BIN)/evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
 
-test: $(STAMP) ## Run the whole test suite (doctests, property tests, goldens, SWI-Prolog checks if installed)
+test: $(DASK) ## Run the whole test suite (doctests, property tests, goldens, a Dask LocalCluster, SWI-Prolog checks if installed)
 	$(BIN)/python -m pytest
 
 docs: $(STAMP) ## Regenerate the table in docs/std.md from bk/std.pl and check the links of README.md and docs/
