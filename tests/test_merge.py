@@ -178,7 +178,7 @@ def test_merged_shares_equal_the_sequential_fold(log, mode, cuts):
         files, _, bk, parsed = _prepare(tmp, log)
         sequential, _ = learn_log(parsed, bk, options)
         plain, _ = learn_log(parsed, bk, options, prover=make_prover(bk, options, memo=False))
-        assert plain == sequential  # what the fold remembers (fold.Verdicts) changes nothing
+        assert plain == sequential  # what the fold remembers (memo.Verdicts) changes nothing
         runs, plan = merged(parsed, bk, options, cuts)
         STATS["asked"] += sum(len(hs) for r in plan.requests for hs in r.values())
         STATS["known"] += len(plan.known)

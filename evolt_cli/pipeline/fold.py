@@ -31,6 +31,11 @@ is also proved, its constants bound, where it was admitted -- and the merge
 may then ask for :func:`fold_pools`: the same pool step (:func:`check_pool`)
 over the share again, for given hypotheses only.
 
+With the prover's memo on, the fold hands what repeats -- an occurrence's
+maps, effects and transitions, a pooled hypothesis's verdict -- to
+:class:`~evolt_cli.pipeline.memo.Verdicts`, which finds it again by identity;
+the rules are the same either way.
+
 An *observer* (``explain``) receives one :class:`Step` per item -- what was
 proved, kept and eliminated -- so it tells the story of this very fold rather
 than of a copy of it.  :func:`final_facts` turns an action's state into the
@@ -46,17 +51,16 @@ from typing import Callable, Iterable, Mapping
 
 from ..knowledge.engine import Context
 from ..knowledge.tolerance import Tolerance
-from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects
-from .hypotheses import Hypothesis, Prover, hypotheses, proved, read_values, same_hypothesis
-from .lifting import atom_positions, lift, lift_at
+from .hypotheses import Hypothesis, Prover, hypotheses, proved, same_hypothesis
+from .lifting import lifted_maps
+from .memo import FeatureMap, Features, Verdicts
 from .occurrences import Occurrence, Skipped
 from .refinement import Evolving, count_effects, counted, dead, final_hypotheses, required, slot, supported
 from .transitions import Transition, transitions
 
-Features = Callable[[Snapshot], Mapping[Term, object]]
 Totals = Mapping[tuple[str, Term], int]  # (action, feature) -> occurrences that count, over the whole log
 
 
@@ -110,7 +114,6 @@ class Step:
 
 Observer = Callable[[str, Step], None]
 
-FeatureMap = Mapping[Term, object]
 
 
 
@@ -131,19 +134,7 @@ def occurrence_features(
     occ: Occurrence, features: Features, settings: FoldSettings
 ) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
     """``(pre, post, plain pre, plain post)``: the maps the steps use, lifted with ``--lift``, and the BK's."""
-    return lifted(features(occ.pre), features(occ.post), occ.action.params, settings)
-
-
-def lifted(
-    plain_pre: FeatureMap, plain_post: FeatureMap, params, settings: FoldSettings, lift_map=lift
-) -> tuple[FeatureMap, FeatureMap, FeatureMap, FeatureMap]:
-    """``(pre, post, plain pre, plain post)`` of :func:`occurrence_features`, from the plain maps.
-
-    ``lift_map`` is :func:`~evolt_cli.pipeline.lifting.lift` or a memo of it.
-    """
-    if not settings.lift:
-        return plain_pre, plain_post, plain_pre, plain_post
-    return lift_map(plain_pre, params), lift_map(plain_post, params), plain_pre, plain_post
+    return lifted_maps(features(occ.pre), features(occ.post), occ.action.params, settings.lift)
 
 
 def fold_occurrence(
@@ -175,7 +166,7 @@ def fold_occurrence(
         pre_set, here = frozenset(pre), None
         ctx = Context(plain_pre, plain_post, act.params)
     else:
-        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here, ctx = verdicts.analysed(occ, features, settings)
+        pre, post, plain_pre, plain_post, eff, trans, by_slot, pre_set, here, ctx = verdicts.analysed(occ, features, settings.lift, settings.tol)
     state = run.state
     count_effects(state, eff, pre_set)
     prover.occurrence = (act.episode, act.time, act.name)
@@ -207,129 +198,6 @@ def fold_occurrence(
         return None
     return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
 
-
-
-_NUMBERS = (int, float)
-
-VERDICT_LIMIT = 65_536
-"""Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
-
-ANALYSED_LIMIT = 16_384
-"""Occurrences whose maps, effects and transitions are remembered (tens of megabytes at most)."""
-
-
-class Verdicts:
-    """What a fold has worked out before, remembered by identity (the plain path recomputes it).
-
-    The reader shares equal values between snapshots, and the feature map of
-    every snapshot with the same entries (:class:`~evolt_cli.logs.records.FeatureCache`).
-    So, with everything kept alive with what is remembered (an identity is
-    then never reused), two things are found again instead of worked out:
-
-    * an occurrence whose pre- and post-state maps and whose tuple of
-      parameters are the very same objects as an earlier one's (the fast
-      reader shares the parameters of one text): its lifted maps (a map is
-      lifted once per placement of atoms among the parameters), effects,
-      transitions and context are the earlier ones,
-      and so is whether any hypothesis holds on it -- a proof is a function
-      of the relation, the arguments, the bound constants and the context
-      (:meth:`analysed` numbers it, ``here``);
-    * a hypothesis with number constants, of a relation whose reads of the
-      context are fixed by its text (:func:`~evolt_cli.pipeline.hypotheses.read_set`:
-      none, or ground ``pre/2``, ``post/2``, ``param/2`` goals), holds on a
-      transition by its values and the values of those entries alone.
-
-    Used only with the prover's memo on (``memo=False`` is the plain path
-    the tests compare with).
-    """
-
-    def __init__(self) -> None:
-        self._known: dict[tuple[int, int, int, int], tuple] = {}
-        self._analysed: dict[tuple, tuple] = {}
-        self._at: dict[tuple[int, int], tuple] = {}
-        self._lifted: dict[tuple[int, tuple], tuple] = {}
-        self._positions: dict[int, tuple] = {}  # id(params) -> (params, their atom_positions)
-        self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
-
-    def analysed(self, occ: Occurrence, features: Features, settings: FoldSettings) -> tuple:
-        """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, context)``."""
-        plain_pre, plain_post = features(occ.pre), features(occ.post)
-        params = occ.action.params  # the fast reader shares the tuple of one parameters text
-        key = (id(plain_pre), id(plain_post), id(params))
-        found = self._analysed.get(key)
-        if found is None:
-            if len(self._analysed) >= ANALYSED_LIMIT:
-                self._analysed.clear()
-                self._at.clear()
-                self._lifted.clear()
-            pre, post, _, _ = lifted(plain_pre, plain_post, params, settings, self._lift)
-            eff = effects(pre, post, settings.tol)
-            trans = transitions(eff, pre, post, params)
-            by_slot = {(t.feature, t.param): t for t in trans}
-            ctx = Context(plain_pre, plain_post, params)  # it keeps the parameters alive with their id
-            found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed), ctx)
-            self._analysed[key] = found
-        return found
-
-    def _lift(self, plain: FeatureMap, params: tuple) -> FeatureMap:
-        """:func:`lift`, remembered: the post-state of one occurrence is usually the pre-state of the next.
-
-        A map is lifted once per placement of atoms among the parameters
-        (:func:`~evolt_cli.pipeline.lifting.atom_positions`), found once per tuple of parameters.
-        """
-        at = self._positions.get(id(params))
-        if at is None or at[0] is not params:
-            if len(self._positions) >= ANALYSED_LIMIT:
-                self._positions.clear()
-            at = self._positions[id(params)] = (params, atom_positions(params))
-        positions = at[1]
-        if not positions:
-            return plain
-        key = (id(plain), positions)
-        found = self._lifted.get(key)
-        if found is None:
-            found = self._lifted[key] = (lift_at(plain, positions), plain)
-        return found[0]
-
-    def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
-               prover: Prover, here: int | None = None) -> bool:
-        """:func:`~evolt_cli.pipeline.hypotheses.proved`, remembered (``here``: the number :meth:`analysed` gave)."""
-        at = self._at
-        if here is not None:
-            known = at.get((id(h), here))
-            if known is not None:
-                return known[0]
-        plan = self._plans.get(id(h))
-        if plan is None or plan[0] is not h:
-            if len(self._plans) >= VERDICT_LIMIT:
-                self._plans.clear()
-            reads = prover.read_sets.get(h.relation)
-            if reads is not None and not all(type(v) in _NUMBERS for _, v in h.constants):
-                reads = None  # a term constant may be grounded in the occurrence's parameters
-            plan = self._plans[id(h)] = (h, reads, (h.feature, h.param))
-        reads = plan[1]
-        if reads is None:
-            verdict = proved(h, by_slot, ctx, prover)
-        else:
-            t = by_slot.get(plan[2])
-            if t is None:
-                return False
-            key: tuple = (id(h), id(t.before), id(t.value), id(t.after))
-            seen = read_values(reads, ctx) if reads else ()
-            if seen:
-                key += tuple([id(v) for v in seen])
-            known = self._known.get(key)
-            if known is None:
-                if len(self._known) >= VERDICT_LIMIT:
-                    self._known.clear()
-                known = self._known[key] = (proved(h, by_slot, ctx, prover, remember=False), h, t.before, t.value,
-                                            t.after, seen)
-            verdict = known[0]
-        if here is not None:
-            if len(at) >= VERDICT_LIMIT:
-                at.clear()
-            at[(id(h), here)] = (verdict, h)
-        return verdict
 
 
 def check_pool(

@@ -186,6 +186,20 @@ def lift_at(features: Mapping[Term, V], positions: _Positions) -> Mapping[Term, 
     return out
 
 
+def lifted_maps(
+    plain_pre: Mapping[Term, V], plain_post: Mapping[Term, V], params: Sequence[Value], on: bool, lift_map=lift
+) -> tuple[Mapping[Term, V], Mapping[Term, V], Mapping[Term, V], Mapping[Term, V]]:
+    """``(pre, post, plain pre, plain post)`` of an occurrence: lifted when ``on`` (``--lift``), and the plain maps.
+
+    The steps work on the lifted maps; the engine's context keeps the plain
+    ones, so background knowledge reads features by their real ids.
+    ``lift_map`` is :func:`lift` or a memo of it.
+    """
+    if not on:
+        return plain_pre, plain_post, plain_pre, plain_post
+    return lift_map(plain_pre, params), lift_map(plain_post, params), plain_pre, plain_post
+
+
 def lifted_bindings(constants: Constants, params: Sequence[Value]) -> tuple[Constants, ...]:
     """Every lifted form of a solution's bindings (SPEC 13.3), by the rule of :func:`lifted_ids`.
 
