@@ -58,3 +58,34 @@ def test_reads_that_are_not_fixed_by_the_text(body):
 
 def test_a_variable_goal_in_a_helper_is_not_fixed_either():
     assert reads("run(pre(dir, east)), Y =:= X", "run(G) :- G.\n") is None
+
+
+UNIV = """episode(a).
+state_spec(1, [[x, 0:num], [k, 1:num]]). action(go, 2, [1:num]).
+state_spec(3, [[x, 2:num], [k, 1:num]]).
+state_spec(5, [[x, 0:num], [k, 1:num]]). action(go, 6, [1:num]).
+state_spec(7, [[x, 2:num], [k, 1:num]]).
+episode(b).
+state_spec(1, [[x, 0:num], [k, 2:num]]). action(go, 2, [1:num]).
+state_spec(3, [[x, 2:num], [k, 2:num]]).
+"""  # the same transition again, in b with another k
+
+
+def test_a_goal_built_with_univ_is_not_taken_for_context_free(tmp_path):
+    """A relation that reads ``pre/2`` through a goal built at run time is proved every time.
+
+    Taken for context-free, its proof on the same transition would be
+    remembered and the candidate would wrongly survive episode b.
+    """
+    from evolt_cli.commands.learn import learn_log, prepare
+    from evolt_cli.commands.setup import LearnOptions, make_prover
+
+    (tmp_path / "log.pl").write_text(UNIV)
+    (tmp_path / "bk.pl").write_text(HEAD + "via_univ(X:num, Y:num) :- G =.. [pre, k, K], G, Y =:= X + K * C.\n")
+    bk, log = prepare([str(tmp_path / "log.pl")], [str(tmp_path / "bk.pl")], False)
+    prover = make_prover(bk, LearnOptions())
+    assert ("via_univ", 2) not in prover.context_free and prover.read_sets[("via_univ", 2)] is None
+    remembered, _ = learn_log(log, bk, LearnOptions(), prover=prover)
+    plain, _ = learn_log(log, bk, LearnOptions(), prover=make_prover(bk, LearnOptions(), memo=False))
+    assert remembered == plain
+    assert not remembered["go"].state.pool  # k = 2 in b refutes C = 2

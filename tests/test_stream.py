@@ -142,7 +142,7 @@ def test_a_name_keyed_only_late_in_the_log_restarts_with_the_right_keys(tmp_path
 def test_context_free_relations_are_recognised():
     from evolt_cli.knowledge.bk import knowledge_from_terms
     from evolt_cli.syntax.parser import parse_text
-    from evolt_cli.pipeline.hypotheses import _reads_context
+    from evolt_cli.pipeline.hypotheses import read_set
 
     bk = knowledge_from_terms(
         parse_text(
@@ -153,9 +153,9 @@ def test_context_free_relations_are_recognised():
         ),
         "t.pl",
     )
-    assert not _reads_context(("r1", 2), bk.predicates)
-    assert _reads_context(("r2", 2), bk.predicates)
-    assert _reads_context(("r3", 2), bk.predicates)
+    assert read_set(("r1", 2), bk.predicates) == ()  # context-free: remembered by its arguments
+    assert read_set(("r2", 2), bk.predicates) != ()
+    assert read_set(("r3", 2), bk.predicates) != ()
 
 
 def test_min_support_streams_with_a_counting_pass(tmp_path, monkeypatch):

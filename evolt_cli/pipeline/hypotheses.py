@@ -26,7 +26,9 @@ feature being explained is dropped: ``X`` is already its value, so such a
 candidate only restates a relation on ``X`` (``Y = X + X``).
 
 Proofs of relations that never read ``pre/2``, ``post/2`` or ``param/2``
-depend on their arguments alone and are remembered (:class:`Prover`).  The
+-- whose :func:`read_set` is empty: no such goal, and none that could be
+built at run time -- depend on their arguments alone and are remembered
+(:class:`Prover`).  The
 memo key holds the *kind* of every number (integer or float) next to its
 value: ``4`` and ``4.0`` are equal numbers, but ``4.0 // 2`` is a type error
 and ``4 // 2`` is not, so they are different proofs.
@@ -92,37 +94,6 @@ RECORD_LIMIT = 250_000
 """Proofs a ``--jobs`` worker records at most (the parent proves the rest itself)."""
 
 _CONTEXT = {("pre", 2), ("post", 2), ("param", 2)}
-
-
-def _goals(body: Term):
-    stack = [body]
-    while stack:
-        t = stack.pop()
-        if isinstance(t, Struct):
-            yield (t.name, len(t.args))
-            stack.extend(a for a in t.args if isinstance(a, (Struct, Atom)))
-        elif isinstance(t, Atom):
-            yield (t.name, 0)
-
-
-def _reads_context(key: tuple[str, int], predicates: Mapping[tuple[str, int], tuple]) -> bool:
-    """Could proving ``key`` call pre/2, post/2 or param/2 (or an unknown goal)?
-
-    A proof of a context-free relation depends only on its arguments, so its
-    result can be remembered.  A body that uses ``call/N`` could build any goal
-    at run time, so it counts as reading the context.
-    """
-    seen = {key}
-    todo = [key]
-    while todo:
-        for clause in predicates.get(todo.pop(), ()):
-            for goal in _goals(clause.body):
-                if goal in _CONTEXT or (goal[0] == "call" and goal[1] >= 1):
-                    return True  # call/N may build any goal at run time
-                if goal in predicates and goal not in seen:
-                    seen.add(goal)
-                    todo.append(goal)
-    return False
 
 
 _CONTROL = {(",", 2): (0, 1), (";", 2): (0, 1), ("->", 2): (0, 1), ("*->", 2): (0, 1), ("\\+", 1): (0,),
@@ -258,8 +229,8 @@ class Prover:
     _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
 
     def __post_init__(self) -> None:
-        self.context_free = frozenset(k for k in self.relations if not _reads_context(k, self.predicates))
-        self.read_sets = {k: () if k in self.context_free else read_set(k, self.predicates) for k in self.relations}
+        self.read_sets = {k: read_set(k, self.predicates) for k in self.relations}
+        self.context_free = frozenset(k for k, reads in self.read_sets.items() if reads == ())
 
     def fits(self, key: tuple[str, int], args, clause: int | None = None) -> bool:
         """Does some clause (or clause ``clause``) of the relation accept values of these types?"""
