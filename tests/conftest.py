@@ -2,6 +2,7 @@ import os
 import sys
 from pathlib import Path
 
+import pytest
 from hypothesis import settings
 
 # tests/ holds small shared helpers (golden.py, strategies.py, values.py) imported by name.
@@ -14,3 +15,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 settings.register_profile("local", deadline=None)
 settings.register_profile("ci", deadline=None, derandomize=True)
 settings.load_profile("ci" if os.environ.get("CI") else "local")
+
+
+@pytest.fixture
+def at_root(monkeypatch):
+    """Run the test from the repository's root, where the examples' relative paths hold.
+
+    Modules whose tests all need it say ``pytestmark = pytest.mark.usefixtures("at_root")``.
+    """
+    monkeypatch.chdir(Path(__file__).resolve().parent.parent)

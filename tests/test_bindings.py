@@ -33,19 +33,14 @@ from evolt_cli.syntax.printer import term_to_text
 from evolt_cli.syntax.terms import Atom, Num, Struct
 from evolt_cli.theory.model import candidate_text, feature_text, from_json, read_theory, to_json, to_prolog
 
-from golden import ROOT
+from values import fid
 
 TRUCKS = ["data/trucks/states.pl", "data/trucks/actions.pl"]
 TRUCKS_BK = ["data/trucks/domain.pl"]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
-
-def fid(text: str):
-    return parse_text(f"f({text}).", "<test>")[0].args[0]
 
 
 def n(v):

@@ -23,9 +23,7 @@ HELDOUT = ["data/robot-heldout/new-states.pl", "data/robot-heldout/new-actions.p
 BK = ["--bk", "bk/robot.pl"]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def run(*args: str):

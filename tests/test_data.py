@@ -11,17 +11,12 @@ from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs.read import DEFAULT_EPISODE, features_of, read_logs
 from evolt_cli.logs.records import entry_pos
 from evolt_cli.errors import DataError, ErrorList, EvoltError, ParseError, flatten, format_error
-from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Pos, mklist
 from evolt_cli.knowledge.types import TypeSystem, Value
+from values import fid
 
 REPO = Path(__file__).resolve().parent.parent
 TYPES = TypeSystem.standard_core()
-
-
-def fid(text: str):
-    """A feature id as written in theories, e.g. ``obj_pos(obst)/2``."""
-    return parse_text(text + ".")[0]
 
 
 def write(tmp_path: Path, name: str, text: str) -> str:

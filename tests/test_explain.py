@@ -10,14 +10,11 @@ from click.testing import CliRunner
 from evolt_cli.cli import main
 from evolt_cli.commands.explain import explain_action
 
-from golden import ROOT
 
 BLOCKED = ["data/blocked/states.pl", "data/blocked/actions.pl"]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def test_intersection_eliminates_travel_x_at_the_blocked_move():

@@ -24,9 +24,7 @@ def learn_text(inputs: list[str], args: list[str]) -> str:
     return result.stdout
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def test_there_are_tasks():

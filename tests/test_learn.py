@@ -17,9 +17,7 @@ from golden import ROOT
 ROBOT = ["data/robot/states.pl", "data/robot/actions.pl", "--bk", "bk/robot.pl"]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def run(*args: str):

@@ -17,11 +17,11 @@ from evolt_cli.commands.learn import LearnOptions, learn
 from evolt_cli.commands.tester import TesterOptions, check_theory
 from evolt_cli.knowledge.types import Value
 from evolt_cli.pipeline.lifting import is_lifted, lift, param_term, shape
-from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Struct
 from evolt_cli.theory.model import Theory, candidate_text, feature_text, from_json, read_theory, read_theory_file, to_json, to_prolog
 
 from golden import ROOT, goldens
+from values import fid
 
 ROBOT = ["data/robot/states.pl", "data/robot/actions.pl"]
 ROBOT_BK = ["bk/robot.pl"]
@@ -29,13 +29,8 @@ LOGISTICS = ["data/logistics/states.pl", "data/logistics/actions.pl"]
 LOGISTICS_BK = ["data/logistics/domain.pl"]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
-
-def fid(text: str):
-    return parse_text(f"f({text}).", "<test>")[0].args[0]
 
 
 def obj(name: str) -> Value:

@@ -17,9 +17,7 @@ DOMAIN = "data/logistics/domain.pddl"
 TRAJECTORIES = [f"data/logistics/delivery{i}.trajectory" for i in (1, 2, 3)]
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def run(*args: str):

@@ -24,9 +24,7 @@ pddl = pytest.importorskip("pddl")
 LOGISTICS = ROOT / "data/logistics"
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 @dataclass(frozen=True)

@@ -35,9 +35,7 @@ looks_ahead(P:pos) :- post(r_pos, P).
 """
 
 
-@pytest.fixture(autouse=True)
-def at_root(monkeypatch):
-    monkeypatch.chdir(ROOT)
+pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the repository root
 
 
 def term(text: str):

@@ -1,5 +1,6 @@
-"""Short constructors for typed data values, shared by the engine and std tests."""
+"""Short constructors for typed data values and feature ids, shared by the tests."""
 
+from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, mklist
 from evolt_cli.knowledge.types import Value
 
@@ -22,3 +23,8 @@ def b(x):
 
 def o(name):
     return Value(Atom(name), "obj")
+
+
+def fid(text: str):
+    """A feature id as written in theories, e.g. ``obj_pos(param(1))/2``."""
+    return parse_text(f"f({text}).", "<test>")[0].args[0]

@@ -267,6 +267,13 @@ class Engine:
             report[f"{key[0]}/{key[1]}"] = tuple(None if isinstance(f, CompiledClause) else f for f in fast)
         return report
 
+    def head_fits(self, row: tuple[str, ...], types: tuple[str, ...]) -> bool:
+        """Do values of ``types`` fit a clause head whose arguments are declared ``row`` (remembered)?"""
+        fit = self._row_fits.get((row, types))
+        if fit is None:
+            fit = self._row_fits[(row, types)] = all(self.type_matches(t, d) for t, d in zip(types, row))
+        return fit
+
     def type_matches(self, value_type: str, declared: str) -> bool:
         key = (value_type, declared)
         found = self._matches.get(key)
@@ -320,7 +327,7 @@ class Engine:
                 row = relation.head_types[index]
                 fit = fits.get((row, types))
                 if fit is None:
-                    fit = fits[(row, types)] = all([self.type_matches(t, d) for t, d in zip(types, row)])
+                    fit = self.head_fits(row, types)
                 if not fit:
                     continue
                 compiled = fast[index]

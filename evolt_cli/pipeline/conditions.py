@@ -155,16 +155,15 @@ class ConditionProver:
     types: TypeSystem
     relations: Mapping[tuple[str, int], Relation]
     _fits: dict[tuple[tuple[str, int], str], bool] = field(default_factory=dict)
+    failed: Callable | None = None  # called as failed(key, value, ctx, outcome) at every failed proof
 
     def fits(self, key: tuple[str, int], value: Value) -> bool:
         memo = (key, value.type)
         found = self._fits.get(memo)
         if found is None:
-            found = any(self.types.matches(value.type, row[0]) for row in self.relations[key].head_types)
+            found = any(self.engine.head_fits(row, (value.type,)) for row in self.relations[key].head_types)
             self._fits[memo] = found
         return found
-
-    failed: Callable | None = None  # called as failed(key, value, ctx, outcome) at every failed proof
 
     def proved(self, key: tuple[str, int], value: Value, ctx: Context) -> bool:
         outcome = self.engine.prove(self.relations[key], (value,), ctx)

@@ -241,7 +241,7 @@ class Prover:
             heads = self.relations[key].head_types
             if clause is not None:
                 heads = heads[clause : clause + 1]
-            found = any(all(self.types.matches(t, d) for t, d in zip(types, head)) for head in heads)
+            found = any(self.engine.head_fits(head, types) for head in heads)
             self._fits[memo] = found
         return found
 
