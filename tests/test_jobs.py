@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.commands.parallel import run_parallel, split_evenly
+from evolt_cli.commands.parallel import plan_shares, run_parallel, split_evenly, split_weighted
 
 from golden import ROOT
 
@@ -47,6 +47,51 @@ def test_split_keeps_order_and_covers_everything():
     assert split_evenly([], 3) == []
 
 
+def test_weighted_split_balances_bytes_and_keeps_order():
+    items = list("abcde")
+    assert split_weighted(items, [1, 100, 100, 100, 100], 4) == [("a", "b"), ("c",), ("d",), ("e",)]
+    assert split_weighted(items, [1, 100, 100, 100, 100], 2) == [("a", "b", "c"), ("d", "e")]
+    assert split_weighted(items, [400, 1, 1, 1, 1], 2) == [("a",), ("b", "c", "d", "e")]
+    assert split_weighted(["a"], [3], 4) == [("a",)] and split_weighted([], [], 2) == []
+    for jobs in (1, 2, 3, 7):
+        for weights in ([0] * 5, [5, 0, 0, 0, 5], [1, 2, 3, 4, 5]):
+            chunks = split_weighted(items, weights, jobs)
+            assert 1 <= len(chunks) <= jobs and all(chunks) and [x for c in chunks for x in c] == items
+
+
+def test_shares_of_a_log_with_a_header_are_balanced(tmp_path):
+    """A comment before the first marker is an episode of its own, but a light one: four episodes, two jobs, 2 + 2."""
+    args = _write_log(tmp_path, episodes=("e1", "e2", "e3", "e4"))
+    path = tmp_path / "log.pl"
+    path.write_text("% a header\n" + path.read_text())
+    shares = plan_shares(args, 4)
+    assert [s.episodes for s in shares] == [("default", "e1"), ("e2",), ("e3",), ("e4",)]
+    assert [s.episodes for s in plan_shares(args, 2)] == [("default", "e1", "e2"), ("e3", "e4")]
+
+
+def test_jobs_read_utf8_text_as_one_job_does(tmp_path, monkeypatch):
+    """Shares are cut at byte offsets: a character of several bytes before a cut moves nothing."""
+    from evolt_cli.commands import learn as learn_module
+
+    done = []
+    real = learn_module.learn_shares
+    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+    args = _write_log(tmp_path, "state_spec(99, [[name, 'Zoë ☃':obj]]).", episodes=("e1", "e2", "e3"))
+    one, two = _cli([*args, "--jobs", "1"]), _cli([*args, "--jobs", "2"])
+    assert one.exit_code == two.exit_code == 0 and "go" in one.stdout
+    assert two.output == one.output
+    assert done and done[-1] is not None  # learned by the workers, not by reading the whole log
+
+
+def test_jobs_report_bytes_that_are_not_utf8_as_one_job_does(tmp_path):
+    args = _write_log(tmp_path, "% cafe")
+    path = tmp_path / "log.pl"
+    path.write_bytes(path.read_bytes().replace(b"% cafe", b"% caf\xe9"))  # Latin-1, in the second episode
+    one, two = _cli([*args, "--jobs", "1"]), _cli([*args, "--jobs", "2"])
+    assert one.exit_code == two.exit_code == 2
+    assert "not valid UTF-8 (byte 0xe9)" in one.output and two.output == one.output
+
+
 def test_run_parallel_returns_results_in_order_and_raises():
     assert run_parallel(lambda share: sum(share), [(1, 2), (3,), (4, 5, 6)]) == [3, 3, 15]
     with pytest.raises(ZeroDivisionError):
@@ -64,10 +109,10 @@ def test_jobs_with_few_recorded_proofs_give_the_same_theory(log_dir, monkeypatch
     assert CliRunner().invoke(main, [*args, "--jobs", "3"], catch_exceptions=False).stdout == one
 
 
-def _write_log(tmp_path, second_episode_extra: str = "") -> list[str]:
-    """Two episodes; ``o`` repeats within a snapshot only in the second, so only it infers the key."""
+def _write_log(tmp_path, second_episode_extra: str = "", episodes=("e1", "e2")) -> list[str]:
+    """Episodes; ``o`` repeats within a snapshot only in the second, so only it infers the key."""
     lines = []
-    for ep, objs in (("e1", ["a"]), ("e2", ["a", "b"])):
+    for ep, objs in ((e, ["a", "b"] if e == "e2" else ["a"]) for e in episodes):
         lines.append(f"episode({ep}).")
         for t in range(0, 12, 2):
             items = ", ".join(f"[o, {o}:obj, {t + i}:num]" for i, o in enumerate(objs))

@@ -9,8 +9,8 @@ it kept (the ``--jobs`` learner's merge asks a share to fold again over some
 hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
 pickling copies; only results travel, through pipes.
 
-:func:`plan_shares` cuts log files into runs of whole episodes -- one cheap
-pass over the text for ``episode(Id).`` markers alone on their lines,
+:func:`plan_shares` cuts log files into runs of whole episodes, balanced by
+their bytes -- one cheap pass over the bytes for ``episode(Id).`` markers alone on their lines,
 outside quotes and comments -- and :func:`read_share` reads one share's
 stretches of the files, so that every worker reads only its own part of the
 log.  The stretches keep the files' line numbers (each is read after as many
@@ -150,40 +150,49 @@ def _round_worker(start, report, finish, share, conn) -> None:
 
 # An episode marker alone on its line: the one kind of fact that is cut at.
 _MARKER_TEXT = r"^[ \t]*episode\([ \t]*([a-z][A-Za-z0-9_]*)[ \t]*\)[ \t]*\.(?=[ \t]*(?:%[^\n]*)?\r?$)"
-_MARKER = re.compile(_MARKER_TEXT, re.M)
+_MARKER = re.compile(_MARKER_TEXT.encode(), re.M)
 
 # Where quotes or block comments occur, markers are searched for among them:
 # a marker inside a quoted atom or a comment is no marker.
 _TOKENS = re.compile(
-    r"%[^\n]*|/\*.*?\*/|'(?:[^'\\]|\\.|'')*'|\"(?:[^\"\\]|\\.|\"\")*\"|`(?:[^`\\]|\\.)*`|(?P<m>" + _MARKER_TEXT + ")",
+    (
+        r"%[^\n]*|/\*.*?\*/|'(?:[^'\\]|\\.|'')*'|\"(?:[^\"\\]|\\.|\"\")*\"|`(?:[^`\\]|\\.)*`|(?P<m>"
+        + _MARKER_TEXT
+        + ")"
+    ).encode(),
     re.M | re.S,
 )
 
 
-def _markers(text: str) -> list[tuple[int, str]] | None:
-    """``(offset, episode)`` of every marker; None when the text cannot be cut safely."""
-    quotes = "'" in text  # (one character is found faster than two)
-    if quotes and "0'" in text:
+def _markers(data: bytes) -> list[tuple[int, str]] | None:
+    """``(offset, episode)`` of every marker in UTF-8 ``data``; None when it cannot be cut safely.
+
+    Offsets are byte offsets.  The text is searched as bytes, without decoding
+    it: every character the patterns name is ASCII, and no byte of a longer
+    UTF-8 character can be taken for one.
+    """
+    quotes = b"'" in data  # (one byte is found faster than two)
+    if quotes and b"0'" in data:
         return None  # a character code: quotes no longer pair up
-    if quotes or '"' in text or "`" in text or ("*" in text and "/*" in text):
-        found = [(m.start(), m.group(2)) for m in _TOKENS.finditer(text) if m.group("m")]
+    if quotes or b'"' in data or b"`" in data or (b"*" in data and b"/*" in data):
+        found = [(m.start(), m.group(2)) for m in _TOKENS.finditer(data) if m.group("m")]
     else:
         found = []
-        i = text.find("episode(")
+        i = data.find(b"episode(")
         while i >= 0:
-            start = text.rfind("\n", 0, i) + 1
-            m = _MARKER.match(text, start)
+            start = data.rfind(b"\n", 0, i) + 1
+            m = _MARKER.match(data, start)
             if m is not None:
                 found.append((start, m.group(1)))
-            i = text.find("episode(", i + 8)
-    return [(at, term_to_text(Atom(name))) for at, name in found]
+            i = data.find(b"episode(", i + 8)
+    return [(at, term_to_text(Atom(name.decode("ascii")))) for at, name in found]
 
 
 @dataclass(frozen=True)
 class Share:
     """Which stretches of which files a worker reads: a run of whole episodes.
 
-    ``pieces`` holds ``(path, start, stop, line, episode)``: the characters
+    ``pieces`` holds ``(path, start, stop, line, episode)``: the bytes
     ``start:stop`` of the file, which begin on line ``line`` in episode
     ``episode``.  Only names and offsets: a worker reads the text itself.
     """
@@ -191,61 +200,87 @@ class Share:
     episodes: tuple[str, ...]
     pieces: tuple[tuple[str, int, int, int, str], ...]
     files: tuple[str, ...]
-    ascii: frozenset[str] = frozenset()  # files of ASCII text alone: an offset is a byte offset
+
+
+def _file_bytes(path: str) -> bytes | None:
+    """The file's bytes; None (read the whole log) when it cannot be read or starts with a byte-order mark.
+
+    Not decoded here: a worker decodes its own stretches, and a file that is
+    not UTF-8 fails there with the message reading the whole file gives.
+    """
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except OSError:
+        return None
+    return None if data.startswith(b"\xef\xbb\xbf") else data
 
 
 def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
-    """The episodes of ``files`` in at most ``jobs`` shares, by episode markers.
+    """The episodes of ``files`` in at most ``jobs`` shares of about equal size, by episode markers.
 
-    One cheap pass over the text (a regular expression for markers alone on
-    their lines, outside quotes and comments; no parsing).  None when the
-    files cannot be cut safely: a character code ``0'c`` (quotes no longer pair), an
-    unreadable or repeated file; the caller then reads the whole log.  A cut
-    that is wrong after all (a marker inside an unfinished clause) makes a
-    share fail to read, which also sends the caller to the whole log.
+    One cheap pass over the bytes (a regular expression for markers alone on
+    their lines, outside quotes and comments; no parsing, no decoding).  None
+    when the files cannot be cut safely: a character code ``0'c`` (quotes no
+    longer pair), an unreadable or repeated file; the caller then
+    reads the whole log.  A cut that is wrong after all (a marker inside an
+    unfinished clause) makes a share fail to read, which also sends the
+    caller to the whole log.  The shares are runs of consecutive episodes,
+    balanced by their bytes (:func:`split_weighted`).
     """
     pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
     if len({os.path.realpath(f) for f in files}) != len(files):
         return None
-    ascii = set()
     for path in files:
-        try:
-            text = read_source(path)
-            if text.isascii() and os.path.getsize(path) == len(text):
-                ascii.add(path)
-        except (EvoltError, OSError):
+        data = _file_bytes(path)
+        if data is None:
             return None
-        markers = _markers(text)
+        markers = _markers(data)
         if markers is None:
             return None
         start, line, episode = 0, 1, DEFAULT_EPISODE
         for at, name in markers:
             if at > start:
                 pieces.setdefault(episode, []).append((path, start, at, line, episode))
-            line += text.count("\n", start, at)
+            line += data.count(b"\n", start, at)
             start, episode = at, name
-        if len(text) > start:
-            pieces.setdefault(episode, []).append((path, start, len(text), line, episode))
+        if len(data) > start:
+            pieces.setdefault(episode, []).append((path, start, len(data), line, episode))
     order = sorted(pieces, key=episode_key)
+    weights = [sum(stop - start for _, start, stop, _, _ in pieces[e]) for e in order]
     return [
-        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files), frozenset(ascii))
-        for share in split_evenly(order, jobs)
+        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files))
+        for share in split_weighted(order, weights, jobs)
     ]
+
+
+def split_weighted(items: Sequence[T], weights: Sequence[int], jobs: int) -> list[tuple[T, ...]]:
+    """At most ``jobs`` consecutive non-empty chunks of about equal weight, keeping the order.
+
+    The ``k``-th cut falls where the running weight comes nearest to ``k``
+    ``jobs``-ths of the whole, so a heavy item gets a chunk of its own and
+    light ones (an episode of a few lines) join their neighbours.
+    """
+    if not items:
+        return []
+    total = sum(weights) or 1
+    running, cuts = [0], []
+    for w in weights:
+        running.append(running[-1] + w)
+    for k in range(1, min(jobs, len(items))):
+        goal = k * total / jobs
+        i = min(range(1, len(items)), key=lambda i: (abs(running[i] - goal), i))
+        if (not cuts or i > cuts[-1]) and i < len(items):
+            cuts.append(i)
+    bounds = [0, *cuts, len(items)]
+    return [tuple(items[a:b]) for a, b in zip(bounds, bounds[1:])]
 
 
 def read_share(share: Share, types: TypeSystem) -> Reader:
     """Read the stretches of one share (fast reader, Lark where it must); positions are the whole file's."""
     reader = Reader(types)
-    texts: dict[str, str] = {}
     for path, start, stop, line, episode in share.pieces:
-        if path in share.ascii:  # only the stretch itself
-            piece = _stretch(path, start, stop)
-        else:
-            text = texts.get(path)
-            if text is None:
-                text = texts[path] = read_source(path)
-            piece = text[start:stop]
-        read_text(reader, "\n" * (line - 1) + piece, path, episode)
+        read_text(reader, "\n" * (line - 1) + _stretch(path, start, stop), path, episode)
     return reader
 
 
@@ -254,5 +289,5 @@ def _stretch(path: str, start: int, stop: int) -> str:
         with open(path, "rb") as f:
             f.seek(start)
             return f.read(stop - start).decode("utf-8")
-    except (OSError, UnicodeDecodeError):  # changed since the plan: read as a whole, which says what is wrong
-        return read_source(path)[start:stop]
+    except (OSError, UnicodeDecodeError):  # gone, or not UTF-8: reading the whole file says what is wrong
+        return read_source(path).encode("utf-8")[start:stop].decode("utf-8", "replace")  # (or it changed since the plan)
