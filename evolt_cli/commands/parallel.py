@@ -26,7 +26,6 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence, TypeVar
 
-from ..errors import EvoltError
 from ..knowledge.types import TypeSystem
 from ..logs.fastread import read_text
 from ..logs.records import DEFAULT_EPISODE, Reader, episode_key
