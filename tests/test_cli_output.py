@@ -138,3 +138,26 @@ def test_a_good_output_is_written(tmp_path):
     out = tmp_path / "t.pl"
     assert learn("-o", str(out)).exit_code == 0
     assert out.read_text().startswith("% EVOLT theory")
+
+
+def test_a_quiet_run_to_a_file_does_not_import_rich(tmp_path):
+    """rich is imported when something is printed: a quiet run without warnings starts without it."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "theory.pl"
+    code = (
+        "import sys\n"
+        "from evolt_cli.cli import main\n"
+        "args = ['learn', 'data/robot/states.pl', 'data/robot/actions.pl', '--bk', 'bk/robot.pl', '-o', sys.argv[1]]\n"
+        "try:\n"
+        "    main(args + sys.argv[2:])\n"
+        "except SystemExit as done:\n"
+        "    assert not done.code, done.code\n"
+        "print('rich' in sys.modules, file=sys.stderr)\n"
+    )
+    root = Path(__file__).resolve().parent.parent
+    quiet = subprocess.run([sys.executable, "-c", code, str(out), "-q"], cwd=root, capture_output=True, text=True)
+    assert quiet.stderr.strip() == "False" and out.read_text().startswith("% EVOLT theory")
+    loud = subprocess.run([sys.executable, "-c", code, str(out)], cwd=root, capture_output=True, text=True)
+    assert "EVOLT summary" in loud.stderr and loud.stderr.strip().endswith("True")

@@ -17,10 +17,9 @@ from __future__ import annotations
 
 import dataclasses
 import sys
+from typing import TYPE_CHECKING
 
 import click
-from rich.console import Console
-from rich.table import Table
 
 from ..errors import ErrorList, EvoltError, UsageError, flatten
 from .options import Jobs, bk_options, condition_options, handles_errors, learn_options, lift_option
@@ -34,6 +33,9 @@ from .output import (
     stderr_console,
     write_output,
 )
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 DEFAULTS = dict(refine="intersect", min_support=1.0, atol=1e-9, rtol=1e-9, max_steps=100_000, conditions=False,
                 max_tests=2, lift=True)
@@ -128,7 +130,7 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
                               max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
     check_output(output, list(files) + list(bk_files))
     inputs = read_inputs([relative(f) for f in files])
-    console = stderr_console()
+    console = None if quiet else stderr_console()  # quiet and no warnings: nothing printed, rich not even imported
     try:
         runner = None
         if dask:
@@ -145,7 +147,7 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
     theory = result.theory
     if inputs.rename:
         theory = dataclasses.replace(theory, inputs=tuple(sorted(inputs.rename.get(f, f) for f in theory.inputs)))
-    count = report_warnings(result.warnings, console, inputs.rename)
+    count = report_warnings(result.warnings, console or stderr_console(), inputs.rename) if result.warnings else 0
     if strict and count:
         _fail_on_warnings(count)
     text = to_json(theory) if fmt == "json" else to_prolog(theory)
@@ -174,6 +176,8 @@ def print_summary(result, console: Console) -> None:
         for line in columns([_COLUMNS, *rows], indent=""):
             say(console, line)
         return
+    from rich.table import Table
+
     table = Table(title="EVOLT summary", title_justify="left")
     for col in _COLUMNS:
         table.add_column(col, justify="left" if col == "action" else "right", overflow="fold")
@@ -199,13 +203,14 @@ class Bar:
             self.bar.advance(self.task, n)
 
 
-def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console, quiet: bool, runner=None):
+def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console | None, quiet: bool,
+                       runner=None):
     kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
     if jobs > 1:
         kwargs["jobs"] = jobs
     if runner is not None:
         kwargs["runner"] = runner
-    if quiet or not console.is_terminal:
+    if quiet or console is None or not console.is_terminal:
         return run_learn(files, **kwargs)
     from rich.progress import Progress
 

@@ -32,9 +32,8 @@ import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable, Sequence
-
-from rich.console import Console
+from functools import cache
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 from ..errors import EvoltError, SourceCache, UsageError, format_error
 
@@ -42,22 +41,35 @@ EXIT_OK, EXIT_DIFFERENT, EXIT_BAD = 0, 1, 2
 DEFAULT_MAX_ERRORS = 20
 
 
-class _Console(Console):
-    """A rich console for which a closed pipe is a normal end (exit 0, quietly)."""
+if TYPE_CHECKING:
+    from rich.console import Console
 
-    def on_broken_pipe(self) -> None:
-        quiet_broken_pipe()
-        raise SystemExit(0)
+
+@cache
+def _console_class() -> type[Console]:
+    """A rich console for which a closed pipe is a normal end (exit 0, quietly).
+
+    rich is imported here, when something is first printed: a quiet run that
+    writes its result to a file never needs it (and starts faster).
+    """
+    from rich.console import Console
+
+    class _Console(Console):
+        def on_broken_pipe(self) -> None:
+            quiet_broken_pipe()
+            raise SystemExit(0)
+
+    return _Console
 
 
 def stderr_console() -> Console:
     """The console for everything that is not the result."""
-    return _Console(stderr=True, emoji=False, markup=False, highlight=False, soft_wrap=True)
+    return _console_class()(stderr=True, emoji=False, markup=False, highlight=False, soft_wrap=True)
 
 
 def stdout_console() -> Console:
     """The console for a report that *is* the result (diff, explain, bk)."""
-    return _Console(emoji=False, markup=False, highlight=False, soft_wrap=True)
+    return _console_class()(emoji=False, markup=False, highlight=False, soft_wrap=True)
 
 
 def say(console: Console, text) -> None:
