@@ -78,7 +78,6 @@ def assert_same(text: str, path: str = "log.pl"):
 
 
 def lark_calls(monkeypatch):
-    fastlex.list_pos_at_bracket()  # the one-off probe of Lark's list positions
     calls = []
     real = fastread.parse_text_collect
 
@@ -274,7 +273,6 @@ state_spec(-7, []).
 
 def fast_only(text, monkeypatch, path="log.pl"):
     """Lark's inputs while the fast reader reads ``text``."""
-    fastlex.list_pos_at_bracket()  # the one-off probe of Lark's list positions
     calls = lark_calls(monkeypatch)
     fastread.read_text(Reader(TYPES), text, path)
     monkeypatch.undo()
@@ -450,3 +448,14 @@ def test_entry_errors_have_the_same_positions_on_both_paths(tmp_path_factory, sn
     finally:
         fastread.read_text = real
     assert fast == slow
+
+
+def test_the_fast_reader_places_lists_where_lark_does():
+    """fastlex states where a list's position is (so reading a log needs no Lark); Lark must agree."""
+    from evolt_cli.syntax.parser import parse_text
+
+    for text, column in (("[a].", 1), ("  [b, c].", 3), ("p([x], [[y]]).", 3)):
+        term = parse_text(text, "t.pl")[0]
+        lst = term if term.name == "[|]" else term.args[0]
+        assert lst.pos.column == column
+        assert (lst.pos.column == column) is fastlex.LIST_POS_AT_BRACKET

@@ -52,7 +52,8 @@ from typing import Iterable, Sequence
 from .builtins import BUILTIN_PREDICATES
 from ..resources import resource_path
 from ..errors import BKError, ErrorList, EvoltError, Related
-from ..syntax.parser import parse_text_collect, read_source
+from ..syntax.parsecache import parse_known
+from ..syntax.parser import read_source
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed
 from .types import TypeSystem
 
@@ -138,7 +139,7 @@ class _Loader:
         self.spoiled: list[str] = []  # the text of every file with a syntax error
 
     def add_text(self, text: str, file: str) -> None:
-        terms, errors = parse_text_collect(text, file)
+        terms, errors = parse_known(text, file)
         self.errors.extend(errors)
         if errors:
             self.spoiled.append(text)

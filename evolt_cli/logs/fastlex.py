@@ -16,12 +16,11 @@ directly.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import math
 import re
 from typing import TYPE_CHECKING, Any
 
-from ..syntax.parser import MAX_DIGITS, parse_text_collect
+from ..syntax.parser import MAX_DIGITS
 from ..syntax.printer import term_to_text
 from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
 from ..knowledge.types import Value
@@ -100,15 +99,12 @@ def builder(cls):
 make_pos = builder(Pos)
 
 
-@functools.cache
-def list_pos_at_bracket() -> bool:
-    """Does Lark place a list at its '[' (else at its first element)?
+LIST_POS_AT_BRACKET = True
+"""Where the grammar's reader places a list: at its '[' (``larkparse._ToTerms.list``), not at its first element.
 
-    An entry's position is its list's position; ask the grammar's reader
-    rather than assume.
-    """
-    clauses, _ = parse_text_collect("[a].", "<probe>")
-    return bool(clauses) and clauses[0].pos is not None and clauses[0].pos.column == 1
+An entry's position is its list's position.  This is a fact of our own
+transformer, stated here so that reading a log never needs Lark;
+``tests/test_fastread.py`` asks Lark and fails if the two disagree."""
 
 
 def number(text: str) -> Num:
@@ -238,7 +234,7 @@ class Recogniser:
         text = body + "]"
         stop = len(text)
         cache = self.entries
-        group = 1 if list_pos_at_bracket() else 2  # where Lark puts the entry
+        group = 1 if LIST_POS_AT_BRACKET else 2  # where Lark puts the entry
         out = []
         p = 0
         while True:

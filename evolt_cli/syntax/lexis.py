@@ -14,6 +14,15 @@ from __future__ import annotations
 
 import re
 
+MAX_DEPTH = 256
+"""Deepest nesting of compound terms accepted (list tails do not count)."""
+
+MAX_DIGITS = 4000
+"""Longest integer literal accepted (CPython converts at most 4300 digits)."""
+
+MAX_ERRORS = 50
+"""Errors reported per file before giving up on it."""
+
 SYMBOL_CHARS = "+-*/\\^<>=~:.?@#&$"
 
 QUOTED = r"'(?:[^'\\\n]|\\(?>x[0-9a-fA-F]+\\?|[0-7]+\\?|[^\n])|\\\n|'')*'"
