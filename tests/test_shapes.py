@@ -10,6 +10,8 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import dataclasses
 
 from hypothesis import given, settings
@@ -94,7 +96,11 @@ def test_shares_read_what_the_whole_log_holds(tmp_path_factory, bodies, markers,
     assert shares is not None and len(shares) <= jobs
     parts = [read_share(s, TYPES) for s in shares]
     key = lambda f: (f.episode, f.time, f.pos)  # noqa: E731
-    got_snaps = sorted((s for r in parts for s in r.snapshots), key=key)
+    # an episode cut into time windows: the snapshot at the cut is in both windows, and only it
+    cuts = {(p[4], p[5].hi) for sh in shares for p in sh.pieces if p[5] is not None and p[5].hi is not None}
+    twice = Counter(key(s) for r in parts for s in r.snapshots)
+    assert all(n == 1 or (n == 2 and k[:2] in cuts) for k, n in twice.items()), twice
+    got_snaps = sorted({key(s): s for r in parts for s in r.snapshots}.values(), key=key)
     assert [(s, s.pos) for s in got_snaps] == [(s, s.pos) for s in sorted(whole.snapshots, key=key)]
     got_acts = sorted((a for r in parts for a in r.actions), key=key)
     assert [(a, a.pos) for a in got_acts] == [(a, a.pos) for a in sorted(whole.actions, key=key)]

@@ -28,6 +28,7 @@ from typing import Any, Callable, Sequence, TypeVar
 
 from ..knowledge.types import TypeSystem
 from ..logs.fastread import read_text
+from .cuts import Window, first_at, snapshot_time_near
 from ..logs.records import DEFAULT_EPISODE, Reader, episode_key
 from ..syntax.parser import read_source
 from ..syntax.printer import term_to_text
@@ -189,15 +190,17 @@ def _markers(data: bytes) -> list[tuple[int, str]] | None:
 
 @dataclass(frozen=True)
 class Share:
-    """Which stretches of which files a worker reads: a run of whole episodes.
+    """Which stretches of which files a worker reads: a run of whole episodes, or of time windows of one.
 
-    ``pieces`` holds ``(path, start, stop, line, episode)``: the bytes
-    ``start:stop`` of the file, which begin on line ``line`` in episode
-    ``episode``.  Only names and offsets: a worker reads the text itself.
+    ``pieces`` holds ``(path, start, stop, line, episode, window)``: the
+    bytes ``start:stop`` of the file, which begin on line ``line`` in episode
+    ``episode``; ``window`` is None for a whole episode's stretch, else the
+    :class:`~evolt_cli.commands.cuts.Window` its facts must lie in.  Only
+    names and offsets: a worker reads the text itself.
     """
 
     episodes: tuple[str, ...]
-    pieces: tuple[tuple[str, int, int, int, str], ...]
+    pieces: tuple[tuple[str, int, int, int, str, Window | None], ...]
     files: tuple[str, ...]
 
 
@@ -230,27 +233,100 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
     pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
     if len({os.path.realpath(f) for f in files}) != len(files):
         return None
+    data: dict[str, bytes] = {}
     for path in files:
-        data = _file_bytes(path)
-        if data is None:
+        got = data[path] = _file_bytes(path)  # type: ignore[assignment]
+        if got is None:
             return None
-        markers = _markers(data)
+        markers = _markers(got)
         if markers is None:
             return None
         start, line, episode = 0, 1, DEFAULT_EPISODE
         for at, name in markers:
             if at > start:
                 pieces.setdefault(episode, []).append((path, start, at, line, episode))
-            line += data.count(b"\n", start, at)
+            line += got.count(b"\n", start, at)
             start, episode = at, name
-        if len(data) > start:
-            pieces.setdefault(episode, []).append((path, start, len(data), line, episode))
+        if len(got) > start:
+            pieces.setdefault(episode, []).append((path, start, len(got), line, episode))
     order = sorted(pieces, key=episode_key)
-    weights = [sum(stop - start for _, start, stop, _, _ in pieces[e]) for e in order]
-    return [
-        Share(share, tuple(p for e in share for p in pieces[e]), tuple(files))
-        for share in split_weighted(order, weights, jobs)
-    ]
+    ends: dict[tuple[str, int, int | float], tuple[int, int]] = {}
+    units = _units(order, pieces, data, jobs, ends)
+    groups = split_weighted(units, [u[3] for u in units], jobs)
+    return [_share(group, pieces, data, ends, tuple(files)) for group in groups]
+
+
+# A unit of work: (episode, lo, hi, bytes), the episode's window lo <= t < hi (None, None: all of it).
+_Unit = tuple[str, "int | float | None", "int | float | None", int]
+
+
+def _units(order: list[str], pieces: dict, data: dict[str, bytes], jobs: int, ends: dict) -> list[_Unit]:
+    """The episodes in order, each whole, or cut into windows where a share's boundary falls inside it.
+
+    ``ends`` receives, for every piece and cut time, where the window before
+    the cut ends and the one after it starts.
+    """
+    weights = [sum(p[2] - p[1] for p in pieces[e]) for e in order]
+    total = sum(weights)
+    share = total / max(jobs, 1)
+    bounds = [k * share for k in range(1, jobs)]
+    units: list[_Unit] = []
+    done = 0
+    for episode, weight in zip(order, weights):
+        inside = [b - done for b in bounds if min(b - done, done + weight - b) > 0.02 * share]
+        done += weight
+        units += _windows(episode, weight, pieces[episode], data, inside, ends) if inside else [(episode, None, None, weight)]
+    return units
+
+
+def _windows(episode: str, weight: int, pieces: list, data: dict[str, bytes], at: list[float], ends: dict) -> list[_Unit]:
+    """The episode cut near the byte positions ``at`` (measured in its own weight), at snapshot times."""
+    big = max(pieces, key=lambda p: p[2] - p[1])
+    path, start, stop = big[0], big[1], big[2]
+    taus: list[int | float] = []
+    for offset in at:
+        tau = snapshot_time_near(data[path], start + int(offset / weight * (stop - start)), stop)
+        if tau is not None and (not taus or tau > taus[-1]):
+            taus.append(tau)
+    kept = []
+    for tau in taus:
+        got = [(first_at(data[p[0]], p[1], p[2], tau, False), first_at(data[p[0]], p[1], p[2], tau, True)) for p in pieces]
+        if all(b is not None and a is not None for b, a in got):
+            kept.append(tau)
+            for p, (b, a) in zip(pieces, got):
+                ends[p[0], p[1], tau] = (b, a)
+    if not kept:
+        return [(episode, None, None, weight)]
+    bounds = [None, *kept, None]
+    out = []
+    for lo, hi in zip(bounds, bounds[1:]):
+        size = sum((p[2] if hi is None else ends[p[0], p[1], hi][0]) - (p[1] if lo is None else ends[p[0], p[1], lo][0])
+                   for p in pieces)
+        out.append((episode, lo, hi, size))
+    return out
+
+
+def _share(group: tuple[_Unit, ...], pieces: dict, data: dict[str, bytes], ends: dict, files: tuple[str, ...]) -> Share:
+    """A share's stretches: consecutive windows of one episode become one window."""
+    merged: list[list] = []
+    for episode, lo, hi, _ in group:
+        if merged and merged[-1][0] == episode:
+            merged[-1][2] = hi
+        else:
+            merged.append([episode, lo, hi])
+    out = []
+    for episode, lo, hi in merged:
+        for path, start, stop, line, _ in pieces[episode]:
+            if lo is None and hi is None:
+                out.append((path, start, stop, line, episode, None))
+                continue
+            begin = start if lo is None else ends[path, start, lo][0]
+            body_end, tail_end = (stop, stop) if hi is None else ends[path, start, hi]
+            parts = [(begin, body_end, Window(lo, hi)), (body_end, tail_end, Window(None, hi, tail=True))]
+            for a, b, window in parts:
+                if b > a:
+                    out.append((path, a, b, line + data[path].count(b"\n", start, a), episode, window))
+    return Share(tuple(dict.fromkeys(e for e, _, _ in merged)), tuple(out), files)
 
 
 def split_weighted(items: Sequence[T], weights: Sequence[int], jobs: int) -> list[tuple[T, ...]]:
@@ -276,10 +352,24 @@ def split_weighted(items: Sequence[T], weights: Sequence[int], jobs: int) -> lis
 
 
 def read_share(share: Share, types: TypeSystem) -> Reader:
-    """Read the stretches of one share (fast reader, Lark where it must); positions are the whole file's."""
+    """Read the stretches of one share (fast reader, Lark where it must); positions are the whole file's.
+
+    A stretch of a window keeps only its facts (a tail drops its actions);
+    a fact outside its window -- a log not in time order where it was cut --
+    is an error that sends the caller to the whole log.
+    """
     reader = Reader(types)
-    for path, start, stop, line, episode in share.pieces:
+    for path, start, stop, line, episode, window in share.pieces:
+        snaps, acts = len(reader.snapshots), len(reader.actions)
         read_text(reader, "\n" * (line - 1) + _stretch(path, start, stop), path, episode)
+        if window is None:
+            continue
+        if not all(window.admits(s.time) for s in reader.snapshots[snaps:]) or not all(
+            window.admits(a.time) for a in reader.actions[acts:]
+        ):
+            reader.fail(f"episode {episode} is not in time order where it was cut: read whole", None)
+        elif window.tail:
+            del reader.actions[acts:]  # the next window's
     return reader
 
 
