@@ -166,3 +166,33 @@ def test_run_rounds_keeps_each_share_for_the_second_round_and_raises():
         run_rounds(lambda s: 1 // s, lambda k: k, lambda k, q: k, [1, 0, 2], lambda r: r)
     with pytest.raises(ZeroDivisionError):
         run_rounds(lambda s: s, lambda k: k, lambda k, q: 1 // q, [1, 2], lambda r: [1, 0])
+
+
+def test_run_rounds_with_fewer_workers_than_shares():
+    """Workers take the next share when free; each share's second round is answered by the worker that holds it."""
+    import os
+
+    from evolt_cli.commands.parallel import run_rounds
+
+    def start(s):
+        return (s, os.getpid())
+
+    def finish(kept, q):
+        return (kept[0], q, kept[1] == os.getpid())  # answered where it was kept
+
+    shares = list(range(7))
+    for workers in (1, 2, 3, 7, 20):
+        reports, answers = run_rounds(start, lambda k: k[0] * 2, finish, shares, lambda r: [-x for x in r], workers)
+        assert reports == [2 * s for s in shares]
+        assert answers == [(s, -2 * s, True) for s in shares]
+    pids = {p for _, p in run_rounds(start, lambda k: k, lambda k, q: k, shares, lambda r: r, 2)[1]}
+    assert 1 <= len(pids) <= 2 and os.getpid() not in pids
+
+    def failing(s):
+        if s in (2, 5):
+            raise ValueError(s)
+        return s
+
+    with pytest.raises(ValueError) as first:
+        run_rounds(failing, lambda k: k, lambda k, q: k, shares, lambda r: r, 2)
+    assert first.value.args == (2,)  # the first share's in order, whichever worker met which first

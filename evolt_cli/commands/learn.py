@@ -438,7 +438,7 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
     if jobs > 1 or runner is not None:
         if progress is not None:
             progress.stage("learning (workers read their shares)", None)
-        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner or run_rounds)
+        streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner)
         if streamed is not None and progress is not None:
             progress.advance(sum(run.seen for run in streamed[0].values()))
     elif jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):

@@ -3,10 +3,11 @@
 This module knows nothing of learning.  :func:`run_parallel` forks one
 worker per share, calls ``work(share)`` in each and returns the results in
 the order of the shares; :func:`run_rounds` keeps the workers alive for a
-second round: each keeps what it made in the first, the parent turns their
-reports into one request per worker, and each answers its request from what
-it kept (the ``--jobs`` learner's merge asks a share to fold again over some
-hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
+second round: each takes the next share whenever it is free (so a worker on
+a slower core takes fewer) and keeps what it made of it, the parent turns
+the reports into one request per share, and the worker that holds a share
+answers its request from what it kept (the ``--jobs`` learner's merge asks a
+share to fold again over some hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
 pickling copies; only results travel, through pipes.
 
 :func:`plan_shares` cuts log files into runs of whole episodes, balanced by
@@ -81,69 +82,103 @@ def run_rounds(
     finish: Callable[[Any, Any], Any],
     shares: Sequence[Any],
     plan: Callable[[list], Sequence[Any] | None],
+    workers: int | None = None,
 ) -> tuple[list, list | None]:
-    """Two rounds of work on persistent forked workers, one per share.
+    """Two rounds of work on ``workers`` persistent forked processes (default: one per share).
 
-    Round one: every worker computes ``kept = start(share)``, keeps it, and
-    sends ``report(kept)``.  The parent turns the reports into one request per
-    share, ``plan(reports)`` (None: stop here).  Round two: every worker sends
-    ``finish(kept, request)``.  Returns the reports and the answers (None
-    when ``plan`` stopped).  Only reports, requests and answers cross the
-    pipes; an exception in a worker is raised again in the parent, the first
-    share's first.
+    Round one: the workers take the shares in order, each the next one not
+    yet taken when it is free (so a worker on a slower core simply takes
+    fewer), compute ``kept = start(share)``, keep it, and send
+    ``report(kept)``.  The parent turns the reports, in the order of the
+    shares, into one request per share, ``plan(reports)`` (None: stop here).
+    Round two: the worker that holds a share sends ``finish(kept, request)``.
+    Returns the reports and the answers (None when ``plan`` stopped).  Only
+    reports, requests and answers cross the pipes; an exception is raised
+    again in the parent, that of the first share in order.
     """
     ctx = multiprocessing.get_context("fork")
-    workers = []
-    for share in shares:
+    count = max(1, min(len(shares), workers or len(shares)))
+    taken = ctx.Value("i", 0)  # the next share to take
+    procs = []
+    for _ in range(count):
         parent_end, child_end = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=_round_worker, args=(start, report, finish, share, child_end), daemon=True)
+        proc = ctx.Process(target=_round_worker, args=(start, report, finish, shares, taken, child_end), daemon=True)
         proc.start()
         child_end.close()
-        workers.append((proc, parent_end))
+        procs.append((proc, parent_end))
     try:
-        reports = [_received(conn) for _, conn in workers]
-        requests = plan(reports)
-        for k, (_, conn) in enumerate(workers):
-            conn.send((requests is not None, None if requests is None else requests[k]))
-        answers = None if requests is None else [_received(conn) for _, conn in workers]
-        return reports, answers
+        reports: dict[int, Any] = {}
+        held: list[list[int]] = []
+        for _, conn in procs:
+            got = conn.recv()  # (index, report) per share taken, then the list of those indices
+            while isinstance(got, tuple):
+                reports[got[0]] = got[1]
+                got = conn.recv()
+            held.append(got)
+        ordered = [reports[i] for i in range(len(shares))]
+        _raise_first(ordered)
+        requests = plan(ordered)
+        for k, (_, conn) in enumerate(procs):
+            conn.send(None if requests is None else {i: requests[i] for i in held[k]})
+        if requests is None:
+            return ordered, None
+        answers: dict[int, Any] = {}
+        for _, conn in procs:
+            answers.update(conn.recv())
+        done = [answers[i] for i in range(len(shares))]
+        _raise_first(done)
+        return ordered, done
     finally:
-        for proc, conn in workers:
+        for proc, conn in procs:
             conn.close()
             proc.join(timeout=1)
-            if proc.is_alive():  # only after an error: its share is no longer wanted
+            if proc.is_alive():  # only after an error: its shares are no longer wanted
                 proc.terminate()
                 proc.join()
 
 
-def _received(conn) -> Any:
-    got = conn.recv()
-    if isinstance(got, BaseException):
-        raise got
-    return got
+def _raise_first(results: list) -> None:
+    for got in results:
+        if isinstance(got, BaseException):
+            raise got
 
 
-def _round_worker(start, report, finish, share, conn) -> None:
+def _round_worker(start, report, finish, shares, taken, conn) -> None:
+    kept: dict[int, Any] = {}
     try:
-        try:
-            kept = start(share)
-            conn.send(report(kept))
-        except BaseException as exc:  # raised again by the parent, in order
-            conn.send(exc)
-            conn.close()
-            os._exit(0)
-        go, request = conn.recv()
-        if go:
-            conn.send(finish(kept, request))
-    except EOFError:  # the parent stopped after another share's error
+        while True:
+            with taken.get_lock():
+                index = taken.value
+                taken.value += 1
+            if index >= len(shares):
+                break
+            try:
+                kept[index] = start(shares[index])
+                conn.send((index, report(kept[index])))
+            except BaseException as exc:  # raised again by the parent, in order; the other shares go on
+                kept.pop(index, None)
+                _send_error(conn, index, exc)
+        conn.send(sorted(kept))
+        requests = conn.recv()
+        if requests is not None:
+            answers = {}
+            for index, request in requests.items():
+                try:
+                    answers[index] = finish(kept[index], request)
+                except BaseException as exc:
+                    answers[index] = exc
+            conn.send(answers)
+    except (EOFError, BrokenPipeError):  # the parent stopped after another share's error
         pass
-    except BaseException as exc:
-        try:
-            conn.send(exc)
-        except Exception:  # the parent is gone
-            pass
     conn.close()
     os._exit(0)  # at once: freeing what the worker holds, object by object, would keep the parent waiting
+
+
+def _send_error(conn, index: int, exc: BaseException) -> None:
+    try:
+        conn.send((index, exc))
+    except Exception:  # an exception that cannot be pickled: its name and message at least
+        conn.send((index, RuntimeError(f"{type(exc).__name__}: {exc}")))
 
 
 # -- partitions of the log files by episode ------------------------------------

@@ -27,6 +27,7 @@ the whole log in order.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -190,6 +191,9 @@ def finish_share(kept: ShareKept | ShareFailed, request: Request) -> ShareAnswer
         return ShareAnswer(*refold_share(kept.log, share_bk(kept.job), kept.job.options, kept.job.index, request))
 
 
+SHARES_PER_WORKER = 2
+"""Shares per worker: a worker that is done takes the next share, so a slower core holds up no one for long."""
+
 ShareRunner = Callable[..., tuple[list, "list | None"]]
 """Runs the two rounds over the jobs, as :func:`~evolt_cli.commands.parallel.run_rounds` does (forks or Dask)."""
 
@@ -214,7 +218,7 @@ def learn_shares(
     use_std: bool,
     options: LearnOptions,
     jobs: int,
-    runner: ShareRunner = run_rounds,
+    runner: ShareRunner | None = None,
 ):
     """``--jobs`` / ``--dask``: workers read and learn shares of the episodes; None: learn the whole log instead.
 
@@ -231,9 +235,11 @@ def learn_shares(
     fold = settings(options)
     if not mergeable(fold):
         return None
-    shares = plan_shares(files, jobs)
+    shares = plan_shares(files, jobs * SHARES_PER_WORKER)
     if shares is None or len(shares) < 2:
         return None
+    if runner is None:
+        runner = functools.partial(run_rounds, workers=jobs)
     declared = {k: v[0] for k, v in bk.keys.items()}
     _BK_CACHE.clear()
     _BK_CACHE[(tuple(_stamp(f) for f in bk_files), use_std)] = bk  # forked workers inherit it
