@@ -253,8 +253,8 @@ def _file_bytes(path: str) -> bytes | None:
     return None if data.startswith(b"\xef\xbb\xbf") else data
 
 
-def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
-    """The episodes of ``files`` in at most ``jobs`` shares of about equal size, by episode markers.
+def plan_shares(files: Sequence[str], jobs: int, per_job: int = 1) -> list[Share] | None:
+    """The episodes of ``files`` in at most ``jobs * per_job`` shares of about equal size.
 
     One cheap pass over the bytes (a regular expression for markers alone on
     their lines, outside quotes and comments; no parsing, no decoding).  None
@@ -263,7 +263,10 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
     reads the whole log.  A cut that is wrong after all (a marker inside an
     unfinished clause) makes a share fail to read, which also sends the
     caller to the whole log.  The shares are runs of consecutive episodes,
-    balanced by their bytes (:func:`split_weighted`).
+    balanced by their bytes (:func:`split_weighted`).  An episode is cut into
+    time windows (:mod:`~evolt_cli.commands.cuts`) only where one of the
+    ``jobs`` equal parts of the log ends inside it: each window folds from
+    scratch, which costs more than more shares of whole episodes do.
     """
     pieces: dict[str, list[tuple[str, int, int, int, str]]] = {}
     if len({os.path.realpath(f) for f in files}) != len(files):
@@ -287,7 +290,7 @@ def plan_shares(files: Sequence[str], jobs: int) -> list[Share] | None:
     order = sorted(pieces, key=episode_key)
     ends: dict[tuple[str, int, int | float], tuple[int, int]] = {}
     units = _units(order, pieces, data, jobs, ends)
-    groups = split_weighted(units, [u[3] for u in units], jobs)
+    groups = split_weighted(units, [u[3] for u in units], jobs * per_job)
     return [_share(group, pieces, data, ends, tuple(files)) for group in groups]
 
 
