@@ -20,7 +20,7 @@ from evolt_cli.commands.learn import learn
 from evolt_cli.commands.parallel import plan_shares
 from evolt_cli.theory.model import to_prolog
 
-from test_merge import MODES, _prepare, logs
+from test_merge import MODES, _prepare, assert_jobs_like_one_job, logs
 
 STATS = {"windows": 0, "logs": 0}
 
@@ -56,16 +56,13 @@ ONE = "".join(
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(log=cut_logs(), mode=st.integers(0, len(MODES) - 1))
 def test_windows_learn_what_the_whole_episode_learns(log, mode):
-    options = MODES[mode]
     with tempfile.TemporaryDirectory() as tmp:
         files, bk_files, _, _ = _prepare(tmp, log)
-        one = learn(files, bk_files, use_std=False, options=options, jobs=1, stream=False)
-        for jobs in (2, 3, 4):
+
+        def count(jobs):
             STATS["windows"] += _windows(files, jobs)
-            many = learn(files, bk_files, use_std=False, options=options, jobs=jobs)
-            assert to_prolog(many.theory) == to_prolog(one.theory), jobs
-            assert [str(w) for w in many.warnings] == [str(w) for w in one.warnings], jobs
-            assert many.notes == one.notes
+
+        assert_jobs_like_one_job(files, bk_files, MODES[mode], (2, 3, 4), count)
         STATS["logs"] += 1
 
 
@@ -127,3 +124,14 @@ def test_probes_find_times_and_clean_cuts():
     assert first_at(data, 0, len(data), 9, False) == len(data)
     assert Window(1, 3).admits(1) and not Window(1, 3).admits(3) and Window(None, 3, tail=True).admits(3)
     assert not Window(None, 3, tail=True).admits(2) and Window(2, None).admits(10**9)
+
+
+def test_a_file_in_reverse_order_beside_one_in_order_learns_the_same(tmp_path):
+    """States in order, actions in reverse: the cuts the probes find cannot partition the actions; nothing is lost."""
+    states = "".join(f"state_spec({t}, [[x, {t * 2}:num], [k, 1:num], [flag, on:flag]]).\n" for t in range(1, 80, 2))
+    actions = "".join(f"action(go, {t + 1}, [1:num]).\n" for t in reversed(range(1, 78, 2)))
+    files, bk_files, _, _ = _prepare(str(tmp_path), states)
+    (tmp_path / "acts.pl").write_text(actions)
+    files = [*files, str(tmp_path / "acts.pl")]
+    one = assert_jobs_like_one_job(files, bk_files, jobs=(2, 3, 4))
+    assert "go" in to_prolog(one.theory)

@@ -211,15 +211,22 @@ state_spec(7, [[x, 1.000001e-06:num], [k, 1:num], [flag, on:flag], [y, 1:num]]).
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(log=logs(), mode=st.integers(0, len(MODES) - 1))
 def test_jobs_equal_one_job_warnings_included(log, mode):
-    options = MODES[mode]
     with tempfile.TemporaryDirectory() as tmp:
         files, bk_files, _, _ = _prepare(tmp, log)
-        one = learn(files, bk_files, use_std=False, options=options, jobs=1, stream=False)
-        for jobs in (2, 3):
-            many = learn(files, bk_files, use_std=False, options=options, jobs=jobs)
-            assert to_prolog(many.theory) == to_prolog(one.theory), jobs
-            assert [str(w) for w in many.warnings] == [str(w) for w in one.warnings], jobs
-            assert many.notes == one.notes
+        assert_jobs_like_one_job(files, bk_files, MODES[mode], (2, 3))
+
+
+def assert_jobs_like_one_job(files, bk_files, options=LearnOptions(), jobs=(2, 3), each=None):
+    """``learn --jobs N`` gives, for every N, the theory, warnings and notes of ``--jobs 1``; returns that one."""
+    one = learn(files, bk_files, use_std=False, options=options, jobs=1, stream=False)
+    for n in jobs:
+        if each is not None:
+            each(n)
+        many = learn(files, bk_files, use_std=False, options=options, jobs=n)
+        assert to_prolog(many.theory) == to_prolog(one.theory), n
+        assert [str(w) for w in many.warnings] == [str(w) for w in one.warnings], n
+        assert many.notes == one.notes, n
+    return one
 
 
 def test_a_twin_that_fails_its_bound_proof_at_its_admission_dies():

@@ -326,13 +326,16 @@ def _windows(episode: str, weight: int, pieces: list, data: dict[str, bytes], at
         tau = snapshot_time_near(data[path], start + int(offset / weight * (stop - start)), stop)
         if tau is not None and (not taus or tau > taus[-1]):
             taus.append(tau)
-    kept = []
+    kept: list[int | float] = []
+    last = {(p[0], p[1]): p[1] for p in pieces}  # where the windows so far end, in each piece
     for tau in taus:
         got = [(first_at(data[p[0]], p[1], p[2], tau, False), first_at(data[p[0]], p[1], p[2], tau, True)) for p in pieces]
-        if all(b is not None and a is not None for b, a in got):
+        # the bodies of the windows must partition each piece: then every fact is read, and checked, where it belongs
+        if all(b is not None and a is not None and last[p[0], p[1]] <= b <= a <= p[2] for p, (b, a) in zip(pieces, got)):
             kept.append(tau)
             for p, (b, a) in zip(pieces, got):
                 ends[p[0], p[1], tau] = (b, a)
+                last[p[0], p[1]] = a
     if not kept:
         return [(episode, None, None, weight)]
     bounds = [None, *kept, None]
