@@ -185,6 +185,8 @@ def test_run_rounds_with_fewer_workers_than_shares():
         reports, answers = run_rounds(start, lambda k: k[0] * 2, finish, shares, lambda r: [-x for x in r], workers)
         assert reports == [2 * s for s in shares]
         assert answers == [(s, -2 * s, True) for s in shares]
+    big = run_rounds(lambda s: s, lambda k: bytes([k]) * 300_000, lambda k, q: len(q), shares, lambda r: r, 2)
+    assert big[1] == [300_000] * 7  # reports larger than a pipe holds: read from whichever worker sent them
     pids = {p for _, p in run_rounds(start, lambda k: k, lambda k, q: k, shares, lambda r: r, 2)[1]}
     assert 1 <= len(pids) <= 2 and os.getpid() not in pids
 

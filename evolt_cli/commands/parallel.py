@@ -25,15 +25,16 @@ import multiprocessing
 import os
 import re
 from dataclasses import dataclass
+from multiprocessing.connection import wait
 from typing import Any, Callable, Sequence, TypeVar
 
 from ..knowledge.types import TypeSystem
 from ..logs.fastread import read_text
-from .cuts import Window, first_at, snapshot_time_near
 from ..logs.records import DEFAULT_EPISODE, Reader, episode_key
 from ..syntax.parser import read_source
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom
+from .cuts import Window, first_at, snapshot_time_near
 
 T = TypeVar("T")
 
@@ -108,13 +109,15 @@ def run_rounds(
         procs.append((proc, parent_end))
     try:
         reports: dict[int, Any] = {}
-        held: list[list[int]] = []
-        for _, conn in procs:
-            got = conn.recv()  # (index, report) per share taken, then the list of those indices
-            while isinstance(got, tuple):
-                reports[got[0]] = got[1]
+        held: list[list[int]] = [[] for _ in procs]
+        waiting = {conn: k for k, (_, conn) in enumerate(procs)}
+        while waiting:  # whichever worker has sent something: (index, report) per share, then its indices
+            for conn in wait(list(waiting)):
                 got = conn.recv()
-            held.append(got)
+                if isinstance(got, tuple):
+                    reports[got[0]] = got[1]
+                else:
+                    held[waiting.pop(conn)] = got
         ordered = [reports[i] for i in range(len(shares))]
         _raise_first(ordered)
         requests = plan(ordered)
