@@ -7,6 +7,8 @@ import sys
 
 import pytest
 from click.testing import CliRunner
+from hypothesis import given
+from hypothesis import strategies as st
 
 from evolt_cli.cli import main
 from evolt_cli.commands.parallel import plan_shares, run_parallel, split_evenly, split_weighted
@@ -57,6 +59,26 @@ def test_weighted_split_balances_bytes_and_keeps_order():
         for weights in ([0] * 5, [5, 0, 0, 0, 5], [1, 2, 3, 4, 5]):
             chunks = split_weighted(items, weights, jobs)
             assert 1 <= len(chunks) <= jobs and all(chunks) and [x for c in chunks for x in c] == items
+
+
+def _nearest_cuts(items, weights, jobs):
+    """split_weighted by brute force: each cut at the running weight nearest its goal (the first on ties)."""
+    if not items:
+        return []
+    running = [sum(weights[:i]) for i in range(len(items) + 1)]
+    total, cuts = sum(weights) or 1, []
+    for k in range(1, min(jobs, len(items))):
+        i = min(range(1, len(items)), key=lambda i: (abs(running[i] - k * total / jobs), i))
+        if not cuts or i > cuts[-1]:
+            cuts.append(i)
+    bounds = [0, *cuts, len(items)]
+    return [tuple(items[a:b]) for a, b in zip(bounds, bounds[1:])]
+
+
+@given(st.lists(st.one_of(st.sampled_from([0, 1, 2, 100]), st.integers(0, 10**6)), max_size=14), st.integers(1, 9))
+def test_weighted_split_cuts_nearest_the_goals(weights, jobs):
+    items = list(range(len(weights)))
+    assert split_weighted(items, weights, jobs) == _nearest_cuts(items, weights, jobs)
 
 
 def test_shares_of_a_log_with_a_header_are_balanced(tmp_path):

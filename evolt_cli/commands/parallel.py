@@ -21,6 +21,8 @@ whole file.
 
 from __future__ import annotations
 
+import bisect
+import itertools
 import multiprocessing
 import os
 import re
@@ -308,15 +310,16 @@ def _units(order: list[str], pieces: dict, data: dict[str, bytes], jobs: int, en
     the cut ends and the one after it starts.
     """
     weights = [sum(p[2] - p[1] for p in pieces[e]) for e in order]
-    total = sum(weights)
-    share = total / max(jobs, 1)
-    bounds = [k * share for k in range(1, jobs)]
-    units: list[_Unit] = []
-    done = 0
-    for episode, weight in zip(order, weights):
-        inside = [b - done for b in bounds if min(b - done, done + weight - b) > 0.02 * share]
-        done += weight
-        units += _windows(episode, weight, pieces[episode], data, inside, ends) if inside else [(episode, None, None, weight)]
+    units: list[_Unit] = [(e, None, None, w) for e, w in zip(order, weights)]
+    share = sum(weights) / max(jobs, 1)
+    running = list(itertools.accumulate(weights, initial=0))
+    inside: dict[int, list[float]] = {}  # episode index -> where, in its own weight, a boundary falls
+    for b in (k * share for k in range(1, jobs)):
+        i = bisect.bisect_right(running, b) - 1  # the episode whose bytes hold the boundary
+        if i < len(order) and min(b - running[i], running[i + 1] - b) > 0.02 * share:
+            inside.setdefault(i, []).append(b - running[i])
+    for i in sorted(inside, reverse=True):
+        units[i : i + 1] = _windows(order[i], weights[i], pieces[order[i]], data, inside[i], ends)
     return units
 
 
@@ -382,14 +385,18 @@ def split_weighted(items: Sequence[T], weights: Sequence[int], jobs: int) -> lis
     """
     if not items:
         return []
+    n = len(items)
     total = sum(weights) or 1
     running, cuts = [0], []
     for w in weights:
         running.append(running[-1] + w)
-    for k in range(1, min(jobs, len(items))):
+    for k in range(1, min(jobs, n)):
         goal = k * total / jobs
-        i = min(range(1, len(items)), key=lambda i: (abs(running[i] - goal), i))
-        if (not cuts or i > cuts[-1]) and i < len(items):
+        right = bisect.bisect_left(running, goal, 1, n)  # the first cut at or past the goal (n: none)
+        left = bisect.bisect_left(running, running[right - 1], 1, n) if right > 1 else None  # the first of those below it
+        nearest = [i for i in (left, right) if i is not None and i < n]
+        i = min(nearest, key=lambda i: (abs(running[i] - goal), i))
+        if not cuts or i > cuts[-1]:
             cuts.append(i)
     bounds = [0, *cuts, len(items)]
     return [tuple(items[a:b]) for a, b in zip(bounds, bounds[1:])]
