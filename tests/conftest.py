@@ -24,3 +24,14 @@ def at_root(monkeypatch):
     Modules whose tests all need it say ``pytestmark = pytest.mark.usefixtures("at_root")``.
     """
     monkeypatch.chdir(Path(__file__).resolve().parent.parent)
+
+
+@pytest.fixture
+def shares_learned(monkeypatch):
+    """What every call of ``learn_shares`` returned, in order (None: the whole log was read instead)."""
+    from evolt_cli.commands import learn as learn_module
+
+    done: list = []
+    real = learn_module.learn_shares
+    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+    return done

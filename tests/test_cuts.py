@@ -15,7 +15,7 @@ import tempfile
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.cuts import Window, first_at, probe, snapshot_time_near
+from evolt_cli.commands.cuts import Window, clean, first_at, probe, snapshot_time_near
 from evolt_cli.commands.learn import learn
 from evolt_cli.commands.parallel import plan_shares
 from evolt_cli.theory.model import to_prolog
@@ -88,12 +88,8 @@ def test_a_long_episode_is_cut_at_snapshots_and_each_window_holds_its_own(tmp_pa
         assert all(t[0] <= a.time < t[-1] for a in r.actions)
 
 
-def test_a_log_out_of_order_where_it_is_cut_is_read_whole(tmp_path, monkeypatch):
-    from evolt_cli.commands import learn as learn_module
-
-    done = []
-    real = learn_module.learn_shares
-    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+def test_a_log_out_of_order_where_it_is_cut_is_read_whole(tmp_path, shares_learned):
+    done = shares_learned
     lines = ONE.splitlines(keepends=True)
     moved = lines[:4] + lines[30:32] + lines[4:30] + lines[32:]  # snapshot 31 and its action among the early ones
     files, bk_files, _, _ = _prepare(str(tmp_path), "".join(moved))
@@ -115,7 +111,7 @@ def test_no_cut_where_two_facts_share_a_line(tmp_path):
 def test_probes_find_times_and_clean_cuts():
     data = b"% head\nstate_spec(1, [x]).\n\naction('a b', 2, []).\nstate(3.5, [y]).\nfoo.\n"
     p = probe(data, 0, len(data))
-    assert (p.start, p.time, p.snapshot, p.clean) == (7, 1, True, True)
+    assert (p.start, p.time, p.snapshot, clean(data, p)) == (7, 1, True, True)
     assert probe(data, 8, len(data)).time == 2 and probe(data, 30, len(data)).time == 3.5
     assert probe(data, data.index(b"foo"), len(data)) is None
     assert snapshot_time_near(data, 27, len(data)) == 3.5

@@ -91,13 +91,9 @@ def test_shares_of_a_log_with_a_header_are_balanced(tmp_path):
     assert [s.episodes for s in plan_shares(args, 2)] == [("default", "e1", "e2"), ("e3", "e4")]
 
 
-def test_jobs_read_utf8_text_as_one_job_does(tmp_path, monkeypatch):
+def test_jobs_read_utf8_text_as_one_job_does(tmp_path, shares_learned):
     """Shares are cut at byte offsets: a character of several bytes before a cut moves nothing."""
-    from evolt_cli.commands import learn as learn_module
-
-    done = []
-    real = learn_module.learn_shares
-    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+    done = shares_learned
     args = _write_log(tmp_path, "state_spec(99, [[name, 'Zoë ☃':obj]]).", episodes=("e1", "e2", "e3"))
     one, two = _cli([*args, "--jobs", "1"]), _cli([*args, "--jobs", "2"])
     assert one.exit_code == two.exit_code == 0 and "go" in one.stdout
@@ -150,12 +146,8 @@ def _cli(args: list[str]):
     return CliRunner().invoke(main, ["learn", *args, "-q"], catch_exceptions=False)
 
 
-def test_jobs_infer_a_key_seen_in_one_share_only(tmp_path, monkeypatch):
-    from evolt_cli.commands import learn as learn_module
-
-    done = []
-    real = learn_module.learn_shares
-    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+def test_jobs_infer_a_key_seen_in_one_share_only(tmp_path, shares_learned):
+    done = shares_learned
     args = _write_log(tmp_path)
     one = _cli([*args, "--jobs", "1"])
     assert one.exit_code == 0 and "o(" in one.stdout

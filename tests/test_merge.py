@@ -253,13 +253,9 @@ def test_a_twin_that_fails_its_bound_proof_at_its_admission_dies():
         assert pool == ({Atom("x"): {slot(h): {h: 2}}} if check else {})
 
 
-def test_jobs_on_a_log_that_cannot_be_cut_merge_the_whole_logs_shares(monkeypatch):
+def test_jobs_on_a_log_that_cannot_be_cut_merge_the_whole_logs_shares(shares_learned):
     """A character code (0'c) stops the cutting of files: the log is read whole, its shares merged alike."""
-    from evolt_cli.commands import learn as learn_module
-
-    done = []
-    real = learn_module.learn_shares
-    monkeypatch.setattr(learn_module, "learn_shares", lambda *a, **k: done.append(real(*a, **k)) or done[-1])
+    done = shares_learned
     log = NOISY + WARNS.replace("episode(e", "episode(w") + "% 0'a is a character code\n"
     for options in (LearnOptions(), LearnOptions(refine="changed"), LearnOptions(refine="changed", min_support=0.5)):
         with tempfile.TemporaryDirectory() as tmp:

@@ -33,20 +33,19 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
-from ..logs.fastlex import NUM, number
+from ..logs.fastlex import ATOM, NUM, number
+from ..syntax.lexis import QUOTED
 
-_PLAIN = rb"[a-z][A-Za-z0-9_]*"
-_QUOTED = rb"'(?:[^'\\\n]|\\.|'')*'"
 _FACT = re.compile(
-    rb"[ \t]*(?:(?:state_spec|state)\([ \t]*(?P<s>" + NUM.encode() + rb")[ \t]*,"
-    rb"|action\([ \t]*(?:" + _PLAIN + rb"|" + _QUOTED + rb")[ \t]*,[ \t]*(?P<a>" + NUM.encode() + rb")[ \t]*,)"
+    rf"[ \t]*(?:(?:state_spec|state)\([ \t]*(?P<s>{NUM})[ \t]*,"
+    rf"|action\([ \t]*(?:{ATOM}|{QUOTED})[ \t]*,[ \t]*(?P<a>{NUM})[ \t]*,)".encode()
 )
 _SKIP_LINES = 64  # lines without a fact (comments, blank lines) a probe passes over
 
 
 @dataclass(frozen=True)
 class Window:
-    """Which facts of a stretch a share keeps: ``lo <= t < hi``, or exactly ``at`` (a tail).
+    """Which facts of a stretch a share keeps: ``lo <= t < hi``, or (a tail) exactly ``hi``.
 
     ``lo`` / ``hi`` None: unbounded on that side.  In a tail, a snapshot is
     kept and an action dropped; anything else in the stretch means the cut
@@ -66,9 +65,9 @@ class Window:
 @dataclass(frozen=True)
 class Probe:
     start: int  # the fact's line starts here
+    end: int  # and ends here
     time: int | float
     snapshot: bool
-    clean: bool  # alone on its line, after a line that ends a clause: a cut may go here
 
 
 def probe(data: bytes, offset: int, stop: int) -> Probe | None:
@@ -81,22 +80,22 @@ def probe(data: bytes, offset: int, stop: int) -> Probe | None:
         end = data.find(b"\n", at)
         end = stop if end < 0 or end > stop else end
         if m is not None:
-            snapshot = m.group("s") is not None
             try:
                 time = number((m.group("s") or m.group("a")).decode("ascii")).value
             except ValueError:
                 return None
-            return Probe(at, time, snapshot, _alone(data, at, end))
+            return Probe(at, end, time, m.group("s") is not None)
         at = end + 1
     return None
 
 
-def _alone(data: bytes, start: int, end: int) -> bool:
-    line = data[start:end].rstrip()
+def clean(data: bytes, p: Probe) -> bool:
+    """May a cut go before ``p``: is its fact alone on its line, after a line that ends a clause?"""
+    line = data[p.start : p.end].rstrip()
     if line.count(b").") != 1 or not line.endswith(b")."):
         return False
-    before = data[data.rfind(b"\n", 0, max(start - 1, 0)) + 1 : max(start - 1, 0)].rstrip()
-    return start == 0 or not before or before.endswith(b".") or before.lstrip().startswith(b"%")
+    before = data[data.rfind(b"\n", 0, max(p.start - 1, 0)) + 1 : max(p.start - 1, 0)].rstrip()
+    return p.start == 0 or not before or before.endswith(b".") or before.lstrip().startswith(b"%")
 
 
 def first_at(data: bytes, start: int, stop: int, tau: int | float, after: bool) -> int | None:
@@ -108,19 +107,19 @@ def first_at(data: bytes, start: int, stop: int, tau: int | float, after: bool) 
     def past(p: Probe | None) -> bool:
         return p is None or (p.time > tau if after else p.time >= tau)
 
-    lo, hi = start, stop  # past(probe(x)) is False below lo, True at hi
-    if past(probe(data, lo, stop)):
-        hi = lo
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if past(probe(data, mid, stop)):
-            hi = mid
-        else:
-            lo = mid
-    found = probe(data, hi, stop)
+    found = probe(data, start, stop)
+    if not past(found):
+        lo, hi = start, stop  # past(probe(x)) is False at lo, True at hi
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if past(probe(data, mid, stop)):
+                hi = mid
+            else:
+                lo = mid
+        found = probe(data, hi, stop)
     if found is None:
         return stop  # no such fact (were there one after all, a worker's check would fail)
-    return found.start if found.clean else None
+    return found.start if clean(data, found) else None
 
 
 def snapshot_time_near(data: bytes, offset: int, stop: int) -> int | float | None:
@@ -130,7 +129,7 @@ def snapshot_time_near(data: bytes, offset: int, stop: int) -> int | float | Non
         p = probe(data, at, stop)
         if p is None:
             return None
-        if p.snapshot and p.clean:
+        if p.snapshot and clean(data, p):
             return p.time
         at = p.start + 1
     return None

@@ -25,6 +25,7 @@ import bisect
 import itertools
 import multiprocessing
 import os
+import pickle
 import re
 from dataclasses import dataclass
 from multiprocessing.connection import wait
@@ -162,7 +163,7 @@ def _round_worker(start, report, finish, shares, taken, conn) -> None:
                 conn.send((index, report(kept[index])))
             except BaseException as exc:  # raised again by the parent, in order; the other shares go on
                 kept.pop(index, None)
-                _send_error(conn, index, exc)
+                conn.send((index, _portable(exc)))
         conn.send(sorted(kept))
         requests = conn.recv()
         if requests is not None:
@@ -171,7 +172,7 @@ def _round_worker(start, report, finish, shares, taken, conn) -> None:
                 try:
                     answers[index] = finish(kept[index], request)
                 except BaseException as exc:
-                    answers[index] = exc
+                    answers[index] = _portable(exc)
             conn.send(answers)
     except (EOFError, BrokenPipeError):  # the parent stopped after another share's error
         pass
@@ -179,11 +180,13 @@ def _round_worker(start, report, finish, shares, taken, conn) -> None:
     os._exit(0)  # at once: freeing what the worker holds, object by object, would keep the parent waiting
 
 
-def _send_error(conn, index: int, exc: BaseException) -> None:
+def _portable(exc: BaseException) -> BaseException:
+    """``exc``, or its name and message where it cannot be pickled (to cross a pipe)."""
     try:
-        conn.send((index, exc))
-    except Exception:  # an exception that cannot be pickled: its name and message at least
-        conn.send((index, RuntimeError(f"{type(exc).__name__}: {exc}")))
+        pickle.dumps(exc)
+    except Exception:
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+    return exc
 
 
 # -- partitions of the log files by episode ------------------------------------
