@@ -131,3 +131,14 @@ def test_a_file_in_reverse_order_beside_one_in_order_learns_the_same(tmp_path):
     files = [*files, str(tmp_path / "acts.pl")]
     one = assert_jobs_like_one_job(files, bk_files, jobs=(2, 3, 4))
     assert "go" in to_prolog(one.theory)
+
+
+_times = st.one_of(st.integers(-50, 50), st.floats(-50, 50, allow_nan=False))
+
+
+@given(
+    lo=st.none() | _times, hi=st.none() | _times, tail=st.booleans(), times=st.lists(_times, max_size=8),
+)
+def test_a_window_admits_all_times_exactly_when_it_admits_each(lo, hi, tail, times):
+    window = Window(lo, hi, tail)
+    assert window.admits_all(times) == all(window.admits(t) for t in times)

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from typing import Sequence
 
 from ..logs.fastlex import ATOM, NUM, number
 from ..syntax.lexis import QUOTED
@@ -60,6 +61,10 @@ class Window:
         if self.tail:
             return t == self.hi
         return (self.lo is None or t >= self.lo) and (self.hi is None or t < self.hi)
+
+    def admits_all(self, times: Sequence[int | float]) -> bool:
+        """Does the window admit every one of ``times``?  (It is an interval, or one point: the extremes tell.)"""
+        return not times or (self.admits(min(times)) and self.admits(max(times)))
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import bisect
 import itertools
 import multiprocessing
+import operator
 import os
 import pickle
 import re
@@ -418,13 +419,14 @@ def read_share(share: Share, types: TypeSystem) -> Reader:
         read_text(reader, "\n" * (line - 1) + _stretch(path, start, stop), path, episode)
         if window is None:
             continue
-        if not all(window.admits(s.time) for s in reader.snapshots[snaps:]) or not all(
-            window.admits(a.time) for a in reader.actions[acts:]
-        ):
+        if not window.admits_all([*map(_time, reader.snapshots[snaps:]), *map(_time, reader.actions[acts:])]):
             reader.fail(f"episode {episode} is not in time order where it was cut: read whole", None)
         elif window.tail:
             del reader.actions[acts:]  # the next window's
     return reader
+
+
+_time = operator.attrgetter("time")
 
 
 def _stretch(path: str, start: int, stop: int) -> str:
