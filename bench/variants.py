@@ -13,12 +13,18 @@ Every command runs ``--repeat`` times (default 2), in rounds -- each round
 runs every variant once -- and the best wall time counts: the development
 machine is shared and its speed drifts, the best run is the one least
 disturbed, and rounds let a slow spell touch every variant alike.
+
+The ``--jobs 2`` target is checked on the best runs.  Beside it the table
+gives the median of the per-round ratios (``--jobs 1`` and ``--jobs 2`` run
+one after the other in every round), which a drift of the machine's speed
+between rounds does not move: information only, not a target.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import statistics
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,6 +87,7 @@ def bench_variants(data_dir: Path, snapshots: int, args, base_cmd: Sequence[str]
     got = {v.name: v for v in rows}
     one, two, cond, base = (got.get(k) for k in ("--jobs 1", "--jobs 2", "--conditions", "baseline --jobs 1"))
     speedup = one.seconds / two.seconds if one and two and one.seconds and two.seconds else None
+    rounds = [a / b for a, b in zip(one.runs, two.runs) if b] if one and two and len(one.runs) == len(two.runs) else []
     cond_ratio = cond.seconds / one.seconds if cond and one and cond.seconds and one.seconds else None
     base_ratio = one.seconds / base.seconds if base and one and base.seconds and one.seconds else None
     identical = None if not (one and two and one.sha256 and two.sha256) else one.sha256 == two.sha256
@@ -88,6 +95,8 @@ def bench_variants(data_dir: Path, snapshots: int, args, base_cmd: Sequence[str]
         "snapshots": snapshots,
         "rows": [v.__dict__ for v in rows],
         "jobs_speedup": speedup,
+        "jobs_speedup_rounds": rounds,  # --jobs 1 / --jobs 2 in each round
+        "jobs_speedup_median_round": statistics.median(rounds) if rounds else None,
         "jobs_identical": identical,
         "conditions_ratio": cond_ratio,
         "over_baseline": base_ratio,
@@ -113,7 +122,11 @@ def variant_targets(found: dict[str, Any] | None, check) -> list:
 def variants_table(found: dict[str, Any]):
     from rich.table import Table
 
-    table = Table(title=f"evolt learn variants on {found['snapshots']:,} snapshots (best of the runs)")
+    rounds = found.get("jobs_speedup_rounds") or []
+    caption = None if not rounds else (
+        "--jobs 1 / --jobs 2 round by round: " + " ".join(f"{r:.2f}" for r in rounds)
+        + f" (median {statistics.median(rounds):.2f}; the target is checked on the best runs)")
+    table = Table(title=f"evolt learn variants on {found['snapshots']:,} snapshots (best of the runs)", caption=caption)
     for col in ("variant", "best s", "runs s", "peak RSS MB", "theory sha256"):
         table.add_column(col, justify="left" if col in ("variant", "theory sha256") else "right")
     for v in found["rows"]:

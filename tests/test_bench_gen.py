@@ -232,3 +232,9 @@ def test_run_smoke_reports_instead_of_crashing(tmp_path):
     assert learn["ok"] or learn["error"]
     assert {t["name"] for t in doc["targets"]} >= {"learn s (100,000)", "learn 1M / 100k"}
     assert "EVOLT benchmark" in proc.stdout
+    found = doc["variants"]  # the issue 15 rows, two rounds (--repeat's default)
+    one, two = (next(r for r in found["rows"] if r["name"] == name) for name in ("--jobs 1", "--jobs 2"))
+    assert found["jobs_speedup_rounds"] == pytest.approx([a / b for a, b in zip(one["runs"], two["runs"])])
+    assert len(found["jobs_speedup_rounds"]) == 2
+    assert found["jobs_speedup_median_round"] == pytest.approx(sum(found["jobs_speedup_rounds"]) / 2)
+    assert "round by round" in proc.stdout
