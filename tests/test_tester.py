@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import types
 
@@ -441,3 +442,46 @@ def test_streaming_reports_what_testing_in_memory_reports(tmp_path_factory, lear
 def test_a_malformed_test_is_bad_input(bk, text):
     with pytest.raises(EvoltError, match="is not a test"):
         claims_of(ACT.format(rel="", rest=""), bk, requires=[text])
+
+
+# Relations that read the pre-state or solve a constant: the verdict memory's other paths.
+READING = {
+    "offset": "offset(X:num, Y:num) :- Y =:= X + C.",
+    "by_n": "by_n(X:num, Y:num) :- pre(n, N), Y =:= X + N.",
+    "steps_of_n": "steps_of_n(X:num, Y:num) :- pre(n, N), Y =:= X + C * N.",
+}
+
+
+def remembered_and_plain(folder, learned_on: str, tested_on: str, bk_text: str):
+    """The reports of testing, with the checker's memory of verdicts and without it (the plain path)."""
+    old, new, bk, theory = folder / "old.pl", folder / "new.pl", folder / "bk.pl", folder / "theory.pl"
+    old.write_text(learned_on)
+    new.write_text(tested_on)
+    bk.write_text(bk_text)
+    theory.write_text(to_prolog(learn([str(old)], [str(bk)]).theory))
+    remembered = check_theory(str(theory), [str(new)], [str(bk)], stream=False)
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(tester, "Checker", functools.partial(Checker, memo=False))
+        plain = check_theory(str(theory), [str(new)], [str(bk)], stream=False)
+    return report_to_json(remembered), report_to_json(plain)
+
+
+@settings(max_examples=30, deadline=None)
+@given(logs(), logs(), st.lists(st.sampled_from(sorted(READING)), unique=True))
+def test_remembered_verdicts_report_what_the_plain_path_reports(tmp_path_factory, learned_on, tested_on, reading):
+    one_step = "\n".join(learned_on[0].splitlines()[:3]) + "\n"  # one occurrence: many candidates survive it
+    tested = f"episode(a).\n{learned_on[0]}episode(b).\n{tested_on[0]}"  # values recur: the memory answers
+    menu = [BK_MENU[m] for m in learned_on[1]] + [READING[r] for r in reading]
+    remembered, plain = remembered_and_plain(
+        tmp_path_factory.mktemp("memo"), one_step, tested, "key(o, 1).\n" + "\n".join(menu) + "\n")
+    assert remembered == plain
+
+
+def test_a_remembered_verdict_is_told_apart_by_the_state_its_relation_reads(tmp_path):
+    # x goes 0 -> 2 twice, first with n = 2 (by_n holds), then with n = 1 (refuted): same values, other context
+    step = "state_spec(0, [[x, 0:num], [n, {n}:num]]).\naction(up, 1, []).\nstate_spec(2, [[x, 2:num], [n, {n}:num]]).\n"
+    remembered, plain = remembered_and_plain(
+        tmp_path, step.format(n=2), f"episode(a).\n{step.format(n=2)}episode(b).\n{step.format(n=1)}", READING["by_n"])
+    assert remembered == plain
+    failures = [f for a in json.loads(plain)["actions"] for f in a["failures"]]
+    assert any(f["claim"] == "relation" and "by_n" in json.dumps(f) for f in failures), plain

@@ -33,7 +33,11 @@ Nothing here re-implements the learner: effects come from
 re-proved by :func:`~evolt_cli.pipeline.hypotheses.hypotheses` with the
 candidate as its only survivor -- exactly the check ``learn`` applies to an
 action's second and later occurrences, so a theory always holds on the log it
-was learned from.
+was learned from.  Verdicts that repeat are remembered as the learner
+remembers them (:class:`~evolt_cli.pipeline.memo.Verdicts`: by the identity
+of the values proved on, and of the pre-state values the relation reads);
+``Checker(memo=False)`` proves every candidate afresh, and the tests compare
+the two.
 
 Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
 ``F = V``, ``F \\= V`` (true when ``F`` is absent), ``F >= V``, ``F =< V``
@@ -63,6 +67,7 @@ from ..pipeline.effects import Effects, effects
 from ..knowledge.constants import grounded
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.lifting import lift
+from ..pipeline.memo import Verdicts
 from ..pipeline.transitions import transitions
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed, variable_names
 from ..theory.model import ActionTheory, Candidate
@@ -161,12 +166,17 @@ def condition_of(test: Term) -> str | None:
 class Checker:
     """Checks occurrences against claims; one engine for the whole run."""
 
-    def __init__(self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int, lift: bool = True) -> None:
+    def __init__(
+        self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int, lift: bool = True, memo: bool = True,
+    ) -> None:
         self.tol = tol
         self.lift = lift  # the theory was learned with lifted feature ids (SPEC 13.1)
         self.engine = Engine(bk, tol, max_steps)
-        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates, lift=lift)
+        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates, memo=memo, lift=lift)
+        # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
+        self.verdicts = Verdicts() if memo else None
         self.conditions = condition_relations(bk)
+        self._clauses: dict[int, tuple[Hypothesis, tuple[Hypothesis, ...]]] = {}  # id(h) -> (h, its clause variants)
 
     # -- tests (SPEC 11.1) ---------------------------------------------------------
     def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
@@ -287,13 +297,22 @@ class Checker:
         them (SPEC 5.3: a constant belongs to its clause); so every clause in
         which all of those names occur is tried, and one that holds suffices.
         """
-        relation = self.prover.relations[h.relation]
-        names = {name for name, _ in h.constants}
-        return any(
-            proved(replace(h, clause=i), by_slot, ctx, self.prover)
-            for i, clause in enumerate(relation.clauses)
-            if names <= variable_names(clause.head, clause.body)
-        )
+        if self.verdicts is None:
+            return any(proved(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
+        return any(self.verdicts.proved(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
+
+    def _variants(self, h: Hypothesis) -> tuple[Hypothesis, ...]:
+        """``h`` once for every clause that owns all of its constants (found once per candidate)."""
+        found = self._clauses.get(id(h))
+        if found is None or found[0] is not h:
+            relation = self.prover.relations[h.relation]
+            names = {name for name, _ in h.constants}
+            found = self._clauses[id(h)] = (h, tuple(
+                replace(h, clause=i)
+                for i, clause in enumerate(relation.clauses)
+                if names <= variable_names(clause.head, clause.body)
+            ))
+        return found[1]
 
     def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
         """Proved freely, with constants that the written (rounded) ones stand for?
