@@ -556,7 +556,7 @@ def bench_support(args: argparse.Namespace, echo) -> list[dict[str, Any]]:
 
 def support_table(rows: list[dict[str, Any]]):
     from rich.table import Table
-    table = Table(title=f"--refine changed on noisy logs (every constant differs)")
+    table = Table(title="--refine changed on noisy logs (every constant differs)")
     table.add_column("occurrences", justify="right")
     table.add_column(f"--min-support {SUPPORT_P} (s)", justify="right")
     table.add_column("--min-support 1 (s)", justify="right")

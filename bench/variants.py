@@ -125,7 +125,7 @@ def variants_table(found: dict[str, Any]):
     rounds = found.get("jobs_speedup_rounds") or []
     caption = None if not rounds else (
         "--jobs 1 / --jobs 2 round by round: " + " ".join(f"{r:.2f}" for r in rounds)
-        + f" (median {statistics.median(rounds):.2f}; the target is checked on the best runs)")
+        + f" (median {found['jobs_speedup_median_round']:.2f}; the target is checked on the best runs)")
     table = Table(title=f"evolt learn variants on {found['snapshots']:,} snapshots (best of the runs)", caption=caption)
     for col in ("variant", "best s", "runs s", "peak RSS MB", "theory sha256"):
         table.add_column(col, justify="left" if col in ("variant", "theory sha256") else "right")

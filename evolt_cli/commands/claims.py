@@ -297,9 +297,8 @@ class Checker:
         them (SPEC 5.3: a constant belongs to its clause); so every clause in
         which all of those names occur is tried, and one that holds suffices.
         """
-        if self.verdicts is None:
-            return any(proved(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
-        return any(self.verdicts.proved(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
+        prove = proved if self.verdicts is None else self.verdicts.proved
+        return any(prove(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
 
     def _variants(self, h: Hypothesis) -> tuple[Hypothesis, ...]:
         """``h`` once for every clause that owns all of its constants (found once per candidate)."""
