@@ -15,7 +15,7 @@ this repository: download the folders anywhere.  For each folder it
 3. compares, per action schema of the true domain, its effects with the
    learned theory.  Every candidate of every feature the theory says the
    action changes is turned into its PDDL effect, the way ``evolt export
-   pddl`` does it (:func:`evolt_cli.commands.pddl_export.effect_forms`), and
+   pddl`` does it (:func:`evolt_cli.pddl.exporter.effect_forms`), and
    both sides are put in one canonical form: parameters renamed ``?1 ?2 ..``
    by position, numbers written one way (``1.0`` is ``1``, ``(- 2)`` is
    ``-2``), ``(decrease F c)`` for a number ``c`` read as ``(increase F -c)``,
@@ -34,7 +34,7 @@ It prints one table (markdown) and writes ``--out``/results.json with every
 effect and what the theory had on its feature.  An action the trajectories
 never show has its effects counted as missed ("unobserved" in the JSON).
 
-This script reads the true domain with :func:`evolt_cli.commands.pddl.read_domain`,
+This script reads the true domain with :func:`evolt_cli.pddl.importer.read_domain`,
 so it runs from a checkout (or with EVOLT installed).
 """
 
@@ -52,9 +52,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from evolt_cli.commands.pddl import SList, Sym, conjuncts, parse_sexprs, read_domain  # noqa: E402
-from evolt_cli.commands.pddl_export import effect_forms, export_theory  # noqa: E402
-from evolt_cli.theory.model import read_theory_file  # noqa: E402
+from evolt_cli.pddl.importer import SList, Sym, conjuncts, parse_sexprs, read_domain  # noqa: E402
+from evolt_cli.pddl.exporter import effect_forms, export_theory  # noqa: E402
+from evolt_cli.theory import read_theory_file  # noqa: E402
 
 
 # --------------------------------------------------------------------------

@@ -29,7 +29,7 @@ def at_root(monkeypatch):
 @pytest.fixture
 def shares_learned(monkeypatch):
     """What every call of ``learn_shares`` returned, in order (None: the whole log was read instead)."""
-    from evolt_cli.commands import learn as learn_module
+    from evolt_cli.tasks import learn as learn_module
 
     done: list = []
     real = learn_module.learn_shares

@@ -14,7 +14,7 @@ refinement rules of SPEC 6.4 applied to those results:
   tolerance); each counts the occurrences at which it holds; it survives
   with at least ``P`` times their number.
 
-The result is an :class:`~evolt_cli.theory.model.ActionTheory` per action,
+The result is an :class:`~evolt_cli.theory.ActionTheory` per action,
 printed by the theory writer (printing is not the fold).
 """
 
@@ -22,11 +22,11 @@ from __future__ import annotations
 
 from collections import Counter
 
-from evolt_cli.commands.learn import LearnOptions, candidates_of
+from evolt_cli.tasks.learn import LearnOptions, candidates_of
 from evolt_cli.knowledge.bk import BackgroundKnowledge, Relation
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.logs.read import Log
-from evolt_cli.theory.model import ActionTheory
+from evolt_cli.theory import ActionTheory
 
 
 def pairs(log: Log):

@@ -20,18 +20,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.cli import main
-from evolt_cli.commands.learn import LearnOptions, learn
+from evolt_cli.tasks.learn import LearnOptions, learn
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk, std_bk_path
-from evolt_cli.knowledge.constants import constants_match, grounded
-from evolt_cli.knowledge.termops import ground_params
+from evolt_cli.sld.constants import constants_match, grounded
+from evolt_cli.sld.termops import ground_params
 from evolt_cli.knowledge.engine import Context, Engine
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.pipeline.lifting import lifted_bindings
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.printer import term_to_text
 from evolt_cli.syntax.terms import Atom, Num, Struct
-from evolt_cli.theory.model import candidate_text, feature_text, from_json, read_theory, to_json, to_prolog
+from evolt_cli.theory import candidate_text, feature_text, from_json, read_theory, to_json, to_prolog
 
 from values import fid
 
@@ -187,7 +187,7 @@ def test_the_learned_theory_exports_the_domain_it_was_simulated_from(tmp_path, d
     """Random problems of a numeric PDDL domain, imported: learning with the std BK alone and
     exporting gives back exactly the domain's effects, numeric ones included."""
     pytest.importorskip("pddl")
-    from evolt_cli.commands.pddl import effects_of, read_domain
+    from evolt_cli.pddl.importer import effects_of, read_domain
 
     runner = CliRunner(catch_exceptions=False)
     learned, out = tmp_path / "learned.pl", tmp_path / "learned.pddl"

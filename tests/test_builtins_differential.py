@@ -28,11 +28,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.knowledge import compile as compiled_module
+from evolt_cli.sld import compile as compiled_module
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
-from evolt_cli.knowledge.builtins import EvalError
+from evolt_cli.sld.builtins import EvalError
 from evolt_cli.knowledge.engine import Context, Engine
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, mklist

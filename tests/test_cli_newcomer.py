@@ -309,7 +309,7 @@ def test_diff_says_when_the_options_differ():
 
 
 def test_diff_reads_json_theories(tmp_path):
-    from evolt_cli.theory.model import read_theory_file
+    from evolt_cli.theory import read_theory_file
 
     theory = tmp_path / "t.json"
     assert run("learn", *ROBOT, "--format", "json", "-o", str(theory), "-q").exit_code == 0

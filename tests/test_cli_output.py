@@ -28,7 +28,7 @@ def learn(*args: str):
 @pytest.fixture
 def no_learning(monkeypatch):
     """Fail the test if learning starts: the checks must come first."""
-    import evolt_cli.commands.learn as module
+    import evolt_cli.tasks.learn as module
 
     def boom(*args, **kwargs):
         raise AssertionError("learned before checking the output")

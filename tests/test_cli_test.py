@@ -11,8 +11,8 @@ from click.testing import CliRunner
 from rich.console import Console
 
 from evolt_cli.cli import main
-from evolt_cli.cli.test_report import render_report
-from evolt_cli.commands.tester import check_theory
+from evolt_cli.cli.render import render_report
+from evolt_cli.tasks.tester import check_theory
 
 from golden import ROOT
 

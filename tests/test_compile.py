@@ -1,4 +1,4 @@
-"""Compiled candidate clauses (evolt_cli.knowledge.compile) against the interpreter.
+"""Compiled candidate clauses (evolt_cli.sld.compile) against the interpreter.
 
 The differential tests prove every relation of bk/std.pl and bk/robot.pl, and
 some hand-written BK, on random typed values, with and without pre-bound
@@ -19,7 +19,7 @@ from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, mklist
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -9,10 +9,10 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.commands.diff import diff_theories
-from evolt_cli.commands.learn import LearnOptions, learn
-from evolt_cli.theory.model import feature_text, read_theory, to_json, to_prolog
-from evolt_cli.theory.model import test_text as text_of_test
+from evolt_cli.tasks.diff import diff_theories
+from evolt_cli.tasks.learn import LearnOptions, learn
+from evolt_cli.theory import feature_text, read_theory, to_json, to_prolog
+from evolt_cli.theory import test_text as text_of_test
 
 ROOT = Path(__file__).resolve().parent.parent
 GRID = [str(ROOT / "data/gridworld/states.pl"), str(ROOT / "data/gridworld/actions.pl")]

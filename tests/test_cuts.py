@@ -15,10 +15,10 @@ import tempfile
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.cuts import Window, clean, first_at, probe, snapshot_time_near
-from evolt_cli.commands.learn import learn
-from evolt_cli.commands.parallel import plan_shares
-from evolt_cli.theory.model import to_prolog
+from evolt_cli.run.cuts import Window, clean, first_at, probe, snapshot_time_near
+from evolt_cli.tasks.learn import learn
+from evolt_cli.run.pool import plan_shares
+from evolt_cli.theory import to_prolog
 
 from test_merge import MODES, _prepare, assert_jobs_like_one_job, logs
 
@@ -76,7 +76,7 @@ def test_a_long_episode_is_cut_at_snapshots_and_each_window_holds_its_own(tmp_pa
     files, bk_files, bk, _ = _prepare(str(tmp_path), ONE)
     shares = plan_shares(files, 3)
     assert len(shares) == 3 and all(s.episodes == ("default",) for s in shares)
-    from evolt_cli.commands.parallel import read_share
+    from evolt_cli.run.pool import read_share
 
     parts = [read_share(s, bk.types) for s in shares]
     assert not any(r.errors for r in parts)

@@ -56,7 +56,7 @@ def _example(name: str) -> list[str]:
 @pytest.fixture
 def learned_on_workers(monkeypatch):
     """Every run of the shares path, and whether the workers learned it (not the whole-log fallback)."""
-    from evolt_cli.commands import learn as learn_module
+    from evolt_cli.tasks import learn as learn_module
 
     runs: list[bool] = []
     real = learn_module.learn_shares
@@ -95,9 +95,9 @@ def test_dask_workers_read_the_files_themselves(cluster, generated):
     """What travels is names and offsets: the tasks' arguments hold no log text."""
     import pickle
 
-    from evolt_cli.commands.learn import LearnOptions
-    from evolt_cli.commands.parallel import plan_shares
-    from evolt_cli.commands.shares import ShareJob
+    from evolt_cli.tasks.learn import LearnOptions
+    from evolt_cli.run.pool import plan_shares
+    from evolt_cli.run.shares import ShareJob
 
     shares = plan_shares(generated[:2], 2)
     assert shares is not None and len(shares) == 2
@@ -122,7 +122,7 @@ def test_dask_without_distributed_is_exit_2_with_the_install_hint(generated, mon
 
 def test_dask_runs_the_second_round_on_the_workers_that_hold_the_shares(cluster, tmp_path, monkeypatch):
     """Float noise: a later share solves other constants, so its worker is asked to fold its share again."""
-    from evolt_cli.commands import shares
+    from evolt_cli.run import shares
 
     from test_merge import NOISY, TYPES, BK
 

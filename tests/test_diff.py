@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from rich.console import Console
 
-from evolt_cli.commands.diff import (
+from evolt_cli.tasks.diff import (
     ActionDiff,
     Change,
     ConstantChange,
@@ -20,11 +20,11 @@ from evolt_cli.commands.diff import (
     diff_files,
     diff_theories,
 )
-from evolt_cli.commands.diff_report import diff_to_json, report_lines, to_text
+from evolt_cli.reports.diff import diff_to_json, report_lines, to_text
 from evolt_cli.cli.render import render_diff as render, render_text
 from evolt_cli.errors import DataError, EvoltError, ParseError
-from evolt_cli.theory.model import read_theory, to_prolog
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.theory import read_theory, to_prolog
+from evolt_cli.sld.tolerance import Tolerance
 
 GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("EVOLT_UPDATE_GOLDEN") == "1"

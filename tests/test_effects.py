@@ -13,7 +13,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.pipeline.effects import effects
 from evolt_cli.syntax.terms import Atom, Num, Struct

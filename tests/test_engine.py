@@ -13,7 +13,7 @@ from evolt_cli.knowledge.engine import Context, Engine, Outcome, StepLimitExceed
 from evolt_cli.errors import BKError
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, Term, Var, list_items, mklist
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 
 

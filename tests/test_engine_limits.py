@@ -22,7 +22,7 @@ import pytest
 
 from evolt_cli.knowledge.bk import knowledge_from_terms, load_bk
 from evolt_cli.knowledge.engine import Context, Engine
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Num

@@ -8,7 +8,7 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.commands.explain import explain_action
+from evolt_cli.tasks.explain import explain_action
 
 
 BLOCKED = ["data/blocked/states.pl", "data/blocked/actions.pl"]

@@ -9,9 +9,9 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.commands.diff import diff_theories
-from evolt_cli.theory.model import read_theory
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.tasks.diff import diff_theories
+from evolt_cli.theory import read_theory
+from evolt_cli.sld.tolerance import Tolerance
 
 from golden import ROOT, Golden, goldens
 

@@ -11,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from evolt_cli.cli import main
-from evolt_cli.commands.parallel import plan_shares, run_parallel, split_evenly, split_weighted
+from evolt_cli.run.pool import plan_shares, run_parallel, split_evenly, split_weighted
 
 from golden import ROOT
 
@@ -164,7 +164,7 @@ def test_jobs_report_an_error_in_a_later_share_as_one_job_does(tmp_path):
 
 
 def test_run_rounds_keeps_each_share_for_the_second_round_and_raises():
-    from evolt_cli.commands.parallel import run_rounds
+    from evolt_cli.run.pool import run_rounds
 
     seen = []
 
@@ -186,7 +186,7 @@ def test_run_rounds_with_fewer_workers_than_shares():
     """Workers take the next share when free; each share's second round is answered by the worker that holds it."""
     import os
 
-    from evolt_cli.commands.parallel import run_rounds
+    from evolt_cli.run.pool import run_rounds
 
     def start(s):
         return (s, os.getpid())

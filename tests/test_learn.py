@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.theory.model import candidate_text, feature_text, read_theory
+from evolt_cli.theory import candidate_text, feature_text, read_theory
 
 from golden import ROOT
 
@@ -147,7 +147,7 @@ def test_every_command_has_help_with_an_example():
 
 
 def test_progress_reports_stages_and_counts():
-    from evolt_cli.commands.learn import learn
+    from evolt_cli.tasks.learn import learn
 
     class Recorder:
         def __init__(self):
@@ -180,7 +180,7 @@ def test_a_looping_bk_relation_never_hangs_a_run(tmp_path):
 
 
 def _learn_text(tmp_path, log: str, *extra: str):
-    from evolt_cli.commands.learn import LearnOptions, learn
+    from evolt_cli.tasks.learn import LearnOptions, learn
 
     path = tmp_path / "log.pl"
     path.write_text(log)

@@ -12,13 +12,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.cli import main
-from evolt_cli.commands.explain import explain_action
-from evolt_cli.commands.learn import LearnOptions, learn
-from evolt_cli.commands.tester import TesterOptions, check_theory
+from evolt_cli.tasks.explain import explain_action
+from evolt_cli.tasks.learn import LearnOptions, learn
+from evolt_cli.tasks.tester import TesterOptions, check_theory
 from evolt_cli.knowledge.types import Value
 from evolt_cli.pipeline.lifting import is_lifted, lift, param_term, shape
 from evolt_cli.syntax.terms import Atom, Num, Struct
-from evolt_cli.theory.model import Theory, candidate_text, feature_text, from_json, read_theory, read_theory_file, to_json, to_prolog
+from evolt_cli.theory import Theory, candidate_text, feature_text, from_json, read_theory, read_theory_file, to_json, to_prolog
 
 from golden import ROOT, goldens
 from values import fid
@@ -302,7 +302,7 @@ def test_the_lifted_logistics_theory_exports_the_domains_logical_effects(tmp_pat
     """With lifting, every add and delete of domain.pddl is learned; the numeric effects that read
     another feature (``(decrease (fuel ?t) (distance ?from ?to))``) need bindings (SPEC 13.3)."""
     pytest.importorskip("pddl")
-    from evolt_cli.commands.pddl import effects_of, read_domain
+    from evolt_cli.pddl.importer import effects_of, read_domain
 
     runner = CliRunner()
     learned, out = tmp_path / "lifted.pl", tmp_path / "exported.pddl"

@@ -22,12 +22,12 @@ from pathlib import Path
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.learn import episodes_of, learn, learn_log, sub_log, theory_of
-from evolt_cli.commands.setup import LearnOptions, make_prover
-from evolt_cli.commands.setup import settings as fold_settings
-from evolt_cli.commands.shares import fold_share, refold_share
+from evolt_cli.tasks.learn import episodes_of, learn, learn_log, sub_log, theory_of
+from evolt_cli.pipeline.settings import LearnOptions, make_prover
+from evolt_cli.pipeline.settings import settings as fold_settings
+from evolt_cli.run.shares import fold_share, refold_share
 from evolt_cli.pipeline.merge import FoldPart, finish_merge, mergeable, plan_merge
-from evolt_cli.theory.model import to_prolog
+from evolt_cli.theory import to_prolog
 
 from test_reference_fold import MENU
 
@@ -103,7 +103,7 @@ MODES = [
 
 
 def _prepare(tmp: str, log: str):
-    from evolt_cli.commands.learn import prepare
+    from evolt_cli.tasks.learn import prepare
 
     files = [str(Path(tmp, "log.pl"))]
     Path(files[0]).write_text(log)

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from evolt_cli.commands.explain import explain_action
-from evolt_cli.commands.learn import LearnOptions, learn
-from evolt_cli.theory.model import candidate_text, feature_text, read_theory, to_prolog
+from evolt_cli.tasks.explain import explain_action
+from evolt_cli.tasks.learn import LearnOptions, learn
+from evolt_cli.theory import candidate_text, feature_text, read_theory, to_prolog
 
 BK0 = "type(num).\n"
 
@@ -149,7 +149,7 @@ def test_8_explain_tells_what_learn_did(tmp_path, refine):
 def test_9_min_support_drops_hopeless_hypotheses_and_keeps_the_result(tmp_path, monkeypatch):
     import sys
 
-    from evolt_cli.commands import learn as learn_module
+    from evolt_cli.tasks import learn as learn_module
     from evolt_cli.knowledge.engine import Engine
 
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "bench"))

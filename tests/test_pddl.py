@@ -6,9 +6,9 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.commands.pddl import effects_of, episode_id, import_pddl, parse_sexprs, read_domain, sexpr_text
+from evolt_cli.pddl.importer import effects_of, episode_id, import_pddl, parse_sexprs, read_domain, sexpr_text
 from evolt_cli.errors import DataError, ParseError
-from evolt_cli.theory.model import read_theory
+from evolt_cli.theory import read_theory
 
 from golden import ROOT
 
@@ -193,7 +193,7 @@ def test_unwritable_output_is_an_error_not_a_crash(tmp_path):
 
 def _apply(action, args, state):
     """The post-state of one ground step under the action's effects (and, not, increase, decrease, assign)."""
-    from evolt_cli.commands.pddl import SList, State, Sym
+    from evolt_cli.pddl.importer import SList, State, Sym
 
     bind = {var: obj for (var, _), obj in zip(action.signature.params, args)}
     atoms, fluents = set(state.atoms), dict(state.fluents)
@@ -228,7 +228,7 @@ def _apply(action, args, state):
 
 @pytest.mark.parametrize("path", TRAJECTORIES)
 def test_example_trajectories_follow_the_domain(path):
-    from evolt_cli.commands.pddl import read_trajectory
+    from evolt_cli.pddl.importer import read_trajectory
 
     domain = read_domain(DOMAIN)
     trajectory = read_trajectory(path, domain)

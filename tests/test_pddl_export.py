@@ -9,12 +9,12 @@ from click.testing import CliRunner
 from hypothesis import given, settings, strategies as st
 
 from evolt_cli.cli import main
-from evolt_cli.commands.pddl import effects_of, read_domain
-from evolt_cli.commands.pddl_export import export_theory, pddl_number
+from evolt_cli.pddl.importer import effects_of, read_domain
+from evolt_cli.pddl.exporter import export_theory, pddl_number
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.printer import term_to_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, Term, list_items
-from evolt_cli.theory.model import Candidate, Theory, read_theory_file
+from evolt_cli.theory import Candidate, Theory, read_theory_file
 
 from golden import ROOT
 from strategies import atom_names, numbers, terms

@@ -16,7 +16,7 @@ import sys
 
 import pytest
 
-from evolt_cli.commands.pddl import import_pddl, read_domain
+from evolt_cli.pddl.importer import import_pddl, read_domain
 from evolt_cli.errors import ParseError
 
 from golden import ROOT
@@ -110,8 +110,8 @@ def test_the_benchmark_states_every_effect_of_the_simulated_zenotravel(tmp_path)
 
 
 def test_effect_forms_give_every_candidates_pddl_effect():
-    from evolt_cli.commands.pddl_export import effect_forms
-    from evolt_cli.theory.model import read_theory_file
+    from evolt_cli.pddl.exporter import effect_forms
+    from evolt_cli.theory import read_theory_file
 
     forms = dict(effect_forms(read_theory_file(str(ROOT / "data/trucks/expected.pl")))["load"])
     assert "(increase (current_load ?p2) (weight ?p1))" in forms["current_load(param(2))"]

@@ -77,8 +77,8 @@ def test_a_goal_built_with_univ_is_not_taken_for_context_free(tmp_path):
     Taken for context-free, its proof on the same transition would be
     remembered and the candidate would wrongly survive episode b.
     """
-    from evolt_cli.commands.learn import learn_log, prepare
-    from evolt_cli.commands.setup import LearnOptions, make_prover
+    from evolt_cli.tasks.learn import learn_log, prepare
+    from evolt_cli.pipeline.settings import LearnOptions, make_prover
 
     (tmp_path / "log.pl").write_text(UNIV)
     (tmp_path / "bk.pl").write_text(HEAD + "via_univ(X:num, Y:num) :- G =.. [pre, k, K], G, Y =:= X + K * C.\n")

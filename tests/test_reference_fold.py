@@ -20,9 +20,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.explain import explain_action
-from evolt_cli.commands.learn import LearnOptions, action_theory, learn, learn_log, make_prover, prepare
-from evolt_cli.theory.model import Theory, candidate_text, feature_text, read_theory, to_prolog
+from evolt_cli.tasks.explain import explain_action
+from evolt_cli.tasks.learn import LearnOptions, action_theory, learn, learn_log, make_prover, prepare
+from evolt_cli.theory import Theory, candidate_text, feature_text, read_theory, to_prolog
 
 from reference_fold import reference_theories
 

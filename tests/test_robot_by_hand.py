@@ -20,7 +20,7 @@ from collections import Counter
 
 import pytest
 
-from evolt_cli.theory.model import candidate_text, feature_text, read_theory
+from evolt_cli.theory import candidate_text, feature_text, read_theory
 
 from golden import ROOT
 

@@ -17,7 +17,7 @@ import dataclasses
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.parallel import plan_shares, read_share
+from evolt_cli.run.pool import plan_shares, read_share
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs import fastread
 from evolt_cli.logs.records import FeatureCache, Reader, check_entries, decide_keys, entry_pos, features_of

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.syntax.terms import Num
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from values import ang, b, n, o, pos  # noqa: F401
 

@@ -9,14 +9,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands import learn as learn_module
+from evolt_cli.tasks import learn as learn_module
 from evolt_cli.logs import stream
 from evolt_cli.logs.read import ActionFact, Snapshot, build_log
 from evolt_cli.errors import EvoltError
-from evolt_cli.commands.learn import LearnOptions, learn
+from evolt_cli.tasks.learn import LearnOptions, learn
 from evolt_cli.pipeline.occurrences import Occurrence, pair_actions, pair_stream
 from evolt_cli.syntax.terms import Num
-from evolt_cli.theory.model import to_prolog
+from evolt_cli.theory import to_prolog
 from evolt_cli.knowledge.types import Value
 
 from golden import ROOT, goldens

@@ -11,18 +11,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.commands.claims import Checker
-from evolt_cli.commands.learn import LearnOptions, learn
-from evolt_cli.commands import tester
-from evolt_cli.commands.tester import action_claims, check_theory, report_to_json
+from evolt_cli.tasks.claims import Checker
+from evolt_cli.tasks.learn import LearnOptions, learn
+from evolt_cli.tasks import tester
+from evolt_cli.tasks.tester import action_claims, check_theory, report_to_json
 from evolt_cli.errors import EvoltError
 from evolt_cli.knowledge.bk import load_bk
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.logs import stream
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, mklist
-from evolt_cli.theory.model import read_theory, to_prolog
+from evolt_cli.theory import read_theory, to_prolog
 
 from golden import ROOT
 
@@ -289,7 +289,7 @@ def test_json_schema():
 
 
 def test_json_theory_input(tmp_path):
-    from evolt_cli.theory.model import read_theory_file, to_json
+    from evolt_cli.theory import read_theory_file, to_json
 
     theory = tmp_path / "theory.json"
     theory.write_text(to_json(read_theory_file(ROOT / "data/robot/expected.pl")))
@@ -366,7 +366,7 @@ def json_report(log) -> str:
 
 
 def test_tests_on_a_robot_pre_state():
-    from evolt_cli.commands.learn import prepare
+    from evolt_cli.tasks.learn import prepare
 
     bk, log = prepare(["data/robot/states.pl"], ["bk/robot.pl"], True)
     pre = log.features(log.snapshots["default"][0])

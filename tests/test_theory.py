@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 from evolt_cli.errors import DataError, EvoltError, ParseError
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, Struct, Term, Var, mklist
-from evolt_cli.theory.model import test_text as condition_text
-from evolt_cli.theory.model import (
+from evolt_cli.theory import test_text as condition_text
+from evolt_cli.theory import (
     ActionTheory,
     Candidate,
     Theory,

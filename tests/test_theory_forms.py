@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from evolt_cli.errors import DataError
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Term
-from evolt_cli.theory.model import (
+from evolt_cli.theory import (
     ActionTheory,
     Candidate,
     Theory,

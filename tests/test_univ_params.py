@@ -25,8 +25,8 @@ from hypothesis import strategies as st
 from evolt_cli.errors import BKError
 from evolt_cli.knowledge.bk import knowledge_from_terms
 from evolt_cli.knowledge.engine import Context, Engine
-from evolt_cli.knowledge.termops import ground_params
-from evolt_cli.knowledge.tolerance import Tolerance
+from evolt_cli.sld.termops import ground_params
+from evolt_cli.sld.tolerance import Tolerance
 from evolt_cli.knowledge.types import Value
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.printer import term_to_text

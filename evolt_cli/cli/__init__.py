@@ -19,13 +19,13 @@ from __future__ import annotations
 import click
 
 from .. import __version__
-from .extras import bk_command, example
+from .bk_and_example import bk_command, example
 from .learning import check, learn
 from .options import EvoltGroup
 from .output import EXIT_BAD, EXIT_DIFFERENT, EXIT_OK, write_atomically
-from .reports import diff, explain
-from .planning import export, import_
-from .testing import test_command
+from .diff_explain import diff, explain
+from .pddl_commands import export, import_
+from .theory_test import test_command
 
 
 @click.group(cls=EvoltGroup, context_settings={"help_option_names": ["-h", "--help"]})

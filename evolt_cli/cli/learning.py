@@ -10,7 +10,7 @@ warnings always, notes and the summary table unless ``--quiet``.  With
 
 ``check`` validates everything, reports every error (``--max-errors``), and
 warns about what ``learn`` would silently ignore (see
-:mod:`evolt_cli.commands.check`); ``--strict`` makes the warnings fail it.
+:mod:`evolt_cli.tasks.check`); ``--strict`` makes the warnings fail it.
 """
 
 from __future__ import annotations
@@ -43,8 +43,8 @@ DEFAULTS = dict(refine="intersect", min_support=1.0, atol=1e-9, rtol=1e-9, max_s
 
 def resolve_options(like: str | None, **given):
     """LearnOptions from explicit options, then ``--like``'s header, then defaults."""
-    from ..commands.learn import LearnOptions
-    from ..theory.model import read_theory_file
+    from ..tasks.learn import LearnOptions
+    from ..theory import read_theory_file
 
     base = dict(DEFAULTS)
     if like:
@@ -72,7 +72,7 @@ def resolve_options(like: str | None, **given):
 def located(err: EvoltError, inputs) -> EvoltError:
     """The error as reported: a log file that is really BK becomes one error with the
     fix, and the temporary file standing for stdin is named ``-``."""
-    from ..commands.check import bk_given_as_log
+    from ..tasks.check import bk_given_as_log
 
     errors = bk_given_as_log(flatten(err), inputs.files)
     out = errors[0] if len(errors) == 1 else ErrorList(errors)
@@ -123,8 +123,8 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --like theory.pl -o again.pl
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --conditions -o when.pl
     """
-    from ..commands.learn import learn as run_learn
-    from ..theory.model import to_json, to_prolog
+    from ..tasks.learn import learn as run_learn
+    from ..theory import to_json, to_prolog
 
     options = resolve_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
                               max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
@@ -134,7 +134,7 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
     try:
         runner = None
         if dask:
-            from ..commands.distributed import dask_runner, dask_workers
+            from ..run.cluster import dask_runner, dask_workers
 
             runner = dask_runner(dask)
             jobs = max(jobs, dask_workers(dask))
@@ -239,7 +239,7 @@ def check(files, bk_files, no_std, quiet, strict) -> None:
       evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
       evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --strict
     """
-    from ..commands.check import check_all
+    from ..tasks.check import check_all
 
     inputs = read_inputs(list(files))
     try:

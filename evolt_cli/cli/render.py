@@ -15,11 +15,14 @@ from __future__ import annotations
 from typing import Iterable
 
 from rich.console import Console
+from rich.table import Table
 from rich.text import Text
 
-from ..commands.diff import TheoryDiff
-from ..commands.diff_report import report_lines
-from ..commands.explain import Explanation
+from ..tasks.diff import TheoryDiff
+from ..reports.diff import report_lines
+from ..reports.testrun import COLUMNS, failure_block, header_line, summary_line, table_rows, unknown_lines
+from ..tasks.tester import TesterReport
+from ..tasks.explain import Explanation
 
 
 def _line(*segments: tuple[str, str | None]) -> Text:
@@ -109,3 +112,21 @@ def render_explanation(story: Explanation, console: Console) -> None:
 def render_lines(lines: Iterable[tuple[tuple[str, str | None], ...]], console: Console) -> None:
     """Print plain styled lines (``(text, style)`` segments) built by a command."""
     _print(console, (_line(*segments) for segments in lines))
+
+
+def render_report(report: TesterReport, console: Console, quiet: bool = False) -> None:
+    """Print the report to ``console``: the table as a rich Table, the rest as plain text."""
+    if quiet:
+        console.print(Text(summary_line(report)), soft_wrap=True)
+        return
+    console.print(Text(header_line(report)), soft_wrap=True)
+    table = Table(title="EVOLT test", title_justify="left")
+    for col in COLUMNS:
+        table.add_column(col, justify="left" if col == "action" else "right")
+    for row in table_rows(report):
+        table.add_row(*(Text(c) for c in row))
+    console.print(table)
+    for line in unknown_lines(report) + failure_block(report) + [""]:
+        console.print(Text(line), soft_wrap=True)
+    style = "bold green" if report.passed else "bold red"
+    console.print(Text(summary_line(report), style=style), soft_wrap=True)

@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from .builtins import BUILTIN_PREDICATES
+from ..sld.builtins import BUILTIN_PREDICATES
 from ..resources import resource_path
 from ..errors import BKError, ErrorList, EvoltError, Related
 from ..syntax.parsecache import parse_known

@@ -13,11 +13,11 @@ unified with the observed values.  :class:`Engine` is the entry point:
 * :meth:`Engine.solve` proves any goal and yields substitutions (tests, tools).
 
 Two provers stand behind it, sharing one budget of steps per proof and one
-semantic core (clause patterns in :mod:`~evolt_cli.knowledge.clauses`,
-built-in names in :mod:`~evolt_cli.knowledge.builtins`, arithmetic in
-:mod:`~evolt_cli.knowledge.arith`): the SLD machine of
-:mod:`~evolt_cli.knowledge.machine`, which proves everything, and the closure
-compiler of :mod:`~evolt_cli.knowledge.compile`, which proves the simple
+semantic core (clause patterns in :mod:`~evolt_cli.sld.clauses`,
+built-in names in :mod:`~evolt_cli.sld.builtins`, arithmetic in
+:mod:`~evolt_cli.sld.arith`): the SLD machine of
+:mod:`~evolt_cli.sld.machine`, which proves everything, and the closure
+compiler of :mod:`~evolt_cli.sld.compile`, which proves the simple
 clauses that make up most of a learning run faster.  Which clause goes where
 is decided once, when the relation is first proved; :meth:`compile_report`
 lists the reason for every clause left to the machine.  ``Engine(bk,
@@ -100,12 +100,12 @@ from typing import Any, Iterator, Mapping
 from ..errors import BKError, EvoltError
 from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist  # noqa: F401 -- the doctests use them
 from .bk import BackgroundKnowledge, Relation
-from .builtins import BUILTIN_PREDICATES, StepLimit, StepLimitExceeded, term_text
-from .clauses import ClauseCode, compile_clause
-from .compile import CompiledClause, compile_relation
-from .constants import ConstantValue, Constants, constant_term, constants_match
-from .machine import Machine
-from .tolerance import Tolerance
+from ..sld.builtins import BUILTIN_PREDICATES, StepLimit, StepLimitExceeded, term_text
+from ..sld.clauses import ClauseCode, compile_clause
+from ..sld.compile import CompiledClause, compile_relation
+from ..sld.constants import ConstantValue, Constants, constant_term, constants_match
+from ..sld.machine import Machine
+from ..sld.tolerance import Tolerance
 from .types import Value
 
 Subst = dict[Var, Term]
@@ -209,7 +209,7 @@ class Engine:
         self, bk: BackgroundKnowledge, tol: Tolerance = Tolerance(), max_steps: int = 100_000, compile: bool = True
     ) -> None:
         self.bk = bk
-        self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.knowledge.compile)
+        self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.sld.compile)
         self.tol = tol
         self.max_steps = max_steps
         self.types = getattr(bk, "types", None)

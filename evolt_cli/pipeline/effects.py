@@ -8,7 +8,7 @@ present in both with equal values form the no-effect set.
 
 >>> from evolt_cli.syntax.terms import Atom, Num
 >>> from evolt_cli.knowledge.types import Value
->>> from evolt_cli.knowledge.tolerance import Tolerance
+>>> from evolt_cli.sld.tolerance import Tolerance
 >>> x, y = Atom("x"), Atom("y")
 >>> e = effects({x: Value(Num(1), "num"), y: Value(Num(2), "num")},
 ...             {x: Value(Num(1.0), "num"), y: Value(Num(3), "num")}, Tolerance())
@@ -22,7 +22,7 @@ from dataclasses import dataclass
 from typing import Mapping
 
 from ..syntax.terms import Term
-from ..knowledge.tolerance import Tolerance
+from ..sld.tolerance import Tolerance
 from ..knowledge.types import Value
 
 

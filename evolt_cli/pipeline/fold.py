@@ -50,7 +50,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
 from ..knowledge.engine import Context
-from ..knowledge.tolerance import Tolerance
+from ..sld.tolerance import Tolerance
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
 from .effects import Effects, effects

@@ -21,7 +21,7 @@ hypothesis.  The engine reports the plain id it enumerated (``weight(c1)``);
 with ``--lift`` it is lifted by the rule of 13.1
 (:func:`~evolt_cli.pipeline.lifting.lifted_bindings`, ``weight(param(2))``),
 and a later occurrence proves the clause with it grounded in *its* parameters
-(:func:`~evolt_cli.knowledge.constants.grounded`).  A binding to the very
+(:func:`~evolt_cli.sld.constants.grounded`).  A binding to the very
 feature being explained is dropped: ``X`` is already its value, so such a
 candidate only restates a relation on ``X`` (``Y = X + X``).
 
@@ -40,10 +40,10 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 from ..knowledge.bk import Relation
-from ..knowledge.constants import Constants, constants_match, grounded
+from ..sld.constants import Constants, constants_match, grounded
 from ..knowledge.engine import Context, Engine
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_ground
-from ..knowledge.tolerance import Tolerance
+from ..sld.tolerance import Tolerance
 from ..knowledge.types import TypeSystem
 from .lifting import lifted_bindings
 from .transitions import Transition

@@ -40,7 +40,7 @@ import functools
 import itertools
 from typing import Mapping, Sequence, TypeVar
 
-from ..knowledge.constants import Constants, is_binding
+from ..sld.constants import Constants, is_binding
 from ..knowledge.types import Value
 from ..syntax.terms import Atom, Num, Struct, Term
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 from typing import Callable, Mapping
 
 from ..knowledge.engine import Context
-from ..knowledge.tolerance import Tolerance
+from ..sld.tolerance import Tolerance
 from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .effects import effects

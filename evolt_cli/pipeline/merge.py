@@ -38,7 +38,7 @@ So the result is the sequential fold's, byte for byte, whatever the split
 (``tests/test_merge.py`` checks it against the sequential fold on random
 logs).  ``P < 1`` is not merged this way: a hypothesis can then enter at any
 occurrence and its admission depends on every pooled one within the
-tolerance; ``--jobs`` folds such logs in order (:mod:`~evolt_cli.commands.learn`).
+tolerance; ``--jobs`` folds such logs in order (:mod:`~evolt_cli.tasks.learn`).
 """
 
 from __future__ import annotations

@@ -52,11 +52,11 @@ import json
 from typing import Any
 
 from ..errors import DataError, EvoltError
-from ..knowledge.constants import is_binding
+from ..sld.constants import is_binding
 from ..syntax.parser import parse_text
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Pos, Struct, Term, is_ground
-from .core import (
+from .model import (
     DEFAULT_MAX_STEPS,
     JSON_VERSION,
     REFINE_MODES,

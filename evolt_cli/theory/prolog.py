@@ -1,7 +1,7 @@
 """Writing a theory as a Prolog file (SPEC section 7).
 
 :func:`to_prolog` first makes the model canonical
-(:func:`~evolt_cli.theory.core.canonical`), then writes the header comment
+(:func:`~evolt_cli.theory.model.canonical`), then writes the header comment
 lines and one block of facts per action, in a fixed layout, so the same
 meaning always gives the same bytes.
 
@@ -61,7 +61,7 @@ from typing import Iterable, Sequence
 
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Struct, Term, Var, list_items, mklist
-from .core import (
+from .model import (
     BANNER,
     ActionTheory,
     Candidate,

@@ -31,7 +31,7 @@ from ..syntax.parser import parse_text, read_source
 from ..syntax.printer import quote_atom, term_to_text
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, Var, is_ground, list_items
 from .json import from_json
-from .core import (
+from .model import (
     DEFAULT_ATOL,
     DEFAULT_MAX_STEPS,
     DEFAULT_MIN_SUPPORT,

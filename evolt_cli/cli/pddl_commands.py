@@ -1,0 +1,115 @@
+"""The planning commands: ``evolt import pddl`` and ``evolt export pddl``.
+
+Two click groups, ``import`` and ``export``, each with one subcommand for
+now (``pddl``), so that other formats can join later.  The work is done in
+:mod:`evolt_cli.pddl.importer` (PDDL domain and trajectories to logs) and
+:mod:`evolt_cli.pddl.exporter` (theory to PDDL domain); this module only
+reads the options, writes the files atomically, and says on stderr what was
+written and what was left out.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import UsageError
+from .options import handles_errors
+from .output import write_atomically
+
+
+@click.group("import")
+def import_() -> None:
+    """Turn data of other tools into EVOLT logs.
+
+    \b
+    Example:
+      evolt example logistics .
+      evolt import pddl data/logistics/domain.pddl data/logistics/delivery1.trajectory data/logistics/delivery2.trajectory -o logistics
+    """
+
+
+@import_.command("pddl")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("trajectories", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for states.pl, actions.pl and domain.pl (created if missing).")
+@handles_errors
+def import_pddl(domain, trajectories, out_dir) -> None:
+    """Turn a PDDL domain and N-SAM/SAM trajectories into logs.
+
+    Each TRAJECTORY file, ((:init ...) (operator: (name obj ...)) (:state ...)
+    ...), becomes one episode named after the file. Writes DIR/states.pl
+    (numeric fluents as num, predicates as 1:bool / 0:bool), DIR/actions.pl
+    and DIR/domain.pl (the key/2 declarations, for --bk).
+
+    \b
+    Example:
+      evolt import pddl data/logistics/domain.pddl data/logistics/*.trajectory -o logistics
+      evolt learn logistics/states.pl logistics/actions.pl --bk logistics/domain.pl
+    """
+    from ..pddl.importer import import_pddl as run_import
+
+    result = run_import(domain, trajectories)
+    folder = Path(out_dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, text in (("states.pl", result.states), ("actions.pl", result.actions), ("domain.pl", result.domain)):
+            write_atomically(str(folder / name), text)
+    except OSError as err:
+        raise UsageError(f"cannot write into {out_dir}: {err.strerror or err}", hint="choose another -o folder") from err
+    learn = f"evolt learn {folder / 'states.pl'} {folder / 'actions.pl'} --bk {folder / 'domain.pl'}"
+    click.echo(
+        f"wrote {folder}/: {result.episodes} episode(s), {result.snapshots} snapshots, {result.steps} actions\n"
+        f"next: {learn}",
+        err=True,
+    )
+
+
+@click.group("export")
+def export() -> None:
+    """Write a theory in the format of other tools.
+
+    \b
+    Example:
+      evolt example logistics .
+      evolt learn data/logistics/states.pl data/logistics/actions.pl --bk data/logistics/domain.pl -o logistics.pl
+      evolt export pddl logistics.pl --bk data/logistics/domain.pl -o domain.pddl
+    """
+
+
+@export.command("pddl")
+@click.argument("theory", type=click.Path(dir_okay=False))
+@click.option("--bk", "bk_files", multiple=True, type=click.Path(dir_okay=False), metavar="FILE", help="Background knowledge the theory was learned with (repeatable): a relation it redefines is not taken for the standard one.")
+@click.option("--no-std", is_flag=True, help="Do not load the standard background knowledge bk/std.pl.")
+@click.option("--name", default=None, help="The PDDL domain's name (default: the theory file's name).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the domain here (atomically); default stdout.")
+@handles_errors
+def export_pddl(theory, bk_files, no_std, name, output) -> None:
+    """Write a PDDL 2.1 domain whose actions are the theory's.
+
+    became_true / became_false become add / delete effects, the standard
+    arithmetic relations increase, decrease and assign; action_requires become
+    preconditions and action_when (when ...) effects. A candidate with no PDDL
+    form is left out with a ';' comment naming it.
+
+    \b
+    Example:
+      evolt learn data/logistics/states.pl data/logistics/actions.pl --bk data/logistics/domain.pl -o theory.pl
+      evolt export pddl theory.pl --bk data/logistics/domain.pl -o domain.pddl
+    """
+    from ..pddl.exporter import export_file
+
+    result = export_file(theory, bk_files, use_std=not no_std, name=name)
+    if output:
+        try:
+            write_atomically(output, result.text)
+        except OSError as err:
+            raise UsageError(f"cannot write {output}: {err.strerror or err}", hint="choose another -o file") from err
+    else:
+        click.echo(result.text, nl=False)
+    if result.left_out:
+        click.echo(
+            f"note: {result.left_out} candidate(s) or test(s) have no PDDL form and were left out (see the ';' comments)",
+            err=True,
+        )

@@ -1,1 +1,0 @@
-"""The commands above the pipeline: learn, check, diff, explain."""

@@ -1,0 +1,77 @@
+"""The settings of one learning run, shared by every way of running it.
+
+:class:`LearnOptions` are the user's options; :func:`settings` is what the
+per-occurrence fold reads of them, and :func:`make_prover` /
+:func:`make_condition_prover` build the engine and provers of a run.  They
+live here, below :mod:`~evolt_cli.tasks.learn` and
+:mod:`~evolt_cli.run.shares`, so that the in-process driver and the
+workers of ``--jobs`` and ``--dask`` set a run up in exactly one way.
+
+A run also pauses Python's cyclic garbage collector (:func:`paused_gc`):
+reading and folding allocate millions of small, acyclic, long-lived objects
+(values, entries, hypotheses), and every collection walks all of them again,
+which cost about 40 % of a run on the benchmark logs.  Reference counting
+still frees everything as usual; the collector runs again after the run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gc
+from dataclasses import dataclass
+from typing import Iterator
+
+from ..knowledge.bk import BackgroundKnowledge
+from ..knowledge.engine import Engine
+from ..sld.tolerance import Tolerance
+from .conditions import DEFAULT_MAX_TESTS, ConditionProver, condition_relations
+from .fold import FoldSettings
+from .hypotheses import Prover
+
+
+@dataclass(frozen=True)
+class LearnOptions:
+    refine: str = "intersect"
+    min_support: float = 1.0
+    atol: float = 1e-9
+    rtol: float = 1e-9
+    max_steps: int = 100_000
+    conditions: bool = False  # --conditions (SPEC 11)
+    max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
+    lift: bool = True  # --lift / --no-lift: object parameters name features (SPEC 13.1)
+
+    @property
+    def tol(self) -> Tolerance:
+        return Tolerance(self.atol, self.rtol)
+
+
+def settings(options: LearnOptions) -> FoldSettings:
+    """The options the fold reads (SPEC 6.4)."""
+    return FoldSettings(options.refine, options.min_support, options.tol, options.conditions, options.lift)
+
+
+def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
+    """With ``--conditions``: the condition relations of the BK (SPEC 11.1), on the run's engine."""
+    if not options.conditions:
+        return None
+    return ConditionProver(prover.engine, bk.types, condition_relations(bk))
+
+
+def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:
+    """An engine and prover for one run (``compile``/``memo`` off: the plain paths, for tests)."""
+    engine = Engine(bk, options.tol, options.max_steps, compile=compile)
+    return Prover(engine, bk.types, bk.candidates, options.tol, bk.predicates, memo=memo, lift=options.lift)
+
+
+
+
+@contextlib.contextmanager
+def paused_gc() -> Iterator[None]:
+    """No cyclic garbage collection inside (restored after, also when it was already off)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()

@@ -1,0 +1,343 @@
+"""The claims of a learned theory, checked on one occurrence (``evolt test``).
+
+A theory says, for every action, what happens whenever it is taken.  Each of
+those sentences is a *claim* that one paired occurrence (pre-state, action,
+post-state) confirms or refutes:
+
+``changes``
+    every feature of ``action_changes`` has its value changed (present in
+    both states, different values under the tolerance);
+``adds`` / ``deletes``
+    every feature of ``action_adds`` appears (absent before, present after),
+    every one of ``action_deletes`` disappears.  Only a theory learned with
+    ``--refine intersect`` claims this of every occurrence; under ``changed``
+    the lists mean "at least once" and claim nothing per occurrence;
+``preserves``
+    every feature of ``action_preserves`` that is present in the pre-state
+    keeps its value (disappearing is a change too);
+``relation``
+    for every feature of ``relation_is`` that changed, every candidate is
+    proved again with its theory constants bound (SPEC 5.3) -- or, since
+    the file holds constants rounded to the tolerance, proved with them free
+    and solved within the tolerance of the written values
+    (:meth:`Checker._rounded`);
+``when``
+    for every ``action_when(A, F, Tests)``, ``F`` has an effect (changed,
+    appeared or disappeared) exactly when all of ``Tests`` hold;
+``requires``
+    every test of ``action_requires`` holds.
+
+Nothing here re-implements the learner: effects come from
+:func:`~evolt_cli.pipeline.effects.effects`, transitions from
+:func:`~evolt_cli.pipeline.transitions.transitions`, and a candidate is
+re-proved by :func:`~evolt_cli.pipeline.hypotheses.hypotheses` with the
+candidate as its only survivor -- exactly the check ``learn`` applies to an
+action's second and later occurrences, so a theory always holds on the log it
+was learned from.  Verdicts that repeat are remembered as the learner
+remembers them (:class:`~evolt_cli.pipeline.memo.Verdicts`: by the identity
+of the values proved on, and of the pre-state values the relation reads);
+``Checker(memo=False)`` proves every candidate afresh, and the tests compare
+the two.
+
+Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
+``F = V``, ``F \\= V`` (true when ``F`` is absent), ``F >= V``, ``F =< V``
+(numbers, exact comparison), ``present(F)``, ``absent(F)``, ``R(F)`` and
+``\\+ R(F)``, where ``F`` is a feature id or ``param(I)`` and ``R`` a
+*condition relation*: an arity-1 BK predicate whose clause heads are typed,
+proved with the feature's pre-value in a context whose post-state is empty,
+so ``post/2`` fails inside it.
+
+A theory learned with lifted feature ids (SPEC 13.1, the default) names the
+features of an occurrence through its parameters (``obj_pos(param(1))``), so
+:meth:`Checker.check` lifts the occurrence's maps with the learner's own
+:func:`~evolt_cli.pipeline.lifting.lift` before checking any claim; the
+background knowledge, as when learning, reads the plain maps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Any, Mapping
+
+from ..knowledge.bk import BackgroundKnowledge, Relation
+from ..knowledge.engine import Context, Engine
+from ..sld.tolerance import Tolerance
+from ..knowledge.types import Value
+from ..pipeline.effects import Effects, effects
+from ..sld.constants import grounded
+from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
+from ..pipeline.lifting import lift
+from ..pipeline.memo import Verdicts
+from ..pipeline.transitions import transitions
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed, variable_names
+from ..theory import ActionTheory, Candidate
+
+CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
+"""The claim kinds, in the order reports list them."""
+
+_COMPARISONS = ("=", "\\=", ">=", "=<")
+
+
+@dataclass(frozen=True, slots=True)
+class Refutation:
+    """One claim an occurrence refutes."""
+
+    claim: str  # one of CLAIMS
+    reason: str
+    feature: Term | None = None
+    candidate: Candidate | None = None
+    hypothesis: Hypothesis | None = None  # the candidate mapped onto the BK
+    tests: tuple[Term, ...] = ()  # the tests of a `when` or `requires` claim
+    before: Value | None = None
+    after: Value | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class ActionClaims:
+    """An action's theory with every candidate mapped to its BK relation."""
+
+    theory: ActionTheory
+    relations: tuple[tuple[Term, tuple[tuple[Candidate, Hypothesis], ...]], ...]
+    when: tuple[tuple[Term, tuple[Term, ...]], ...] = ()
+    requires: tuple[Term, ...] = ()
+    adds: tuple[Term, ...] = ()  # claimed for every occurrence: empty under --refine changed
+    deletes: tuple[Term, ...] = ()
+
+
+def as_test(test: Any) -> Term:
+    """A test as a term: theories may hold terms, or records with a ``term``."""
+    return test if isinstance(test, (Atom, Num, Struct, Var)) else test.term
+
+
+def condition_relations(bk: BackgroundKnowledge) -> Mapping[str, Relation]:
+    """The condition relations of ``bk`` by name: arity 1, every head typed.
+
+    Uses ``bk.conditions`` when the loader provides it; otherwise finds them
+    among the predicates (a typed head whose type is not known is skipped).
+    """
+    known = getattr(bk, "conditions", None)
+    if known is not None:
+        return {key[0] if isinstance(key, tuple) else key: rel for key, rel in dict(known).items()}
+    out = {}
+    for (name, arity), clauses in bk.predicates.items():
+        if arity != 1 or not all(is_typed(c.head.args[0]) for c in clauses):  # type: ignore[union-attr]
+            continue
+        rows = []
+        for c in clauses:
+            declared = c.head.args[0].args[1]  # type: ignore[union-attr]
+            resolved = bk.types.resolve(declared.name) if hasattr(declared, "name") else None
+            if resolved is None:
+                break
+            rows.append((resolved,))
+        else:
+            out[name] = Relation(name, 1, clauses, tuple(rows))
+    return out
+
+
+def is_param(term: Term) -> bool:
+    return (
+        isinstance(term, Struct)
+        and term.name == "param"
+        and len(term.args) == 1
+        and isinstance(term.args[0], Num)
+        and isinstance(term.args[0].value, int)
+    )
+
+
+def is_test(test: Term) -> bool:
+    """Is ``test`` one of the forms of SPEC 11.1 (``\\+`` only before a relation test)?"""
+    if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+        inner = test.args[0]
+        return isinstance(inner, Struct) and len(inner.args) == 1 and inner.name not in ("present", "absent")
+    if not isinstance(test, Struct):
+        return False
+    return (test.name in _COMPARISONS and len(test.args) == 2) or len(test.args) == 1
+
+
+def condition_of(test: Term) -> str | None:
+    """The condition relation a test calls (``R`` of ``R(F)`` / ``\\+ R(F)``), if any."""
+    if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+        test = test.args[0]
+    if not isinstance(test, Struct) or len(test.args) != 1 or test.name in ("present", "absent"):
+        return None
+    return test.name
+
+
+class Checker:
+    """Checks occurrences against claims; one engine for the whole run."""
+
+    def __init__(
+        self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int, lift: bool = True, memo: bool = True,
+    ) -> None:
+        self.tol = tol
+        self.lift = lift  # the theory was learned with lifted feature ids (SPEC 13.1)
+        self.engine = Engine(bk, tol, max_steps)
+        self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates, memo=memo, lift=lift)
+        # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
+        self.verdicts = Verdicts() if memo else None
+        self.conditions = condition_relations(bk)
+        self._clauses: dict[int, tuple[Hypothesis, tuple[Hypothesis, ...]]] = {}  # id(h) -> (h, its clause variants)
+
+    # -- tests (SPEC 11.1) ---------------------------------------------------------
+    def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
+        if is_param(term):
+            i = term.args[0].value  # type: ignore[union-attr]
+            return params[i - 1] if 1 <= i <= len(params) else None
+        return pre.get(term)
+
+    def holds(
+        self, test: Term, pre: Mapping[Term, Value], params: tuple[Value, ...], plain: Mapping[Term, Value] | None = None
+    ) -> bool:
+        """Is the test true in this pre-state with these parameters?
+
+        ``plain``: the pre-state by real feature ids, for the BK's ``pre/2``
+        when ``pre`` is lifted (default: ``pre``).
+        """
+        if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
+            return not self.holds(test.args[0], pre, params, plain)
+        if not isinstance(test, Struct):
+            raise ValueError(f"not a test: {test!r}")
+        if test.name in _COMPARISONS and len(test.args) == 2:
+            value = self.subject(test.args[0], pre, params)
+            wanted = test.args[1]
+            if test.name in ("=", "\\="):
+                same = value is not None and (value.term == wanted or self.tol.terms_eq(value.term, wanted))
+                return same if test.name == "=" else not same
+            if value is None or not isinstance(value.term, Num) or not isinstance(wanted, Num):
+                return False
+            a, b = value.term.value, wanted.value
+            return a >= b if test.name == ">=" else a <= b
+        if len(test.args) == 1 and test.name in ("present", "absent"):
+            present = self.subject(test.args[0], pre, params) is not None
+            return present if test.name == "present" else not present
+        if len(test.args) == 1:
+            value = self.subject(test.args[0], pre, params)
+            relation = self.conditions.get(test.name)
+            if value is None or relation is None:
+                return False
+            return self.engine.prove(relation, (value,), Context(pre if plain is None else plain, {}, params)).proved
+        raise ValueError(f"not a test: {test!r}")
+
+    # -- one occurrence ------------------------------------------------------------
+    def check(
+        self,
+        claims: ActionClaims,
+        pre: Mapping[Term, Value],
+        post: Mapping[Term, Value],
+        params: tuple[Value, ...],
+    ) -> list[Refutation]:
+        """Every claim of ``claims`` this occurrence refutes (empty: consistent).
+
+        ``pre`` and ``post`` are the plain feature maps; with :attr:`lift` the
+        claims are checked on their lifted forms.
+        """
+        plain_pre, plain_post = pre, post
+        if self.lift:
+            pre, post = lift(pre, params), lift(post, params)
+        eff = effects(pre, post, self.tol)
+        theory = claims.theory
+        out: list[Refutation] = []
+
+        def refute(claim: str, reason: str, feature: Term | None = None, **more) -> None:
+            if feature is not None:
+                more.setdefault("before", pre.get(feature))
+                more.setdefault("after", post.get(feature))
+            out.append(Refutation(claim, reason, feature, **more))
+
+        for f in theory.changes:
+            if f not in eff.changed:
+                refute("changes", _no_change(f, pre, post, eff), f)
+        for f in claims.adds:
+            if f not in eff.appeared:
+                refute("adds", "was present before" if f in pre else "did not appear", f)
+        for f in claims.deletes:
+            if f not in eff.disappeared:
+                refute("deletes", "was absent before" if f not in pre else "did not disappear", f)
+        for f in theory.preserves:
+            if f in pre and f not in eff.unchanged:
+                refute("preserves", "disappeared" if f not in post else "changed", f)
+        out.extend(self._relations(claims, eff, pre, post, params, Context(plain_pre, plain_post, params)))
+        for f, tests in claims.when:
+            had_effect = f in eff.changed or f in eff.appeared or f in eff.disappeared
+            condition = all(self.holds(t, pre, params, plain_pre) for t in tests)
+            if had_effect != condition:
+                why = "had an effect although its condition is false" if had_effect else (
+                    "had no effect although its condition holds"
+                )
+                refute("when", why, f, tests=tests)
+        for t in claims.requires:
+            if not self.holds(t, pre, params, plain_pre):
+                refute("requires", "does not hold in the pre-state", tests=(t,))
+        return out
+
+    def _relations(self, claims, eff: Effects, pre, post, params, ctx: Context) -> list[Refutation]:
+        wanted = [(f, cands) for f, cands in claims.relations if f in eff.changed]
+        if not wanted:
+            return []
+        changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
+        trans = transitions(changed, pre, post, params)
+        by_slot = {(t.feature, t.param): t for t in trans}
+        out = []
+        for f, cands in wanted:
+            for candidate, h in cands:
+                t = by_slot.get((f, h.param))
+                if not self._holds(h, by_slot, ctx) and not self._rounded(h, t, ctx):
+                    reason = "not proved"
+                    if t is None:
+                        reason = f"the occurrence has no parameter P{h.param}"
+                    elif not self.prover.fits(h.relation, t.args):
+                        reason = "the values' types do not fit the relation: " + ", ".join(v.type for v in t.args)
+                    out.append(Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f)))
+        return out
+
+    def _holds(self, h: Hypothesis, by_slot, ctx: Context) -> bool:
+        """Some clause that owns the candidate's constants proves it with them bound.
+
+        A theory names a candidate's constants but not the clause that solved
+        them (SPEC 5.3: a constant belongs to its clause); so every clause in
+        which all of those names occur is tried, and one that holds suffices.
+        """
+        prove = proved if self.verdicts is None else self.verdicts.proved
+        return any(prove(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
+
+    def _variants(self, h: Hypothesis) -> tuple[Hypothesis, ...]:
+        """``h`` once for every clause that owns all of its constants (found once per candidate)."""
+        found = self._clauses.get(id(h))
+        if found is None or found[0] is not h:
+            relation = self.prover.relations[h.relation]
+            names = {name for name, _ in h.constants}
+            found = self._clauses[id(h)] = (h, tuple(
+                replace(h, clause=i)
+                for i, clause in enumerate(relation.clauses)
+                if names <= variable_names(clause.head, clause.body)
+            ))
+        return found[1]
+
+    def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
+        """Proved freely, with constants that the written (rounded) ones stand for?
+
+        A theory file prints a constant as the shortest decimal within the
+        tolerance of the solved value (``8/3`` as ``2.66666667``).  Bound
+        back into the equation, the rounding error is multiplied by the
+        constant's coefficient (``Y =:= C * 3``) and can exceed the tolerance
+        although the data agree with the constant the file means; so a candidate the bound proof refutes is also proved
+        with its constants free, and holds when some solution's constants
+        equal the written ones within the tolerance (either way round).
+        """
+        if not h.constants or t is None or not self.prover.fits(h.relation, t.args):
+            return False
+        written = grounded(h.constants, ctx.params)  # lifted bindings name this occurrence's features
+        return any(
+            constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
+            for _, solved in self.prover.solutions(h.relation, t, ctx)
+        )
+
+
+def _no_change(f: Term, pre, post, eff: Effects) -> str:
+    if f not in pre and f not in post:
+        return "is absent"
+    if f in eff.appeared:
+        return "appeared (absent before)"
+    if f in eff.disappeared:
+        return "disappeared"
+    return "kept its value"
