@@ -1,11 +1,11 @@
-"""The reference fold: SPEC 2.5 and 6 written as plainly as possible.
+"""The reference fold: docs/logs.md#how-an-action-is-paired-with-its-states and docs/refinement.md#the-steps-of-learning written as plainly as possible.
 
 No memo, no compiled clauses, no streaming, no pruning, no shared code with
 ``evolt_cli.pipeline``: pairing by a linear scan, effects and transitions
 spelled out, every relation proved freely at every occurrence (with the
 interpreter), every hypothesis known so far proved again at
-every occurrence with its own clause and constants bound (SPEC 5.3), and the
-refinement rules of SPEC 6.4 applied to those results:
+every occurrence with its own clause and constants bound (docs/background-knowledge.md#theory-constants), and the
+refinement rules of docs/refinement.md applied to those results:
 
 * ``intersect``: ``T = T_1``, then ``T = {h in T : h holds at o_j}``;
 * ``changed``: per feature, over the occurrences in which it changed, a pool
@@ -30,7 +30,7 @@ from evolt_cli.theory import ActionTheory
 
 
 def pairs(log: Log):
-    """(action, pre, post) or (action, None, None) for a skipped one, SPEC 2.5."""
+    """(action, pre, post) or (action, None, None) for a skipped one, docs/logs.md#how-an-action-is-paired-with-its-states."""
     out = []
     for act in log.actions:
         states = log.snapshots.get(act.episode, [])

@@ -1,9 +1,9 @@
-"""Hypothesis strategies for terms the EVOLT parser can produce (SPEC 1).
+"""Hypothesis strategies for terms the EVOLT parser can produce (docs/logs.md#syntax-of-every-file).
 
 Shared by the parser, printer and type tests.  ``terms()`` generates atoms
 (plain, needing quotes, with escapes, operator names), numbers (negative,
 float, exponent, huge), variables (named and anonymous), compound terms,
-lists with and without tails, and every operator of SPEC 1 nested at random
+lists with and without tails, and every operator of docs/logs.md#syntax-of-every-file nested at random
 priorities.  Anonymous variables are renumbered in reading order, as the
 parser numbers them, so ``parse(print(t)) == t`` can be asserted exactly.
 

@@ -1,4 +1,4 @@
-"""Bindings in hypotheses (SPEC 13.3): a feature or position an enumeration chose.
+"""Bindings in hypotheses (docs/background-knowledge.md#bindings-which-feature-a-relation-read): a feature or position an enumeration chose.
 
 ``plus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V`` is proved once
 per feature ``F`` that fits; each is its own hypothesis, re-proved with ``F``

@@ -109,7 +109,7 @@ FEATURE_IDS = st.sampled_from([Atom("speed"), Atom("orient"), Atom("r_orient"), 
 
 
 def _constants(draw) -> dict | None:
-    """Theory constants (numbers) and bindings (feature ids, for F, F1, F2: SPEC 13.3) to prove with."""
+    """Theory constants (numbers) and bindings (feature ids, for F, F1, F2: docs/background-knowledge.md#bindings-which-feature-a-relation-read) to prove with."""
     names = draw(st.lists(st.sampled_from(["C", "CX", "CY", "D", "X", "N", "F", "F1", "F2"]), max_size=3, unique=True))
     return {name: draw(FEATURE_IDS if name.startswith("F") else NUMBERS) for name in names} or None
 

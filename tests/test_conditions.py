@@ -1,4 +1,4 @@
-"""The conditions step (SPEC 11): tests, the search, requirements, merging."""
+"""The conditions step (docs/conditions.md): tests, the search, requirements, merging."""
 
 from __future__ import annotations
 

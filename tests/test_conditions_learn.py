@@ -1,4 +1,4 @@
-"""``evolt learn --conditions`` end to end (SPEC 11): the examples, invariance, bad input."""
+"""``evolt learn --conditions`` end to end (docs/conditions.md): the examples, invariance, bad input."""
 
 from __future__ import annotations
 

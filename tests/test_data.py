@@ -1,4 +1,4 @@
-"""Reading logs (SPEC 2): snapshots, values, features and keys, episodes, errors."""
+"""Reading logs (docs/logs.md): snapshots, values, features and keys, episodes, errors."""
 
 from __future__ import annotations
 

@@ -125,3 +125,30 @@ def test_every_evolt_command_in_the_docs_exists():
             m = re.match(r"\s*(?:\$ )?evolt ([a-z]+)\b", line)
             if m:
                 assert m[1] in known | soon, f"{doc.name}: {line}"
+
+
+def _slug(heading: str) -> str:
+    """The anchor a Markdown heading gets on GitHub: lower case, punctuation dropped, spaces as '-'."""
+    return re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-")
+
+
+_CITE = re.compile(r"docs/([\w-]+\.md)(?:#([\w-]+))?")
+
+
+def test_the_code_cites_sections_of_the_user_docs_that_exist():
+    """Docstrings and comments cite ``docs/<file>.md#<section>``; each file and heading exists."""
+    headings: dict[str, set[str]] = {}
+    for md in (REPO / "docs").glob("*.md"):
+        headings[md.name] = {_slug(line.lstrip("#")) for line in md.read_text(encoding="utf-8").splitlines()
+                             if line.startswith("#")}
+    cited = 0
+    for py in [*sorted((REPO / "evolt_cli").rglob("*.py")), *sorted((REPO / "tests").glob("*.py"))]:
+        text = py.read_text(encoding="utf-8")
+        if py.name != "test_docs.py":
+            for outside in OUTSIDE:
+                assert outside not in text, (py, outside)
+        for name, anchor in _CITE.findall(text):
+            cited += 1
+            assert name in headings, f"{py.relative_to(REPO)} cites missing docs/{name}"
+            assert not anchor or anchor in headings[name], f"{py.relative_to(REPO)} cites missing docs/{name}#{anchor}"
+    assert cited > 50  # the citations are there to be checked

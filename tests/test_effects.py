@@ -2,7 +2,7 @@
 
 ``effects`` has a fast path for the common case -- the same feature ids in
 the same order in both maps -- and a general one; both must give exactly the
-set semantics of SPEC 6.1: changed (in both, different within the
+set semantics of docs/refinement.md#the-steps-of-learning: changed (in both, different within the
 tolerance), appeared, disappeared, unchanged.  The maps are generated with
 ids in shuffled orders, equal ids that are different objects, shared and
 unshared equal values, and values within and beyond the tolerance.

@@ -1,4 +1,4 @@
-"""Nothing in background knowledge hangs a run or crashes it (issue 11, SPEC 5.2).
+"""Nothing in background knowledge hangs a run or crashes it (issue 11, docs/background-knowledge.md#step-limit-and-errors).
 
 Each case is a BK clause that used to loop, build a huge term, compute a huge
 number or crash with a Python exception.  It is proved by the engine directly

@@ -54,7 +54,7 @@ def test_grab_and_drop_explain_the_gripper_and_move_objects_off_the_floor():
     assert "acquired(none:obj, O:obj)" in candidates(acts["grab"], "obj_grab/1")
     assert "obj_set_to(_:obj, P1:obj, O:obj)" in candidates(acts["grab"], "obj_grab/1")
     assert "released(O:obj, none:obj)" in candidates(acts["drop"], "obj_grab/1")
-    assert [feature_text(f) for f in acts["grab"].deletes] == ["obj_pos(param(1))"]  # lifted (SPEC 13.1)
+    assert [feature_text(f) for f in acts["grab"].deletes] == ["obj_pos(param(1))"]  # lifted (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
     assert [feature_text(f) for f in acts["drop"].adds] == ["obj_pos(param(1))"]
     plain = theory_of(*ROBOT, "--no-lift")
     assert [feature_text(f) for f in plain["grab"].deletes] == ["obj_pos(ball)"]

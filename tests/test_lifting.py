@@ -1,4 +1,4 @@
-"""Lifted feature ids (SPEC 13.1): the function, and what it does to learning and testing."""
+"""Lifted feature ids (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids): the function, and what it does to learning and testing."""
 
 from __future__ import annotations
 
@@ -100,7 +100,7 @@ params_st = st.lists(st.one_of(atoms.map(obj), st.integers(0, 2).map(lambda n: V
 
 
 def by_definition(features, params):
-    """SPEC 13.1 spelled out: try every assignment of parameter positions to every key."""
+    """docs/logs.md#features-named-by-an-actions-parameters-lifted-ids spelled out: try every assignment of parameter positions to every key."""
     out = {}
     for f, v in features.items():
         base, part = (f.args[0], f.args[1]) if isinstance(f, Struct) and f.name == "/" else (f, None)
@@ -300,7 +300,7 @@ def test_a_lifted_theory_holds_on_the_logs_it_was_learned_from(files, tmp_path):
 
 def test_the_lifted_logistics_theory_exports_the_domains_logical_effects(tmp_path):
     """With lifting, every add and delete of domain.pddl is learned; the numeric effects that read
-    another feature (``(decrease (fuel ?t) (distance ?from ?to))``) need bindings (SPEC 13.3)."""
+    another feature (``(decrease (fuel ?t) (distance ?from ?to))``) need bindings (docs/background-knowledge.md#bindings-which-feature-a-relation-read)."""
     pytest.importorskip("pddl")
     from evolt_cli.pddl.importer import effects_of, read_domain
 

@@ -2,7 +2,7 @@
 
 Each reproducer is a complete input; every way of learning (``--jobs 1``,
 ``--jobs 2``, streaming, the memo off, the compiler off) must give the same
-theory, and that theory must be the one SPEC 5.3 / 6 ask for.
+theory, and that theory must be the one docs/background-knowledge.md#theory-constants and docs/refinement.md#the-steps-of-learning ask for.
 """
 
 from __future__ import annotations

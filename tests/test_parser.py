@@ -1,7 +1,7 @@
-"""The parser (SPEC 1): what it reads, what it refuses, and how it says so.
+"""The parser (docs/logs.md#syntax-of-every-file): what it reads, what it refuses, and how it says so.
 
 * reading: numbers, atoms, variables, lists, operators with the priorities
-  and associativity of SPEC 1, positions, comments, clause ends;
+  and associativity of docs/logs.md#syntax-of-every-file, positions, comments, clause ends;
 * robustness: any text and any bytes give a term tuple or a located
   ParseError/ErrorList, never another exception; 100 000-level nesting and
   100 000-long operator chains are refused without a RecursionError;
@@ -104,7 +104,7 @@ def test_lists():
 @pytest.mark.parametrize(
     "text, expected",
     [
-        # SPEC 1: ':' binds more loosely than '-', so x-5:num reads (x-5):num
+        # docs/logs.md#syntax-of-every-file: ':' binds more loosely than '-', so x-5:num reads (x-5):num
         ("x-5:num", s(":", s("-", Atom("x"), Num(5)), Atom("num"))),
         ("[9, 14]:pos", s(":", mklist([Num(9), Num(14)]), Atom("pos"))),
         ("a:b:c", s(":", a, s(":", b, c))),  # xfy

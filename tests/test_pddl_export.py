@@ -29,7 +29,7 @@ pytestmark = pytest.mark.usefixtures("at_root")  # conftest.py: run from the rep
 
 @dataclass(frozen=True)
 class Action:
-    """An ActionTheory with the SPEC 11 fields (``requires``, ``when``) the exporter reads."""
+    """An ActionTheory with the condition fields (docs/theories.md#conditions) (``requires``, ``when``) the exporter reads."""
 
     name: str
     params: tuple[str, ...]
@@ -63,7 +63,7 @@ def cand(text: str) -> Candidate:
 def lifted_model(path) -> Theory:
     """The theory file as a model, ``action_requires`` and bindings included.
 
-    A stand-in for the theory reader until it reads SPEC 11.4 and 13.3
+    A stand-in for the theory reader until it reads conditions and bindings
     (``test_expected_lifted_reads_back`` says when it does).
     """
     facts: dict[str, dict[str, Term]] = {}

@@ -1,4 +1,4 @@
-"""The printer is the parser's inverse (SPEC 1; DESIGN "Terms").
+"""The printer is the parser's inverse (docs/logs.md#syntax-of-every-file; docs/DESIGN.md).
 
 Property: for every term the parser can produce, ``parse(term_to_text(t) + ".")``
 gives back exactly ``t`` -- same atoms, same int/float kinds, same anonymous
@@ -45,7 +45,7 @@ def test_print_parse_roundtrip(term):
 @settings(max_examples=1500, deadline=None)
 @given(operator_terms)
 def test_operator_nests_roundtrip(term):
-    """Every SPEC 1 operator nested in random priorities, with the fewest parentheses."""
+    """Every docs/logs.md#syntax-of-every-file operator nested in random priorities, with the fewest parentheses."""
     text, back = roundtrip(term)
     assert strict(back) == strict(term), f"{text!r} read back as {term_to_text(back)!r}"
 

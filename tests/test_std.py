@@ -1,4 +1,4 @@
-"""bk/std.pl: every SPEC 9 relation on values where it must hold and where it must not."""
+"""bk/std.pl: every docs/std.md relation on values where it must hold and where it must not."""
 
 from __future__ import annotations
 

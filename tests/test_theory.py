@@ -1,4 +1,4 @@
-"""Theory files (SPEC 7): exact layout, canonical order, constants, reader errors, round trip."""
+"""Theory files (docs/theories.md): exact layout, canonical order, constants, reader errors, round trip."""
 
 from __future__ import annotations
 
@@ -487,7 +487,7 @@ def action_theories(draw, name: str, canon) -> ActionTheory:
 
 @st.composite
 def condition_tests(draw) -> Term:
-    """A condition's test (SPEC 11.4): a comparison, a presence test or a negation."""
+    """A condition's test (docs/theories.md#conditions): a comparison, a presence test or a negation."""
     feature = draw(feature_ids())
     kind = draw(st.integers(0, 2))
     if kind == 0:

@@ -114,7 +114,7 @@ def test_bad_max_steps_is_a_located_error():
     assert (err.value.pos.file, err.value.pos.line) == ("t.pl", 2)
 
 
-# -- conditions (SPEC 11.4), through the model ------------------------------
+# -- conditions (docs/theories.md#conditions), through the model ------------------------------
 
 MOVE = ActionTheory(
     "move",

@@ -1,4 +1,4 @@
-"""The type system (SPEC 3): matching, aliases, classes, validation, hints."""
+"""The type system (docs/background-knowledge.md#types): matching, aliases, classes, validation, hints."""
 
 from __future__ import annotations
 

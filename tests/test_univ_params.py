@@ -1,4 +1,4 @@
-"""``=..``, ``functor/3``, ``arg/3`` and ``param(I)`` in feature ids (SPEC 13.2).
+"""``=..``, ``functor/3``, ``arg/3`` and ``param(I)`` in feature ids (docs/background-knowledge.md#features-named-by-a-parameter-parami).
 
 * Each built-in is run on a table of queries, in our engine and in SWI-Prolog
   (skipped without ``swipl``): the same answers (every solution, variables

@@ -1,11 +1,13 @@
 """The command line: the only package that prints or chooses exit codes.
 
 One click group (:class:`~evolt_cli.cli.options.EvoltGroup`), one small
-function per command, in three modules: :mod:`.learning` (``learn``,
-``check``), :mod:`.reports` (``diff``, ``explain``), :mod:`.testing` (``test``) and :mod:`.extras`
-(``bk``, ``example``).  :mod:`.options` holds the shared options and their
-validation, :mod:`.output` the consoles, error reports and output files,
-:mod:`.render` the rich rendering of reports.
+function per command, in modules named for their commands: :mod:`.learning`
+(``learn``, ``check``), :mod:`.diff_explain` (``diff``, ``explain``),
+:mod:`.theory_test` (``test``), :mod:`.pddl_commands` (``import pddl``,
+``export pddl``) and :mod:`.bk_and_example` (``bk``, ``example``).
+:mod:`.options` holds the shared options and their validation, :mod:`.output`
+the consoles, error reports and output files, :mod:`.render` the rich
+rendering of reports.
 
 Every command turns :class:`~evolt_cli.errors.EvoltError` -- and click's own
 usage errors -- into ``file:line:col: error: ...`` (or ``evolt: error: ...``)

@@ -1,1 +1,1 @@
-"""Background knowledge: types, tolerance, loading BK, the interpreter and the compiler."""
+"""Background knowledge: types (:mod:`.types`), loading and checking BK files (:mod:`.bk`) and the engine that proves relations (:mod:`.engine`, on the SLD machinery of :mod:`evolt_cli.sld`)."""

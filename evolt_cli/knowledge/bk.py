@@ -1,4 +1,4 @@
-"""Loading background knowledge (SPEC 3, 5.1 and 8).
+"""Loading background knowledge (docs/background-knowledge.md#types, docs/background-knowledge.md#candidate-relations-what-explains-a-change and docs/commands.md).
 
 Background knowledge is a sequence of files: ``bk/std.pl`` first (unless
 ``--no-std``), then every ``--bk`` file in the order given.  Each file is
@@ -74,7 +74,7 @@ class Clause:
 
 @dataclass(frozen=True, slots=True)
 class Relation:
-    """A candidate relation (SPEC 5.1)."""
+    """A candidate relation (docs/background-knowledge.md#candidate-relations-what-explains-a-change)."""
 
     name: str
     arity: int

@@ -1,4 +1,4 @@
-"""Proving background knowledge: the engine other layers call (SPEC 5.2, 5.3).
+"""Proving background knowledge: the engine other layers call (docs/background-knowledge.md#built-in-predicates, docs/background-knowledge.md#theory-constants).
 
 A candidate relation such as ``add_to(X:num, Y:num, Z:num) :- Z =:= X + Y``
 explains a transition when its body can be *proved* once the head has been
@@ -136,7 +136,7 @@ class Context:
     """The occurrence being explained: what ``pre/2``, ``post/2``, ``param/2`` read.
 
     :meth:`entries` is the index a ``pre(F, V:num)`` that enumerates features
-    reads (SPEC 13.3): the state's entries of one type, or of one name and
+    reads (docs/background-knowledge.md#bindings-which-feature-a-relation-read): the state's entries of one type, or of one name and
     arity, built once per context and kept in it.
     """
 
@@ -241,7 +241,7 @@ class Engine:
         ``bound`` names the constants and bindings the proof starts with: a
         clause is compiled once per such set, so a clause that enumerates
         features when proved freely (``pre(F, V)``, F unbound) is compiled
-        for the proofs that have ``F`` bound (SPEC 13.3).
+        for the proofs that have ``F`` bound (docs/background-knowledge.md#bindings-which-feature-a-relation-read).
         """
         entry = self._relations.get((id(relation.clauses), bound))
         if entry is None or entry[0] is not relation.clauses:
@@ -307,11 +307,11 @@ class Engine:
         ctx: Context,
         constants: Mapping[str, ConstantValue] | None = None,
     ) -> Outcome:
-        """Prove ``relation`` on typed values: every clause, every solution (SPEC 6.3).
+        """Prove ``relation`` on typed values: every clause, every solution (docs/refinement.md#the-steps-of-learning).
 
         Each clause whose declared head types match the values' types is tried;
         ``constants`` (by BK variable name; numbers, or terms for bindings,
-        SPEC 13.3) are bound before its body runs.  A
+        docs/background-knowledge.md#bindings-which-feature-a-relation-read) are bound before its body runs.  A
         step-limit overrun or a BK error makes the whole proof fail and is
         recorded once per relation in :attr:`warnings`.
         """

@@ -1,4 +1,4 @@
-"""The type system (SPEC section 3): data, declared in background knowledge.
+"""The type system (docs/background-knowledge.md#types): data, declared in background knowledge.
 
 Types form a small hierarchy that background knowledge declares with facts:
 

@@ -1,1 +1,1 @@
-"""Logged data (SPEC 2): the records (records), reading files (read), the fast reader (fastlex, fastread), streaming (stream)."""
+"""Logged data (docs/logs.md): the records (records), reading files (read), the fast reader (fastlex, fastread), streaming (stream)."""

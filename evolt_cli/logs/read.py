@@ -1,4 +1,4 @@
-"""Reading logged states and actions (SPEC section 2): files in, a :class:`Log` out.
+"""Reading logged states and actions (docs/logs.md): files in, a :class:`Log` out.
 
 Reading happens in two passes:
 

@@ -1,4 +1,4 @@
-"""The log records and the reader that builds them (SPEC section 2).
+"""The log records and the reader that builds them (docs/logs.md).
 
 Every way of reading a log -- the Lark parser, the fast regular-expression
 reader (:mod:`~evolt_cli.logs.fastread`) and the chunked stream
@@ -150,7 +150,7 @@ def feature_base(name: str, key: tuple[Value, ...]) -> Term:
 def features_of(
     snapshot: Snapshot, keys: Mapping[str, int], ids: dict[tuple, Term] | None = None
 ) -> dict[Term, Value]:
-    """Feature id -> value for one snapshot (SPEC 2.2).
+    """Feature id -> value for one snapshot (docs/logs.md#features-and-their-ids).
 
     ``ids`` interns feature ids across snapshots: the same few ids recur in
     every snapshot, and building them once makes every later map cheaper.

@@ -10,7 +10,7 @@ episode, EVOLT therefore streams:
    already be in that order (episodes in their natural order, times never
    decreasing).  A small pairing automaton
    (:func:`~evolt_cli.pipeline.occurrences.pair_stream`) gives each action
-   its pre- and post-state exactly as SPEC 2.5 does in memory, and the
+   its pre- and post-state exactly as docs/logs.md#how-an-action-is-paired-with-its-states does in memory, and the
    ordinary learner folds the occurrences.  Snapshots are dropped once they
    are past.
 

@@ -10,7 +10,7 @@ the theory, so what ``evolt import pddl`` quoted comes back unchanged.
 
 **Effects.**  Per feature of ``relation_is``, one candidate is written: the
 first, in the theory's order, among those read through another feature (the
-SPEC 13.3 relations, which carry a binding), else the first with any PDDL form.
+docs/background-knowledge.md#bindings-which-feature-a-relation-read relations, which carry a binding), else the first with any PDDL form.
 The other candidates with a PDDL form follow as ``; also fits:`` comments;
 those without one as ``; left out:`` comments, and are counted.
 
@@ -163,7 +163,7 @@ def _kinds(theory: Theory) -> dict[str, str]:
                 if name in _ARITH or name in _BOUND or name in _PARAMETER:
                     out[_feature_name(feature)] = "num"
                 for _, v in c.constants:
-                    if is_binding(v):  # a feature a relation reads (SPEC 13.3) is numeric
+                    if is_binding(v):  # a feature a relation reads (docs/background-knowledge.md#bindings-which-feature-a-relation-read) is numeric
                         out[_feature_name(v)] = "num"
     return out
 
@@ -227,7 +227,7 @@ def _effect(candidate, f: str, kind: str, domain: _Domain, declare: bool = True)
 
 
 def _test(test: Term, kinds: Mapping[str, str], domain: _Domain) -> str | None:
-    """One SPEC 11 test as a PDDL condition, or ``None``."""
+    """One test (docs/conditions.md#tests) as a PDDL condition, or ``None``."""
     if not (isinstance(test, Struct) and len(test.args) == 2 and test.name in ("=", "\\=", ">=", "=<")):
         return None
     feature, value = test.args[0], _value(test.args[1])

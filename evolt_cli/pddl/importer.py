@@ -35,7 +35,7 @@ its file name without extension, lower-cased, every character other than a
 letter, digit or ``_`` replaced by ``_``; episodes are written in the order
 of their ids, whatever the order of the files.  State ``k`` (the init state is
 state 0) is stamped ``2k + 1`` and operator ``i`` (from 1) ``2i``, so each
-action lies between its pre- and post-state (the paper's layout, SPEC 2.5).
+action lies between its pre- and post-state (the paper's layout, docs/logs.md#how-an-action-is-paired-with-its-states).
 
 * a fluent ``(= (f o1 .. on) v)`` is the entry ``[f, o1:obj, .., on:obj, v:num]``
   and ``domain.pl`` declares ``key(f, n).`` (no key for ``n = 0``);

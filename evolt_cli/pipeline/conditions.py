@@ -216,10 +216,10 @@ def record(
     plain_pre: Mapping[Term, Value] | None = None,
     plain_post: Mapping[Term, Value] | None = None,
 ) -> None:
-    """Append one used occurrence to ``log`` (SPEC 11.1's truth values).
+    """Append one used occurrence to ``log`` (the truth values of the tests, docs/conditions.md#tests).
 
     ``plain_pre`` / ``plain_post``: the states by real feature ids when
-    ``pre`` and ``post`` are lifted (SPEC 13.1); condition relations read
+    ``pre`` and ``post`` are lifted (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids); condition relations read
     ``plain_pre`` through ``pre/2``, and what was absent from a snapshot is
     counted on them (:func:`sometimes_absent`).
     """
@@ -333,7 +333,7 @@ def _thresholds(table: Sequence[Value], eq: Mapping[int, int]) -> list[tuple[Ter
 
 
 def truth_table(log: ConditionLog) -> list[tuple[AtomicTest, int]]:
-    """Every test of SPEC 11.1 with its truth bitset, in text order."""
+    """Every test of docs/conditions.md#tests with its truth bitset, in text order."""
     n = log.n
     out: dict[str, tuple[AtomicTest, int]] = {}
 
@@ -371,7 +371,7 @@ def truth_table(log: ConditionLog) -> list[tuple[AtomicTest, int]]:
 
 
 # ---------------------------------------------------------------------------
-# The search (SPEC 11.2)
+# The search (docs/conditions.md#the-condition-of-a-sometimes-effect)
 
 
 @dataclass(frozen=True, slots=True)
@@ -475,7 +475,7 @@ def conditions(
 def sometimes_absent(logs: Iterable[ConditionLog]) -> Callable[[Term], bool]:
     """Was a feature missing from some pre- or post-state the learner used (any action)?
 
-    Snapshots hold plain ids; a lifted id (SPEC 13.1) was missing when some
+    Snapshots hold plain ids; a lifted id (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids) was missing when some
     feature of its shape (name, key length, ``/J``) was.
     """
     logs = list(logs)
@@ -492,7 +492,7 @@ def sometimes_absent(logs: Iterable[ConditionLog]) -> Callable[[Term], bool]:
 
 
 def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) -> tuple[AtomicTest, ...]:
-    """SPEC 11.3: the tests that held in the pre-state of every used occurrence.
+    """docs/conditions.md#what-an-action-requires: the tests that held in the pre-state of every used occurrence.
 
     Only ``F = V`` (a discrete subject with a single value throughout),
     ``present(F)`` (a feature that ``sometimes_absent`` says was missing from

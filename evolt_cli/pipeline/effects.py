@@ -1,7 +1,7 @@
-"""Step 1 of SPEC 6: the effects of one occurrence.
+"""Step 1 of learning (docs/refinement.md#the-steps-of-learning): the effects of one occurrence.
 
 ``Eff`` is the set of features whose value differs between the pre- and the
-post-state (SPEC 4's tolerance decides "differs"): features present in both
+post-state (the tolerance of docs/refinement.md#tolerance decides "differs"): features present in both
 states with different values are *changed*; features absent before and present
 after *appeared*; present before and absent after *disappeared*.  The features
 present in both with equal values form the no-effect set.

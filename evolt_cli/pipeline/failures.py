@@ -89,7 +89,7 @@ class Failures:
         self._add(subject, key, FREE if clause is None else POOLED, outcome, step_warning)
 
     def condition(self, key, value, ctx, outcome) -> None:
-        """A failed condition test (SPEC 11.1)."""
+        """A failed condition test (docs/conditions.md#tests)."""
 
         def step_warning():
             found = self._steps.get((key, "condition"))

@@ -1,8 +1,8 @@
-"""The per-occurrence fold: SPEC 6 steps 1-4, once, for every caller.
+"""The per-occurrence fold: steps 1-4 of learning (docs/refinement.md#the-steps-of-learning), once, for every caller.
 
 ``evolt learn`` (in memory and streaming), ``--jobs`` and ``evolt explain``
 all learn through :func:`fold_items`; nothing else in EVOLT strings the steps
-together.  For each item of the paired log (SPEC 2.5) in (episode, time) order:
+together.  For each item of the paired log (docs/logs.md#how-an-action-is-paired-with-its-states) in (episode, time) order:
 
     skipped?   count it, with its reason
     Eff  = effects(pre, post)                          # step 1
@@ -11,13 +11,13 @@ together.  For each item of the paired log (SPEC 2.5) in (episode, time) order:
     new hypotheses where one could still survive: hypotheses(Tr)    # step 3
     pool, counts  <- refinement rules                  # step 4
 
-With ``--lift`` (the default, SPEC 13.1) the pre- and post-state maps are
+With ``--lift`` (the default, docs/logs.md#features-named-by-an-actions-parameters-lifted-ids) the pre- and post-state maps are
 lifted first (:func:`~evolt_cli.pipeline.lifting.lift`): the occurrence's
 object parameters name its features, and every step above works on those
 ids; the engine's context keeps the plain maps, so background knowledge reads
 features by their real ids.  :func:`occurrence_features` is that one place.
 
-With ``--conditions`` (SPEC 11) each used occurrence is also recorded for the
+With ``--conditions`` (docs/conditions.md) each used occurrence is also recorded for the
 conditions step (:mod:`~evolt_cli.pipeline.conditions`): its pre-state, its
 parameters and the features that had an effect.  And hypotheses are then
 counted over the occurrences in which their feature changed even under
@@ -71,8 +71,8 @@ class FoldSettings:
     mode: str = "intersect"
     min_support: float = 1.0
     tol: Tolerance = field(default_factory=Tolerance)
-    conditions: bool = False  # --conditions: record for SPEC 11, count over changes
-    lift: bool = True  # --lift: object parameters name features (SPEC 13.1)
+    conditions: bool = False  # --conditions: record for docs/conditions.md, count over changes
+    lift: bool = True  # --lift: object parameters name features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 
     @property
     def counting(self) -> str:
@@ -149,7 +149,7 @@ def fold_occurrence(
     verdicts: Verdicts | None = None,
     observed: bool = True,
 ) -> Step | None:
-    """Steps 1-4 of SPEC 6 for one used occurrence; updates ``run`` in place.
+    """Steps 1-4 of learning (docs/refinement.md#the-steps-of-learning) for one used occurrence; updates ``run`` in place.
 
     ``trace`` (for :mod:`~evolt_cli.pipeline.merge`) collects every admitted
     hypothesis, with whether it is also proved here with its constants bound.
@@ -251,7 +251,7 @@ def fold_items(
     conditions: ConditionProver | None = None,
     trace: Trace | None = None,
 ) -> dict[str, ActionFold]:
-    """Fold paired items, in order, into per-action states (SPEC 6, steps 1-4).
+    """Fold paired items, in order, into per-action states (docs/refinement.md#the-steps-of-learning, steps 1-4).
 
     ``totals`` (from :func:`change_totals` over the whole log) only lets the
     fold drop hopeless hypotheses early under ``--min-support P < 1``; the
@@ -358,7 +358,7 @@ class ActionFacts:
 
 
 def final_facts(run: ActionFold, settings: FoldSettings, conditioned: Iterable[Term] = ()) -> ActionFacts:
-    """SPEC 6.4 and 7: what an action's folded state says, fact by fact.
+    """docs/refinement.md and docs/theories.md: what an action's folded state says, fact by fact.
 
     ``conditioned``: the sometimes-effects for which the conditions step found
     a condition (their candidates were refined over their positives).
@@ -380,7 +380,7 @@ def final_facts(run: ActionFold, settings: FoldSettings, conditioned: Iterable[T
     survivors = final_hypotheses(state, settings.counting, settings.min_support)
     if settings.conditions and settings.mode == "intersect":
         # intersect's verdict for the features without a condition: only what
-        # changed in every used occurrence keeps candidates (SPEC 11.2)
+        # changed in every used occurrence keeps candidates (docs/conditions.md#the-condition-of-a-sometimes-effect)
         keep = set(conditioned) | {f for f, n in state.changed.items() if n == used}
         survivors = frozenset(h for h in survivors if h.feature in keep)
     return ActionFacts(survivors, changes, preserves, adds, deletes, support)

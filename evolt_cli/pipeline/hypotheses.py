@@ -1,4 +1,4 @@
-"""Step 3 of SPEC 6: which background relations explain a transition.
+"""Step 3 of learning (docs/refinement.md#the-steps-of-learning): which background relations explain a transition.
 
 Every triplet is tried against every arity-3 candidate relation, every pair
 against every arity-2 one.  Type matching comes first because it is cheap and
@@ -9,12 +9,12 @@ differ in their solved theory constants.
 
 A hypothesis is the tuple ``(feature, relation, parameter position,
 constants)`` plus the clause that solved its constants: a constant belongs to
-its clause (SPEC 5.3), so a later occurrence re-proves *that clause* with the
+its clause (docs/background-knowledge.md#theory-constants), so a later occurrence re-proves *that clause* with the
 constants bound (:func:`proved`), never a sibling clause that happens to use a
 variable of the same name.  Two hypotheses that print the same are one; that
 is decided when the theory is printed, not here.
 
-A *binding* (SPEC 13.3) is kept the same way: a relation such as
+A *binding* (docs/background-knowledge.md#bindings-which-feature-a-relation-read) is kept the same way: a relation such as
 ``plus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V`` is proved
 once per feature ``F`` can be, and each feature it was proved with is its own
 hypothesis.  The engine reports the plain id it enumerated (``weight(c1)``);
@@ -59,7 +59,7 @@ class Hypothesis:
     relation: tuple[str, int]
     param: int  # 0: the parameter-free pair; i: action parameter i
     constants: Constants = ()
-    clause: int = 0  # the clause that solved the constants (SPEC 5.3)
+    clause: int = 0  # the clause that solved the constants (docs/background-knowledge.md#theory-constants)
     _hash: int = field(default=0, init=False, repr=False, compare=False)
 
     def __hash__(self) -> int:
@@ -220,7 +220,7 @@ class Prover:
     table: dict | None = None
     record: dict | None = None
     occurrence: Any = None  # the key of the occurrence being proved (for table/record)
-    lift: bool = True  # --lift: bindings to liftable features are lifted (SPEC 13.3)
+    lift: bool = True  # --lift: bindings to liftable features are lifted (docs/background-knowledge.md#bindings-which-feature-a-relation-read)
     _fits: dict = field(default_factory=dict)
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
     _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
@@ -267,7 +267,7 @@ class Prover:
     ) -> Solutions:
         """``(clause, constants)`` of every proof of the relation (or of one clause of it).
 
-        ``constants`` are bound before the body runs (SPEC 5.3).  Remembered
+        ``constants`` are bound before the body runs (docs/background-knowledge.md#theory-constants).  Remembered
         for relations that never read the context, by value *and* number kind
         (unless ``remember`` is False: a proof is the same either way).
         """
@@ -308,7 +308,7 @@ class Prover:
 
 
 def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> frozenset[Hypothesis]:
-    """The occurrence's theory (SPEC 6.3): every relation, clause and solution proved freely."""
+    """The occurrence's theory (docs/refinement.md#the-steps-of-learning): every relation, clause and solution proved freely."""
     found = set()
     for t in trans:
         arity = 2 if t.value is None else 3
@@ -325,7 +325,7 @@ def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> f
 def proved(
     h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context, prover: Prover, remember: bool = True
 ) -> bool:
-    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (SPEC 5.3)?
+    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (docs/background-knowledge.md#theory-constants)?
 
     ``remember=False``: not through the prover's memo (for a caller that remembers verdicts itself).
     """

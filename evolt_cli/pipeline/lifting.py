@@ -1,4 +1,4 @@
-"""Lifted feature ids: an occurrence's object parameters name its features (SPEC 13.1).
+"""Lifted feature ids: an occurrence's object parameters name its features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids).
 
 In the paper's robot, ``grab(ball)`` makes ``obj_pos(ball)`` vanish and
 ``grab(cup)`` makes ``obj_pos(cup)`` vanish.  Feature by feature, neither
@@ -144,7 +144,7 @@ def lifted_ids(feature: Term, positions: _Positions) -> tuple[Term, ...] | None:
 
 
 def lift(features: Mapping[Term, V], params: Sequence[Value]) -> Mapping[Term, V]:
-    """An occurrence's feature map with its liftable features lifted (SPEC 13.1).
+    """An occurrence's feature map with its liftable features lifted (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids).
 
     Pure: the input is not changed; when no parameter is an atom, nothing is
     liftable and the input map itself is returned.
@@ -201,7 +201,7 @@ def lifted_maps(
 
 
 def lifted_bindings(constants: Constants, params: Sequence[Value]) -> tuple[Constants, ...]:
-    """Every lifted form of a solution's bindings (SPEC 13.3), by the rule of :func:`lifted_ids`.
+    """Every lifted form of a solution's bindings (docs/background-knowledge.md#bindings-which-feature-a-relation-read), by the rule of :func:`lifted_ids`.
 
     A binding to a liftable feature id is lifted, one form per choice of
     positions; any other binding, and every number, stays as it is.

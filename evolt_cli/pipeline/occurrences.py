@@ -1,4 +1,4 @@
-"""Pairing each action with its pre- and post-state (SPEC 2.5).
+"""Pairing each action with its pre- and post-state (docs/logs.md#how-an-action-is-paired-with-its-states).
 
 For an action at time ``t`` in episode ``e`` the pre-state is the latest
 snapshot of ``e`` with time ``<= t`` and the post-state the earliest with
@@ -58,7 +58,7 @@ def pair_stream(
     facts: Iterable[Snapshot | ActionFact],
     check: Callable[[Snapshot | None, Snapshot], None] | None = None,
 ) -> Iterator[Occurrence | Skipped]:
-    """SPEC 2.5 on a sorted stream: pre-state latest <= t, post-state earliest > t.
+    """docs/logs.md#how-an-action-is-paired-with-its-states on a sorted stream: pre-state latest <= t, post-state earliest > t.
 
     Actions wait in ``pending`` until a state later than them arrives; the
     ones that share a span between two states are skipped together, exactly

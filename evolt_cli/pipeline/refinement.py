@@ -1,4 +1,4 @@
-"""Step 4 of SPEC 6: refining an action's theory occurrence by occurrence.
+"""Step 4 of learning (docs/refinement.md#the-steps-of-learning): refining an action's theory occurrence by occurrence.
 
 The theory of an action is a fold over its occurrences.  The accumulator,
 :class:`Evolving`, holds a *pool*: every hypothesis still in the running, with
@@ -13,8 +13,7 @@ occurrences that count are
 A hypothesis enters the pool when it is proved freely at an occurrence and no
 pooled hypothesis of the same clause and position has the same constants
 (within the tolerance).  At every later occurrence that counts for its
-feature it is proved again, its own clause with its constants bound (SPEC
-5.3), and a success is a hit.  At the end a hypothesis survives when its hits
+feature it is proved again, its own clause with its constants bound (docs/background-knowledge.md#theory-constants), and a success is a hit.  At the end a hypothesis survives when its hits
 are at least ``P`` times the occurrences that count for its feature (``P`` is
 ``--min-support`` under ``changed``, 1 under ``intersect``).  That is the whole
 rule; :func:`dead` only saves work: a hypothesis is dropped, and a new one is

@@ -36,9 +36,9 @@ class LearnOptions:
     atol: float = 1e-9
     rtol: float = 1e-9
     max_steps: int = 100_000
-    conditions: bool = False  # --conditions (SPEC 11)
+    conditions: bool = False  # --conditions (docs/conditions.md)
     max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
-    lift: bool = True  # --lift / --no-lift: object parameters name features (SPEC 13.1)
+    lift: bool = True  # --lift / --no-lift: object parameters name features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 
     @property
     def tol(self) -> Tolerance:
@@ -46,12 +46,12 @@ class LearnOptions:
 
 
 def settings(options: LearnOptions) -> FoldSettings:
-    """The options the fold reads (SPEC 6.4)."""
+    """The options the fold reads (docs/refinement.md)."""
     return FoldSettings(options.refine, options.min_support, options.tol, options.conditions, options.lift)
 
 
 def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: LearnOptions) -> ConditionProver | None:
-    """With ``--conditions``: the condition relations of the BK (SPEC 11.1), on the run's engine."""
+    """With ``--conditions``: the condition relations of the BK (docs/conditions.md#tests), on the run's engine."""
     if not options.conditions:
         return None
     return ConditionProver(prover.engine, bk.types, condition_relations(bk))

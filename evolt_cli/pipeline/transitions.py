@@ -1,4 +1,4 @@
-"""Step 2 of SPEC 6: transitions, the evidence a relation must explain.
+"""Step 2 of learning (docs/refinement.md#the-steps-of-learning): transitions, the evidence a relation must explain.
 
 For each feature ``X`` that changed (present in both states), the occurrence
 offers one *triplet* ``<pre(X), a_i, post(X)>`` per action parameter ``a_i``

@@ -10,7 +10,7 @@ of the last action before the cut and the pre-state of the first after it.
 Every action then has, in its window, the very pre- and post-state it has
 in the whole episode, and a pair of actions between the same two snapshots
 stays together, so the occurrences of the windows, one after another, are
-exactly those of the episode (SPEC 2.5).
+exactly those of the episode (docs/logs.md#how-an-action-is-paired-with-its-states).
 
 Where in the text a window starts and ends is found without parsing: a
 binary search over byte offsets, probing the time stamp of the first fact

@@ -1,4 +1,4 @@
-"""Arithmetic inside background knowledge (SPEC 5.2) and the linear solve (SPEC 5.3).
+"""Arithmetic inside background knowledge (docs/background-knowledge.md#built-in-predicates) and the linear solve (docs/background-knowledge.md#theory-constants).
 
 One module owns what a number means to the engine, and both ways of proving
 (the SLD machine and the closure compiler) call it, so that they cannot
@@ -15,7 +15,7 @@ disagree:
   with ``linear=True`` the one unknown variable evaluates to the linear form
   :class:`Lin` ``0 + 1*C`` and :func:`linear_apply` combines forms;
 * :func:`solve_linear` -- the equation ``lhs = rhs`` of two linear forms solved
-  for the unknown (SPEC 5.3): a zero coefficient only tests the equation, a
+  for the unknown (docs/background-knowledge.md#theory-constants): a zero coefficient only tests the equation, a
   division that fails or is not finite makes the goal fail;
 * :data:`ORDERINGS` -- the exact comparisons ``<``, ``>``, ``=<``, ``>=``.
 
@@ -244,7 +244,7 @@ class Lin:
 
 
 class NonLinear(Exception):
-    """The expression is not linear in the unknown (SPEC 5.3)."""
+    """The expression is not linear in the unknown (docs/background-knowledge.md#theory-constants)."""
 
 
 def lin(x: Number | Lin) -> Lin:

@@ -1,4 +1,4 @@
-"""The built-in predicates by name, and the errors a proof can raise (SPEC 5.2).
+"""The built-in predicates by name, and the errors a proof can raise (docs/background-knowledge.md#built-in-predicates).
 
 Three parts of the knowledge layer need to know which predicates the engine
 defines itself: the loader (:mod:`evolt_cli.knowledge.bk`), which refuses a
@@ -86,7 +86,7 @@ class StepLimit(Exception):
 
 
 class StepLimitExceeded(BKError):
-    """A proof took more than ``max_steps`` steps (SPEC 5.2); it fails."""
+    """A proof took more than ``max_steps`` steps (docs/background-knowledge.md#step-limit-and-errors); it fails."""
 
     kind = "warning"
 

@@ -300,7 +300,7 @@ class Inlined:
 
 
 class Call:
-    """A call of a helper predicate: its clauses in order, each a choice (SPEC 5.2)."""
+    """A call of a helper predicate: its clauses in order, each a choice (docs/background-knowledge.md#built-in-predicates)."""
 
     __slots__ = ("clauses",)
 

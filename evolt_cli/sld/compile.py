@@ -1,4 +1,4 @@
-"""Candidate clauses compiled once to Python closures (SPEC 5.2, 5.3).
+"""Candidate clauses compiled once to Python closures (docs/background-knowledge.md#built-in-predicates, docs/background-knowledge.md#theory-constants).
 
 The learner proves the same few candidate relations on every transition of a
 long log, and most of them are a line of arithmetic: ``add_to(X:num, Y:num,

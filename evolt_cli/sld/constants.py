@@ -1,4 +1,4 @@
-"""Theory constants and bindings as values (SPEC 5.3, 13.3).
+"""Theory constants and bindings as values (docs/background-knowledge.md#theory-constants, docs/background-knowledge.md#bindings-which-feature-a-relation-read).
 
 A solution of a candidate relation carries, by the name of the clause
 variable, what the data fixed about the hypothesis: a *theory constant* is a
@@ -20,7 +20,7 @@ from .tolerance import Tolerance
 __all__ = ["ConstantValue", "Constants", "constant_term", "constants_match", "grounded", "is_binding"]
 
 ConstantValue = int | float | Term
-"""A solved theory constant (a number) or a binding (SPEC 13.3: a feature id, a term)."""
+"""A solved theory constant (a number) or a binding (docs/background-knowledge.md#bindings-which-feature-a-relation-read: a feature id, a term)."""
 
 Constants = tuple[tuple[str, ConstantValue], ...]
 
@@ -61,8 +61,8 @@ def constants_match(a: Constants, b: Constants, tol: Tolerance) -> bool:
 def grounded(constants: Constants, params: tuple) -> Constants:
     """``constants`` with their bindings grounded in an occurrence's parameters.
 
-    A lifted binding names a feature through the parameters (SPEC 13.1,
-    13.3); grounded by :func:`~evolt_cli.sld.termops.ground_params`, the
+    A lifted binding names a feature through the parameters (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids,
+    docs/background-knowledge.md#bindings-which-feature-a-relation-read); grounded by :func:`~evolt_cli.sld.termops.ground_params`, the
     rule ``pre/2`` reads ids by (13.2), it is the plain id it stands for in
     one occurrence.  A ``param(I)`` beyond the occurrence's parameters is left
     as it is (the proof then finds no such feature).

@@ -1,4 +1,4 @@
-"""Control constructs of the SLD machine: they rewrite the goal list (SPEC 5.2).
+"""Control constructs of the SLD machine: they rewrite the goal list (docs/background-knowledge.md#built-in-predicates).
 
 The machine (:mod:`evolt_cli.sld.machine`) keeps the goal list as linked
 frames ``(goal, cut_barrier, clause, rest)`` and a stack of choicepoints.  A

@@ -1,4 +1,4 @@
-"""The SLD machine: one proof in progress (SPEC 5.2, 5.3).
+"""The SLD machine: one proof in progress (docs/background-knowledge.md#built-in-predicates, docs/background-knowledge.md#theory-constants).
 
 Proving is Prolog's SLD resolution: take the first goal of the goal list, find
 the clauses whose head unifies with it (in file order), replace the goal by
@@ -22,7 +22,7 @@ predicate that recurses a million times runs into the step limit instead of a
   bindings) and resumes from the choicepoint;
 * a **step counter**: every goal resolved and every retry is one step, and a
   built-in that builds or walks many list cells pays for them in steps too;
-  past ``max_steps`` the proof fails (SPEC 5.2).
+  past ``max_steps`` the proof fails (docs/background-knowledge.md#step-limit-and-errors).
 
 Cut is a barrier on the choicepoint stack: every frame carries the height of
 the stack when its clause was called, and ``!`` truncates the stack to it.
@@ -44,14 +44,14 @@ that contains it, so ``A = f(A)`` fails (as in SWI-Prolog with
 never walk a cyclic list.  The check only runs when a variable meets a
 compound term, so binding a variable to a number or an atom costs nothing.
 
-Numbers unify within the tolerance of SPEC 4, and so does ``=:=``; arithmetic
+Numbers unify within the tolerance of docs/refinement.md#tolerance, and so does ``=:=``; arithmetic
 itself is :mod:`evolt_cli.sld.arith`, shared with the closure compiler.
-**Theory constants** (SPEC 5.3): when ``A =:= B`` meets exactly one unbound
+**Theory constants** (docs/background-knowledge.md#theory-constants): when ``A =:= B`` meets exactly one unbound
 variable, occurring once, and that variable belongs to the candidate's own
 clause (the *eligible* variables), the equation is solved for it with
 :func:`~evolt_cli.sld.arith.solve_linear`; the solved constant is an
 ordinary binding (so backtracking undoes it) and is noted on a small trail of
-its own, from which a solution reads its constants.  **Bindings** (SPEC 13.3)
+its own, from which a solution reads its constants.  **Bindings** (docs/background-knowledge.md#bindings-which-feature-a-relation-read)
 use the same trail: when ``pre/2``, ``post/2`` or ``param/2`` enumerates
 (its first argument an unbound eligible variable), each alternative it offers
 notes that variable (:meth:`Machine.binding`), and a solution reports the
@@ -432,7 +432,7 @@ class Machine:
 
     def binding(self, var: Var, alternatives: list[Any]) -> Iterator[Any]:
         """``alternatives`` of an enumerating ``pre/post/param``, each noting that it
-        binds the candidate's own variable ``var`` (a binding, SPEC 13.3).
+        binds the candidate's own variable ``var`` (a binding, docs/background-knowledge.md#bindings-which-feature-a-relation-read).
 
         The note is made at the trail height the alternative starts from, so
         backtracking past it (:meth:`undo`) forgets it, as for a solved constant.

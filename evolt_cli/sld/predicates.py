@@ -1,4 +1,4 @@
-"""The built-in predicates of the SLD machine (SPEC 5.2).
+"""The built-in predicates of the SLD machine (docs/background-knowledge.md#built-in-predicates).
 
 Each built-in is a function ``(machine, args)`` that returns ``True`` (succeed,
 bindings made), ``False`` (fail), or an iterator of *alternatives*: tuples of
@@ -261,7 +261,7 @@ def _offer(m: Any, first: Term, options: list[Any]) -> Any:
 
 
 def _enumerated(m: Any, which: str, feature: Term, pattern: Term) -> Any:
-    """The state entries a ``pre/post`` with a non-ground feature may meet (SPEC 13.3).
+    """The state entries a ``pre/post`` with a non-ground feature may meet (docs/background-knowledge.md#bindings-which-feature-a-relation-read).
 
     Read from the context's index: only entries with the feature's functor
     (when it is a compound or an atom), and only values of the type the

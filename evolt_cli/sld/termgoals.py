@@ -1,4 +1,4 @@
-"""``=..``, ``functor/3`` and ``arg/3`` compiled to closures (SPEC 13.2).
+"""``=..``, ``functor/3`` and ``arg/3`` compiled to closures (docs/background-knowledge.md#features-named-by-a-parameter-parami).
 
 The closure compiler (:mod:`evolt_cli.sld.compile`) keeps one ground
 term or None per variable, so it compiles a term built-in only in the modes

@@ -1,5 +1,5 @@
 """Building and taking apart terms: ``=..``, ``functor/3``, ``arg/3``, and
-``param(I)`` inside feature ids (SPEC 13.2).
+``param(I)`` inside feature ids (docs/background-knowledge.md#features-named-by-a-parameter-parami).
 
 Background knowledge that reads "the weight of the object passed as
 parameter 2" has to name a feature through a parameter.  Two things make
@@ -122,7 +122,7 @@ def _index(t: Any) -> int | None:
 
 
 def ground_params(feature: Term, params: Sequence[Any]) -> Term | None:
-    """``feature`` with every ``param(I)`` replaced by parameter ``I``'s term (SPEC 13.2).
+    """``feature`` with every ``param(I)`` replaced by parameter ``I``'s term (docs/background-knowledge.md#features-named-by-a-parameter-parami).
 
     ``params`` are the occurrence's parameters (typed values, counted from 1).
     Replacement is one pass from the outside in: a parameter's own term is not

@@ -1,4 +1,4 @@
-"""Equality with tolerance (SPEC section 4).
+"""Equality with tolerance (docs/refinement.md#tolerance).
 
 Two numbers are equal when ``|a - b| <= atol + rtol * |b|``.  The same test is
 used for effect detection, for ``=:=``/``=\\=`` inside background knowledge and

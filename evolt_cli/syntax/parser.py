@@ -1,4 +1,4 @@
-"""Reading Prolog-syntax text into terms (SPEC section 1).
+"""Reading Prolog-syntax text into terms (docs/logs.md#syntax-of-every-file).
 
 The grammar in ``grammar/evolt.lark`` is the single source of truth for the
 syntax.  It is compiled once (``functools.cache``) into an LALR parser whose
@@ -18,7 +18,7 @@ file rather than the first, :func:`parse_text_collect` blanks out the clause
 that failed (keeping line and column numbers intact) and parses again, up to
 :data:`MAX_ERRORS` times.
 
-What EVOLT reads, SWI-Prolog reads the same way (SPEC 1); where the two
+What EVOLT reads, SWI-Prolog reads the same way (docs/logs.md#syntax-of-every-file); where the two
 would differ EVOLT refuses with a located error.  So quoted atoms take SWI's
 escapes (:func:`~evolt_cli.syntax.lexis.unquote`; an unknown escape such as
 ``\\q`` is an error); a name directly followed by ``(`` is a functor even

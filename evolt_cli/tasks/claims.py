@@ -17,7 +17,7 @@ post-state) confirms or refutes:
     keeps its value (disappearing is a change too);
 ``relation``
     for every feature of ``relation_is`` that changed, every candidate is
-    proved again with its theory constants bound (SPEC 5.3) -- or, since
+    proved again with its theory constants bound (docs/background-knowledge.md#theory-constants) -- or, since
     the file holds constants rounded to the tolerance, proved with them free
     and solved within the tolerance of the written values
     (:meth:`Checker._rounded`);
@@ -39,7 +39,7 @@ of the values proved on, and of the pre-state values the relation reads);
 ``Checker(memo=False)`` proves every candidate afresh, and the tests compare
 the two.
 
-Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
+Tests (docs/conditions.md#tests) are evaluated on the pre-state and the parameters only:
 ``F = V``, ``F \\= V`` (true when ``F`` is absent), ``F >= V``, ``F =< V``
 (numbers, exact comparison), ``present(F)``, ``absent(F)``, ``R(F)`` and
 ``\\+ R(F)``, where ``F`` is a feature id or ``param(I)`` and ``R`` a
@@ -47,7 +47,7 @@ Tests (SPEC 11.1) are evaluated on the pre-state and the parameters only:
 proved with the feature's pre-value in a context whose post-state is empty,
 so ``post/2`` fails inside it.
 
-A theory learned with lifted feature ids (SPEC 13.1, the default) names the
+A theory learned with lifted feature ids (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids, the default) names the
 features of an occurrence through its parameters (``obj_pos(param(1))``), so
 :meth:`Checker.check` lifts the occurrence's maps with the learner's own
 :func:`~evolt_cli.pipeline.lifting.lift` before checking any claim; the
@@ -145,7 +145,7 @@ def is_param(term: Term) -> bool:
 
 
 def is_test(test: Term) -> bool:
-    """Is ``test`` one of the forms of SPEC 11.1 (``\\+`` only before a relation test)?"""
+    """Is ``test`` one of the forms of docs/conditions.md#tests (``\\+`` only before a relation test)?"""
     if isinstance(test, Struct) and test.name == "\\+" and len(test.args) == 1:
         inner = test.args[0]
         return isinstance(inner, Struct) and len(inner.args) == 1 and inner.name not in ("present", "absent")
@@ -170,7 +170,7 @@ class Checker:
         self, bk: BackgroundKnowledge, tol: Tolerance, max_steps: int, lift: bool = True, memo: bool = True,
     ) -> None:
         self.tol = tol
-        self.lift = lift  # the theory was learned with lifted feature ids (SPEC 13.1)
+        self.lift = lift  # the theory was learned with lifted feature ids (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
         self.engine = Engine(bk, tol, max_steps)
         self.prover = Prover(self.engine, bk.types, bk.candidates, tol, bk.predicates, memo=memo, lift=lift)
         # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
@@ -178,7 +178,7 @@ class Checker:
         self.conditions = condition_relations(bk)
         self._clauses: dict[int, tuple[Hypothesis, tuple[Hypothesis, ...]]] = {}  # id(h) -> (h, its clause variants)
 
-    # -- tests (SPEC 11.1) ---------------------------------------------------------
+    # -- tests (docs/conditions.md#tests) ---------------------------------------------------------
     def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
         if is_param(term):
             i = term.args[0].value  # type: ignore[union-attr]
@@ -294,7 +294,7 @@ class Checker:
         """Some clause that owns the candidate's constants proves it with them bound.
 
         A theory names a candidate's constants but not the clause that solved
-        them (SPEC 5.3: a constant belongs to its clause); so every clause in
+        them (docs/background-knowledge.md#theory-constants: a constant belongs to its clause); so every clause in
         which all of those names occur is tried, and one that holds suffices.
         """
         prove = proved if self.verdicts is None else self.verdicts.proved

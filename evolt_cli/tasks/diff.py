@@ -187,7 +187,7 @@ class TheoryDiff:
 
 
 def _numbers(candidate: Candidate) -> list[tuple[str, Number]]:
-    """The theory constants; bindings (feature ids, SPEC 13.3) are part of the identity instead."""
+    """The theory constants; bindings (feature ids, docs/background-knowledge.md#bindings-which-feature-a-relation-read) are part of the identity instead."""
     return sorted((n, v) for n, v in candidate.constants if not is_binding(v))
 
 

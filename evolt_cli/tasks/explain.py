@@ -15,7 +15,7 @@ with the reason:
   values than the ones solved earlier;
 * ``not proved``: the relation does not hold on this transition.
 
-With ``--conditions`` the story ends with the conditions step (SPEC 11.2)
+With ``--conditions`` the story ends with the conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect)
 for each sometimes-effect of the action: every test tried, true in how many
 positive and negative occurrences, and the conjunction chosen -- or that none
 of at most ``--max-tests`` tests separates them.
@@ -70,7 +70,7 @@ class TestCount:
 
 @dataclass(frozen=True)
 class ConditionStory:
-    """The conditions step for one sometimes-effect (SPEC 11.2)."""
+    """The conditions step for one sometimes-effect (docs/conditions.md#the-condition-of-a-sometimes-effect)."""
 
     feature: str
     positives: int

@@ -1,9 +1,9 @@
 """``evolt learn``: the whole method, from log files to a theory.
 
 This module is the driver.  It reads the background knowledge and the logs,
-pairs actions with their states (SPEC 2.5, :mod:`~evolt_cli.pipeline.occurrences`),
+pairs actions with their states (docs/logs.md#how-an-action-is-paired-with-its-states, :mod:`~evolt_cli.pipeline.occurrences`),
 and hands the paired items to the one per-occurrence fold,
-:func:`~evolt_cli.pipeline.fold.fold_items` (SPEC 6, steps 1-4), in one of three
+:func:`~evolt_cli.pipeline.fold.fold_items` (docs/refinement.md#the-steps-of-learning, steps 1-4), in one of three
 ways that give the same theory:
 
 * in memory (:func:`learn_log`);
@@ -88,7 +88,7 @@ SKIP_REASONS = {
     "no post-state": "no post-state",
     "shares its states with another action": "shares its states",
 }
-"""Why an occurrence was skipped (SPEC 2.5), and the short name the messages use."""
+"""Why an occurrence was skipped (docs/logs.md#how-an-action-is-paired-with-its-states), and the short name the messages use."""
 
 
 def skip_reasons(run: ActionFold) -> tuple[tuple[str, int], ...]:
@@ -151,7 +151,7 @@ def learn_log(
     prover: Prover | None = None,
     observer: Observer | None = None,
 ) -> tuple[dict[str, ActionFold], Prover]:
-    """Learn from a log held in memory: pair (SPEC 2.5), then fold (SPEC 6)."""
+    """Learn from a log held in memory: pair (docs/logs.md#how-an-action-is-paired-with-its-states), then fold (docs/refinement.md#the-steps-of-learning)."""
     prover = prover or make_prover(bk, options)
     fold = settings(options)
     totals = change_totals(pair_actions(log), log.features, fold) if fold.needs_totals else None
@@ -280,7 +280,7 @@ def _rename_vars(term: Term, renames: dict[str, str]) -> Term:
 def candidates_of(
     hyps: Iterable[Hypothesis], bk: BackgroundKnowledge, params: Sequence[str], tol: Tolerance
 ) -> dict[Term, list[Candidate]]:
-    """Printed candidates per feature, one per printed text (SPEC 5.3: those are one)."""
+    """Printed candidates per feature, one per printed text (docs/background-knowledge.md#theory-constants: those are one)."""
     out: dict[Term, dict[str, Candidate]] = {}
     for h in sorted(hyps, key=repr):
         head = candidate_head(bk.candidates[h.relation], h.param, params)
@@ -290,7 +290,7 @@ def candidates_of(
 
 
 def conditions_of(runs: Mapping[str, ActionFold], options: LearnOptions) -> dict[str, dict[Term, Condition]]:
-    """The conditions step (SPEC 11.2) for every action: its sometimes-effects' searches."""
+    """The conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect) for every action: its sometimes-effects' searches."""
     if not options.conditions:
         return {}
     out = {}

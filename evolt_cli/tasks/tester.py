@@ -30,7 +30,7 @@ at least ``min_accuracy`` (default 1).  When nothing was tested (no occurrence
 of a theory action could be paired), the accuracy is undefined and the run
 fails -- a CI job whose log glob matched the wrong files must not go green --
 unless ``min_accuracy`` is 0.  The tolerance defaults to the one recorded in
-the theory's header, and so does lifting (SPEC 13.1: a theory learned with
+the theory's header, and so does lifting (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids: a theory learned with
 lifted feature ids is checked on lifted occurrences, one learned with
 ``--no-lift`` on plain ones).
 
@@ -108,7 +108,7 @@ class TesterOptions:
     max_steps: int = 100_000
     min_accuracy: float = 1.0
     limit: int = DEFAULT_LIMIT  # failures kept per action
-    lift: bool | None = None  # None: as the theory was learned (its header; SPEC 13.1)
+    lift: bool | None = None  # None: as the theory was learned (its header; docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 
 
 @dataclass(frozen=True, slots=True)

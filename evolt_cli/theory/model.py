@@ -1,4 +1,4 @@
-"""The theory model (SPEC section 7): what ``evolt learn`` produces.
+"""The theory model (docs/theories.md): what ``evolt learn`` produces.
 
 What ``evolt learn`` produces is a :class:`Theory`: one :class:`ActionTheory`
 per action name, each saying which features the action changes, preserves,
@@ -56,7 +56,7 @@ JSON_VERSION = 1
 
 Constant = tuple[str, "int | float | Term"]
 """``(name, value)`` in ``where/2``: a number for a theory constant, a term
-(a feature id, lifted or plain) for a binding (SPEC 13.3)."""
+(a feature id, lifted or plain) for a binding (docs/background-knowledge.md#bindings-which-feature-a-relation-read)."""
 
 
 # --------------------------------------------------------------------------
@@ -86,7 +86,7 @@ class ActionTheory:
     adds: tuple[Term, ...] = ()
     deletes: tuple[Term, ...] = ()
     support: tuple[tuple[Term, int, int], ...] = ()  # effect_support(Name, F, Changed, Used)
-    # Conditions (SPEC 11.4): tests that held whenever a feature changed, and
+    # Conditions (docs/theories.md#conditions): tests that held whenever a feature changed, and
     # tests that held whenever the action was taken; no learner fills them yet.
     when: tuple[tuple[Term, tuple[Term, ...]], ...] = ()  # action_when(Name, F, [Test, ...])
     requires: tuple[Term, ...] = ()  # action_requires(Name, [Test, ...])
@@ -105,7 +105,7 @@ class Theory:
     min_support: float = DEFAULT_MIN_SUPPORT
     max_steps: int = DEFAULT_MAX_STEPS
     max_tests: int | None = None  # conditions: the learner's bound on tests per condition
-    lift: bool = True  # learned with lifted feature ids (SPEC 13.1); --no-lift: False
+    lift: bool = True  # learned with lifted feature ids (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids); --no-lift: False
 
     @property
     def tolerance(self) -> Tolerance:

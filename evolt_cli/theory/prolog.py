@@ -1,4 +1,4 @@
-"""Writing a theory as a Prolog file (SPEC section 7).
+"""Writing a theory as a Prolog file (docs/theories.md).
 
 :func:`to_prolog` first makes the model canonical
 (:func:`~evolt_cli.theory.model.canonical`), then writes the header comment
@@ -41,7 +41,7 @@ The layout::
 * An action without surviving candidates writes ``relation_is([])`` on one
   line; otherwise each ``[Feature, Candidates]`` pair has a line of its own.
 * ``action_observed``, ``action_preserves`` and ``action_changes`` are always
-  written; then the conditions (SPEC 11.4), one
+  written; then the conditions (docs/theories.md#conditions), one
   ``action_when(Name, Feature, [Test, ...])`` per entry of
   :attr:`ActionTheory.when` and ``action_requires(Name, [Test, ...])`` when
   :attr:`ActionTheory.requires` is not empty, tests as Prolog goals with the

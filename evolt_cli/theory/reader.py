@@ -1,4 +1,4 @@
-"""Reading a theory file back into the model (SPEC section 7).
+"""Reading a theory file back into the model (docs/theories.md).
 
 The header lines are comments, so the parser never sees them: the reader
 takes ``inputs``, ``bk``, ``refine``, ``atol``, ``rtol``, ``min-support``,
