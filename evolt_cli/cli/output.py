@@ -56,6 +56,10 @@ def _console_class() -> type[Console]:
 
     class _Console(Console):
         def on_broken_pipe(self) -> None:
+            if self.stderr:  # nobody reads the messages any more: the run goes on, its result is still saved
+                self.quiet = True
+                quiet_broken_pipe(sys.stderr)
+                return
             quiet_broken_pipe()
             raise SystemExit(0)
 
@@ -63,7 +67,11 @@ def _console_class() -> type[Console]:
 
 
 def stderr_console() -> Console:
-    """The console for everything that is not the result."""
+    """The console for everything that is not the result.
+
+    A closed stderr (``evolt learn -o t.pl 2>&1 | head -2``) silences it and
+    nothing else: the run goes on, writes its result and keeps its exit code.
+    """
     return _console_class()(stderr=True, emoji=False, markup=False, highlight=False, soft_wrap=True)
 
 
@@ -243,10 +251,12 @@ def write_output(output: str | None, text: str) -> None:
         raise UsageError(f"-o {output}: cannot write: {why}", hint="an existing file was left as it was") from None
 
 
-def quiet_broken_pipe() -> None:
-    """After the reader of stdout went away (``| head``): no more output, exit 0."""
+def quiet_broken_pipe(stream=None) -> None:
+    """After the reader of ``stream`` (stdout unless told) went away (``| head``): what follows goes nowhere."""
+    stream = sys.stdout if stream is None else stream
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, sys.stdout.fileno())
-    except (OSError, ValueError):  # pragma: no cover - stdout without a file descriptor
+        os.dup2(devnull, stream.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # pragma: no cover - a stream without a file descriptor
         pass

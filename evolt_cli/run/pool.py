@@ -8,7 +8,9 @@ a slower core takes fewer) and keeps what it made of it, the parent turns
 the reports into one request per share, and the worker that holds a share
 answers its request from what it kept (the ``--jobs`` learner's merge asks a
 share to fold again over some hypotheses).  An exception in a worker is raised again in the parent.  Workers are forked: they inherit the background knowledge instead of
-pickling copies; only results travel, through pipes.
+pickling copies; only results travel, through pipes.  Workers die with the
+parent, and a worker that dies is named in the error that ends the run
+(:mod:`~evolt_cli.run.lifeline`).
 
 :func:`plan_shares` cuts log files into runs of whole episodes, balanced by
 their bytes -- one cheap pass over the bytes for ``episode(Id).`` markers alone on their lines,
@@ -39,6 +41,7 @@ from ..syntax.parser import read_source
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom
 from .cuts import Window, first_at, snapshot_time_near
+from .lifeline import Lifeline, lost
 
 T = TypeVar("T")
 
@@ -52,7 +55,8 @@ def split_evenly(items: Sequence[T], jobs: int) -> list[tuple[T, ...]]:
     return [tuple(items[i : i + size]) for i in range(0, len(items), size)]
 
 
-def _worker(work: Callable[[Any], Any], share: Any, conn) -> None:
+def _worker(work: Callable[[Any], Any], share: Any, conn, lifeline: Lifeline) -> None:
+    lifeline.join()
     try:
         conn.send(work(share))
     except BaseException as exc:  # reported by the parent
@@ -64,21 +68,43 @@ def _worker(work: Callable[[Any], Any], share: Any, conn) -> None:
 def run_parallel(work: Callable[[Any], T], shares: Sequence[Any]) -> list[T]:
     """``[work(s) for s in shares]``, each call in its own forked process."""
     ctx = multiprocessing.get_context("fork")
+    lifeline = Lifeline()
     workers = []
-    for share in shares:
-        receive, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_worker, args=(work, share, send), daemon=True)
-        proc.start()
-        send.close()
-        workers.append((proc, receive))
-    results = []
-    for proc, receive in workers:
-        result = receive.recv()
+    try:
+        for share in shares:
+            receive, send = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_worker, args=(work, share, send, lifeline), daemon=True)
+            proc.start()
+            send.close()
+            workers.append((proc, receive))
+        results = []
+        for k, (proc, receive) in enumerate(workers):
+            result = _receive(receive, proc, k, len(shares))
+            proc.join()
+            if isinstance(result, BaseException):
+                raise result
+            results.append(result)
+        return results
+    finally:
+        for proc, receive in workers:
+            receive.close()
+            _stop(proc)
+        lifeline.close()
+
+
+def _receive(conn, proc, k: int, count: int) -> Any:
+    """What worker ``k`` sent next; :class:`WorkerLost` when it died first."""
+    try:
+        return conn.recv()
+    except (EOFError, OSError):
+        raise lost(proc, k + 1, count) from None
+
+
+def _stop(proc) -> None:
+    proc.join(timeout=1)
+    if proc.is_alive():  # only after an error: its shares are no longer wanted
+        proc.terminate()
         proc.join()
-        if isinstance(result, BaseException):
-            raise result
-        results.append(result)
-    return results
 
 
 def run_rounds(
@@ -104,20 +130,23 @@ def run_rounds(
     ctx = multiprocessing.get_context("fork")
     count = max(1, min(len(shares), workers or len(shares)))
     taken = ctx.Value("i", 0)  # the next share to take
+    lifeline = Lifeline()
     procs = []
-    for _ in range(count):
-        parent_end, child_end = ctx.Pipe(duplex=True)
-        proc = ctx.Process(target=_round_worker, args=(start, report, finish, shares, taken, child_end), daemon=True)
-        proc.start()
-        child_end.close()
-        procs.append((proc, parent_end))
     try:
+        for _ in range(count):
+            parent_end, child_end = ctx.Pipe(duplex=True)
+            proc = ctx.Process(target=_round_worker, args=(start, report, finish, shares, taken, child_end, lifeline),
+                               daemon=True)
+            proc.start()
+            child_end.close()
+            procs.append((proc, parent_end))
         reports: dict[int, Any] = {}
         held: list[list[int]] = [[] for _ in procs]
         waiting = {conn: k for k, (_, conn) in enumerate(procs)}
         while waiting:  # whichever worker has sent something: (index, report) per share, then its indices
             for conn in wait(list(waiting)):
-                got = conn.recv()
+                k = waiting[conn]
+                got = _receive(conn, procs[k][0], k, count)
                 if isinstance(got, tuple):
                     reports[got[0]] = got[1]
                 else:
@@ -130,18 +159,16 @@ def run_rounds(
         if requests is None:
             return ordered, None
         answers: dict[int, Any] = {}
-        for _, conn in procs:
-            answers.update(conn.recv())
+        for k, (proc, conn) in enumerate(procs):
+            answers.update(_receive(conn, proc, k, count))
         done = [answers[i] for i in range(len(shares))]
         _raise_first(done)
         return ordered, done
     finally:
         for proc, conn in procs:
             conn.close()
-            proc.join(timeout=1)
-            if proc.is_alive():  # only after an error: its shares are no longer wanted
-                proc.terminate()
-                proc.join()
+            _stop(proc)
+        lifeline.close()
 
 
 def _raise_first(results: list) -> None:
@@ -150,7 +177,8 @@ def _raise_first(results: list) -> None:
             raise got
 
 
-def _round_worker(start, report, finish, shares, taken, conn) -> None:
+def _round_worker(start, report, finish, shares, taken, conn, lifeline: Lifeline) -> None:
+    lifeline.join()
     kept: dict[int, Any] = {}
     try:
         while True:
