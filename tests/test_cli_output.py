@@ -36,11 +36,27 @@ def no_learning(monkeypatch):
     monkeypatch.setattr(module, "learn", boom)
 
 
-def test_folder_that_does_not_exist(tmp_path, no_learning):
-    result = learn("-o", str(tmp_path / "nope" / "t.pl"))
+def test_missing_folders_are_made_as_import_makes_them(tmp_path):
+    """One rule for every command that writes files (issue 25, item 9): missing folders are made."""
+    result = learn("-o", str(tmp_path / "new" / "deeper" / "t.pl"))
+    assert result.exit_code == 0, result.stderr
+    assert (tmp_path / "new" / "deeper" / "t.pl").read_text().startswith("% EVOLT theory")
+
+
+def test_a_failed_run_makes_no_folder(tmp_path):
+    bad = tmp_path / "bad.pl"
+    bad.write_text("state(0, [x = 1]).\n")
+    result = CliRunner().invoke(main, ["learn", str(bad), "-o", str(tmp_path / "new" / "t.pl")])
     assert result.exit_code == 2
-    assert "does not exist" in result.stderr and "mkdir -p" in result.stderr
-    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "new").exists()
+
+
+def test_missing_folder_under_a_file(tmp_path, no_learning):
+    plain = tmp_path / "file.pl"
+    plain.write_text("x.\n")
+    result = learn("-o", str(plain / "sub" / "t.pl"))
+    assert result.exit_code == 2 and f"{plain} is not a folder" in result.stderr
+    assert plain.read_text() == "x.\n"
 
 
 def test_path_that_is_a_folder(tmp_path, no_learning):
@@ -161,3 +177,56 @@ def test_a_quiet_run_to_a_file_does_not_import_rich(tmp_path):
     assert quiet.stderr.strip() == "False" and out.read_text().startswith("% EVOLT theory")
     loud = subprocess.run([sys.executable, "-c", code, str(out)], cwd=root, capture_output=True, text=True)
     assert "EVOLT summary" in loud.stderr and loud.stderr.strip().endswith("True")
+
+
+# -- issue 25, item 6 ---------------------------------------------------------------------
+
+
+def test_a_symbolic_link_is_followed_not_replaced(tmp_path):
+    real = tmp_path / "theories" / "t.pl"
+    real.parent.mkdir()
+    real.write_text("old\n")
+    link = tmp_path / "t.pl"
+    link.symlink_to(real)
+    result = learn("-o", str(link))
+    assert result.exit_code == 0, result.stderr
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert real.read_text().startswith("% EVOLT theory")
+
+
+def test_stdin_redirected_from_the_output_is_refused(tmp_path):
+    import subprocess
+    import sys
+
+    log = tmp_path / "log.pl"
+    text = Path(STATES).read_text() + Path(ACTIONS).read_text()
+    log.write_text(text)
+    with open(log) as stdin:
+        done = subprocess.run([sys.executable, "-m", "evolt_cli", "learn", "-", "--bk", ROBOT_BK, "-o", str(log)],
+                              stdin=stdin, capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 2, done.stderr
+    assert "is also standard input" in done.stderr
+    assert log.read_text() == text
+    with open(log) as stdin:  # another -o is fine
+        done = subprocess.run([sys.executable, "-m", "evolt_cli", "learn", "-", "--bk", ROBOT_BK, "-q", "-o",
+                               str(tmp_path / "t.pl")], stdin=stdin, capture_output=True, text=True, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full on this machine")
+@pytest.mark.parametrize("args", [
+    ["learn", STATES, ACTIONS, "--bk", ROBOT_BK, "-q"],
+    ["diff", str(REPO / "data/robot/expected.pl"), str(REPO / "data/robot/expected-changed.pl")],
+    ["explain", "grab", STATES, ACTIONS, "--bk", ROBOT_BK],
+    ["bk", "--bk", ROBOT_BK],
+])
+def test_stdout_to_a_full_disk_says_stdout(args):
+    import subprocess
+    import sys
+
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "evolt_cli", *args], stdout=full, stderr=subprocess.PIPE,
+                              text=True, cwd=REPO)
+    assert done.returncode == 2, done.stderr
+    assert "evolt: error: stdout: cannot write: the disk is full" in done.stderr
+    assert "None" not in done.stderr and "Traceback" not in done.stderr

@@ -16,11 +16,16 @@ Error reports are limited to ``--max-errors`` (default 20) with a count of
 the rest.  Warnings always print (``--quiet`` hides only notes, summaries and
 progress); ``--strict`` turns them into exit 2.
 
-Output files (``-o``) are checked *before* any work is done -- the folder
-exists and is writable, the path is not a folder, it is none of the inputs --
-and written atomically, so a failed run (a full disk included) keeps an
-existing file.  ``-o -`` is stdout; a device or other special file (say
-``/dev/null``) is written to in place, never replaced.
+Output files (``-o``) are checked *before* any work is done -- the path is
+not a folder, the nearest folder on it that exists is writable, it is none
+of the inputs (standard input redirected from it included) -- and written
+atomically, so a failed run (a full disk included) keeps an existing file.
+Missing folders are made when the result is written (one rule for every
+command that writes files: ``learn``, ``import``, ``example``, ``export``).
+A symbolic link is followed: its target is written, the link stays.
+``-o -`` is stdout; a device or other special file (say ``/dev/null``) is
+written to in place, never replaced.  A result that cannot be written to
+stdout (``> /dev/full``) is an error that says ``stdout``.
 """
 
 from __future__ import annotations
@@ -55,6 +60,20 @@ def _console_class() -> type[Console]:
     from rich.console import Console
 
     class _Console(Console):
+        def _write_buffer(self) -> None:
+            try:
+                super()._write_buffer()
+            except BrokenPipeError:
+                raise
+            except OSError as err:  # a full disk (> /dev/full), an I/O error
+                del self._buffer[:]
+                if err.errno == errno.EPIPE:
+                    raise BrokenPipeError(*err.args) from None
+                if not self.stderr:
+                    raise cannot_write(None, err) from None
+                self.quiet = True  # the messages are lost; the result is not
+                quiet_broken_pipe(sys.stderr)
+
         def on_broken_pipe(self) -> None:
             if self.stderr:  # nobody reads the messages any more: the run goes on, its result is still saved
                 self.quiet = True
@@ -193,6 +212,9 @@ def check_output(output: str | None, inputs: Iterable[str] = ()) -> None:
         raise UsageError(f"-o {output}: is a folder", hint="give a file name inside it, e.g. -o " + str(target / "theory.pl"))
     for given in inputs:
         if given == "-":
+            if _stdin_is(target):
+                raise UsageError(f"-o {output} is also standard input ('-' reads it); it would be overwritten",
+                                 hint=hint_o)
             continue
         try:
             same = target.exists() and os.path.samefile(target, given)
@@ -200,11 +222,12 @@ def check_output(output: str | None, inputs: Iterable[str] = ()) -> None:
             same = False
         if same or (not target.exists() and target.resolve() == Path(given).resolve()):
             raise UsageError(f"-o {output} is also an input ({given}); it would be overwritten", hint=hint_o)
-    folder = target.parent if str(target.parent) else Path(".")
-    if not folder.exists():
-        raise UsageError(f"-o {output}: the folder {folder} does not exist", hint=f"create it first: mkdir -p {folder}")
+    target = Path(os.path.realpath(output))  # a symbolic link: its target is written (and its folder probed)
+    folder, shown = target.parent, Path(output).parent
+    while not folder.exists():  # missing folders are made when the result is written, as mkdir -p does
+        folder, shown = folder.parent, shown.parent
     if not folder.is_dir():
-        raise UsageError(f"-o {output}: {folder} is not a folder", hint=hint_o)
+        raise UsageError(f"-o {output}: {shown} is not a folder", hint=hint_o)
     try:
         fd, probe = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".probe", dir=folder)
     except OSError as err:
@@ -213,10 +236,24 @@ def check_output(output: str | None, inputs: Iterable[str] = ()) -> None:
     os.unlink(probe)
 
 
+def _stdin_is(target: Path) -> bool:
+    """Is standard input redirected from the file ``target`` (``evolt learn - -o log.pl < log.pl``)?"""
+    try:
+        here = os.fstat(sys.stdin.fileno())
+        there = os.stat(target)
+    except (OSError, ValueError, AttributeError):
+        return False
+    return stat.S_ISREG(here.st_mode) and (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
+
+
 def write_atomically(path: str, text: str) -> None:
-    """Write ``text`` to ``path`` so that a failure never leaves a partial file."""
-    target = Path(path)
-    folder = target.parent if str(target.parent) else Path(".")
+    """Write ``text`` to ``path`` so that a failure never leaves a partial file.
+
+    A symbolic link is followed: its target gets the new text, the link stays.
+    """
+    target = Path(os.path.realpath(path))
+    folder = target.parent
+    folder.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
@@ -247,8 +284,16 @@ def write_output(output: str | None, text: str) -> None:
     except OSError as err:
         if err.errno == errno.EPIPE:
             raise
-        why = "the disk is full" if err.errno == errno.ENOSPC else (err.strerror or str(err))
-        raise UsageError(f"-o {output}: cannot write: {why}", hint="an existing file was left as it was") from None
+        raise cannot_write(output, err) from None
+
+
+def cannot_write(output: str | None, err: OSError) -> UsageError:
+    """The error for a result that could not be written to ``output`` (None or ``-``: stdout)."""
+    why = "the disk is full" if err.errno == errno.ENOSPC else (err.strerror or str(err))
+    if output is None or output == "-":
+        return UsageError(f"stdout: cannot write: {why}", hint="write the result to a file instead: -o FILE")
+    hint = "an existing file was left as it was" if not is_special(output) else "choose another -o path"
+    return UsageError(f"-o {output}: cannot write: {why}", hint=hint)
 
 
 def quiet_broken_pipe(stream=None) -> None:

@@ -49,11 +49,12 @@ offending value (the first place its text occurs in the file).
 from __future__ import annotations
 
 import json
+import re
 from typing import Any
 
 from ..errors import DataError, EvoltError
 from ..sld.constants import is_binding
-from ..syntax.parser import parse_text
+from ..syntax.parser import MAX_DEPTH, parse_text
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Pos, Struct, Term, is_ground
 from .model import (
@@ -238,9 +239,34 @@ def _action(doc: _Doc, obj: Any) -> ActionTheory:
     )  # fmt: skip
 
 
+_NESTING = re.compile(r'"(?:[^"\\]|\\.)*"?|[\[\]{}]')
+
+
+def _too_deep(text: str) -> int | None:
+    """The offset of the first ``[`` or ``{`` nested more than :data:`MAX_DEPTH` deep (strings skipped), or None.
+
+    Checked before :func:`json.loads`, which would raise RecursionError.
+    """
+    depth = 0
+    for m in _NESTING.finditer(text):
+        c = m.group()
+        if c in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return m.start()
+        elif c in "]}":
+            depth -= 1
+    return None
+
+
 def from_json(text: str, file: str = "<string>") -> Theory:
     """Read a JSON theory (the ``--format json`` output) back into the model (module docs)."""
     doc = _Doc(text, file)
+    deep = _too_deep(text)
+    if deep is not None:
+        line = text.count("\n", 0, deep) + 1
+        raise DataError(f"JSON nested more than {MAX_DEPTH} levels deep", Pos(file, line, deep - text.rfind("\n", 0, deep)),
+                        "EVOLT refuses absurdly deep values; " + _HINT)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
