@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DASK   := $(VENV)/.installed-dask
 
-.PHONY: help install run test docs bench examples golden wheel clean
+.PHONY: help install run test docs bench planbench examples golden wheel clean
 
 help: ## List the targets with what they do
 	@grep -E '^[a-z][a-z-]*:.*## ' $(MAKEFILE_LIST) | awk 'BEGIN {FS = ":.*## "} {printf "  make %-10s %s\n", $$1, $$2}'
@@ -18,9 +18,10 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP) ## Create .venv and install EVOLT with its test tools (editable)
 
-# The tests also start a real dask.distributed LocalCluster: the optional extra.
+# The tests also start a real dask.distributed LocalCluster, and run the ENHSP planner on a
+# learned domain (tests/test_planbench.py): the optional extras dask and plan.
 $(DASK): $(STAMP)
-	$(BIN)/pip install --quiet -e '.[test,dask]'
+	$(BIN)/pip install --quiet -e '.[test,dask,plan]'
 	@touch $(DASK)
 
 run: $(STAMP) ## Learn the theory of the shipped robot example and print it
@@ -34,6 +35,9 @@ docs: $(STAMP) ## Regenerate the table in docs/std.md from bk/std.pl and check t
 
 bench: $(STAMP) ## Generate large synthetic logs and report throughput and peak memory
 	$(BIN)/python bench/run.py
+
+planbench: $(DASK) ## Learn five numeric planning domains from ENHSP's plans, plan with the learned domains, validate
+	$(BIN)/python bench/planbench/run.py
 
 examples: $(STAMP) ## Regenerate the example logs in data/ from data/make_examples.py
 	$(BIN)/python data/make_examples.py

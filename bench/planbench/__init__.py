@@ -1,0 +1,1 @@
+"""The planning check (`make planbench`): see README.md beside this file."""

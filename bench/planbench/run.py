@@ -1,0 +1,271 @@
+"""The planning check: does a planner find plans that work with the domain EVOLT learned?
+
+    make planbench                      # = python bench/planbench/run.py
+    .venv/bin/python bench/planbench/run.py --domains fleet,rover --train 12 --test 10
+
+Per domain of ``bench/planbench/domains/`` (true domains, written by hand):
+
+1. generate the training problems (seeds 1, 2, ...) and the held-out ones
+   (seeds 1001, 1002, ...) with `problems.GENERATORS`;
+2. solve each training problem with ENHSP under the true domain, and turn its
+   plan into a log: ``evolt import pddl DOMAIN (PROBLEM PLAN)...`` where the
+   import reads plans (``--via plans``), or else a trajectory that
+   unified-planning's simulator writes, imported as ``evolt import pddl
+   DOMAIN TRAJECTORY...``.  The rover domain's logs also hold failed steps
+   (an attempted action that was not applicable, logged with nothing
+   changed), which only a trajectory can carry;
+3. ``evolt learn --conditions``, then ``evolt export pddl``;
+4. solve every held-out problem with ENHSP under the true domain and under the
+   learned one, and validate every plan found with the learned domain in the
+   true domain (unified-planning's sequential plan validator).
+
+The targets (checked per domain): every plan found with the learned domain is
+valid in the true domain, and the learned domain solves (with a valid plan) at
+least 90 % of the held-out problems the true domain solves.  Results go to
+``OUT/results.json`` and ``OUT/results.md``; every file of the run (problems,
+plans, logs, theory, learned domain) stays under ``OUT/DOMAIN/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import random
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Callable
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))
+from planbench import planning, problems  # noqa: E402  (bench/planbench/)
+
+ROOT = HERE.parent.parent
+DOMAINS = HERE / "domains"
+
+
+def rover_failures(rng: random.Random):
+    """Steps the rover may have tried in a state although they were not applicable there."""
+
+    def propose(state: planning.State) -> list[str]:
+        (here,) = [k[2] for k, v in state.items() if k[0] == "at" and v is True]
+        battery = state[("battery", "rover1")]
+        out = [f"(drive rover1 {here} {k[2]})" for k, v in state.items()
+               if k[0] == "path" and k[1] == here and v is True and battery < state.get(("energy", here, k[2]), 0)]
+        if state.get(("rock", here)) is not True:
+            out.append(f"(sample rover1 {here})")
+        if state.get(("sunny", here)) is True and battery > 5:
+            out.append(f"(recharge rover1 {here})")
+        rng.shuffle(out)
+        return out
+
+    return propose
+
+
+FAILURES = {"rover": (rover_failures, 0.5)}  # domain: (proposer of failed steps, chance per plan step)
+
+
+def evolt(*args: str, timeout: float) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "evolt_cli", *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+
+
+def first_error(done: subprocess.CompletedProcess) -> str:
+    lines = [line for line in done.stderr.splitlines() if line.strip()]
+    return next((line for line in lines if "error" in line), lines[0] if lines else f"exit {done.returncode}")[:400]
+
+
+def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path, via: str, timeout: float) -> dict:
+    """Solve the training problems, write their plans and logs, import them; returns what happened."""
+    (work / "train").mkdir(parents=True, exist_ok=True)
+    pairs: list[str] = []
+    trajectories: list[str] = []
+    steps = failed = 0
+    for p in train:
+        pf = work / "train" / f"{p.name}.pddl"
+        pf.write_text(p.pddl())
+        got = planning.solve(domain, pf, work / "train" / f"{p.name}.plan", timeout)
+        if got.plan is None:
+            continue
+        rng = random.Random(f"{name}-failures-{p.name}")
+        proposer, rate = FAILURES.get(name, (None, 0.0))
+        first, run = planning.simulate(domain, pf, got.plan, proposer(rng) if proposer else None, rng.random, rate)
+        failed += len(run) - len(got.plan)
+        steps += len(run)
+        tf = work / "train" / f"{p.name}.trajectory"
+        tf.write_text(planning.trajectory_text(f"{p.name}: ENHSP's plan under the true domain, simulated", first, run))
+        trajectories.append(str(tf))
+        pairs += [str(pf), str(work / "train" / f"{p.name}.plan")]
+    info = {"training_problems": len(train), "training_plans": len(trajectories), "logged_steps": steps, "failed_steps": failed}
+    out = work / "logs"
+    used = "trajectories"
+    if via == "plans" and failed == 0 and pairs:
+        done = evolt("import", "pddl", str(domain), *pairs, "-o", str(out), timeout=timeout)
+        if done.returncode == 0:
+            used = "plans"
+        else:
+            info["plans_import_error"] = first_error(done)
+    if used == "trajectories":
+        done = evolt("import", "pddl", str(domain), *trajectories, "-o", str(out), timeout=timeout)
+        if done.returncode != 0:
+            info["error"] = f"evolt import pddl: {first_error(done)}"
+    info["imported_from"] = used
+    return info
+
+
+def learn_and_export(work: Path, timeout: float) -> dict:
+    logs, info = work / "logs", {}
+    start = time.perf_counter()
+    done = evolt("learn", str(logs / "states.pl"), str(logs / "actions.pl"), "--bk", str(logs / "domain.pl"),
+                 "--conditions", "-q", "-o", str(work / "theory.pl"), timeout=timeout)
+    info["learn_seconds"] = round(time.perf_counter() - start, 2)
+    if done.returncode != 0:
+        info["error"] = f"evolt learn --conditions: {first_error(done)}"
+        return info
+    done = evolt("export", "pddl", str(work / "theory.pl"), "--bk", str(logs / "domain.pl"), "-o", str(work / "learned.pddl"),
+                 timeout=timeout)
+    if done.returncode != 0:
+        info["error"] = f"evolt export pddl: {first_error(done)}"
+        return info
+    info["export_notes"] = [line for line in done.stderr.splitlines() if line.strip()]
+    return info
+
+
+def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], work: Path, timeout: float) -> list[dict]:
+    """Each held-out problem solved under both domains; learned-domain plans validated in the true one."""
+    folder = work / "test"
+    folder.mkdir(parents=True, exist_ok=True)
+    decl = planning.declared(learned.read_text()) if learned is not None else None
+    rows = []
+    for p in tests:
+        row: dict = {"problem": p.name}
+        pf = folder / f"{p.name}.pddl"
+        pf.write_text(p.pddl())
+        truth = planning.solve(domain, pf, folder / f"{p.name}.true.plan", timeout)
+        row.update(true=truth.status, true_seconds=round(truth.seconds, 2), true_length=len(truth.plan or []))
+        if decl is None:
+            row["learned"] = "no learned domain"
+            rows.append(row)
+            continue
+        lf = folder / f"{p.name}.learned-problem.pddl"
+        known = decl.symbols.__contains__
+        lf.write_text(p.pddl(domain=decl.name, typed=decl.typed, constants=decl.constants, known=known))
+        row["facts_dropped"] = p.dropped(known)
+        got = planning.solve(learned, lf, folder / f"{p.name}.learned.plan", timeout)
+        row.update(learned=got.status, learned_seconds=round(got.seconds, 2), learned_length=len(got.plan or []))
+        if got.message and got.status != "solved":
+            row["learned_message"] = got.message
+        if got.plan is not None:
+            ok, why = planning.validate(domain, pf, got.plan)
+            row["valid"] = ok
+            if not ok:
+                row["invalid_because"] = why
+        rows.append(row)
+    return rows
+
+
+def run_domain(
+    name: str, domain: Path, generate: Callable[[int], problems.Problem], train: int, test: int, out: Path, via: str,
+    timeout: float,
+) -> dict:
+    """The whole check for one domain: training seeds 1..train, held-out seeds 1001..1000+test."""
+    start = time.perf_counter()
+    work = out / name
+    result: dict = {"domain": name}
+    result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout))
+    learned = None
+    if "error" not in result:
+        result.update(learn_and_export(work, timeout))
+        learned = work / "learned.pddl" if "error" not in result else None
+    rows = held_out(domain, learned, [generate(1000 + s) for s in range(1, test + 1)], work, timeout)
+    solved_true = sum(r["true"] == "solved" for r in rows)
+    found = [r for r in rows if r.get("learned") == "solved"]
+    valid = sum(bool(r.get("valid")) for r in found)
+    result.update(
+        problems=len(rows), solved_true=solved_true, solved_learned=len(found), valid_in_true=valid,
+        solved_learned_of_true=sum(r.get("valid", False) and r["true"] == "solved" for r in rows),
+        seconds=round(time.perf_counter() - start, 1), held_out=rows,
+    )
+    result["all_found_valid"] = valid == len(found)
+    result["solves_90_percent"] = result["solved_learned_of_true"] >= 0.9 * solved_true and solved_true > 0
+    return result
+
+
+def table(results: list[dict]) -> str:
+    head = ("| domain | training plans (steps, failed) | held-out problems | solved, true domain | solved, learned domain "
+            "| learned plans valid in the true domain | time | targets |")
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in results:
+        met = "both met" if r["all_found_valid"] and r["solves_90_percent"] else ", ".join(
+            t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"])) if not ok)
+        lines.append(
+            f"| {r['domain']} | {r['training_plans']} ({r['logged_steps']}, {r['failed_steps']}) | {r['problems']} "
+            f"| {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
+            f"| {r['seconds']} s | {met} |"
+        )
+    return "\n".join(lines)
+
+
+def why_not(results: list[dict]) -> list[str]:
+    """One line per domain that missed a target: the first reason seen."""
+    notes = []
+    for r in results:
+        if "error" in r:
+            notes.append(f"{r['domain']}: {r['error']}")
+            continue
+        bad = [x for x in r["held_out"] if x.get("valid") is False]
+        if bad:
+            notes.append(f"{r['domain']}: {len(bad)} invalid plan(s), e.g. {bad[0]['problem']}: {bad[0]['invalid_because'][:300]}")
+        unsolved = [x for x in r["held_out"] if x["true"] == "solved" and x.get("learned") != "solved"]
+        if unsolved:
+            x = unsolved[0]
+            notes.append(f"{r['domain']}: {len(unsolved)} problem(s) solved with the true domain only, e.g. {x['problem']}: "
+                         f"{x.get('learned')} {x.get('learned_message', '')[:300]}")
+    return notes
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--domains", default=",".join(problems.GENERATORS), help="comma-separated (default: all)")
+    ap.add_argument("--train", type=int, default=12, help="training problems per domain (default 12)")
+    ap.add_argument("--test", type=int, default=10, help="held-out problems per domain (default 10)")
+    ap.add_argument("--out", type=Path, default=HERE / "out")
+    ap.add_argument("--via", choices=("plans", "trajectories"), default="plans",
+                    help="import training problems with their plans (default; trajectories where the import cannot)")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per planner call or evolt command")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
+    args = ap.parse_args(argv)
+    why = planning.missing()
+    if why:
+        print(f"planbench: cannot run: {why}", file=sys.stderr)
+        return 2
+    names = [n for n in args.domains.split(",") if n]
+    unknown = [n for n in names if n not in problems.GENERATORS]
+    if unknown:
+        print(f"planbench: unknown domain(s) {', '.join(unknown)}; known: {', '.join(problems.GENERATORS)}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    results = []
+    for name in names:
+        print(f"planbench: {name} ...", file=sys.stderr, flush=True)
+        domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
+        results.append(run_domain(name, domain, generate, args.train, args.test, args.out, args.via, args.timeout))
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
+    meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": args.train, "test": args.test,
+            "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs", "validator": "unified-planning SequentialPlanValidator"}
+    (args.out / "results.json").write_text(json.dumps({"meta": meta, "domains": results}, indent=2) + "\n")
+    text = f"planbench {when} (commit {commit}), {args.train} training and {args.test} held-out problems per domain\n\n"
+    text += table(results) + "\n"
+    notes = why_not(results)
+    if notes:
+        text += "\n" + "\n".join(f"- {n}" for n in notes) + "\n"
+    (args.out / "results.md").write_text(text)
+    print(text)
+    missed = [r for r in results if not (r["all_found_valid"] and r["solves_90_percent"])]
+    return 1 if args.strict and missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,128 @@
+"""The planning check (bench/planbench/) on a tiny domain, end to end.
+
+Training problems are solved by ENHSP under the true domain, their plans
+become logs (``evolt import pddl``), ``evolt learn --conditions`` learns a
+theory, ``evolt export pddl`` writes it as a domain, ENHSP plans with that
+domain on held-out problems, and every plan it finds is replayed in the true
+domain by unified-planning's validator.  Skipped, with the reason, where Java,
+up-enhsp or unified-planning is missing (``make test`` installs the last two
+with the ``plan`` extra; Java is Debian's default-jre-headless).
+"""
+
+from __future__ import annotations
+
+import random
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "bench"))
+from planbench import planning, problems  # noqa: E402
+from planbench import run as planbench  # noqa: E402
+
+WHY = planning.missing()
+pytestmark = pytest.mark.skipif(WHY is not None, reason=f"the planning check needs Java, ENHSP and unified-planning: {WHY}")
+
+# Carts on a line of stops; a move needs a track and enough charge for the track's length.
+SHUTTLE = """(define (domain shuttle)
+  (:requirements :strips :typing :numeric-fluents)
+  (:types cart stop - object)
+  (:predicates (at ?c - cart ?s - stop) (track ?from ?to - stop))
+  (:functions (travelled ?c - cart) (span ?from ?to - stop))
+  (:action go
+    :parameters (?c - cart ?from ?to - stop)
+    :precondition (and (at ?c ?from) (track ?from ?to))
+    :effect (and (not (at ?c ?from)) (at ?c ?to) (increase (travelled ?c) (span ?from ?to)))))
+"""
+
+
+def shuttle(seed: int) -> problems.Problem:
+    rng = random.Random(seed)
+    stops = [f"s{i}" for i in range(1, rng.randint(3, 5) + 1)]
+    atoms: list[tuple[str, ...]] = []
+    numbers: dict[tuple[str, ...], int] = {("travelled", "cart1"): 0}
+    for a, b in zip(stops, stops[1:]):
+        atoms += [("track", a, b), ("track", b, a)]
+        numbers[("span", a, b)] = numbers[("span", b, a)] = rng.randint(1, 5)
+    start, goal = rng.sample(stops, 2)
+    atoms.append(("at", "cart1", start))
+    objects = [(s, "stop") for s in stops] + [("cart1", "cart")]
+    return problems.Problem(f"shuttle-{seed}", "shuttle", objects, atoms, numbers, f"(at cart1 {goal})")
+
+
+@pytest.fixture(scope="module")
+def shuttle_domain(tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("planbench") / "shuttle.pddl"
+    path.write_text(SHUTTLE)
+    return path
+
+
+def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_path):
+    result = planbench.run_domain("shuttle", shuttle_domain, shuttle, 4, 4, tmp_path, "plans", 120)
+    assert "error" not in result, result.get("error")
+    assert result["training_plans"] == 4 and result["logged_steps"] > 0
+    assert result["solved_true"] == result["problems"] == 4
+    found = [r for r in result["held_out"] if r["learned"] == "solved"]
+    assert found, [r.get("learned_message") for r in result["held_out"]]
+    assert all(r["valid"] for r in found), [r.get("invalid_because") for r in found]
+    assert result["all_found_valid"] and result["valid_in_true"] == len(found)
+    assert (tmp_path / "shuttle" / "learned.pddl").read_text().startswith("; PDDL domain exported by `evolt export pddl`")
+
+
+def test_the_validator_rejects_what_the_true_domain_forbids(shuttle_domain, tmp_path):
+    p = shuttle(3)
+    pf = tmp_path / "p.pddl"
+    pf.write_text(p.pddl())
+    got = planning.solve(shuttle_domain, pf, tmp_path / "p.plan", 120)
+    assert got.status == "solved" and got.plan
+    assert planning.validate(shuttle_domain, pf, got.plan) == (True, "")
+    ok, why = planning.validate(shuttle_domain, pf, got.plan[:-1])  # stops short of the goal
+    assert not ok and "Goals" in why
+    ok, why = planning.validate(shuttle_domain, pf, ["(go cart1 s1 s3)"])  # no such track (and perhaps not there)
+    assert not ok and "go(cart1, s1, s3)" in why
+    ok, why = planning.validate(shuttle_domain, pf, ["(fly cart1 s1 s2)"])
+    assert not ok and "does not read" in why
+
+
+def test_failed_steps_are_logged_with_the_state_unchanged(tmp_path):
+    domain = planbench.DOMAINS / "rover.pddl"
+    p = problems.Problem(
+        "r", "rover", [("wp1", "waypoint"), ("wp2", "waypoint"), ("rover1", "rover")],
+        [("at", "rover1", "wp1"), ("path", "wp1", "wp2"), ("path", "wp2", "wp1"), ("rock", "wp2")],
+        {("battery", "rover1"): 3, ("energy", "wp1", "wp2"): 2, ("energy", "wp2", "wp1"): 2},
+        "(sampled rover1 wp2)",
+    )
+    pf = tmp_path / "r.pddl"
+    pf.write_text(p.pddl())
+    tries = ["(sample rover1 wp1)", "(drive rover1 wp1 wp2)"]  # no rock at wp1; the drive is applicable
+    first, run = planning.simulate(domain, pf, ["(drive rover1 wp1 wp2)", "(sample rover1 wp2)"],
+                                   lambda state: list(tries), lambda: 0.0, 1.0)
+    # before each step the first proposal that is not applicable is logged: sample at wp1 (no rock there, and
+    # later not there at all); the proposed drive is applicable in the first state, so it is never logged as failed
+    assert [s for s, _ in run] == ["(sample rover1 wp1)", "(drive rover1 wp1 wp2)", "(sample rover1 wp1)", "(sample rover1 wp2)"]
+    assert run[0][1] == first  # the failed sample changed nothing
+    assert run[1][1][("battery", "rover1")] == 1 and run[1][1][("at", "rover1", "wp2")] is True
+    assert run[2][1] == run[1][1] and run[3][1][("sampled", "rover1", "wp2")] is True
+    text = planning.trajectory_text("t", first, run)
+    assert text.count("(operator:") == len(run) and "(= (battery rover1) 1)" in text
+
+
+def test_numbers_are_written_exactly():
+    assert planning.number_text(Fraction(7)) == "7"
+    assert planning.number_text(Fraction(-7, 4)) == "-1.75"
+    assert planning.number_text(Fraction(1, 20)) == "0.05"
+    with pytest.raises(ValueError):
+        planning.number_text(Fraction(1, 3))
+
+
+def test_problems_are_deterministic_and_declared_names_are_read():
+    for name, generate in problems.GENERATORS.items():
+        assert generate(7).pddl() == generate(7).pddl(), name
+    decl = planning.declared("; c\n(define (domain Theory) (:types a - object) (:constants k1 k2 - a)"
+                             " (:predicates (at ?x ?y)) (:functions (fuel ?x) (max_int)))")
+    assert decl == planning.Declared("theory", True, frozenset({"k1", "k2"}), frozenset({"at", "fuel", "max_int"}))
+    text = problems.counters(1).pddl(domain="theory", typed=False)
+    assert "(:domain theory)" in text and " - counter" not in text
