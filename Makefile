@@ -13,7 +13,7 @@ help: ## List the targets with what they do
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/pip install --quiet -e '.[test,plan]'
 	@touch $(STAMP)
 
 install: $(STAMP) ## Create .venv and install EVOLT with its test tools (editable)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from click.testing import CliRunner
 
@@ -27,11 +29,25 @@ def run(*args: str):
 # -- the example: golden files, and they learn ------------------------------------
 
 
-def test_import_writes_the_committed_files(tmp_path):
+def _untyped(text: str) -> str:
+    """The import's text as it was before object types (data/logistics keeps that, so its theories stay as they are)."""
+    text = re.sub(r":(truck|location|package)\b", ":obj", text)
+    return text.replace("o1:T1", "o1:obj")
+
+
+def test_import_writes_the_committed_files_with_object_types(tmp_path):
     result = run("import", "pddl", DOMAIN, *TRAJECTORIES, "-o", str(tmp_path / "out"))
     assert result.exit_code == 0, result.output
-    for name in ("states.pl", "actions.pl", "domain.pl"):
-        assert (tmp_path / "out" / name).read_text() == (LOGISTICS / name).read_text(), name
+    for name in ("states.pl", "actions.pl"):
+        assert _untyped((tmp_path / "out" / name).read_text()) == (LOGISTICS / name).read_text(), name
+    bk = (tmp_path / "out" / "domain.pl").read_text()
+    committed = (LOGISTICS / "domain.pl").read_text().splitlines()
+    assert [line for line in bk.splitlines() if line.startswith("key(")] == committed[3:]
+    assert "type(truck, obj).\ntype(location, obj)." not in bk  # sorted
+    assert "type(location, obj).\ntype(package, obj).\ntype(truck, obj).\n" in bk
+    assert "closed_world(road, 2).\n" in bk and "pddl_predicate(road, [location, location]).\n" in bk
+    assert "pddl_function('fuel-used', []).\n" in bk and "pddl_function(distance, [location, location]).\n" in bk
+    assert "[at, t1:truck, l1:location, 1:bool]" in (tmp_path / "out" / "states.pl").read_text()
     assert "3 episode(s), 20 snapshots, 17 actions" in result.stderr
 
 
@@ -50,7 +66,7 @@ def test_imported_logs_learn(tmp_path):
     assert {name: (a.used, a.seen) for name, a in theory.items()} == {
         "drive": (7, 7), "load": (3, 3), "refuel": (3, 3), "unload": (4, 4),
     }
-    assert theory["drive"].params == ("obj", "obj", "obj")
+    assert theory["drive"].params == ("truck", "location", "location")  # the PDDL types
 
 
 def test_encoding_of_one_small_trajectory(tmp_path):
@@ -74,7 +90,11 @@ def test_encoding_of_one_small_trajectory(tmp_path):
         "    ['total-cost', 1.5:num]\n]).\n"
     )
     assert out.actions.endswith("episode(run_1).\naction(go, 2, [a:obj]).\n")
-    assert out.domain.endswith("key(level, 1).\nkey(on, 1).\n")
+    assert out.domain.split("do not edit.\n")[1] == (
+        "key(level, 1).\nkey(on, 1).\nclosed_world(on, 1).\nclosed_world(ready, 0).\n"
+        "pddl_predicate(on, [obj]).\npddl_predicate(ready, []).\n"
+        "pddl_function(level, [obj]).\npddl_function('total-cost', []).\n"
+    )
 
 
 def test_episode_ids():
@@ -156,10 +176,13 @@ def test_trajectory_errors_are_located(tmp_path, trajectory, where, message, hin
     "domain, where, message",
     [
         ("(define (domain d) (:predicates (p ?x) (p ?y)))", "1:41", "predicate p is declared twice"),
-        ("(define (problem d))", "1:9", "expected (domain NAME)"),
-        ("(define (domain d) (:predicates (p ?x -)))", "1:39", "a '-' must stand between names and their type"),
+        ("(define (problem d))", "1:10", "expected (domain NAME), this is a problem file"),
+        ("(define (domain d) (:predicates (p ?x -)))", "1:40", "unexpected ')' in this PDDL domain; expected '(', a name"),
         ("(define (domain d) (:predicates (p)) (:functions (p)))", "1:51", "p is both a predicate and a function"),
-        ("(define (domain d)) x", "1:1", "expected (define (domain NAME) ...)"),
+        ("(define (domain d)) x", "1:21", "unexpected 'x' in this PDDL domain; expected <end-of-file>"),
+        ("(define (domain d) (:predicates (p)) (:action a :parameters () :effect (q)))", "1:73", "predicate q is not declared"),
+        ("(define (domain d) (:functions (f)) (:action a :parameters () :effect (increase (f) 1e999999)))", "1:85", "cannot read the number here ('1e999999')"),
+        ("(define (domain d) (:predicates (either)))", "1:34", "the PDDL domain is refused: invalid name 'either': it is a keyword"),
         ("(define (domain d) (:durative-action a))", "1:21", "durative actions are not read"),
     ],
 )
@@ -191,49 +214,27 @@ def test_unwritable_output_is_an_error_not_a_crash(tmp_path):
 # -- the example is honest: every step of the trajectories is domain.pddl's effect --
 
 
-def _apply(action, args, state):
-    """The post-state of one ground step under the action's effects (and, not, increase, decrease, assign)."""
-    from evolt_cli.pddl.importer import SList, State, Sym
-
-    bind = {var: obj for (var, _), obj in zip(action.signature.params, args)}
-    atoms, fluents = set(state.atoms), dict(state.fluents)
-
-    def ground(x):
-        return tuple(bind.get(s.text, s.text) for s in x.items)
-
-    def value(x):
-        if isinstance(x, Sym):
-            return float(x.text)
-        if x.head() == "*":
-            return value(x.items[1]) * value(x.items[2])
-        return fluents[ground(x)]
-
-    def effect(x):
-        head = x.head()
-        if head == "and":
-            for item in x.items[1:]:
-                effect(item)
-        elif head == "not":
-            atoms.discard(ground(x.items[1]))
-        elif head in ("increase", "decrease", "assign"):
-            f, v = ground(x.items[1]), value(x.items[2])
-            fluents[f] = {"increase": fluents[f] + v, "decrease": fluents[f] - v, "assign": v}[head]
-        else:
-            atoms.add(ground(x))
-
-    assert isinstance(action.effect, SList)
-    effect(action.effect)
-    return State(frozenset(atoms), tuple(sorted(fluents.items())))
-
-
 @pytest.mark.parametrize("path", TRAJECTORIES)
 def test_example_trajectories_follow_the_domain(path):
-    from evolt_cli.pddl.importer import read_trajectory
+    """The simulator of plans (evolt_cli.pddl.simulate) takes each step to the trajectory's next state."""
+    from fractions import Fraction
+
+    from evolt_cli.errors import Pos
+    from evolt_cli.pddl.importer import _object_types, read_trajectory
+    from evolt_cli.pddl.reading import Problem
+    from evolt_cli.pddl.sexpr import PlanStep
+    from evolt_cli.pddl.simulate import World, step
 
     domain = read_domain(DOMAIN)
     trajectory = read_trajectory(path, domain)
-    state = trajectory.init
-    for step in trajectory.steps:
-        assert _apply(domain.actions[step.operator], step.args, state) == step.state, (path, step.operator, step.args)
-        state = step.state
+    problem = Problem("p", domain.name, path, _object_types(trajectory, domain), frozenset(), {}, None, frozenset())
+
+    def world(state):
+        return World(state.atoms, tuple((k, Fraction(str(v))) for k, v in state.fluents))
+
+    here = Pos(path, 1, 1)
+    state = world(trajectory.init)
+    for s in trajectory.steps:
+        state = step(domain, problem, state, PlanStep(s.operator, s.args, here, (here,) * len(s.args), here))
+        assert state == world(s.state), (path, s.operator, s.args)
     assert len(trajectory.steps) >= 5

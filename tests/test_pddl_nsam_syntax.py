@@ -45,7 +45,7 @@ def test_a_type_glued_to_its_dash_is_a_type(tmp_path):
     assert domain.types == {"farm": "object"}
     assert domain.actions["move"].signature.params == (("?f1", "farm"), ("?f2", "farm"))
     assert domain.predicates["adj"].params == (("?f1", "farm"), ("?f2", "farm"))
-    assert [s.params for s in domain.functions.values()] == [(("?b", "farm"),), ()]
+    assert [s.params for s in domain.functions.values()] == [(), (("?b", "farm"),)]  # by name: cost, x
 
 
 def test_the_published_trajectory_syntax_imports(tmp_path):
@@ -53,12 +53,12 @@ def test_the_published_trajectory_syntax_imports(tmp_path):
     (tmp_path / "p1.trajectory").write_text(TRAJECTORY)
     out = import_pddl(str(tmp_path / "d.pddl"), [str(tmp_path / "p1.trajectory")])
     assert out.states.split("episode(p1).\n")[1] == (
-        "state_spec(1, [\n    [adj, f0:obj, f1:obj, 1:bool],\n    [cost, 0.0:num],\n"
-        "    [x, f0:obj, -2.0:num],\n    [x, f1:obj, 0.5:num]\n]).\n"
-        "state_spec(3, [\n    [adj, f0:obj, f1:obj, 1:bool],\n    [cost, 1.0:num],\n"
-        "    [x, f0:obj, -3.0:num],\n    [x, f1:obj, 2.0:num]\n]).\n"
+        "state_spec(1, [\n    [adj, f0:farm, f1:farm, 1:bool],\n    [cost, 0.0:num],\n"
+        "    [x, f0:farm, -2.0:num],\n    [x, f1:farm, 0.5:num]\n]).\n"
+        "state_spec(3, [\n    [adj, f0:farm, f1:farm, 1:bool],\n    [cost, 1.0:num],\n"
+        "    [x, f0:farm, -3.0:num],\n    [x, f1:farm, 2.0:num]\n]).\n"
     )
-    assert out.actions.endswith("action(move, 2, [f0:obj, f1:obj]).\n")
+    assert out.actions.endswith("action(move, 2, [f0:farm, f1:farm]).\n")
 
 
 def test_a_dash_type_with_no_names_before_it_is_located(tmp_path):

@@ -32,25 +32,30 @@ def import_() -> None:
 
 @import_.command("pddl")
 @click.argument("domain", type=click.Path(dir_okay=False))
-@click.argument("trajectories", nargs=-1, required=True, type=click.Path(dir_okay=False))
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
 @click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for states.pl, actions.pl and domain.pl (created if missing).")
 @handles_errors
-def import_pddl(domain, trajectories, out_dir) -> None:
-    """Turn a PDDL domain and N-SAM/SAM trajectories into logs.
+def import_pddl(domain, files, out_dir) -> None:
+    """Turn a PDDL domain and trajectories or plans into logs.
 
-    Each TRAJECTORY file, ((:init ...) (operator: (name obj ...)) (:state ...)
-    ...), becomes one episode named after the file. Writes DIR/states.pl
-    (numeric fluents as num, predicates as 1:bool / 0:bool), DIR/actions.pl
-    and DIR/domain.pl (the key/2 declarations, for --bk).
+    FILES are N-SAM/SAM trajectories, ((:init ...) (operator: (name obj ...))
+    (:state ...) ...), and PROBLEM PLAN pairs: a plan, one (name obj ...) a
+    line, is simulated from its problem's :init (an inapplicable step is an
+    error). Each becomes one episode named after the trajectory or plan file.
+    Writes DIR/states.pl (objects with their PDDL types, numeric fluents as
+    num, predicates as 1:bool / 0:bool), DIR/actions.pl and DIR/domain.pl
+    (the types, key/2 and closed_world/2 declarations and the signature, for
+    --bk).
 
     \b
     Example:
       evolt import pddl data/logistics/domain.pddl data/logistics/*.trajectory -o logistics
+      evolt import pddl domain.pddl p1.pddl p1.plan p2.pddl p2.plan -o logs
       evolt learn logistics/states.pl logistics/actions.pl --bk logistics/domain.pl
     """
     from ..pddl.importer import import_pddl as run_import
 
-    result = run_import(domain, trajectories)
+    result = run_import(domain, files)
     folder = Path(out_dir)
     try:
         folder.mkdir(parents=True, exist_ok=True)

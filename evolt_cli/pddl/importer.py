@@ -54,256 +54,46 @@ inputs give the same bytes.
 from __future__ import annotations
 
 import difflib
+import math
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Any, Iterable, Sequence
 
 from ..errors import DataError, ParseError, Pos, Related
 from ..syntax.parser import read_source
 from ..syntax.printer import format_number, quote_atom
+from .reading import OBJECT, Action, Domain, Problem, Signature, read_domain, read_problem
+from .sexpr import SExpr, SList, Sym, number, parse_sexprs, read_plan, sexpr_text
+from .sexpr import expected as _expected
+from .sexpr import slist as _list
+from .sexpr import sym as _sym
+from .simulate import run_plan
 
-# --------------------------------------------------------------------------
-# S-expressions with positions
-# --------------------------------------------------------------------------
+__all__ = [
+    "Action", "Domain", "Imported", "SList", "Signature", "Sym", "conjuncts", "effects_of", "episode_id",
+    "import_pddl", "parse_sexprs", "read_domain", "read_trajectory", "sexpr_text",
+]  # fmt: skip
 
+def conjuncts(x: Any) -> list[SExpr]:
+    """The parts of a (nested) ``(and ...)`` as s-expressions; nothing for None.
 
-@dataclass(frozen=True, slots=True)
-class Sym:
-    """One symbol or number token (lower-cased)."""
-
-    text: str
-    pos: Pos
-
-
-@dataclass(frozen=True, slots=True)
-class SList:
-    """A parenthesised list; ``pos`` is where its ``(`` is."""
-
-    items: tuple["SExpr", ...]
-    pos: Pos
-
-    def head(self) -> str | None:
-        return self.items[0].text if self.items and isinstance(self.items[0], Sym) else None
-
-
-SExpr = Sym | SList
-
-_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s();]+")
-
-
-def parse_sexprs(text: str, file: str) -> list[SExpr]:
-    """Every top-level s-expression of ``text``.
-
-    >>> [str(x.pos) for x in parse_sexprs("(a (b 1)) c", "f.pddl")]
-    ['f.pddl:1:1', 'f.pddl:1:11']
-    >>> parse_sexprs("(a", "f.pddl")
-    Traceback (most recent call last):
-    evolt_cli.errors.ParseError: f.pddl:1:1: this '(' is never closed
+    ``x`` is an s-expression or a formula of the ``pddl`` package (read
+    through its PDDL text).
     """
-    stack: list[tuple[Pos, list[SExpr]]] = [(Pos(file, 1, 1), [])]
-    line, line_start = 1, 0
-    for match in _TOKEN.finditer(text):
-        token, start = match.group(), match.start()
-        pos = Pos(file, line, start - line_start + 1)
-        if token[0].isspace() or token[0] == ";":
-            newlines = token.count("\n")
-            if newlines:
-                line += newlines
-                line_start = start + token.rindex("\n") + 1
-        elif token == "(":
-            stack.append((pos, []))
-        elif token == ")":
-            if len(stack) == 1:
-                raise ParseError("unexpected ')': no '(' is open here", pos, "remove it, or add the missing '('")
-            opened, items = stack.pop()
-            stack[-1][1].append(SList(tuple(items), opened))
-        else:
-            stack[-1][1].append(Sym(token.lower(), pos))
-    if len(stack) > 1:
-        opened = stack[-1][0]
-        raise ParseError("this '(' is never closed", opened, "add the missing ')' (parentheses must balance)")
-    return stack[0][1]
-
-
-def sexpr_text(x: SExpr) -> str:
-    """The s-expression as PDDL text, on one line."""
-    return x.text if isinstance(x, Sym) else "(" + " ".join(sexpr_text(i) for i in x.items) + ")"
-
-
-def number(text: str) -> int | float | None:
-    """A PDDL number literal as ``int`` or ``float``; ``None`` for a name."""
-    if re.fullmatch(r"[-+]?\d+", text):
-        return int(text)
-    if re.fullmatch(r"[-+]?(\d+\.\d*|\.\d+|\d+)([eE][-+]?\d+)?", text):
-        return float(text)
-    return None
-
-
-def _expected(what: str, got: SExpr | None, near: Pos, hint: str | None = None) -> ParseError:
-    if got is None:
-        return ParseError(f"expected {what}, found the end of the list", near, hint)
-    return ParseError(f"expected {what}, found {sexpr_text(got)[:40]!r}", got.pos, hint)
-
-
-def _list(x: SExpr | None, what: str, near: Pos, hint: str | None = None) -> SList:
-    if not isinstance(x, SList):
-        raise _expected(what, x, near, hint)
-    return x
-
-
-def _sym(x: SExpr | None, what: str, near: Pos, hint: str | None = None) -> Sym:
-    if not isinstance(x, Sym):
-        raise _expected(what, x, near, hint)
-    return x
-
-
-# --------------------------------------------------------------------------
-# The domain
-# --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, slots=True)
-class Signature:
-    """A predicate, function or action: its name and typed parameters."""
-
-    name: str
-    params: tuple[tuple[str, str], ...]  # (?var, type)
-    pos: Pos
-
-
-@dataclass(frozen=True, slots=True)
-class Action:
-    signature: Signature
-    precondition: SExpr | None
-    effect: SExpr | None
-
-
-@dataclass
-class Domain:
-    name: str
-    file: str
-    types: dict[str, str] = field(default_factory=dict)  # type -> parent
-    predicates: dict[str, Signature] = field(default_factory=dict)
-    functions: dict[str, Signature] = field(default_factory=dict)
-    actions: dict[str, Action] = field(default_factory=dict)
-
-
-def _typed_list(items: Sequence[SExpr], near: Pos) -> list[tuple[Sym, str]]:
-    """``a b - t c`` -> ``[(a, t), (b, t), (c, object)]``; ``(either t u)`` allowed.
-
-    ``a b -t`` (no space after the dash, as some published domains write it)
-    is read as ``a b - t``: a PDDL name never starts with ``-``.
-    """
-    out: list[tuple[Sym, str]] = []
-    pending: list[Sym] = []
-    i = 0
-    while i < len(items):
-        item = items[i]
-        if isinstance(item, Sym) and len(item.text) > 1 and item.text[0] == "-" and number(item.text) is None:
-            if not pending:
-                raise ParseError("a '-' must stand between names and their type", item.pos, "write ?x ?y - type")
-            out.extend((p, item.text[1:]) for p in pending)
-            pending, i = [], i + 1
-            continue
-        if isinstance(item, Sym) and item.text == "-":
-            if not pending or i + 1 >= len(items):
-                raise ParseError("a '-' must stand between names and their type", item.pos, "write ?x ?y - type")
-            kind = items[i + 1]
-            type_name = kind.text if isinstance(kind, Sym) else sexpr_text(kind)
-            out.extend((p, type_name) for p in pending)
-            pending, i = [], i + 2
-            continue
-        pending.append(_sym(item, "a name", near))
-        i += 1
-    out.extend((p, "object") for p in pending)
-    return out
-
-
-def _signature(x: SExpr, what: str, near: Pos) -> Signature:
-    decl = _list(x, f"a {what} declaration like (name ?x - type)", near)
-    name = _sym(decl.items[0] if decl.items else None, f"the {what}'s name", decl.pos)
-    params = _typed_list(decl.items[1:], decl.pos)
-    return Signature(name.text, tuple((p.text, t) for p, t in params), name.pos)
-
-
-def _declare(table: dict[str, Signature], sig: Signature, what: str) -> None:
-    if sig.name in table:
-        first = table[sig.name]
-        raise DataError(f"{what} {sig.name} is declared twice", sig.pos, "declare it once", (Related(first.pos, "first declared here"),))
-    table[sig.name] = sig
-
-
-def _functions(items: Sequence[SExpr], domain: Domain, near: Pos) -> None:
-    i = 0
-    while i < len(items):
-        _declare(domain.functions, _signature(items[i], "function", near), "function")
-        i += 1
-        if i < len(items) and isinstance(items[i], Sym) and items[i].text == "-":  # `- number`
-            i += 2
-        elif i < len(items) and isinstance(items[i], Sym) and items[i].text.startswith("-"):  # `-number`
-            i += 1
-
-
-def _action(section: SList, domain: Domain) -> None:
-    name = _sym(section.items[1] if len(section.items) > 1 else None, "the action's name", section.pos)
-    parts: dict[str, SExpr] = {}
-    rest = section.items[2:]
-    for key, value in zip(rest[::2], rest[1::2]):
-        parts[_sym(key, "an action keyword (:parameters, :precondition, :effect)", section.pos).text] = value
-    if len(rest) % 2:
-        raise _expected("a value after the keyword", None, rest[-1].pos)
-    params = parts.get(":parameters")
-    typed = _typed_list(_list(params, "(?x - type ...)", name.pos).items, name.pos) if params is not None else []
-    sig = Signature(name.text, tuple((p.text, t) for p, t in typed), name.pos)
-    if sig.name in domain.actions:
-        first = domain.actions[sig.name].signature
-        raise DataError(f"action {sig.name} is defined twice", sig.pos, "define it once", (Related(first.pos, "first defined here"),))
-    domain.actions[sig.name] = Action(sig, parts.get(":precondition"), parts.get(":effect"))
-
-
-def read_domain(path: str) -> Domain:
-    """The PDDL domain at ``path`` (errors located in it)."""
-    text = read_source(path)
-    exprs = parse_sexprs(text, path)
-    start = Pos(path, 1, 1)
-    hint = "a PDDL domain is one (define (domain NAME) ...) form"
-    if len(exprs) != 1 or not isinstance(exprs[0], SList) or exprs[0].head() != "define":
-        raise _expected("(define (domain NAME) ...)", exprs[0] if exprs else None, start, hint)
-    define = exprs[0]
-    header = _list(define.items[1] if len(define.items) > 1 else None, "(domain NAME)", define.pos, hint)
-    if header.head() != "domain" or len(header.items) != 2:
-        raise _expected("(domain NAME)", header, define.pos, "this looks like a problem file, not a domain" if header.head() == "problem" else hint)
-    domain = Domain(_sym(header.items[1], "the domain's name", header.pos).text, path)
-    for section in define.items[2:]:
-        section = _list(section, "a domain section like (:predicates ...)", define.pos)
-        key, items = section.head(), section.items[1:]
-        if key == ":types":
-            domain.types.update((s.text, t) for s, t in _typed_list(items, section.pos))
-        elif key == ":predicates":
-            for item in items:
-                _declare(domain.predicates, _signature(item, "predicate", section.pos), "predicate")
-        elif key == ":functions":
-            _functions(items, domain, section.pos)
-        elif key == ":action":
-            _action(section, domain)
-        elif key == ":durative-action":
-            raise DataError("durative actions are not read", section.items[0].pos, "EVOLT reads instantaneous :action definitions")
-        elif key is None:
-            raise _expected("a section keyword like :predicates", section.items[0] if section.items else None, section.pos)
-    for name in domain.predicates.keys() & domain.functions.keys():
-        sig = domain.functions[name]
-        raise DataError(f"{name} is both a predicate and a function", sig.pos, "rename one of them")
-    return domain
-
-
-def conjuncts(x: SExpr | None) -> list[SExpr]:
-    """The parts of a (nested) ``(and ...)``; nothing for None, the thing itself otherwise."""
     if x is None:
         return []
-    if isinstance(x, SList) and x.head() == "and":
-        return [c for item in x.items[1:] for c in conjuncts(item)]
-    return [x]
+    if not isinstance(x, (Sym, SList)):
+        (x,) = parse_sexprs(str(x), "<formula>")
+    out, todo = [], [x]
+    while todo:
+        item = todo.pop()
+        if isinstance(item, SList) and item.head() == "and":
+            todo.extend(reversed(item.items[1:]))
+        else:
+            out.append(item)
+    return out
 
 
 def _renamed(x: SExpr, names: dict[str, str]) -> str:
@@ -352,6 +142,9 @@ class Trajectory:
     file: str
     init: State
     steps: tuple[Step, ...]
+    objects: tuple[tuple[str, str], ...] = ()  # (object, PDDL type), declared by a problem
+    metric: frozenset[str] = frozenset()  # functions a problem's :metric names
+    problem: str = ""  # the problem file, for a simulated plan
 
 
 def _close(name: str, known: Iterable[str]) -> str:
@@ -390,6 +183,8 @@ def _state(x: SList, domain: Domain) -> State:
             v = number(value.text)
             if v is None:
                 raise DataError(f"the value of {fluent[0]} must be a number, not {value.text}", value.pos)
+            if math.isinf(v):
+                raise DataError(f"the value of {fluent[0]} is too large for a number: {value.text[:40]}", value.pos, "numbers must lie within about ±1.8e308")
             fluents[fluent] = v
         else:
             atoms.add(_ground(item, domain.predicates, "predicate", domain))
@@ -451,18 +246,77 @@ class Imported:
     steps: int
 
 
-def _obj(name: str) -> str:
-    return f"{quote_atom(name)}:obj"
+# EVOLT's own type names (bk/std.pl): a PDDL type so named is renamed pddl_NAME
+_EVOLT_TYPES = frozenset("num dist angle angl pos bool truthVal obj arith comp spatial logic".split())
 
 
-def _entries(state: State, atoms: Sequence[tuple[str, ...]]) -> list[str]:
+def evolt_type(pddl_type: str) -> str:
+    """The EVOLT type of objects of a PDDL type: ``object`` is ``obj`` (section 3)."""
+    if pddl_type == OBJECT or pddl_type.startswith("(either"):
+        return "obj"
+    return "pddl_" + pddl_type if pddl_type in _EVOLT_TYPES else pddl_type
+
+
+def _depth(domain: Domain, t: str) -> list[str]:
+    chain = [t]
+    while chain[-1] in domain.types and chain[-1] != OBJECT and len(chain) < 64:
+        chain.append(domain.types[chain[-1]])
+    return chain
+
+
+def common_type(domain: Domain, types: Iterable[str]) -> str:
+    """The most specific type of which every one of ``types`` is (``object`` at worst)."""
+    chains = [_depth(domain, t) for t in types]
+    if not chains:
+        return OBJECT
+    for t in chains[0]:
+        if all(t in c for c in chains[1:]):
+            return t
+    return OBJECT
+
+
+def _object_types(t: Trajectory, domain: Domain) -> dict[str, str]:
+    """Each object's PDDL type: declared by the problem, else the most specific type its uses imply.
+
+    In a trajectory an object's type shows in the argument types of the
+    predicates, functions and actions it is used with; its type is the most
+    specific of these when they form a chain (``locatable``, ``person``), else
+    their common supertype.
+    """
+    if t.problem:
+        return dict(t.objects)
+    seen: dict[str, set[str]] = {}
+    uses: list[tuple[tuple[str, ...], dict[str, Signature]]] = []
+    for state in (t.init, *(s.state for s in t.steps)):
+        uses.extend((a, domain.predicates) for a in state.atoms)
+        uses.extend((f, domain.functions) for f, _ in state.fluents)
+    uses.extend(((s.operator, *s.args), _action_table(domain)) for s in t.steps)
+    for (name, *args), table in uses:
+        for obj, (_, declared) in zip(args, table[name].params):
+            if not declared.startswith("(either"):
+                seen.setdefault(obj, set()).add(declared)
+    out = dict(domain.constants)
+    for obj, types in seen.items():
+        if obj in out:
+            continue
+        deepest = max(types, key=lambda x: (len(_depth(domain, x)), x))
+        chain = _depth(domain, deepest)
+        out[obj] = deepest if all(x in chain for x in types) else common_type(domain, types)
+    return out
+
+
+def _obj(name: str, types: dict[str, str]) -> str:
+    return f"{quote_atom(name)}:{quote_atom(evolt_type(types.get(name, OBJECT)))}"
+
+
+def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, str]) -> list[str]:
     out = []
     for (name, *objs), value in state.fluents:
-        out.append(((name, *objs), [quote_atom(name), *map(_obj, objs), f"{format_number(value)}:num"]))
+        out.append(((name, *objs), [quote_atom(name), *(_obj(o, types) for o in objs), f"{format_number(value)}:num"]))
     for atom in atoms:
         name, *objs = atom
         holds = "1" if atom in state.atoms else "0"
-        out.append((atom, [quote_atom(name), *map(_obj, objs), f"{holds}:bool"]))
+        out.append((atom, [quote_atom(name), *(_obj(o, types) for o in objs), f"{holds}:bool"]))
     return ["[" + ", ".join(parts) + "]" for _, parts in sorted(out)]
 
 
@@ -480,36 +334,105 @@ def _header(domain_path: str, trajectories: Sequence[str], what: str) -> str:
     )
 
 
-def import_pddl(domain_path: str, trajectory_paths: Sequence[str]) -> Imported:
-    """Read the domain and the trajectories; the texts of the three log files."""
+_DEFINE = re.compile(r"(?:\s|;[^\n]*\n)*\(\s*define\s*\(\s*(\w+)", re.IGNORECASE)
+
+
+def _is_problem(path: str) -> bool:
+    m = _DEFINE.match(read_source(path)[:4096])
+    return bool(m) and m.group(1).lower() == "problem"
+
+
+def _plain(v: Fraction, is_float: bool) -> int | float:
+    """An exact value as the logs write it: an integer unless a float took part (``2.0``), else the nearest float."""
+    if v.denominator == 1 and not is_float:
+        return int(v)
+    f = float(v)
+    if not math.isfinite(f):
+        raise OverflowError
+    return f
+
+
+def read_plan_run(problem_path: str, plan_path: str, domain: Domain) -> Trajectory:
+    """A problem and its plan, simulated (module :mod:`~evolt_cli.pddl.simulate`), as a trajectory."""
+    problem = read_problem(problem_path, domain)
+    steps = read_plan(read_source(plan_path), plan_path)
+    worlds = run_plan(domain, problem, steps, plan_path)
+
+    def state(w, where: Pos) -> State:
+        try:
+            return State(w.atoms, tuple((k, _plain(v, k in w.floats)) for k, v in w.fluents))
+        except OverflowError:
+            raise DataError("a value grows beyond what a number can hold here", where, "numbers must lie within about ±1.8e308") from None
+
+    init = state(worlds[0], Pos(problem_path, 1, 1))
+    run = tuple(Step(s.name, s.args, state(w, s.pos)) for s, w in zip(steps, worlds[1:]))
+    objects = tuple(sorted(problem.objects.items()))
+    return Trajectory(episode_id(plan_path), plan_path, init, run, objects, problem.metric_functions, problem_path)
+
+
+def _runs(domain: Domain, paths: Sequence[str]) -> list[Trajectory]:
+    """Trajectories, and (PROBLEM PLAN) pairs simulated: a problem file is followed by its plan."""
+    runs, i = [], 0
+    while i < len(paths):
+        if _is_problem(paths[i]):
+            if i + 1 >= len(paths):
+                raise DataError(f"no plan follows the problem {paths[i]}", Pos(paths[i], 0, 0), "give PROBLEM PLAN pairs: each problem file followed by its plan")
+            runs.append(read_plan_run(paths[i], paths[i + 1], domain))
+            i += 2
+        else:
+            runs.append(read_trajectory(paths[i], domain))
+            i += 1
+    return runs
+
+
+def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
+    """``domain.pl`` after its header: types, keys, closed-world predicates, the signature, metrics."""
+    out = []
+    for t, parent in sorted(domain.types.items()):
+        if t != OBJECT:
+            out.append(f"type({quote_atom(evolt_type(t))}, {quote_atom(evolt_type(parent))}).\n")
+    keys = sorted((name, len(sig.params)) for name, sig in {**domain.predicates, **domain.functions}.items())
+    out.extend(f"key({quote_atom(name)}, {n}).\n" for name, n in keys if n > 0)
+    out.extend(f"closed_world({quote_atom(name)}, {len(sig.params)}).\n" for name, sig in sorted(domain.predicates.items()))
+    for what, table in (("pddl_predicate", domain.predicates), ("pddl_function", domain.functions)):
+        for name, sig in sorted(table.items()):
+            args = ", ".join(quote_atom(evolt_type(t)) for _, t in sig.params)
+            out.append(f"{what}({quote_atom(name)}, [{args}]).\n")
+    for name in sorted(set().union(*(t.metric for t in runs))):
+        out.append(f"pddl_metric({quote_atom(name)}).\n")
+    return out
+
+
+def import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
+    """Read the domain, the trajectories and the (problem, plan) pairs; the texts of the three log files."""
     domain = read_domain(domain_path)
-    trajectories = sorted((read_trajectory(p, domain) for p in trajectory_paths), key=lambda t: (t.episode, t.file))
-    trajectory_paths = [t.file for t in trajectories]  # the order of the arguments does not matter
+    trajectories = sorted(_runs(domain, paths), key=lambda t: (t.episode, t.file))
+    sources = [p for t in trajectories for p in ([t.problem, t.file] if t.problem else [t.file])]  # argument order does not matter
     seen: dict[str, Trajectory] = {}
     for t in trajectories:
         if t.episode in seen:
             raise DataError(
                 f"{t.file} and {seen[t.episode].file} both become episode {t.episode}",
                 Pos(t.file, 0, 0),
-                "episodes are named after the trajectory files: rename one",
+                "episodes are named after the trajectory (or plan) files: rename one",
             )
         seen[t.episode] = t
-    states = [_header(domain_path, trajectory_paths, "PDDL states: [p, o1:obj, .., 1:bool] while p holds, 0:bool while not; [f, o1:obj, .., v:num].")]
-    actions = [_header(domain_path, trajectory_paths, "PDDL operators: action(name, T, [o1:obj, ...]), between states T-1 and T+1.")]
+    states = [_header(domain_path, sources, "PDDL states: [p, o1:T1, .., 1:bool] while p holds, 0:bool while not; [f, o1:T1, .., v:num].")]
+    actions = [_header(domain_path, sources, "PDDL operators: action(name, T, [o1:T1, ...]), between states T-1 and T+1.")]
     snapshots = steps = 0
     for t in trajectories:
         run = [t.init, *(s.state for s in t.steps)]
         atoms = sorted(set().union(*(s.atoms for s in run)))
+        types = _object_types(t, domain)
         states.append(f"episode({t.episode}).\n")
         actions.append(f"episode({t.episode}).\n")
         for k, state in enumerate(run):
-            states.append(_snapshot(2 * k + 1, _entries(state, atoms)))
+            states.append(_snapshot(2 * k + 1, _entries(state, atoms, types)))
         for i, step in enumerate(t.steps, 1):
-            args = ", ".join(map(_obj, step.args))
+            args = ", ".join(_obj(a, types) for a in step.args)
             actions.append(f"action({quote_atom(step.operator)}, {2 * i}, [{args}]).\n")
         snapshots += len(run)
         steps += len(t.steps)
-    keys = sorted((name, len(sig.params)) for name, sig in {**domain.predicates, **domain.functions}.items())
-    bk = [_header(domain_path, trajectory_paths, f"Background knowledge for PDDL domain {domain.name}: objects are obj, predicates bool, functions num.")]
-    bk.extend(f"key({quote_atom(name)}, {n}).\n" for name, n in keys if n > 0)
+    what = f"Background knowledge for PDDL domain {domain.name}: its object types under obj, predicates bool (closed world), functions num."
+    bk = [_header(domain_path, sources, what), *_domain_bk(domain, trajectories)]
     return Imported("".join(states), "".join(actions), "".join(bk), len(trajectories), snapshots, steps)
