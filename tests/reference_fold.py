@@ -4,13 +4,14 @@ No memo, no compiled clauses, no streaming, no pruning, no shared code with
 ``evolt_cli.pipeline``: pairing by a linear scan, effects and transitions
 spelled out, every relation proved freely at every occurrence (with the
 interpreter), every hypothesis known so far proved again at
-every occurrence with its own clause and constants bound (docs/background-knowledge.md#theory-constants), and the
+every occurrence with its constants bound, clause by clause, in every clause
+that has a variable of each of its constant names, and the
 refinement rules of docs/refinement.md applied to those results:
 
 * ``intersect``: ``T = T_1``, then ``T = {h in T : h holds at o_j}``;
 * ``changed``: per feature, over the occurrences in which it changed, a pool
   of hypotheses in order of first proof (a new one joins unless one of the
-  same clause, position and constant names has constants within the
+  same relation, position and constant names has constants within the
   tolerance); each counts the occurrences at which it holds; it survives
   with at least ``P`` times their number.
 
@@ -26,6 +27,7 @@ from evolt_cli.tasks.learn import LearnOptions, candidates_of
 from evolt_cli.knowledge.bk import BackgroundKnowledge, Relation
 from evolt_cli.knowledge.engine import Context, Engine
 from evolt_cli.logs.read import Log
+from evolt_cli.syntax.terms import variable_names
 from evolt_cli.theory import ActionTheory
 
 
@@ -101,14 +103,20 @@ def reference_theories(log: Log, bk: BackgroundKnowledge, options: LearnOptions)
                         continue
                     outcome = engine.prove(bk.candidates[key], args, ctx)  # a BK error fails the whole proof
                     if not (outcome.step_limited or outcome.error is not None):
-                        free.extend((f, key, i, s.clause, s.constants) for s in outcome.solutions)
+                        free.extend((f, key, i, s.constants) for s in outcome.solutions)
 
             def holds(h) -> bool:
-                f, key, i, c, consts = h
+                f, key, i, consts = h
                 args = slots.get((f, i))
                 if args is None:
                     return False
-                return any(close(s, consts, tol) for s in prove(engine, bk, key, c, args, ctx, dict(consts)))
+                names = {n for n, _ in consts}
+                return any(
+                    close(s, consts, tol)
+                    for c, clause in enumerate(bk.candidates[key].clauses)
+                    if names <= variable_names(clause.head, clause.body)
+                    for s in prove(engine, bk, key, c, args, ctx, dict(consts))
+                )
 
             if options.refine == "intersect":
                 if n == 1:
@@ -124,7 +132,7 @@ def reference_theories(log: Log, bk: BackgroundKnowledge, options: LearnOptions)
                 for h in sorted({h for h in free if h[0] == f}, key=repr):
                     same = [
                         e for e in entries
-                        if e[0][1:4] == h[1:4] and [k for k, _ in e[0][4]] == [k for k, _ in h[4]] and close(e[0][4], h[4], tol)
+                        if e[0][1:3] == h[1:3] and [k for k, _ in e[0][3]] == [k for k, _ in h[3]] and close(e[0][3], h[3], tol)
                     ]
                     if not same:
                         entries.append([h, 1])
@@ -135,7 +143,7 @@ def reference_theories(log: Log, bk: BackgroundKnowledge, options: LearnOptions)
             survivors = [e[0] for f, es in pool.items() for e in es if e[1] >= p * changed[f] - 1e-12]
         from evolt_cli.pipeline.hypotheses import Hypothesis  # the record only, to print with the writer
 
-        hyps = [Hypothesis(f, key, i, consts, c) for f, key, i, c, consts in survivors]
+        hyps = [Hypothesis(f, key, i, consts) for f, key, i, consts in survivors]
         relations = candidates_of(hyps, bk, params, tol)
         k = len(used)
         ever = set(changed) | set(appeared) | set(disappeared)

@@ -236,7 +236,7 @@ def test_a_twin_that_fails_its_bound_proof_at_its_admission_dies():
     from evolt_cli.pipeline.refinement import slot
     from evolt_cli.syntax.terms import Atom
 
-    h = Hypothesis(Atom("x"), ("offset", 2), 0, (("C", 2.0),), 0)
+    h = Hypothesis(Atom("x"), ("offset", 2), 0, (("C", 2.0),))
 
     def part(self_check: bool) -> FoldPart:
         run = ActionFold(())

@@ -93,9 +93,19 @@ state_spec(1, [[x, 5:num]]). action(go, 2, []). state_spec(3, [[x, 10:num]]).
 
 
 @pytest.mark.parametrize("refine", ["intersect", "changed"])
-def test_3_a_constant_belongs_to_the_clause_that_solved_it(tmp_path, refine):
-    # clause 1 solves C = 2 on 1 -> 3; clause 2 (C bound by factor/1) must not be proved with it
+def test_3_any_clause_with_the_constants_name_confirms_it(tmp_path, refine):
+    # clause 1 solves C = 2 on 1 -> 3; on 5 -> 10 clause 1 fails with C = 2 bound, but clause 2 has a C too
+    # and holds with it bound (factor(2), 10 =:= 5 * 2): the hypothesis is what it prints, C = 2, and a
+    # clause with that name confirms it (as SWI-Prolog would with C bound in every clause)
     theory = learned(tmp_path, R3, R3_BK, refine=refine)
+    assert cands(theory["go"]) == {"x": ["r(X:num, Y:num)", "where(r(X:num, Y:num), ['C' = 2])"]}
+
+
+@pytest.mark.parametrize("refine", ["intersect", "changed"])
+def test_3_a_clause_without_the_name_cannot_confirm(tmp_path, refine):
+    # Y > X holds on 5 -> 10, but has no C: it cannot confirm C = 2, which clause 1 refutes there
+    bk = "r(X:num, Y:num) :- Y =:= X + C.\nr(X:num, Y:num) :- Y > X.\n"
+    theory = learned(tmp_path, R3, bk, refine=refine)
     assert cands(theory["go"]) == {"x": ["r(X:num, Y:num)"]}
 
 

@@ -2,6 +2,8 @@
 
 Small random logs and background knowledge, drawn from a menu of relations
 (constants, several clauses, a clause whose constant is bound by a helper,
+relations written as one clause per case (a constant confirmed by any clause
+that has its name),
 integer division that tells 4 from 4.0, context-reading relations, binary and
 ternary), over integer and float values (large magnitudes included, so that a
 constant equal within the tolerance can fail its equation), with episodes
@@ -35,6 +37,9 @@ MENU = {
     "increased": "increased(X:num, Y:num) :- Y > X.\n",
     "by_k": "by_k(X:num, Y:num) :- pre(k, K), Y =:= X + C * K.\n",
     "twice": "twice(X:num, Y:num) :- Y =:= X + C.\ntwice(X:num, Y:num) :- Y * 10 =:= X * 10 + C * 10.\n",
+    # one clause per case: any clause with the constant's name confirms it (issue 25)
+    "per_case": "per_case(X:num, Y:num) :- pre(k, 1), Y =:= X + C.\nper_case(X:num, Y:num) :- pre(k, 2), Y =:= X - C.\n",
+    "case_or_up": "case_or_up(X:num, Y:num) :- pre(k, 1), Y =:= X + C.\ncase_or_up(X:num, Y:num) :- pre(k, 2), Y > X.\n",
 }
 VALUES = [0, 1, 2, 3, 4, 5, 4.0, 4, 4.0, 4, 4.0, 2.0, 2.5, 0.1, 0.3, -2, -2000000, 1000000, 0.00001, 6]
 PARAMS = [1, 2, 3, 0.5, 2.0, 1000000]
@@ -42,10 +47,10 @@ PARAMS = [1, 2, 3, 0.5, 2.0, 1000000]
 value = st.sampled_from(VALUES)
 
 
-RULES = ("add2", "mul2", "addp", "addcp", "half", "same", "any")
+RULES = ("add2", "mul2", "addp", "addcp", "half", "same", "any", "updown")
 
 
-def step(rule: str, x, p, draw):
+def step(rule: str, x, p, draw, k=1):
     """The next value of x: mostly by a rule (so that theories survive), sometimes anything."""
     if rule == "add2":
         return x + 2
@@ -59,6 +64,8 @@ def step(rule: str, x, p, draw):
         return x // 2 if isinstance(x, int) else float(x // 2)
     if rule == "same":
         return x
+    if rule == "updown":  # up by 2 when k = 1 in the pre-state, down by 2 when k = 2
+        return x + 2 if k == 1 else x - 2
     return draw(value)
 
 
@@ -72,13 +79,14 @@ def logs(draw):
     for e in range(draw(st.integers(1, 3))):
         lines.append(f"episode(e{e}).")
         snapshots = draw(st.integers(0, 4)) > 0 or e == 0
-        x, obj = draw(value), draw(value)
+        x, obj, k = draw(value), draw(value), 1
         for n in range(draw(st.integers(1, 6))):
             t = 2 * n + 1
             if snapshots and draw(st.integers(0, 9)) > 0:
                 entries = [f"[x, {x}:num]"]
                 if with_k:
-                    entries.append(f"[k, {draw(st.sampled_from([1, 2]))}:num]")
+                    k = draw(st.sampled_from([1, 2]))
+                    entries.append(f"[k, {k}:num]")
                 if keyed:
                     entries += [f"[obj, a:obj, {obj}:num]", f"[obj, b:obj, {draw(value)}:num]"]
                 lines.append(f"state_spec({t}, [{', '.join(entries)}]).")
@@ -90,7 +98,7 @@ def logs(draw):
                 lines.append(f"action(stop, {t + 1}, []).")
             elif kind == 5:  # two actions between the same snapshots: both skipped
                 lines.append(f"action(stop, {t + 1}, []). action(stop, {t + 1}, []).")
-            x = step("any" if n < warmup else draw(st.sampled_from(rules)), x, p, draw)
+            x = step("any" if n < warmup else draw(st.sampled_from(rules)), x, p, draw, k)
             obj = step(draw(st.sampled_from(rules)), obj, p, draw)
     return "\n".join(lines) + "\n"
 
@@ -146,6 +154,15 @@ state_spec(9, [[x, 10:num]]).
 """  # offset C = 2 is first proved at the third of four changes, and still reaches P = 0.5
 
 
+R_UPDOWN = """episode(a).
+state_spec(1, [[x, 4:num], [k, 1:num]]). action(go, 2, [1:num]). state_spec(3, [[x, 6:num], [k, 2:num]]).
+action(go, 4, [1:num]). state_spec(5, [[x, 4:num], [k, 1:num]]). action(go, 6, [1:num]).
+state_spec(7, [[x, 6:num], [k, 1:num]]).
+"""  # per_case keeps C = 2 from the step up through the step down
+
+
+@example(log=R_UPDOWN, rel=MENU["per_case"] + MENU["case_or_up"], mode=("intersect", 1.0))
+@example(log=R_UPDOWN, rel=MENU["per_case"] + MENU["offset"], mode=("changed", 0.5))
 @example(log=R9, rel=MENU["offset"], mode=("changed", 0.5))
 @example(log=R1, rel=MENU["scaled_add"] + MENU["increased"], mode=("intersect", 1.0))
 @example(log=R1, rel=MENU["scaled_add"] + MENU["increased"], mode=("changed", 0.5))

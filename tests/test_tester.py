@@ -449,6 +449,9 @@ READING = {
     "offset": "offset(X:num, Y:num) :- Y =:= X + C.",
     "by_n": "by_n(X:num, Y:num) :- pre(n, N), Y =:= X + N.",
     "steps_of_n": "steps_of_n(X:num, Y:num) :- pre(n, N), Y =:= X + C * N.",
+    # one clause per case: a constant confirmed by any clause that has its name (issue 25)
+    "per_case": "per_case(X:num, Y:num) :- pre(n, 1), Y =:= X + C.\nper_case(X:num, Y:num) :- pre(n, 2), Y =:= X - C.\n"
+                "per_case(X:num, Y:num) :- pre(n, 4), Y > X.",
 }
 
 

@@ -18,8 +18,8 @@ known (:func:`merged_warnings`, from the
 are sorted in the sequential order -- share, episode, time, then condition
 tests, pooled hypotheses in pool order, free proofs -- and the first per
 relation and kind is the warning, as one engine folding everything in order
-would give it.  A step-limit warning names the clause proved; it is taken
-from a fresh engine proving the same again (once per relation and clause).
+would give it.  A step-limit warning names the first clause proved; it is taken
+from a fresh engine proving the same again (once per relation and constant names).
 """
 
 from __future__ import annotations
@@ -67,26 +67,27 @@ class Failures:
             order = (self.share, self.ranks[episode], time, phase, self._count)
             self.first[(subject, warning)] = (order, outcome.error if outcome.error is not None else err())
 
-    def proof(self, key, trans, ctx, constants, clause, outcome) -> None:
-        """A failed candidate proof (free when ``clause`` is None, else bound)."""
+    def proof(self, key, trans, ctx, constants, bound, outcome) -> None:
+        """A failed candidate proof (free unless ``bound``: a hypothesis proved with its constants)."""
         assert self._prover is not None
         action = self._prover.occurrence[2]
-        if clause is None:
+        if not bound:
             subject: tuple = ("free", action, trans.feature)
         else:
             kind = "asked" if self.second else "admitted" if self.trace is not None and self.trace.checking else "pooled"
-            subject = (kind, action, Hypothesis(trans.feature, key, trans.param, constants, clause))
+            subject = (kind, action, Hypothesis(trans.feature, key, trans.param, constants))
+        names = tuple(name for name, _ in constants)
 
         def step_warning():
-            found = self._steps.get((key, clause))
+            found = self._steps.get((key, names))
             if found is None:
                 assert self.fresh is not None
                 other = self.fresh()
-                other.solutions(key, trans, ctx, constants, clause)
-                found = self._steps[(key, clause)] = other.engine.warnings[-1]
+                other.solutions(key, trans, ctx, constants, bound)
+                found = self._steps[(key, names)] = other.engine.warnings[-1]
             return found
 
-        self._add(subject, key, FREE if clause is None else POOLED, outcome, step_warning)
+        self._add(subject, key, POOLED if bound else FREE, outcome, step_warning)
 
     def condition(self, key, value, ctx, outcome) -> None:
         """A failed condition test (docs/conditions.md#tests)."""

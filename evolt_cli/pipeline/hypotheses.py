@@ -7,12 +7,17 @@ angle.  Only then is the relation's body proved by the engine.  Every clause and
 every solution counts, so one relation may contribute several hypotheses that
 differ in their solved theory constants.
 
-A hypothesis is the tuple ``(feature, relation, parameter position,
-constants)`` plus the clause that solved its constants: a constant belongs to
-its clause (docs/background-knowledge.md#theory-constants), so a later occurrence re-proves *that clause* with the
-constants bound (:func:`proved`), never a sibling clause that happens to use a
-variable of the same name.  Two hypotheses that print the same are one; that
-is decided when the theory is printed, not here.
+A hypothesis is what it prints: the tuple ``(feature, relation, parameter
+position, constants)`` -- constants and bindings by name, nothing about the
+clause that first proved it.  A later occurrence confirms it when *any* clause
+of the relation that has a variable of each of its names is proved with those
+names bound to its values (:func:`proved`; :meth:`Prover.owners` picks those
+clauses).  A clause that lacks one of the names cannot confirm it (``Y > X``
+beside ``Y =:= X + C`` says nothing about ``C``).  So a relation written as one
+clause per case -- ``stepped(X, Y) :- pre(dir, up), Y =:= X + C`` and
+``... pre(dir, down), Y =:= X - C`` -- keeps ``C = 1`` across the cases, as the
+SWI-Prolog reference does.  ``learn``, ``explain`` and ``evolt test`` all
+confirm through :func:`proved`: this is the one place the rule lives.
 
 A *binding* (docs/background-knowledge.md#bindings-which-feature-a-relation-read) is kept the same way: a relation such as
 ``plus_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + V`` is proved
@@ -42,7 +47,7 @@ from typing import Any, Mapping
 from ..knowledge.bk import Relation
 from ..sld.constants import Constants, constants_match, grounded
 from ..knowledge.engine import Context, Engine
-from ..syntax.terms import Atom, Num, Struct, Term, Var, is_ground
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_ground, variable_names
 from ..sld.tolerance import Tolerance
 from ..knowledge.types import TypeSystem
 from .lifting import lifted_bindings
@@ -59,7 +64,6 @@ class Hypothesis:
     relation: tuple[str, int]
     param: int  # 0: the parameter-free pair; i: action parameter i
     constants: Constants = ()
-    clause: int = 0  # the clause that solved the constants (docs/background-knowledge.md#theory-constants)
     _hash: int = field(default=0, init=False, repr=False, compare=False)
 
     def __hash__(self) -> int:
@@ -68,21 +72,20 @@ class Hypothesis:
         # text differs from process to process.
         h = self._hash
         if not h:
-            h = hash((self.feature, self.relation, self.param, self.constants, self.clause)) or 1
+            h = hash((self.feature, self.relation, self.param, self.constants)) or 1
             object.__setattr__(self, "_hash", h)
         return h
 
     def __reduce__(self):
-        return (Hypothesis, (self.feature, self.relation, self.param, self.constants, self.clause))
+        return (Hypothesis, (self.feature, self.relation, self.param, self.constants))
 
 
 def same_hypothesis(a: Hypothesis, b: Hypothesis, tol: Tolerance) -> bool:
-    """Same feature, relation, position and clause; constants within the tolerance."""
+    """Same feature, relation and position; constants (same names) within the tolerance."""
     return (
         a.feature == b.feature
         and a.relation == b.relation
         and a.param == b.param
-        and a.clause == b.clause
         and constants_match(a.constants, b.constants, tol)
     )
 
@@ -216,14 +219,14 @@ class Prover:
     tol: Tolerance
     predicates: Mapping[tuple[str, int], tuple] = field(default_factory=dict)
     memo: bool = True
-    failed: Any = None  # called as failed(key, trans, ctx, constants, clause, outcome) at every failed proof, memo hits too
+    failed: Any = None  # called as failed(key, trans, ctx, constants, bound, outcome) at every failed proof, memo hits too
     table: dict | None = None
     record: dict | None = None
     occurrence: Any = None  # the key of the occurrence being proved (for table/record)
     lift: bool = True  # --lift: bindings to liftable features are lifted (docs/background-knowledge.md#bindings-which-feature-a-relation-read)
     _fits: dict = field(default_factory=dict)
     _memo: dict[tuple, Solutions] = field(default_factory=dict)
-    _single: dict[tuple[tuple[str, int], int], Relation] = field(default_factory=dict)
+    _owners: dict[tuple[tuple[str, int], tuple[str, ...]], tuple[Relation, tuple[int, ...]]] = field(default_factory=dict)
     context_free: frozenset[tuple[str, int]] = frozenset()
     read_sets: dict[tuple[str, int], Reads | None] = field(default_factory=dict)  # per relation: read_set
     _failures: dict[tuple, Any] = field(default_factory=dict)  # memo keys of failed proofs (with ``failed`` only)
@@ -232,71 +235,82 @@ class Prover:
         self.read_sets = {k: read_set(k, self.predicates) for k in self.relations}
         self.context_free = frozenset(k for k, reads in self.read_sets.items() if reads == ())
 
-    def fits(self, key: tuple[str, int], args, clause: int | None = None) -> bool:
-        """Does some clause (or clause ``clause``) of the relation accept values of these types?"""
+    def owners(self, key: tuple[str, int], names: tuple[str, ...] = ()) -> tuple[Relation, tuple[int, ...]]:
+        """The clauses of the relation that may confirm a hypothesis with constants ``names``
+        (docs/background-knowledge.md#theory-constants).
+
+        Those with a variable of each name, as a relation of their own, and
+        their indices in the whole relation.  No names: the relation itself
+        (every clause), which is also the free proof.
+        """
+        found = self._owners.get((key, names))
+        if found is None:
+            relation = self.relations[key]
+            if not names:
+                found = (relation, tuple(range(len(relation.clauses))))
+            else:
+                wanted = set(names)
+                picked = tuple(i for i, c in enumerate(relation.clauses) if wanted <= variable_names(c.head, c.body))
+                found = (
+                    Relation(relation.name, relation.arity, tuple(relation.clauses[i] for i in picked),
+                             tuple(relation.head_types[i] for i in picked)),
+                    picked,
+                )
+            self._owners[(key, names)] = found  # kept alive: the engine caches compiled clauses by id
+        return found
+
+    def fits(self, key: tuple[str, int], args, names: tuple[str, ...] = ()) -> bool:
+        """Does some clause of the relation (that has all of ``names``) accept values of these types?"""
         types = tuple(v.type for v in args)
-        memo = (key, types, clause)
+        memo = (key, types, names)
         found = self._fits.get(memo)
         if found is None:
-            heads = self.relations[key].head_types
-            if clause is not None:
-                heads = heads[clause : clause + 1]
+            heads = self.owners(key, names)[0].head_types
             found = any(self.engine.head_fits(head, types) for head in heads)
             self._fits[memo] = found
         return found
 
-    def _relation(self, key: tuple[str, int], clause: int | None) -> Relation:
-        relation = self.relations[key]
-        if clause is None:
-            return relation
-        single = self._single.get((key, clause))
-        if single is None:
-            single = Relation(
-                relation.name, relation.arity, relation.clauses[clause : clause + 1],
-                relation.head_types[clause : clause + 1],
-            )
-            self._single[(key, clause)] = single
-        return single
-
-    def table_key(self, key, trans: Transition, constants: Constants, clause: int | None) -> tuple:
-        return (self.occurrence, key, clause, trans.feature, trans.param, exact_constants(constants))
+    def table_key(self, key, trans: Transition, constants: Constants, bound: bool) -> tuple:
+        return (self.occurrence, key, bound, trans.feature, trans.param, exact_constants(constants))
 
     def solutions(
-        self, key, trans: Transition, ctx: Context, constants: Constants = (), clause: int | None = None,
+        self, key, trans: Transition, ctx: Context, constants: Constants = (), bound: bool = False,
         remember: bool = True,
     ) -> Solutions:
-        """``(clause, constants)`` of every proof of the relation (or of one clause of it).
+        """``(clause, constants)`` of every proof of the relation's clauses that have all the constants' names.
 
-        ``constants`` are bound before the body runs (docs/background-knowledge.md#theory-constants).  Remembered
-        for relations that never read the context, by value *and* number kind
+        ``constants`` are bound before the body runs; ``bound``
+        says the proof checks a hypothesis (False: a free proof, ``constants``
+        then empty), which only tells failures apart.  Remembered for
+        relations that never read the context, by value *and* number kind
         (unless ``remember`` is False: a proof is the same either way).
         """
         shared = None
         if self.table is not None or self.record is not None:
-            shared = self.table_key(key, trans, constants, clause)
+            shared = self.table_key(key, trans, constants, bound)
             if self.table is not None:
                 found = self.table.get(shared)
                 if found is not None:
                     return found
         memo_key = None
         if remember and self.memo and key in self.context_free:
-            memo_key = (key, clause, trans.args, tuple(kinds(v.term) for v in trans.args), exact_constants(constants))
+            memo_key = (key, bound, trans.args, tuple(kinds(v.term) for v in trans.args), exact_constants(constants))
             found = self._memo.get(memo_key)
             if found is not None:
                 if self.failed is not None and memo_key in self._failures:
-                    self.failed(key, trans, ctx, constants, clause, self._failures[memo_key])
+                    self.failed(key, trans, ctx, constants, bound, self._failures[memo_key])
                 return found
-        outcome = self.engine.prove(self._relation(key, clause), trans.args, ctx, dict(constants) if constants else None)
+        relation, index = self.owners(key, tuple(name for name, _ in constants))
+        outcome = self.engine.prove(relation, trans.args, ctx, dict(constants) if constants else None)
         failed = outcome.step_limited or outcome.error is not None
         if failed and self.failed is not None:
-            self.failed(key, trans, ctx, constants, clause, outcome)
+            self.failed(key, trans, ctx, constants, bound, outcome)
             if memo_key is not None:
                 self._failures[memo_key] = outcome
         if failed:
             result: Solutions = ()
         else:
-            offset = 0 if clause is None else clause
-            result = tuple((s.clause + offset, s.constants) for s in outcome.solutions)
+            result = tuple((index[s.clause], s.constants) for s in outcome.solutions)
         if memo_key is not None:
             if len(self._memo) >= MEMO_LIMIT:
                 self._memo.clear()
@@ -315,23 +329,25 @@ def hypotheses(trans: tuple[Transition, ...], ctx: Context, prover: Prover) -> f
         for key in prover.relations:
             if key[1] != arity or not prover.fits(key, t.args):
                 continue
-            for clause, consts in prover.solutions(key, t, ctx):
+            for _, consts in prover.solutions(key, t, ctx):
                 for lifted in lifted_bindings(consts, ctx.params) if prover.lift else (consts,):
                     if not any(v == t.feature for _, v in lifted):  # a binding reads *another* feature
-                        found.add(Hypothesis(t.feature, key, t.param, lifted, clause))
+                        found.add(Hypothesis(t.feature, key, t.param, lifted))
     return frozenset(found)
 
 
 def proved(
     h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context, prover: Prover, remember: bool = True
 ) -> bool:
-    """Does ``h``'s own clause hold on this occurrence with ``h``'s constants bound (docs/background-knowledge.md#theory-constants)?
+    """Does some clause with all of ``h``'s names hold on this occurrence with ``h``'s constants bound?
 
-    ``remember=False``: not through the prover's memo (for a caller that remembers verdicts itself).
+    The one rule by which ``learn``, ``explain`` and ``evolt test`` confirm a
+    hypothesis.  ``remember=False``: not through the prover's memo (for a
+    caller that remembers verdicts itself).
     """
     t = by_slot.get((h.feature, h.param))
-    if t is None or not prover.fits(h.relation, t.args, h.clause):
+    if t is None or not prover.fits(h.relation, t.args, tuple(name for name, _ in h.constants)):
         return False
     constants = grounded(h.constants, ctx.params)  # a lifted binding names this occurrence's feature
-    sols = prover.solutions(h.relation, t, ctx, constants, h.clause, remember)
+    sols = prover.solutions(h.relation, t, ctx, constants, True, remember)
     return any(constants_match(c, constants, prover.tol) for _, c in sols)

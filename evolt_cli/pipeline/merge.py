@@ -73,7 +73,7 @@ Answer = dict[str, frozenset[Hypothesis]]  # action -> the requested candidates 
 
 def exact(h: Hypothesis) -> tuple:
     """A hypothesis as a key without tolerance: ``2`` and ``2.0``, ``0.0`` and ``-0.0`` differ."""
-    return (h.feature, h.relation, h.param, h.clause,
+    return (h.feature, h.relation, h.param,
             tuple((n, type(v).__name__, repr(v) if isinstance(v, float) else v, kinds(v)) for n, v in h.constants))
 
 

@@ -82,7 +82,7 @@ class Evolving:
 
 def slot(h: Hypothesis) -> tuple:
     """What two hypotheses must share to be compared by their constants."""
-    return (h.relation, h.param, h.clause, tuple(name for name, _ in h.constants))
+    return (h.relation, h.param, tuple(name for name, _ in h.constants))
 
 
 def count_effects(state: Evolving, eff: Effects, pre_features: frozenset[Term]) -> None:

@@ -30,8 +30,9 @@ post-state) confirms or refutes:
 Nothing here re-implements the learner: effects come from
 :func:`~evolt_cli.pipeline.effects.effects`, transitions from
 :func:`~evolt_cli.pipeline.transitions.transitions`, and a candidate is
-re-proved by :func:`~evolt_cli.pipeline.hypotheses.hypotheses` with the
-candidate as its only survivor -- exactly the check ``learn`` applies to an
+re-proved by :func:`~evolt_cli.pipeline.hypotheses.proved` -- any clause
+that has all of its constants' names, with them bound -- exactly
+the check ``learn`` applies to an
 action's second and later occurrences, so a theory always holds on the log it
 was learned from.  Verdicts that repeat are remembered as the learner
 remembers them (:class:`~evolt_cli.pipeline.memo.Verdicts`: by the identity
@@ -56,7 +57,7 @@ background knowledge, as when learning, reads the plain maps.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 from ..knowledge.bk import BackgroundKnowledge, Relation
@@ -69,7 +70,7 @@ from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.lifting import lift
 from ..pipeline.memo import Verdicts
 from ..pipeline.transitions import transitions
-from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed, variable_names
+from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
 from ..theory import ActionTheory, Candidate
 
 CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
@@ -176,7 +177,6 @@ class Checker:
         # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
         self.verdicts = Verdicts() if memo else None
         self.conditions = condition_relations(bk)
-        self._clauses: dict[int, tuple[Hypothesis, tuple[Hypothesis, ...]]] = {}  # id(h) -> (h, its clause variants)
 
     # -- tests (docs/conditions.md#tests) ---------------------------------------------------------
     def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
@@ -291,27 +291,10 @@ class Checker:
         return out
 
     def _holds(self, h: Hypothesis, by_slot, ctx: Context) -> bool:
-        """Some clause that owns the candidate's constants proves it with them bound.
-
-        A theory names a candidate's constants but not the clause that solved
-        them (docs/background-knowledge.md#theory-constants: a constant belongs to its clause); so every clause in
-        which all of those names occur is tried, and one that holds suffices.
-        """
-        prove = proved if self.verdicts is None else self.verdicts.proved
-        return any(prove(variant, by_slot, ctx, self.prover) for variant in self._variants(h))
-
-    def _variants(self, h: Hypothesis) -> tuple[Hypothesis, ...]:
-        """``h`` once for every clause that owns all of its constants (found once per candidate)."""
-        found = self._clauses.get(id(h))
-        if found is None or found[0] is not h:
-            relation = self.prover.relations[h.relation]
-            names = {name for name, _ in h.constants}
-            found = self._clauses[id(h)] = (h, tuple(
-                replace(h, clause=i)
-                for i, clause in enumerate(relation.clauses)
-                if names <= variable_names(clause.head, clause.body)
-            ))
-        return found[1]
+        """The learner's rule: some clause with all the candidate's names proves it with them bound."""
+        if self.verdicts is None:
+            return proved(h, by_slot, ctx, self.prover)
+        return self.verdicts.proved(h, by_slot, ctx, self.prover)
 
     def _rounded(self, h: Hypothesis, t, ctx: Context) -> bool:
         """Proved freely, with constants that the written (rounded) ones stand for?

@@ -11,8 +11,8 @@ with the reason:
 
 * ``feature unchanged``: the feature kept its value (or appeared or
   disappeared), so under ``intersect`` the candidate cannot explain it;
-* ``constant mismatch``: the relation holds here, but only with other constant
-  values than the ones solved earlier;
+* ``constant mismatch``: the relation holds here, but only with other values
+  for constants of the same names than the ones solved earlier;
 * ``not proved``: the relation does not hold on this transition.
 
 With ``--conditions`` the story ends with the conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect)
@@ -34,6 +34,7 @@ from .learn import LearnOptions, candidates_of, conditions_of, make_condition_pr
 from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
+from ..pipeline.refinement import slot
 from ..syntax.printer import format_number, term_to_text
 from ..theory import Candidate, candidate_text, canonical_constant, feature_text
 
@@ -104,8 +105,8 @@ def _value_text(value) -> str:
 def _why(h: Hypothesis, eff, free: frozenset[Hypothesis]) -> str:
     if h.feature not in eff.changed:
         return "feature unchanged"
-    if any(g.feature == h.feature and g.relation == h.relation and g.param == h.param for g in free):
-        return "constant mismatch"  # it holds here, but not with its own constants bound
+    if any(g.feature == h.feature and slot(g) == slot(h) for g in free):
+        return "constant mismatch"  # it holds here with constants of the same names, but other values
     return "not proved"
 
 
