@@ -224,7 +224,7 @@ def test_inconsistent_action_parameter_types(tmp_path):
     block = only_report(result, path)
     assert_report(block, f"{path}:2:1", "go takes parameters (obj) here but (dist) elsewhere",
                   "action(go, 34, [left:obj]).",
-                  "an action must have the same number and types of parameters every time",
+                  "an action must have the same number of parameters every time, and types with a common supertype",
                   notes=("first seen here",))
     assert block[3] == f"{path}:1:1: note: first seen here"
 
@@ -233,11 +233,11 @@ def test_parameter_types_are_compared_across_files(tmp_path):
     a = tmp_path / "a.pl"
     b = tmp_path / "b.pl"
     a.write_text("action(go, 1, [3:dist]).\n", encoding="utf-8")
-    b.write_text("action(go, 2, [3:num]).\n", encoding="utf-8")
+    b.write_text("action(go, 2, [left:obj]).\n", encoding="utf-8")  # num and obj: no common supertype
     result = run("check", str(a), str(b))
     assert result.exit_code == 2
     (block,) = reports(result.stderr)
-    assert block[0] == f"{b}:1:1: error: go takes parameters (num) here but (dist) elsewhere"
+    assert block[0] == f"{b}:1:1: error: go takes parameters (obj) here but (dist) elsewhere"
     assert block[3] == f"{a}:1:1: note: first seen here"
 
 

@@ -322,7 +322,7 @@ def test_inconsistent_action_parameter_types(tmp_path):
     assert err.message == "go takes parameters (obj) here but (dist) elsewhere"
     assert (err.pos.line, err.pos.column) == (3, 1)
     assert (err.related[0].pos.line, err.related[0].pos.column) == (1, 1)
-    assert err.hint == "an action must have the same number and types of parameters every time"
+    assert err.hint == "an action must have the same number of parameters every time, and types with a common supertype"
 
 
 def test_inconsistent_action_parameter_counts(tmp_path):

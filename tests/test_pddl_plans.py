@@ -59,7 +59,7 @@ def test_plans_import_as_their_trajectories(tmp_path):
 
     assert body(from_plans.states) == body(from_trajectories.states)
     assert body(from_plans.actions) == body(from_trajectories.actions)
-    assert body(from_plans.domain) == body(from_trajectories.domain) + "pddl_metric('fuel-used').\n"
+    assert body(from_plans.domain) == body(from_trajectories.domain) + "metric_function('fuel-used').\n"
     assert (from_plans.episodes, from_plans.snapshots, from_plans.steps) == (3, 20, 17)
 
 

@@ -144,6 +144,18 @@ class TypeSystem:
             current = self.supertype.get(current)
         return tuple(chain)
 
+    def common_supertype(self, a: str, b: str) -> str | None:
+        """The most specific type of which both ``a`` and ``b`` are (``truck``, ``plane`` -> ``vehicle``), or None.
+
+        >>> ts = TypeSystem.standard_core()
+        >>> ts.common_supertype("dist", "angle"), ts.common_supertype("dist", "obj")
+        ('num', None)
+        """
+        if a == b:
+            return a
+        theirs = self.ancestors(b)
+        return next((t for t in self.ancestors(a) if t in theirs), None)
+
     def matches(self, value_type: str, declared: str) -> bool:
         """Does a value of ``value_type`` fit an argument declared ``declared``?"""
         target = self.resolve(declared)

@@ -10,7 +10,7 @@ Reading happens in two passes:
 2. once the whole input is known, :func:`build_log` decides the keys
    (:func:`~evolt_cli.logs.records.decide_keys`) and checks what only the
    whole input can show: consistent entries, unique time stamps per episode,
-   the same parameter types for every occurrence of an action.
+   parameter types with a common supertype for every occurrence of an action.
 
 Every problem is collected rather than raised at once, so ``evolt check``
 reports them all; :func:`read_logs` raises them together as an
@@ -80,21 +80,36 @@ def _check_times(snapshots: list[Snapshot], fail) -> dict[str, list[Snapshot]]:
     return by_episode
 
 
-def _check_params(actions: list[ActionFact], fail) -> None:
+def _check_params(actions: list[ActionFact], fail, types: TypeSystem | None = None) -> None:
+    """Every occurrence of an action has as many parameters, and at each position types with a
+    common supertype (``truck`` and ``plane`` under ``vehicle``: the action's parameter type is
+    the most specific one, docs/planning.md); without ``types``, the very same types."""
     first: dict[str, ActionFact] = {}
+    common: dict[str, list[str]] = {}
     for act in actions:
         seen = first.setdefault(act.name, act)
         if seen.params is act.params:  # the fast reader shares the parameters of one text
             continue
-        if tuple(p.type for p in seen.params) != tuple(p.type for p in act.params):
+        mine = [p.type for p in act.params]
+        so_far = common.setdefault(act.name, [p.type for p in seen.params])
+        if so_far == mine:
+            continue
+        joined = None
+        if types is not None and len(so_far) == len(mine):
+            joined = [types.common_supertype(a, b) for a, b in zip(so_far, mine)]
+        if joined is None or None in joined:
             want = ", ".join(p.type for p in seen.params) or "none"
-            got = ", ".join(p.type for p in act.params) or "none"
+            got = ", ".join(mine) or "none"
             fail(
                 f"{act.name} takes parameters ({got}) here but ({want}) elsewhere",
                 act.pos,
-                "an action must have the same number and types of parameters every time",
+                "an action must have the same number of parameters every time, and types with a common supertype"
+                if types is not None
+                else "an action must have the same number and types of parameters every time",
                 [Related(seen.pos, "first seen here")] if seen.pos else [],
             )
+            continue
+        common[act.name] = joined  # type: ignore[assignment]
 
 
 def _rising(facts: list) -> bool:
@@ -123,6 +138,7 @@ def build_log(
     declared_keys: Mapping[str, int],
     files: tuple[str, ...],
     errors: list[EvoltError],
+    types: TypeSystem | None = None,
 ) -> Log:
     """Pass 2: decide keys and check consistency; raise every error found."""
 
@@ -134,7 +150,7 @@ def build_log(
     by_episode = _check_times(snapshots, fail)
     if not _actions_in_order(actions):
         actions = sorted(actions, key=lambda a: (episode_key(a.episode), a.time, a.name, _pos_key(a.pos)))
-    _check_params(actions, fail)
+    _check_params(actions, fail, types)
     if errors:
         raise errors[0] if len(errors) == 1 else ErrorList(errors)
     return Log(dict(sorted(by_episode.items(), key=lambda kv: episode_key(kv[0]))), actions, keys, inferred, files)
@@ -154,4 +170,4 @@ def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[st
             reader.fail(f"{os.path.basename(path)} is given twice{also}", Pos(path, 0, 0), "give each log file once")
             continue
         read_file_into(reader, path)
-    return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors)
+    return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors, types)

@@ -399,7 +399,7 @@ def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
             args = ", ".join(quote_atom(evolt_type(t)) for _, t in sig.params)
             out.append(f"{what}({quote_atom(name)}, [{args}]).\n")
     for name in sorted(set().union(*(t.metric for t in runs))):
-        out.append(f"pddl_metric({quote_atom(name)}).\n")
+        out.append(f"metric_function({quote_atom(name)}).\n")
     return out
 
 

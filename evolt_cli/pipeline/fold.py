@@ -50,6 +50,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
 from ..knowledge.engine import Context
+from ..knowledge.types import TypeSystem
 from ..sld.tolerance import Tolerance
 from ..syntax.terms import Term
 from .conditions import ConditionLog, ConditionProver, record
@@ -95,6 +96,12 @@ class ActionFold:
     skipped: Counter = field(default_factory=Counter)  # reason -> count
     state: Evolving = field(default_factory=Evolving)
     conditions: ConditionLog | None = None  # --conditions: what the conditions step needs
+
+
+def joined_params(types: TypeSystem, a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
+    """Parameter types of one action seen as ``a`` and ``b``: position by position the most
+    specific common supertype (the log reader has refused types without one)."""
+    return tuple(types.common_supertype(x, y) or x for x, y in zip(a, b))
 
 
 @dataclass(frozen=True)
@@ -265,6 +272,8 @@ def fold_items(
         run = runs.get(act.name)
         if run is None:
             run = runs[act.name] = ActionFold(tuple(p.type for p in act.params), act.pos)
+        elif len(run.params) == len(act.params) and any(p.type != t for p, t in zip(act.params, run.params)):
+            run.params = joined_params(prover.types, run.params, tuple(p.type for p in act.params))
         run.seen += 1
         if isinstance(item, Skipped):
             run.skipped[item.reason] += 1

@@ -47,9 +47,10 @@ import functools
 from dataclasses import dataclass, field
 from typing import Sequence
 
+from ..knowledge.types import TypeSystem
 from ..syntax.terms import Term
 from .conditions import merge as merge_conditions
-from .fold import ActionFold, FoldSettings
+from .fold import ActionFold, FoldSettings, joined_params
 from .hypotheses import Hypothesis, kinds
 from .refinement import Evolving, Pool, required, slot
 
@@ -147,13 +148,14 @@ def plan_merge(parts: Sequence[FoldPart], settings: FoldSettings) -> MergePlan:
     return plan
 
 
-def finish_merge(plan: MergePlan, answers: Sequence[Answer]) -> dict[str, ActionFold]:
-    """The sequential fold's states, from the parts and each share's answer to its request."""
+def finish_merge(plan: MergePlan, answers: Sequence[Answer], types: TypeSystem | None = None) -> dict[str, ActionFold]:
+    """The sequential fold's states, from the parts and each share's answer to its request
+    (``types``: to join parameter types that differ between shares, as the fold joins them)."""
     mode = plan.settings.counting
     plan.answers = list(answers)
     out: dict[str, ActionFold] = {}
     for name, found in plan.candidates.items():
-        merged = _sums([run for run in (part.runs.get(name) for part in plan.parts) if run is not None])
+        merged = _sums([run for run in (part.runs.get(name) for part in plan.parts) if run is not None], types)
         pool: Pool = {}
         for j, h in found:
             if plan.alive(j, len(plan.parts), name, h):
@@ -163,9 +165,13 @@ def finish_merge(plan: MergePlan, answers: Sequence[Answer]) -> dict[str, Action
     return out
 
 
-def _sums(runs: Sequence[ActionFold]) -> ActionFold:
+def _sums(runs: Sequence[ActionFold], types: TypeSystem | None = None) -> ActionFold:
     """Everything but the pool, added up share by share in order."""
-    out = ActionFold(runs[0].params, runs[0].first)
+    params = runs[0].params
+    for run in runs[1:]:
+        if types is not None and run.params != params and len(run.params) == len(params):
+            params = joined_params(types, params, run.params)
+    out = ActionFold(params, runs[0].first)
     state = out.state = Evolving()
     for run in runs:
         out.seen += run.seen

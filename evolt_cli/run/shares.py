@@ -147,7 +147,7 @@ def _start_share(job: ShareJob) -> ShareKept | ShareFailed:
     if reader.errors:
         return ShareFailed(str(reader.errors[0]))
     try:
-        log = build_log(reader.snapshots, reader.actions, dict(job.declared), job.share.files, reader.errors)
+        log = build_log(reader.snapshots, reader.actions, dict(job.declared), job.share.files, reader.errors, bk.types)
     except EvoltError as err:
         return ShareFailed(str(err))
     part, failures = fold_share(log, bk, job.options, job.index)
@@ -265,7 +265,7 @@ def learn_shares(
                 return None
             inferred = inferred.union(*(r.summary.inferred for r in reports))
             continue
-        runs = finish_merge(planned[0], [a.survivors for a in answers])
+        runs = finish_merge(planned[0], [a.survivors for a in answers], bk.types)
         warnings = merged_warnings(planned[0], [r.failures for r in reports] + [a.failures for a in answers])
         union = inferred.union(*(r.summary.inferred for r in reports))
         return runs, warnings, tuple(sorted(union))

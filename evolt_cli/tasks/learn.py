@@ -212,7 +212,7 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
 
         reports, answers = run_rounds(start, lambda kept: kept[1], finish, list(enumerate(shares)), plan)
         assert answers is not None
-        runs = finish_merge(planned[0], [a[0] for a in answers])
+        runs = finish_merge(planned[0], [a[0] for a in answers], bk.types)
         warnings = merged_warnings(planned[0], [r[1] for r in reports] + [a[1] for a in answers])
         if progress is not None:
             progress.advance(sum(run.seen for run in runs.values()))
