@@ -113,7 +113,7 @@ def test_docs_link_only_to_files_in_the_repository():
 def test_the_readme_links_to_the_user_guide():
     readme = (REPO / "README.md").read_text(encoding="utf-8")
     for page in ("docs/logs.md", "docs/background-knowledge.md", "docs/theories.md", "docs/refinement.md",
-                 "docs/ci.md", "docs/std.md", "docs/commands.md", "docs/DESIGN.md", "LICENSE"):
+                 "docs/ci.md", "docs/std.md", "docs/commands.md", "docs/api.md", "docs/DESIGN.md", "LICENSE"):
         assert f"]({page})" in readme, page
 
 

@@ -27,7 +27,7 @@ from .options import EvoltGroup
 from .output import EXIT_BAD, EXIT_DIFFERENT, EXIT_OK, write_atomically
 from .diff_explain import diff, explain
 from .pddl_commands import export, import_
-from .theory_test import test_command
+from .theory_test import theory_test_command
 
 
 @click.group(cls=EvoltGroup, context_settings={"help_option_names": ["-h", "--help"]})
@@ -47,7 +47,7 @@ def main() -> None:
     """
 
 
-for _command in (learn, check, diff, explain, test_command, bk_command, example, export):
+for _command in (learn, check, diff, explain, theory_test_command, bk_command, example, export):
     main.add_command(_command)
 main.add_command(import_, "import")
 

@@ -23,13 +23,15 @@ import click
 
 from ..errors import UsageError
 from .options import bk_options, handles_errors
-from .output import say, stderr_console, stdout_console
+from .output import say, stderr_console, stdout_console, write_output
 
 
 @click.command(name="bk")
 @bk_options
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
+              help="json: files, types, keys and every relation with its group, types, place and first clause.")
 @handles_errors
-def bk_command(bk_files, no_std) -> None:
+def bk_command(bk_files, no_std, fmt) -> None:
     """List the relations of the loaded background knowledge.
 
     Candidate relations (typed heads, arity 2 or 3), condition relations
@@ -39,61 +41,38 @@ def bk_command(bk_files, no_std) -> None:
     \b
     Example:
       evolt bk --bk bk/robot.pl
+      evolt bk --bk bk/robot.pl --format json
       evolt bk
     """
-    from ..knowledge.bk import load_bk
+    from .. import api
     from .render import render_lines
 
-    bk = load_bk(list(bk_files), use_std=not no_std)
-    render_lines(bk_listing(bk), stdout_console())
+    listing = api.list_bk(list(bk_files), std=not no_std)
+    if fmt == "json":
+        write_output(None, listing.to_json())
+    else:
+        render_lines(bk_listing(listing), stdout_console())
 
 
-def _clause_text(clause) -> str:
-    from ..syntax.printer import term_to_text
-    from ..syntax.terms import Atom, Struct
-
-    if isinstance(clause.body, Atom) and clause.body.name == "true":
-        return term_to_text(clause.head) + "."
-    return term_to_text(Struct(":-", (clause.head, clause.body))) + "."
+_GROUPS = (("candidate", "candidate relations"), ("condition", "condition relations"), ("helper", "helpers"))
 
 
-def _declared(head) -> str:
-    from ..syntax.printer import term_to_text
-    from ..syntax.terms import is_typed
-
-    return ", ".join(term_to_text(a.args[1]) if is_typed(a) else "?" for a in getattr(head, "args", ()))
-
-
-def bk_listing(bk) -> list[tuple[tuple[str, str | None], ...]]:
-    """The listing as styled lines (see :func:`evolt_cli.cli.render.render_lines`)."""
-    from ..syntax.terms import is_typed
-
+def bk_listing(listing) -> list[tuple[tuple[str, str | None], ...]]:
+    """The listing of :func:`evolt_cli.api.list_bk` as styled lines (see :func:`evolt_cli.cli.render.render_lines`)."""
     lines: list[tuple[tuple[str, str | None], ...]] = []
-    ts = bk.types
-    lines.append(((f"files: {' '.join(bk.files) or '(none)'}", None),))
-    lines.append(((f"types: {', '.join(ts.known_types())}", None),))
-    if bk.keys:
-        lines.append((("keys: " + ", ".join(f"key({n}, {k[0]})" for n, k in sorted(bk.keys.items())), None),))
-    groups: dict[str, list] = {"candidate relations": [], "condition relations": [], "helpers": []}
-    for key, clauses in sorted(bk.predicates.items()):
-        heads = [c.head for c in clauses]
-        if key in bk.candidates:
-            group = "candidate relations"
-        elif key[1] == 1 and all(all(is_typed(a) for a in getattr(h, "args", ())) for h in heads):
-            group = "condition relations"
-        else:
-            group = "helpers"
-        groups[group].append((key, clauses))
-    for title, members in groups.items():
+    lines.append(((f"files: {' '.join(listing.files) or '(none)'}", None),))
+    lines.append(((f"types: {', '.join(listing.types)}", None),))
+    if listing.keys:
+        lines.append((("keys: " + ", ".join(f"key({n}, {k})" for n, k in listing.keys), None),))
+    for group, title in _GROUPS:
+        members = listing.group(group)
         lines.append(((f"{title} ({len(members)})", "bold"),))
-        for (name, arity), clauses in members:
-            first = clauses[0]
-            types = _declared(first.head) if title != "helpers" else ""
-            more = f", {len(clauses)} clauses" if len(clauses) > 1 else ""
-            where = f"{first.pos}" if first.pos else "?"
-            lines.append(((f"  {name}/{arity}", "green" if title != "helpers" else None),
-                          (f"  {types}" if types else "", "cyan"), (f"  {where}{more}", "dim")))
-            lines.append(((f"      {_clause_text(first)}", None),))
+        for r in members:
+            types = ", ".join(r.types)
+            more = f", {r.clauses} clauses" if r.clauses > 1 else ""
+            lines.append(((f"  {r.name}/{r.arity}", "green" if group != "helper" else None),
+                          (f"  {types}" if types else "", "cyan"), (f"  {r.where}{more}", "dim")))
+            lines.append(((f"      {r.first}", None),))
     return lines
 
 

@@ -11,16 +11,16 @@ left out.
 from __future__ import annotations
 
 import dataclasses
-import json
 import sys
+from pathlib import Path
 
 import click
 
+from .. import defaults as D
 from ..errors import EvoltError
 from .options import bk_options, condition_options, handles_errors, learn_options, lift_option, tolerance_options
 from .output import EXIT_DIFFERENT, EXIT_OK, read_inputs, stdout_console, write_output
 
-DEFAULT_LIMIT = 20
 
 
 @click.command(short_help="Compare two theories by meaning (exit 0 equal, 1 different).")
@@ -46,16 +46,14 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
       evolt diff data/robot/expected.pl theory.pl
       evolt diff data/robot/expected.pl theory.pl --ignore-counts --format json
     """
-    from ..tasks.diff import diff_files
-    from ..reports.diff import diff_to_json
-    from ..sld.tolerance import Tolerance
+    from .. import api
     from .render import render_diff
 
-    result = diff_files(old, new, Tolerance(atol, rtol), ignore_counts=ignore_counts)
+    result = api.diff(Path(old), Path(new), atol=atol, rtol=rtol, ignore_counts=ignore_counts)
     if fmt == "json":
-        write_output(None, diff_to_json(result))
+        write_output(None, result.to_json())
     else:
-        render_diff(result, stdout_console())
+        render_diff(result.diff, stdout_console())
     sys.exit(EXIT_OK if result.equal else EXIT_DIFFERENT)
 
 
@@ -66,7 +64,7 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
 @learn_options
 @condition_options
 @lift_option()
-@click.option("--limit", type=click.IntRange(min=0), default=DEFAULT_LIMIT, show_default=True, metavar="N",
+@click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, metavar="N",
               help="Show the first N occurrences (0: all); the summary says how many were left out.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @handles_errors
@@ -85,26 +83,27 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
       evolt explain turn_left data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
       evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --conditions --limit 1
     """
-    from ..tasks.explain import explain_action, explanation_to_json
-    from .learning import located, resolve_options
+    from .. import api
+    from .learning import located
     from .render import render_explanation
 
-    options = resolve_options(None, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                              max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
+    options = api.learn_options(refine=refine, min_support=min_support, atol=atol, rtol=rtol, max_steps=max_steps,
+                                conditions=conditions, max_tests=max_tests, lift=lift)
     inputs = read_inputs(list(files))
     try:
-        result = explain_action(action, inputs.files, bk_files, use_std=not no_std, options=options,
-                                limit=limit or None)
+        result = api.explain(action, list(inputs.files), list(bk_files), std=not no_std, options=options,
+                             limit=limit or None)
     except EvoltError as err:
         raise located(err, inputs) from None
     finally:
         inputs.close()
+    story = result.story
     if inputs.rename:  # name standard input '-' where the story says where an action was
-        result.occurrences = [_renamed(occ, inputs.rename) for occ in result.occurrences]
+        story.occurrences = [_renamed(occ, inputs.rename) for occ in story.occurrences]
     if fmt == "json":
-        write_output(None, _explain_json(explanation_to_json(result)))
+        write_output(None, result.to_json())
     else:
-        render_explanation(result, stdout_console())
+        render_explanation(story, stdout_console())
 
 
 def _renamed(occ, rename: dict[str, str]):
@@ -112,13 +111,3 @@ def _renamed(occ, rename: dict[str, str]):
     for old, new in rename.items():
         where = where.replace(old, new)
     return dataclasses.replace(occ, where=where)
-
-
-def _explain_json(text: str) -> str:
-    """The explanation JSON, with ``format``/``version`` added if it lacks them."""
-    document = json.loads(text)
-    if isinstance(document, dict) and "format" not in document:
-        document = {"format": "evolt-explain", "version": 1, **document}
-        return json.dumps(document, indent=2, sort_keys=True) + "\n"
-    return text
-

@@ -15,19 +15,19 @@ warns about what ``learn`` would silently ignore (see
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 from typing import TYPE_CHECKING
 
 import click
 
-from ..errors import ErrorList, EvoltError, UsageError, flatten
+from ..errors import ErrorList, EvoltError
 from .options import Jobs, bk_options, condition_options, handles_errors, learn_options, lift_option
 from .output import (
     EXIT_BAD,
     check_output,
     read_inputs,
     relative,
+    renamed,
     report_warnings,
     say,
     stderr_console,
@@ -37,47 +37,10 @@ from .output import (
 if TYPE_CHECKING:
     from rich.console import Console
 
-DEFAULTS = dict(refine="intersect", min_support=1.0, atol=1e-9, rtol=1e-9, max_steps=100_000, conditions=False,
-                max_tests=2, lift=True)
-
-
-def resolve_options(like: str | None, **given):
-    """LearnOptions from explicit options, then ``--like``'s header, then defaults."""
-    from ..tasks.learn import LearnOptions
-    from ..theory import read_theory_file
-
-    base = dict(DEFAULTS)
-    if like:
-        theory = read_theory_file(like)
-        base.update(refine=theory.refine, min_support=theory.min_support, atol=theory.atol, rtol=theory.rtol)
-        steps = getattr(theory, "max_steps", None)
-        if steps:
-            base["max_steps"] = steps
-        if theory.max_tests is not None:
-            base.update(conditions=True, max_tests=theory.max_tests)
-        base["lift"] = theory.lift
-    if given.get("max_tests") is not None and given.get("conditions") is None:
-        given["conditions"] = True  # --max-tests says --conditions
-    if given.get("refine") == "intersect" and given.get("min_support") is None:
-        base["min_support"] = 1.0
-    values = {k: (v if v is not None else base[k]) for k, v in given.items()}
-    if not 0 < values["min_support"] <= 1:
-        raise UsageError(f"--min-support must be in (0, 1], not {values['min_support']}")
-    if values["min_support"] < 1 and values["refine"] != "changed":
-        raise UsageError("--min-support below 1 needs --refine changed",
-                         hint="add --refine changed, or leave --min-support out")
-    return LearnOptions(**values)
-
-
 def located(err: EvoltError, inputs) -> EvoltError:
-    """The error as reported: a log file that is really BK becomes one error with the
-    fix, and the temporary file standing for stdin is named ``-``."""
-    from ..tasks.check import bk_given_as_log
-
-    errors = bk_given_as_log(flatten(err), inputs.files)
-    out = errors[0] if len(errors) == 1 else ErrorList(errors)
-    out.rename = inputs.rename  # type: ignore[attr-defined]
-    return out
+    """The error as reported: the temporary file standing for stdin is named ``-``."""
+    err.rename = inputs.rename  # type: ignore[attr-defined]
+    return err
 
 
 def _fail_on_warnings(count: int) -> None:
@@ -123,35 +86,25 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --like theory.pl -o again.pl
       evolt learn data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --conditions -o when.pl
     """
-    from ..tasks.learn import learn as run_learn
-    from ..theory import to_json, to_prolog
+    from .. import api
 
-    options = resolve_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                              max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
+    options = api.learn_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
+                                max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
     check_output(output, list(files) + list(bk_files))
     inputs = read_inputs([relative(f) for f in files])
     console = None if quiet else stderr_console()  # quiet and no warnings: nothing printed, rich not even imported
     try:
-        runner = None
-        if dask:
-            from ..run.cluster import dask_runner, dask_workers
-
-            runner = dask_runner(dask)
-            jobs = max(jobs, dask_workers(dask))
-        result = _run_with_progress(run_learn, inputs.files, [relative(b) for b in bk_files], no_std, options,
-                                    jobs, console, quiet, runner)
+        result = _run_with_progress(inputs, [relative(b) for b in bk_files], no_std, options, jobs, dask, console,
+                                    quiet)
     except EvoltError as err:
         raise located(err, inputs) from None
     finally:
         inputs.close()
     theory = result.theory
-    if inputs.rename:
-        theory = dataclasses.replace(theory, inputs=tuple(sorted(inputs.rename.get(f, f) for f in theory.inputs)))
     count = report_warnings(result.warnings, console or stderr_console(), inputs.rename) if result.warnings else 0
     if strict and count:
         _fail_on_warnings(count)
-    text = to_json(theory) if fmt == "json" else to_prolog(theory)
-    write_output(output, text)
+    write_output(output, theory.to_json() if fmt == "json" else theory.to_prolog())
     if not quiet:
         for note in result.notes:
             say(console, f"note: {note}")
@@ -203,19 +156,18 @@ class Bar:
             self.bar.advance(self.task, n)
 
 
-def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, console: Console | None, quiet: bool,
-                       runner=None):
-    kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
-    if jobs > 1:
-        kwargs["jobs"] = jobs
-    if runner is not None:
-        kwargs["runner"] = runner
+def _run_with_progress(inputs, bk_files, no_std, options, jobs, dask, console: Console | None, quiet: bool):
+    """:func:`evolt_cli.api.learn_report` with a progress bar on a terminal; stdin's file is named ``-``."""
+    from .. import api
+
+    names = [inputs.rename.get(f, f) for f in inputs.files] if inputs.rename else None
+    kwargs = dict(std=not no_std, options=options, jobs=jobs, dask=dask, inputs=names)
     if quiet or console is None or not console.is_terminal:
-        return run_learn(files, **kwargs)
+        return api.learn_report(list(inputs.files), bk_files, **kwargs)
     from rich.progress import Progress
 
     with Progress(console=console, transient=True) as bar:
-        return run_learn(files, progress=Bar(bar), **kwargs)
+        return api.learn_report(list(inputs.files), bk_files, progress=Bar(bar), **kwargs)
 
 
 # -- check -------------------------------------------------------------------
@@ -224,10 +176,12 @@ def _run_with_progress(run_learn, files, bk_files, no_std, options, jobs, consol
 @click.command(short_help="Validate logs and background knowledge: every error and warning.")
 @click.argument("files", nargs=-1, required=True)
 @bk_options
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
+              help="json: the report on stdout (ok, summary, errors, warnings); errors still exit 2.")
 @click.option("-q", "--quiet", is_flag=True, help="No summary line (warnings and errors still print).")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 (for CI).")
 @handles_errors
-def check(files, bk_files, no_std, quiet, strict) -> None:
+def check(files, bk_files, no_std, fmt, quiet, strict) -> None:
     """Parse and validate logs and background knowledge; report every error.
 
     Also warns about what learn would silently ignore: calls to undefined
@@ -238,19 +192,23 @@ def check(files, bk_files, no_std, quiet, strict) -> None:
     Example:
       evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
       evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --strict
+      evolt check data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
     """
-    from ..tasks.check import check_all
+    from .. import api
 
     inputs = read_inputs(list(files))
     try:
-        report = check_all(inputs.files, bk_files, use_std=not no_std)
-    except EvoltError as err:
-        raise located(err, inputs) from None
+        report = api.check(list(inputs.files), list(bk_files), std=not no_std)
     finally:
         inputs.close()
+    if fmt == "json":
+        write_output(None, renamed(report.to_json(), inputs.rename))
+    if report.errors:
+        errors = list(report.errors)
+        raise located(errors[0] if len(errors) == 1 else ErrorList(errors), inputs)
     console = stderr_console()
-    count = report_warnings(report.warnings, console, inputs.rename)
+    count = report_warnings(report.warnings, console, inputs.rename) if fmt == "text" else len(report.warnings)
     if strict and count:
         _fail_on_warnings(count)
-    if not quiet:
+    if not quiet and fmt == "text":
         say(console, report.summary + (f" ({count} warning{'s' if count != 1 else ''})" if count else ""))

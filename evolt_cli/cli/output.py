@@ -117,7 +117,7 @@ def report_errors(
     sources = SourceCache()
     shown = errors if max_errors <= 0 else errors[:max_errors]
     for err in shown:
-        say(console, _renamed(format_error(err, sources), rename))
+        say(console, renamed(format_error(err, sources), rename))
     rest = len(errors) - len(shown)
     if rest:
         say(console, f"... and {rest} more error{'s' if rest != 1 else ''} (--max-errors {max_errors}; 0 shows all)")
@@ -131,12 +131,13 @@ def report_warnings(warnings: Iterable[EvoltError], console: Console, rename: di
     count = 0
     for warning in warnings:
         text = format_error(warning, sources).replace(f": {warning.kind}: ", ": warning: ", 1)
-        say(console, _renamed(text, rename))
+        say(console, renamed(text, rename))
         count += 1
     return count
 
 
-def _renamed(text: str, rename: dict[str, str] | None) -> str:
+def renamed(text: str, rename: dict[str, str] | None) -> str:
+    """``text`` with the temporary file of standard input named as the user gave it (``-``)."""
     for old, new in (rename or {}).items():
         text = text.replace(old, new)
     return text

@@ -53,9 +53,9 @@ def import_pddl(domain, files, out_dir) -> None:
       evolt import pddl domain.pddl p1.pddl p1.plan p2.pddl p2.plan -o logs
       evolt learn logistics/states.pl logistics/actions.pl --bk logistics/domain.pl
     """
-    from ..pddl.importer import import_pddl as run_import
+    from .. import api
 
-    result = run_import(domain, files)
+    result = api.import_pddl(domain, files)
     folder = Path(out_dir)
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -103,9 +103,9 @@ def export_pddl(theory, bk_files, no_std, name, output) -> None:
       evolt learn data/logistics/states.pl data/logistics/actions.pl --bk data/logistics/domain.pl -o theory.pl
       evolt export pddl theory.pl --bk data/logistics/domain.pl -o domain.pddl
     """
-    from ..pddl.exporter import export_file
+    from .. import api
 
-    result = export_file(theory, bk_files, use_std=not no_std, name=name)
+    result = api.export_pddl(Path(theory), list(bk_files), std=not no_std, name=name)
     if output:
         try:
             write_atomically(output, result.text)

@@ -11,10 +11,11 @@ for bad input.
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import click
 
-from ..errors import UsageError
+from .. import defaults as D
 from .learning import Bar
 from .options import POSITIVE, TOLERANCE, bk_options, handles_errors, lift_option
 from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_console, stdout_console, write_output
@@ -26,14 +27,14 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @bk_options
 @click.option("--atol", type=TOLERANCE, default=None, help="Absolute tolerance (finite, >= 0).  [default: the theory's]")
 @click.option("--rtol", type=TOLERANCE, default=None, help="Relative tolerance (finite, >= 0).  [default: the theory's]")
-@click.option("--max-steps", type=POSITIVE, default=100_000, show_default=True, help="Resolution steps per proof before it is abandoned.")
-@click.option("--min-accuracy", type=float, default=1.0, show_default=True, help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
-@click.option("--limit", type=click.IntRange(min=0), default=20, show_default=True, help="Failures shown per action (0: all).")
+@click.option("--max-steps", type=POSITIVE, default=D.MAX_STEPS, show_default=True, help="Resolution steps per proof before it is abandoned.")
+@click.option("--min-accuracy", type=float, default=D.MIN_ACCURACY, show_default=True, help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
+@click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, help="Failures shown per action (0: all).")
 @lift_option("the theory's")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="Only the verdict line (text); no notes, warnings or progress.")
 @handles_errors
-def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, lift, fmt, quiet) -> None:
+def theory_test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, lift, fmt, quiet) -> None:
     """Check THEORY against new logs; exit 0 if it holds, 1 if refuted.
 
     Every occurrence of every action the theory names is checked against its
@@ -47,22 +48,20 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
       evolt test data/robot/expected.pl data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl
       evolt test data/robot/expected.pl data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
     """
-    from ..tasks.tester import TesterOptions, report_to_json, check_theory
-    from ..reports.testrun import report_lines
+    from .. import api
     from .render import render_report
 
-    if not 0 <= min_accuracy <= 1:
-        raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
-    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift)  # 0: all, as in explain
     err = stderr_console()
-    kwargs = dict(bk_files=bk_files, use_std=not no_std, options=options)
+    kwargs = dict(std=not no_std, atol=atol, rtol=rtol, max_steps=max_steps, min_accuracy=min_accuracy,
+                  limit=limit or None, lift=lift)  # --limit 0: all, as in explain
     if quiet or not err.is_terminal:
-        report = check_theory(theory, files, **kwargs)
+        result = api.test(Path(theory), list(files), list(bk_files), **kwargs)
     else:
         from rich.progress import Progress
 
         with Progress(console=err, transient=True) as bar:
-            report = check_theory(theory, files, progress=Bar(bar), **kwargs)
+            result = api.test(Path(theory), list(files), list(bk_files), progress=Bar(bar), **kwargs)
+    report = result.report
     if not quiet:
         for note in report.notes:
             say(err, f"note: {note}")
@@ -71,9 +70,9 @@ def test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_acc
         say(err, "warning: nothing tested: no occurrence of the theory's actions could be paired with states")
     out = stdout_console()
     if fmt == "json":
-        write_output(None, report_to_json(report))
+        write_output(None, result.to_json())
     elif out.is_terminal:
         render_report(report, out, quiet)
     else:
-        write_output(None, "\n".join(report_lines(report, quiet)) + "\n")
+        write_output(None, result.to_text(quiet))
     sys.exit(EXIT_OK if report.passed else EXIT_DIFFERENT)

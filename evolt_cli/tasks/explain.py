@@ -30,6 +30,8 @@ from dataclasses import asdict, dataclass, field
 from typing import Sequence
 
 from ..errors import UsageError
+from ..knowledge.bk import BackgroundKnowledge
+from ..logs.read import Log
 from .learn import LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, prepare, settings
 from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
@@ -117,8 +119,10 @@ def explain_action(
     use_std: bool = True,
     options: LearnOptions = LearnOptions(),
     limit: int | None = None,
+    loaded: "tuple[BackgroundKnowledge, Log] | None" = None,
 ) -> Explanation:
-    bk, log = prepare(tuple(files), bk_files, use_std)
+    """The story of ``action``'s learning; ``loaded``: the BK and the log already read (then ``files`` are not read)."""
+    bk, log = loaded or prepare(tuple(files), bk_files, use_std)
     names = sorted({a.name for a in log.actions})
     if action not in names:
         raise UsageError(

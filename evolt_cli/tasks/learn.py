@@ -457,11 +457,39 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         inferred = log.inferred_keys
         if progress is not None:
             progress.stage("learning", len(log.actions))
-        if jobs > 1 and len(episodes_of(log)) > 1:
-            runs, warnings = _learn_jobs(log, bk, options, jobs, progress)
-        else:
-            runs, prover = learn_log(log, bk, options, progress)
-            warnings = list(prover.engine.warnings)
+        runs, warnings = _fold_log(log, bk, options, jobs, progress)
+    return _result(runs, warnings, inferred, bk, options, files, notes)
+
+
+def learn_from_log(
+    log: Log,
+    bk: BackgroundKnowledge,
+    options: LearnOptions = LearnOptions(),
+    progress: "Progress | None" = None,
+    jobs: int = 1,
+) -> LearnResult:
+    """Learn from a log already read (:func:`~evolt_cli.logs.read.read_logs`, or records built in memory).
+
+    The theory's header names ``log.files`` as its inputs; ``jobs > 1`` folds
+    the episodes in worker processes, as ``--jobs`` does for a log read here.
+    """
+    with paused_gc():
+        if options.conditions:
+            condition_relations(bk)
+        if progress is not None:
+            progress.stage("learning", len(log.actions))
+        runs, warnings = _fold_log(log, bk, options, jobs, progress)
+        return _result(runs, warnings, log.inferred_keys, bk, options, log.files, list(bk.notes))
+
+
+def _fold_log(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: int, progress):
+    if jobs > 1 and len(episodes_of(log)) > 1:
+        return _learn_jobs(log, bk, options, jobs, progress)
+    runs, prover = learn_log(log, bk, options, progress)
+    return runs, list(prover.engine.warnings)
+
+
+def _result(runs, warnings, inferred, bk, options, files, notes) -> LearnResult:
     theory, more = theory_of(runs, bk, options, files)
     notes += more
     actions = theory.actions

@@ -84,7 +84,7 @@ from ..sld.constants import is_binding
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..sld.tolerance import Tolerance
 from ..knowledge.types import Value
-from ..logs.read import DEFAULT_EPISODE, FeatureCache, Snapshot, read_logs
+from ..logs.read import DEFAULT_EPISODE, FeatureCache, Log, Snapshot, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
 from ..pipeline.hypotheses import Hypothesis
 from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_stream
@@ -320,16 +320,19 @@ def check_theory(
     options: TesterOptions = TesterOptions(),
     progress: Progress | None = None,
     stream: bool | None = None,
+    loaded: "tuple[Theory | None, BackgroundKnowledge | None, Log | None]" = (None, None, None),
 ) -> TesterReport:
     """Check ``theory_file`` against the logs; raises :class:`EvoltError` on bad input.
 
     ``stream``: True streams (falling back to memory, with a note, when the
     logs are not sorted), False never streams, None streams logs larger than
-    :data:`~evolt_cli.logs.stream.STREAM_ABOVE_BYTES`.
+    :data:`~evolt_cli.logs.stream.STREAM_ABOVE_BYTES`.  ``loaded``: the theory,
+    the background knowledge and the log already in memory (the public API's
+    callers); each one given is not read again, and ``theory_file`` only names it.
     """
     files = tuple(files)
-    theory = read_theory_file(theory_file)
-    bk = load_bk(list(bk_files), use_std=use_std)
+    theory = loaded[0] or read_theory_file(theory_file)
+    bk = loaded[1] or load_bk(list(bk_files), use_std=use_std)
     tol = Tolerance(
         theory.atol if options.atol is None else options.atol,
         theory.rtol if options.rtol is None else options.rtol,
@@ -341,7 +344,11 @@ def check_theory(
     if theory.bk and tuple(theory.bk) != tuple(bk.files):
         notes.append(f"the theory was learned with bk: {' '.join(theory.bk)}; this test loads: {' '.join(bk.files) or 'none'}")
     folded = None
-    if stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES):
+    log = loaded[2]
+    if log is not None:
+        files = log.files
+        folded = _fold(pair_actions(log), log.features, claims, checker, options.limit, progress)
+    elif stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES):
         try:
             if progress is not None:
                 progress.stage("testing (streaming)", None)

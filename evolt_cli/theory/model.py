@@ -37,6 +37,7 @@ still give the same bytes, and ``evolt diff`` compares with a tolerance.
 from __future__ import annotations
 
 import math
+from html import escape
 from dataclasses import dataclass, replace
 from typing import Callable, Iterable
 
@@ -110,6 +111,32 @@ class Theory:
     @property
     def tolerance(self) -> Tolerance:
         return Tolerance(self.atol, self.rtol)
+
+    def to_prolog(self) -> str:
+        """The theory file, byte for byte what ``evolt learn`` writes (docs/theories.md)."""
+        from . import to_prolog  # the writer, through the package's face: it imports this module
+
+        return to_prolog(self)
+
+    def to_json(self) -> str:
+        """The JSON form, byte for byte what ``evolt learn --format json`` writes (docs/theories.md#json)."""
+        from . import to_json
+
+        return to_json(self)
+
+    def _repr_html_(self) -> str:
+        """A small table for Jupyter: per action its parameters, occurrences, changes and candidates."""
+        rows = "".join(
+            f"<tr><td>{escape(a.name)}</td><td>{escape(', '.join(a.params))}</td><td>{a.used}/{a.seen}</td>"
+            f"<td>{escape(', '.join(feature_text(f) for f in a.changes))}</td>"
+            f"<td>{sum(len(c) for _, c in a.relations)}</td></tr>"
+            for a in self.actions
+        )
+        return (
+            f"<table><caption>EVOLT theory: {len(self.actions)} action(s), refine {escape(self.refine)}</caption>"
+            "<tr><th>action</th><th>parameters</th><th>used/seen</th><th>changes</th><th>candidates</th></tr>"
+            f"{rows}</table>"
+        )
 
 
 # --------------------------------------------------------------------------
