@@ -84,6 +84,19 @@ def solve(domain: Path, problem: Path, plan_file: Path, timeout: float) -> Solve
     return Solved("error", None, seconds, " | ".join(tail)[:600])
 
 
+def pddl_package_reads(domain: Path) -> str:
+    """"ok", or the first line of the error with which the PyPI ``pddl`` package rejects the domain file."""
+    try:
+        from pddl import parse_domain
+    except ImportError:
+        return "not checked: the pddl package is not installed"
+    try:
+        parse_domain(str(domain))
+    except Exception as exc:  # the package raises lark's and its own errors
+        return f"rejected: {str(exc).strip().splitlines()[0][:300] if str(exc).strip() else type(exc).__name__}"
+    return "ok"
+
+
 def _reader():
     import unified_planning.shortcuts as ups
     from unified_planning.io import PDDLReader

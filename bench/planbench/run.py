@@ -32,6 +32,7 @@ import argparse
 import datetime as dt
 import json
 import random
+import shutil
 import subprocess
 import sys
 import time
@@ -106,20 +107,32 @@ def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path
             used = "plans"
         else:
             info["plans_import_error"] = first_error(done)
-    if used == "trajectories":
-        done = evolt("import", "pddl", str(domain), *trajectories, "-o", str(out), timeout=timeout)
-        if done.returncode != 0:
-            info["error"] = f"evolt import pddl: {first_error(done)}"
+    # from trajectories: the log itself, or (plans read) the log to compare with
+    target = out if used == "trajectories" else work / "logs-trajectories"
+    done = evolt("import", "pddl", str(domain), *trajectories, "-o", str(target), timeout=timeout)
+    if done.returncode != 0:
+        info["error"] = f"evolt import pddl (trajectories): {first_error(done)}"
     info["imported_from"] = used
     return info
 
 
-def learn_and_export(work: Path, timeout: float) -> dict:
-    logs, info = work / "logs", {}
+def learn(logs: Path, theory: Path, timeout: float, *options: str) -> tuple[subprocess.CompletedProcess, float]:
     start = time.perf_counter()
-    done = evolt("learn", str(logs / "states.pl"), str(logs / "actions.pl"), "--bk", str(logs / "domain.pl"),
-                 "--conditions", "-q", "-o", str(work / "theory.pl"), timeout=timeout)
-    info["learn_seconds"] = round(time.perf_counter() - start, 2)
+    done = evolt("learn", str(logs / "states.pl"), str(logs / "actions.pl"), "--bk", str(logs / "domain.pl"), "-q", *options,
+                 "-o", str(theory), timeout=timeout)
+    return done, round(time.perf_counter() - start, 2)
+
+
+def theory_body(path: Path) -> list[str]:
+    """A theory file without its comment lines (the header names the input files)."""
+    return [line for line in path.read_text().splitlines() if not line.startswith("%")]
+
+
+def learn_and_export(work: Path, timeout: float) -> dict:
+    """learn --conditions, export pddl; also what learning costs without --conditions, and whether the log
+    imported from problems and plans learns the theory that their trajectories learn."""
+    logs, info = work / "logs", {}
+    done, info["learn_seconds"] = learn(logs, work / "theory.pl", timeout, "--conditions")
     if done.returncode != 0:
         info["error"] = f"evolt learn --conditions: {first_error(done)}"
         return info
@@ -129,6 +142,13 @@ def learn_and_export(work: Path, timeout: float) -> dict:
         info["error"] = f"evolt export pddl: {first_error(done)}"
         return info
     info["export_notes"] = [line for line in done.stderr.splitlines() if line.strip()]
+    info["pddl_package"] = planning.pddl_package_reads(work / "learned.pddl")
+    done, seconds = learn(logs, work / "theory-plain.pl", timeout)
+    info["learn_plain_seconds"] = seconds if done.returncode == 0 else None
+    if (work / "logs-trajectories").is_dir():
+        done, _ = learn(work / "logs-trajectories", work / "theory-trajectories.pl", timeout, "--conditions")
+        same = done.returncode == 0 and theory_body(work / "theory.pl") == theory_body(work / "theory-trajectories.pl")
+        info["plans_learn_as_trajectories"] = same
     return info
 
 
@@ -172,6 +192,7 @@ def run_domain(
     """The whole check for one domain: training seeds 1..train, held-out seeds 1001..1000+test."""
     start = time.perf_counter()
     work = out / name
+    shutil.rmtree(work, ignore_errors=True)
     result: dict = {"domain": name}
     result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout))
     learned = None
@@ -193,16 +214,17 @@ def run_domain(
 
 
 def table(results: list[dict]) -> str:
-    head = ("| domain | training plans (steps, failed) | held-out problems | solved, true domain | solved, learned domain "
-            "| learned plans valid in the true domain | time | targets |")
-    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    head = ("| domain | training plans (steps, failed steps) | held-out problems | solved, true domain "
+            "| solved, learned domain | learned plans valid in the true domain | learn without / with --conditions "
+            "| time | targets |")
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
-        met = "both met" if r["all_found_valid"] and r["solves_90_percent"] else ", ".join(
-            t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"])) if not ok)
+        missed = [t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"])) if not ok]
+        learn_times = f"{r.get('learn_plain_seconds')} s / {r.get('learn_seconds')} s" if "learn_seconds" in r else "-"
         lines.append(
-            f"| {r['domain']} | {r['training_plans']} ({r['logged_steps']}, {r['failed_steps']}) | {r['problems']} "
-            f"| {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
-            f"| {r['seconds']} s | {met} |"
+            f"| {r['domain']} | {r['training_plans']} from {r['imported_from']} ({r['logged_steps']}, {r['failed_steps']}) "
+            f"| {r['problems']} | {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
+            f"| {learn_times} | {r['seconds']} s | {', '.join(missed) or 'both met'} |"
         )
     return "\n".join(lines)
 
@@ -214,6 +236,10 @@ def why_not(results: list[dict]) -> list[str]:
         if "error" in r:
             notes.append(f"{r['domain']}: {r['error']}")
             continue
+        if r.get("pddl_package", "ok") != "ok":
+            notes.append(f"{r['domain']}: the PyPI pddl package: {r['pddl_package']}")
+        if r.get("plans_learn_as_trajectories") is False:
+            notes.append(f"{r['domain']}: the log imported from problems and plans learns another theory than their trajectories")
         bad = [x for x in r["held_out"] if x.get("valid") is False]
         if bad:
             notes.append(f"{r['domain']}: {len(bad)} invalid plan(s), e.g. {bad[0]['problem']}: {bad[0]['invalid_because'][:300]}")
