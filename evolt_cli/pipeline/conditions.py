@@ -11,27 +11,28 @@ This step looks at the pre-states the learner has already read and finds the
 parameters.  For an action they are built from the values seen in the
 pre-states of its used occurrences:
 
-* ``F = V`` and ``F \\= V`` for a *discrete* subject (every value seen is an
-  atom, or of type ``bool``), one pair per value seen; ``\\=`` is also true
-  when ``F`` is absent;
-* ``F >= V`` and ``F =< V`` for a *numeric* subject (every value seen is a
-  number, and it is not ``bool``), one pair per value seen; false when absent;
-* ``present(F)`` and ``absent(F)`` for a feature present in some pre-states
-  and absent in others;
+* ``F = V`` / ``F \\= V`` (discrete subjects), ``F >= V`` / ``F =< V``
+  (numeric ones), ``present(F)`` / ``absent(F)``;
 * ``R(F)`` and ``\\+ R(F)`` for every *condition relation* ``R`` -- a BK
   predicate of arity 1 whose every clause head is typed -- and every subject
   whose value type fits ``R``'s declared type.  ``R`` is proved by the engine
   on the subject's pre-value, in the occurrence's context with no post-state
   (``post/2`` fails: a condition speaks of the state before the action).  A
-  proof that hits the step limit or an error counts as not proved.
+  proof that hits the step limit or an error counts as not proved;
+* ``F = param(I)`` / ``F \\= param(I)`` and ``F >= G`` / ``F < G``.
+
+:mod:`~evolt_cli.pipeline.truth` builds them from the record, with the
+occurrences in which each is true and those that are no evidence about it
+(under lifting, a plain id that a parameter renamed, or of an object that
+does not exist in the episode).
 
 A *subject* is a feature id or ``param(I)``, the ``I``-th action parameter.
 
 **Recording.**  The learner calls :func:`record` once per used occurrence.  It
 keeps, per action, one column of small integers per subject (an index into
 that subject's table of distinct values, or :data:`ABSENT`), one byte per
-occurrence per relation test, and the occurrences in which each feature had an
-effect.  Nothing else of the occurrence is kept, so memory grows with
+occurrence per relation test, the occurrences in which each feature had an
+effect, and each occurrence's episode.  Nothing else of the occurrence is kept, so memory grows with
 occurrences times subjects, and a streamed log stays streamable.  Logs of
 disjoint episode ranges learned in parallel are joined with :func:`merge`, in
 episode order, which gives exactly what one sequential pass records.
@@ -55,7 +56,8 @@ so only the one with the smaller text is searched: swapping a test for one with
 a smaller text never makes a sorted text list larger, and a conjunction holding
 both is beaten by the smaller one without the duplicate.  A test false in more
 positives than the budget allows cannot be part of any condition and is not
-searched either.  Both cuts keep the result exactly the plain definition's.
+searched either.  An occurrence that is no evidence about a test counts as
+false among the positives and as true among the negatives.  Both cuts keep the result exactly the plain definition's.
 
 **Requirements.**  :func:`requirements` lists the tests true in the pre-state
 of every used occurrence, restricted to ``F = V`` (a discrete subject with one
@@ -66,10 +68,8 @@ action was taken, never a numeric bound or a negation.
 
 from __future__ import annotations
 
-import functools
 import itertools
 import math
-import operator
 from array import array
 from collections import Counter
 from dataclasses import dataclass, field
@@ -79,31 +79,12 @@ from ..errors import BKError
 from ..knowledge.bk import BackgroundKnowledge, Relation
 from ..knowledge.engine import Context, Engine
 from ..knowledge.types import TypeSystem, Value
-from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, is_typed
+from ..sld.tolerance import Tolerance
 from .lifting import is_lifted, shape
-
-ABSENT = -1
-"""The value index of a subject that is absent from a pre-state."""
+from .truth import ABSENT, AtomicTest, adjusted, bitset, is_discrete, param_subject, truth_rows
 
 DEFAULT_MAX_TESTS = 2
-
-
-def param_subject(index: int) -> Term:
-    """``param(I)``: the subject standing for the ``I``-th action parameter."""
-    return Struct("param", (Num(index),))
-
-
-@dataclass(frozen=True, slots=True)
-class AtomicTest:
-    """One atomic test: its term (as written in theories) and its text."""
-
-    term: Term
-    text: str
-
-    @classmethod
-    def of(cls, term: Term) -> "AtomicTest":
-        return cls(term, term_to_text(term, 999))  # as theories print tests
 
 
 # ---------------------------------------------------------------------------
@@ -188,6 +169,15 @@ class ConditionLog:
     proved: dict[tuple[tuple[str, int], Term], bytearray] = field(default_factory=dict)
     present: Counter = field(default_factory=Counter)  # feature -> states (pre and post) that hold it
     states: int = 0  # states counted in ``present``
+    episodes: array = field(default_factory=lambda: array("i"))  # episode index per occurrence (empty: one episode)
+    episode_names: dict[str, int] = field(default_factory=dict)  # episode -> its index
+    lift: bool = False  # the subjects are lifted ids (docs/conditions.md#tests-under-lifting): plain ids that a parameter lifts are no evidence
+
+    def episode_index(self, name: str) -> int:
+        found = self.episode_names.get(name)
+        if found is None:
+            found = self.episode_names[name] = len(self.episode_names)
+        return found
 
     def _intern(self, subject: Term, value: Value) -> int:
         index = self.index.get(subject)
@@ -215,15 +205,24 @@ def record(
     prover: ConditionProver | None,
     plain_pre: Mapping[Term, Value] | None = None,
     plain_post: Mapping[Term, Value] | None = None,
+    episode: str | None = None,
+    lifted: bool = False,
 ) -> None:
     """Append one used occurrence to ``log`` (the truth values of the tests, docs/conditions.md#tests).
 
     ``plain_pre`` / ``plain_post``: the states by real feature ids when
     ``pre`` and ``post`` are lifted (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids); condition relations read
     ``plain_pre`` through ``pre/2``, and what was absent from a snapshot is
-    counted on them (:func:`sometimes_absent`).
+    counted on them (:func:`sometimes_absent`).  ``episode``: the
+    occurrence's episode (a plain id of an object that does not exist in an
+    episode is no evidence there); ``lifted``: ``pre`` is lifted (``--lift``).
     """
     i = log.n
+    if episode is not None:
+        if len(log.episodes) < i:  # the earlier occurrences came without episodes: one episode
+            log.episodes.extend(array("i", [log.episode_index("")]) * (i - len(log.episodes)))
+        log.episodes.append(log.episode_index(episode))
+    log.lift = log.lift or lifted
     log.present.update((pre if plain_pre is None else plain_pre).keys())
     log.present.update((post if plain_post is None else plain_post).keys())
     log.states += 2
@@ -263,6 +262,14 @@ def merge(first: ConditionLog, second: ConditionLog) -> ConditionLog:
     out.n = first.n + second.n
     out.present = first.present + second.present
     out.states = first.states + second.states
+    out.lift = first.lift or second.lift
+    if first.episodes or second.episodes:
+        for part in (first, second):
+            if part.episodes or not part.n:
+                names = list(part.episode_names)
+                out.episodes.extend(out.episode_index(names[k]) for k in part.episodes)
+            else:
+                out.episodes.extend(array("i", [out.episode_index("")]) * part.n)
     for part, offset in ((first, 0), (second, first.n)):
         for subject in part.columns:
             if subject not in out.columns:
@@ -285,89 +292,9 @@ def merge(first: ConditionLog, second: ConditionLog) -> ConditionLog:
     return out
 
 
-# ---------------------------------------------------------------------------
-# From the record to tests with truth bitsets
-
-
-def _bitset(indices: Iterable[int], n: int) -> int:
-    raw = bytearray((n >> 3) + 1)
-    for i in indices:
-        raw[i >> 3] |= 1 << (i & 7)
-    return int.from_bytes(raw, "little")
-
-
-def _discrete(values: Sequence[Value]) -> bool:
-    return all(isinstance(v.term, Atom) or v.type == "bool" for v in values)
-
-
-def _numeric(values: Sequence[Value]) -> bool:
-    return all(isinstance(v.term, Num) and v.type != "bool" for v in values)
-
-
-def _thresholds(table: Sequence[Value], eq: Mapping[int, int]) -> list[tuple[Term, int, int]]:
-    """``(V, bits of >= V, bits of =< V)`` for every value of a numeric subject.
-
-    One pass up and one pass down the sorted values: the bits of ``=< V`` are
-    those of every value up to ``V``, ties included (``3`` and ``3.0:dist``
-    compare equal), and symmetrically for ``>=``.
-    """
-    order = sorted(range(len(table)), key=lambda j: table[j].term.value)  # type: ignore[union-attr]
-    groups: list[list[int]] = []
-    for j in order:
-        if groups and table[groups[-1][0]].term.value == table[j].term.value:  # type: ignore[union-attr]
-            groups[-1].append(j)
-        else:
-            groups.append([j])
-    group_bits = [functools.reduce(operator.or_, (eq[j] for j in g), 0) for g in groups]
-    up, down = [], []
-    acc = 0
-    for bits in group_bits:
-        acc |= bits
-        up.append(acc)
-    acc = 0
-    for bits in reversed(group_bits):
-        acc |= bits
-        down.append(acc)
-    down.reverse()
-    return [(table[j].term, down[k], up[k]) for k, g in enumerate(groups) for j in g]
-
-
-def truth_table(log: ConditionLog) -> list[tuple[AtomicTest, int]]:
-    """Every test of docs/conditions.md#tests with its truth bitset, in text order."""
-    n = log.n
-    out: dict[str, tuple[AtomicTest, int]] = {}
-
-    def add(term: Term, bits: int, combine: Callable[[int, int], int] = operator.or_) -> None:
-        # values of different types may print alike (`3:num`, `3:dist`): one test
-        test = AtomicTest.of(term)
-        old = out.get(test.text)
-        out[test.text] = (test, bits if old is None else combine(old[1], bits))
-
-    everyone = (1 << n) - 1
-    for subject, column in log.columns.items():
-        table = log.tables[subject]
-        where: dict[int, list[int]] = {}
-        for i, j in enumerate(column):
-            where.setdefault(j, []).append(i)
-        eq = {j: _bitset(where.get(j, ()), n) for j in range(len(table))}
-        present = everyone & ~_bitset(where.get(ABSENT, ()), n)
-        if ABSENT in where and present:
-            add(Struct("present", (subject,)), present)
-            add(Struct("absent", (subject,)), everyone & ~present)
-        if _discrete(table):
-            for j, value in enumerate(table):
-                add(Struct("=", (subject, value.term)), eq[j])
-                add(Struct("\\=", (subject, value.term)), everyone & ~eq[j], operator.and_)
-        elif _numeric(table):
-            for term, ge, le in _thresholds(table, eq):
-                add(Struct(">=", (subject, term)), ge)
-                add(Struct("=<", (subject, term)), le)
-    for (key, subject), raw in log.proved.items():
-        bits = _bitset((i for i, b in enumerate(raw) if b), n)
-        goal = Struct(key[0], (subject,))
-        add(goal, bits)
-        add(Struct("\\+", (goal,)), everyone & ~bits)
-    return [out[t] for t in sorted(out)]
+def truth_table(log: "ConditionLog", tol: Tolerance | None = None) -> list[tuple[AtomicTest, int]]:
+    """Every test of docs/conditions.md#tests with its truth bitset, in text order (:func:`~evolt_cli.pipeline.truth.truth_rows`)."""
+    return [(t, bits) for t, bits, _ in truth_rows(log, tol)]
 
 
 # ---------------------------------------------------------------------------
@@ -446,20 +373,23 @@ def conditions(
     features: Iterable[Term],
     max_tests: int = DEFAULT_MAX_TESTS,
     min_support: float = 1.0,
+    tol: Tolerance | None = None,
 ) -> dict[Term, Condition]:
-    """The condition of every sometimes-effect among ``features``."""
+    """The condition of every sometimes-effect among ``features`` (``tol``: for ``F = param(I)``)."""
     everyone = (1 << log.n) - 1
-    tests = truth_table(log)
+    rows: list | None = None  # the tests, built when the first sometimes-effect needs them
     out = {}
     for feature in features:
-        positive = _bitset(log.effects.get(feature, ()), log.n)
+        positive = bitset(log.effects.get(feature, ()), log.n)
         negative = everyone & ~positive
         if not positive or not negative:
             continue
+        if rows is None:
+            rows = truth_rows(log, tol)
         pos, neg = positive.bit_count(), negative.bit_count()
         allowed = budget(pos, neg, min_support)
-        found = search(tests, positive, negative, max_tests, allowed)
-        tried = tuple(Tried(t.text, (b & positive).bit_count(), (b & negative).bit_count()) for t, b in tests)
+        found = search(adjusted(rows, negative), positive, negative, max_tests, allowed)
+        tried = tuple(Tried(t.text, (b & positive).bit_count(), (b & negative).bit_count()) for t, b, _ in rows)
         out[feature] = Condition(
             feature,
             pos,
@@ -505,7 +435,7 @@ def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) ->
         if ABSENT in column:
             continue
         table = log.tables[subject]
-        if len(table) == 1 and _discrete(table):
+        if len(table) == 1 and is_discrete(table):
             found.append(AtomicTest.of(Struct("=", (subject, table[0].term))))
         if not _is_param(subject) and sometimes_absent(subject):
             found.append(AtomicTest.of(Struct("present", (subject,))))

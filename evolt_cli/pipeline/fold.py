@@ -181,7 +181,8 @@ def fold_occurrence(
         if run.conditions is None:
             run.conditions = ConditionLog()
         had_effect = eff.changed | eff.appeared | eff.disappeared
-        record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post)
+        record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post,
+               act.episode, settings.lift)
 
     def total(feature: Term) -> int | None:
         return None if totals is None else totals.get((act.name, feature))

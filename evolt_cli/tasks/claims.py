@@ -69,6 +69,7 @@ from ..sld.constants import grounded
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
 from ..pipeline.lifting import lift
 from ..pipeline.memo import Verdicts
+from ..pipeline import region
 from ..pipeline.transitions import transitions
 from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
 from ..theory import ActionTheory, Candidate
@@ -76,7 +77,7 @@ from ..theory import ActionTheory, Candidate
 CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
 """The claim kinds, in the order reports list them."""
 
-_COMPARISONS = ("=", "\\=", ">=", "=<")
+_COMPARISONS = ("=", "\\=", ">=", "=<", "<")
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,6 +153,8 @@ def is_test(test: Term) -> bool:
         return isinstance(inner, Struct) and len(inner.args) == 1 and inner.name not in ("present", "absent")
     if not isinstance(test, Struct):
         return False
+    if test.name == "<" and len(test.args) == 2:  # F < G: two features
+        return not region.is_rational(test.args[1]) and not _is_arithmetic(test.args[0])
     return (test.name in _COMPARISONS and len(test.args) == 2) or len(test.args) == 1
 
 
@@ -197,16 +200,35 @@ class Checker:
             return not self.holds(test.args[0], pre, params, plain)
         if not isinstance(test, Struct):
             raise ValueError(f"not a test: {test!r}")
+        if region.is_region_test(test) and _is_arithmetic(test.args[0]):  # type: ignore[union-attr]
+            return region.holds(test, lambda f: _exact(pre.get(f)))  # the numeric region, exactly
         if test.name in _COMPARISONS and len(test.args) == 2:
             value = self.subject(test.args[0], pre, params)
             wanted = test.args[1]
+            if test.name in ("=", "\\=") and is_param(wanted):  # F = param(I), F \= param(I)
+                other = self.subject(wanted, pre, params)
+                same = value is not None and other is not None and (
+                    value.term == other.term or self.tol.terms_eq(value.term, other.term)
+                )
+                return same if test.name == "=" else not same
+            if test.name in ("=", "\\=") and isinstance(wanted, Struct) and region.is_rational(wanted):
+                a = _exact(value)
+                same = a is not None and a == region.rational_value(wanted)
+                return same if test.name == "=" else not same
+            if test.name in (">=", "=<", "<") and not region.is_rational(wanted):  # F >= G, F < G
+                a, b = _exact(value), _exact(self.subject(wanted, pre, params))
+                if a is None or b is None:
+                    return False
+                return a >= b if test.name == ">=" else a < b if test.name == "<" else a <= b
             if test.name in ("=", "\\="):
                 same = value is not None and (value.term == wanted or self.tol.terms_eq(value.term, wanted))
                 return same if test.name == "=" else not same
-            if value is None or not isinstance(value.term, Num) or not isinstance(wanted, Num):
+            if value is None or not isinstance(value.term, Num) or not region.is_rational(wanted):
                 return False
-            a, b = value.term.value, wanted.value
-            return a >= b if test.name == ">=" else a <= b
+            a, b = _exact(value), region.rational_value(wanted)
+            if a is None:
+                return False
+            return a >= b if test.name == ">=" else a <= b if test.name == "=<" else a < b
         if len(test.args) == 1 and test.name in ("present", "absent"):
             present = self.subject(test.args[0], pre, params) is not None
             return present if test.name == "present" else not present
@@ -267,7 +289,8 @@ class Checker:
                 refute("when", why, f, tests=tests)
         for t in claims.requires:
             if not self.holds(t, pre, params, plain_pre):
-                refute("requires", "does not hold in the pre-state", tests=(t,))
+                outside = _in_region(t, pre)  # a test of the safe numeric region
+                refute("requires", REGION_REASON if outside else "does not hold in the pre-state", tests=(t,))
         return out
 
     def _relations(self, claims, eff: Effects, pre, post, params, ctx: Context) -> list[Refutation]:
@@ -314,6 +337,33 @@ class Checker:
             constants_match(solved, written, self.tol) or constants_match(written, solved, self.tol)
             for _, solved in self.prover.solutions(h.relation, t, ctx)
         )
+
+
+REGION_REASON = "outside the numeric region (the pre-state is not within the observed ones' hull)"
+"""The reason of a ``requires`` refutation by a test of the safe numeric region (docs/conditions.md#what-an-action-requires)."""
+
+
+def _exact(value: Value | None):
+    """A numeric value (not ``bool``) as the exact decimal it was logged as, or None."""
+    if value is None or value.type == "bool" or not isinstance(value.term, Num):
+        return None
+    return region.exact(value.term.value)
+
+
+def _is_arithmetic(term: Term) -> bool:
+    return isinstance(term, Struct) and term.name in ("+", "-", "*") and len(term.args) in (1, 2)
+
+
+def _in_region(test: Term, pre: Mapping[Term, Value]) -> bool:
+    """Is ``test`` one of the numeric region's (a linear comparison on numbers, not a discrete ``F = V``)?"""
+    if not region.is_region_test(test):
+        return False
+    assert isinstance(test, Struct)
+    lhs = test.args[0]
+    if test.name == "=" and region.linear_form(lhs) == {(lhs,): 1}:
+        value = pre.get(lhs)
+        return value is not None and value.type != "bool" and isinstance(value.term, Num)
+    return True
 
 
 def _no_change(f: Term, pre, post, eff: Effects) -> str:

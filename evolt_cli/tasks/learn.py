@@ -296,7 +296,9 @@ def conditions_of(runs: Mapping[str, ActionFold], options: LearnOptions) -> dict
     out = {}
     for name, run in runs.items():
         if run.conditions is not None:
-            out[name] = conditions(run.conditions, run.conditions.effects, options.max_tests, options.min_support)
+            out[name] = conditions(
+                run.conditions, run.conditions.effects, options.max_tests, options.min_support, options.tol
+            )
     return out
 
 

@@ -1,0 +1,558 @@
+"""The safe numeric region of an action: the convex hull of its pre-states (docs/conditions.md#what-an-action-requires).
+
+A planner needs to know *where* an action may be taken.  With only positive
+observations, the honest answer for numbers is the set of states that are
+convex combinations of the pre-states in which the action was taken: if the
+true precondition is a conjunction of linear inequalities over these
+*coordinates*, every such state satisfies it, so the region is safe.
+
+**Coordinates.**  The numeric features (not ``bool``) present in every used
+pre-state whose ids are lifted or 0-ary (the action's own state), except the
+metric functions (``total-cost`` and every name of a ``metric_function/1``
+fact of the BK: bounding a running total would make longer plans
+unsolvable), plus the products ``F * G`` that the action's learned effects
+use (a candidate with two feature bindings, ``plus_product`` /
+``minus_product``: ``fuel >= distance * burn`` is linear in them), and with
+``degree=2`` every product of two coordinates.  Coordinates are ordered by
+their printed text.
+
+**Exact arithmetic.**  A logged value is taken as the decimal it was written
+as (:func:`exact`: a float by its shortest ``repr``), and every coordinate is
+scaled by the least common multiple of its denominators, so all the work is
+on Python integers:
+
+1. the affine hull: differences from the first point, row-reduced exactly;
+   its equations, reduced to row echelon form (each has a pivot, the latest
+   coordinate it fixes), print as ``=`` tests;
+2. the points are projected onto the other (free) coordinates, where they are
+   full-dimensional; dimension 0 is a point, dimension 1 a ``min``/``max``
+   pair on the free coordinate;
+3. from dimension 2 on, SciPy's Qhull (``ConvexHull``: triangulated output,
+   never the joggle option) finds the facets, in floating point.  Each facet's
+   hyperplane is then computed *exactly* through its integer vertices, and
+   kept only when it passes three exact checks: its vertices are affinely
+   independent, every point lies on its inner side, and every ridge of the
+   triangulated boundary is shared by exactly two facets (a closed boundary of
+   supporting simplices is the whole boundary of the hull).  Facets with equal
+   hyperplanes (the triangles of one flat face) are merged.  A failed check
+   falls back as below.
+
+**Printing.**  A facet ``a . x >= b`` has coprime integer coefficients and an
+exact rational constant; the terms with positive coefficients come first, in
+coordinate order, then the negative ones (``>=`` becomes ``=<`` when every
+coefficient is negative; an equation starts with a positive term): ``fuel(param(1)) - 4 * distance(param(2), param(3))
+>= 0``, ``x =< 7/2``.  The printed tests are parsed back
+(:func:`linear_form`) and checked exactly on every observed point.
+
+**Size limit.**  Qhull runs only up to :data:`MAX_DIMENSION` free coordinates
+and its hull is kept up to :data:`MAX_FACETS` facets; beyond either, and when
+an exact check fails, the region is a *simplex of observed points* (chosen
+greedily, each next point the farthest from the span of those chosen): it
+lies inside the hull, so it is still safe, but some observed pre-states fall
+outside it, which :class:`Region` says (``fallback``).  Never a bounding box,
+which could hold unsafe states.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Callable, Iterable, Mapping, Sequence
+
+from ..sld.constants import is_binding
+from ..syntax.printer import term_to_text
+from ..syntax.terms import Atom, Num, Struct, Term
+from .truth import ABSENT, is_numeric, is_own, is_param_subject
+
+MAX_DIMENSION = 8
+"""Free coordinates (after the equalities) up to which Qhull computes the hull."""
+
+MAX_FACETS = 256
+"""Facets of the hull at most; more and the region is a simplex of observed points."""
+
+METRIC_NAMES = frozenset({"total-cost"})
+"""Functions that are always metrics (PDDL's action costs)."""
+
+_OPS = (">=", "=<", "=")
+
+Monomial = tuple[Term, ...]  # feature ids, sorted by text; () is the constant
+
+
+def exact(value: object) -> Fraction | None:
+    """A logged number as the exact decimal it was written as (None: not a finite number)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return None
+    if isinstance(value, int):
+        return Fraction(value)
+    if math.isnan(value) or math.isinf(value):
+        return None
+    return Fraction(repr(value))
+
+
+def _text(term: Term) -> str:
+    return term_to_text(term, 999)
+
+
+def is_rational(term: Term) -> bool:
+    """``N`` or ``N/D`` with integers (``D > 0``): a region test's constant."""
+    if isinstance(term, Num):
+        return not isinstance(term.value, bool)
+    return (
+        isinstance(term, Struct) and term.name == "/" and len(term.args) == 2
+        and all(isinstance(a, Num) and isinstance(a.value, int) for a in term.args)
+        and term.args[1].value > 0  # type: ignore[union-attr]
+    )  # fmt: skip
+
+
+def rational_value(term: Term) -> Fraction:
+    if isinstance(term, Num):
+        return exact(term.value) or Fraction(0)
+    return Fraction(term.args[0].value, term.args[1].value)  # type: ignore[union-attr]
+
+
+def linear_form(expr: Term) -> dict[Monomial, Fraction] | None:
+    """A polynomial of feature ids as ``{monomial: coefficient}`` (None: not arithmetic of ours).
+
+    ``+``, ``-`` (binary and unary), ``*``, integers, floats and ``N/D``; any
+    other term is a feature id (``obj_grab/2`` too: a ``/`` of two integers
+    is a rational, anything else a feature).
+    """
+    if is_rational(expr):
+        return {(): rational_value(expr)}
+    if isinstance(expr, Struct) and expr.name in ("+", "-") and len(expr.args) == 2:
+        left, right = linear_form(expr.args[0]), linear_form(expr.args[1])
+        if left is None or right is None:
+            return None
+        sign = 1 if expr.name == "+" else -1
+        out = dict(left)
+        for k, v in right.items():
+            out[k] = out.get(k, Fraction(0)) + sign * v
+        return {k: v for k, v in out.items() if v}
+    if isinstance(expr, Struct) and expr.name == "-" and len(expr.args) == 1:
+        inner = linear_form(expr.args[0])
+        return None if inner is None else {k: -v for k, v in inner.items()}
+    if isinstance(expr, Struct) and expr.name == "*" and len(expr.args) == 2:
+        left, right = linear_form(expr.args[0]), linear_form(expr.args[1])
+        if left is None or right is None:
+            return None
+        out: dict[Monomial, Fraction] = {}
+        for (ka, va), (kb, vb) in itertools.product(left.items(), right.items()):
+            key = tuple(sorted(ka + kb, key=_text))
+            out[key] = out.get(key, Fraction(0)) + va * vb
+        return {k: v for k, v in out.items() if v}
+    if isinstance(expr, Num) or (isinstance(expr, Struct) and expr.name in ("+", "-", "*")):
+        return None
+    return {(expr,): Fraction(1)}
+
+
+def is_region_test(test: Term) -> bool:
+    """Is ``test`` a linear comparison ``Lhs Op N`` with ``Op`` one of ``>=``, ``=<``, ``=``?"""
+    return (
+        isinstance(test, Struct) and test.name in _OPS and len(test.args) == 2
+        and is_rational(test.args[1]) and linear_form(test.args[0]) is not None
+    )  # fmt: skip
+
+
+def holds(test: Term, value_of: Callable[[Term], Fraction | None]) -> bool:
+    """Does the linear test hold, exactly, when each feature id has ``value_of(id)`` (None: absent)?"""
+    assert isinstance(test, Struct)
+    form = linear_form(test.args[0])
+    if form is None:
+        return False
+    total = Fraction(0)
+    for monomial, coefficient in form.items():
+        term = coefficient
+        for feature in monomial:
+            v = value_of(feature)
+            if v is None:
+                return False
+            term *= v
+        total += term
+    bound = rational_value(test.args[1])
+    return total >= bound if test.name == ">=" else total <= bound if test.name == "=<" else total == bound
+
+
+# ---------------------------------------------------------------------------
+# The hull
+
+
+@dataclass(frozen=True)
+class Region:
+    """An action's safe numeric region: its tests and how they were found."""
+
+    tests: tuple[Term, ...]
+    coordinates: tuple[Term, ...]
+    points: int  # distinct observed points
+    dimension: int  # of the affine hull
+    facets: int  # inequalities
+    fallback: str | None = None  # why the region is a simplex of observed points (None: the hull)
+
+
+def product(f: Term, g: Term) -> Term:
+    """The coordinate ``F * G`` (factors in text order)."""
+    a, b = sorted((f, g), key=_text)
+    return Struct("*", (a, b))
+
+
+def coordinate_value(coord: Term, values: Mapping[Term, Fraction]) -> Fraction | None:
+    if coord in values:
+        return values[coord]
+    if isinstance(coord, Struct) and coord.name == "*" and len(coord.args) == 2:
+        a, b = values.get(coord.args[0]), values.get(coord.args[1])
+        return None if a is None or b is None else a * b
+    return None
+
+
+def _lcm(values: Iterable[int]) -> int:
+    out = 1
+    for v in values:
+        out = out * v // math.gcd(out, v)
+    return out
+
+
+def _primitive(vector: Sequence[Fraction]) -> list[int]:
+    """The vector scaled to coprime integers (same direction)."""
+    den = _lcm(v.denominator for v in vector)
+    ints = [int(v * den) for v in vector]
+    g = 0
+    for v in ints:
+        g = math.gcd(g, v)
+    return [v // g for v in ints] if g else ints
+
+
+def _rref(rows: list[list[Fraction]], width: int) -> tuple[list[list[Fraction]], list[int]]:
+    """Reduced row echelon form (exact) and the pivot columns."""
+    m = [list(r) for r in rows]
+    pivots: list[int] = []
+    r = 0
+    for c in range(width):
+        k = next((i for i in range(r, len(m)) if m[i][c] != 0), None)
+        if k is None:
+            continue
+        m[r], m[k] = m[k], m[r]
+        p = m[r][c]
+        m[r] = [v / p for v in m[r]]
+        for i in range(len(m)):
+            if i != r and m[i][c] != 0:
+                f = m[i][c]
+                m[i] = [a - f * b for a, b in zip(m[i], m[r])]
+        pivots.append(c)
+        r += 1
+        if r == len(m):
+            break
+    return m[:r], pivots
+
+
+def _nullspace(rows: list[list[Fraction]], width: int) -> list[list[Fraction]]:
+    """A basis of the vectors orthogonal to every row (exact)."""
+    reduced, pivots = _rref(rows, width)
+    free = [c for c in range(width) if c not in pivots]
+    out = []
+    for f in free:
+        v = [Fraction(0)] * width
+        v[f] = Fraction(1)
+        for row, p in zip(reduced, pivots):
+            v[p] = -row[f]
+        out.append(v)
+    return out
+
+
+def _span_basis(points: Sequence[Sequence[int]]) -> list[list[Fraction]]:
+    """A basis (row echelon, exact) of the differences of ``points`` from the first."""
+    basis: list[tuple[int, list[Fraction]]] = []  # (pivot, row with 1 at the pivot)
+    width = len(points[0])
+    origin = points[0]
+    for p in points[1:]:
+        v = [Fraction(a - b) for a, b in zip(p, origin)]
+        for pivot, row in basis:
+            if v[pivot]:
+                f = v[pivot]
+                v = [a - f * b for a, b in zip(v, row)]
+        lead = next((c for c in range(width) if v[c]), None)
+        if lead is None:
+            continue
+        v = [a / v[lead] for a in v]
+        basis.append((lead, v))
+        if len(basis) == width:
+            break
+    return [row for _, row in basis]
+
+
+class _Fallback(Exception):
+    pass
+
+
+def _facet_through(vertices: Sequence[Sequence[int]], inside: Sequence[int] | None) -> tuple[list[int], int]:
+    """The exact hyperplane ``a . x = b`` through affinely independent integer points."""
+    width = len(vertices[0])
+    diffs = [[Fraction(a - b) for a, b in zip(v, vertices[0])] for v in vertices[1:]]
+    normal = _nullspace(diffs, width)
+    if len(normal) != 1:
+        raise _Fallback("a facet of Qhull's hull has affinely dependent vertices")
+    a = _primitive(normal[0])
+    b = sum(x * y for x, y in zip(a, vertices[0]))
+    if inside is not None and sum(x * y for x, y in zip(a, inside)) < b:
+        a, b = [-x for x in a], -b
+    return a, b
+
+
+def _violated(a: Sequence[int], b: int, points: Sequence[Sequence[int]], array) -> bool:
+    """Does some point have ``a . x < b``?  Floats decide where they safely can, integers elsewhere."""
+    import numpy as np
+
+    coeff = np.array(a, dtype=float)
+    residual = array @ coeff - float(b)
+    scale = (np.abs(array) @ np.abs(coeff) + abs(float(b))) * 1e-9 + 1e-9
+    if bool((residual < -scale).any()):
+        return True
+    for i in np.nonzero(residual <= scale)[0]:
+        if sum(x * y for x, y in zip(a, points[int(i)])) < b:
+            return True
+    return False
+
+
+def _qhull_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
+    import numpy as np
+    from scipy.spatial import ConvexHull, QhullError
+
+    array = np.array(points, dtype=float)
+    try:
+        hull = ConvexHull(array)  # triangulated (scipy passes Qt); never QJ
+    except QhullError as why:
+        raise _Fallback(f"Qhull failed: {str(why).splitlines()[0]}") from None
+    dim = len(points[0])
+    centre = [sum(p[k] for p in points) for k in range(dim)]  # n * the centroid: strictly inside
+    n = len(points)
+    ridges: dict[tuple[int, ...], int] = {}
+    found: dict[tuple[tuple[int, ...], int], None] = {}
+    for simplex, equation in zip(hull.simplices, hull.equations):
+        idx = sorted(int(i) for i in simplex)
+        for ridge in itertools.combinations(idx, dim - 1):
+            ridges[ridge] = ridges.get(ridge, 0) + 1
+        try:
+            a, b = _facet_through([points[i] for i in idx], None)
+        except _Fallback:  # a flat triangle of a merged facet: the facet's plane through all its points
+            near = np.abs(array @ equation[:-1] + equation[-1]) <= 1e-7 * (np.abs(array).max() + 1)
+            on = [points[int(i)] for i in np.nonzero(near)[0]]
+            basis = _span_basis(on) if on else []
+            if len(basis) != dim - 1:
+                raise
+            (normal,) = _nullspace(basis, dim)
+            a = _primitive(normal)
+            b = sum(x * y for x, y in zip(a, on[0]))
+        if sum(x * y for x, y in zip(a, centre)) < b * n:
+            a, b = [-x for x in a], -b
+        found.setdefault((tuple(a), b), None)
+    if any(c != 2 for c in ridges.values()):
+        raise _Fallback("Qhull's boundary is not closed in exact arithmetic")
+    if len(found) > MAX_FACETS:
+        raise _Fallback(f"the hull has {len(found)} facets, more than {MAX_FACETS}")
+    out = []
+    for a, b in found:
+        if _violated(a, b, points, array):
+            raise _Fallback("a facet of Qhull's hull is not supporting in exact arithmetic")
+        out.append((list(a), b))
+    return out
+
+
+def _simplex_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
+    """The facets of a simplex of observed points, chosen greedily (module docs)."""
+    import numpy as np
+
+    array = np.array(points, dtype=float)
+    dim = len(points[0])
+    chosen = [0]
+    basis: list = []
+    for _ in range(dim):
+        origin = array[chosen[0]]
+        rest = array - origin
+        for q in basis:
+            rest = rest - np.outer(rest @ q, q)
+        far = np.einsum("ij,ij->i", rest, rest)
+        far[chosen] = -1
+        k = int(np.argmax(far))
+        v = rest[k]
+        basis.append(v / np.linalg.norm(v))
+        chosen.append(k)
+    vertices = [points[i] for i in chosen]
+    if len(_span_basis(vertices)) != dim:
+        raise _Fallback("no simplex of observed points found")
+    out = []
+    for skip in range(dim + 1):
+        face = [v for i, v in enumerate(vertices) if i != skip]
+        out.append(_facet_through(face, vertices[skip]))
+    return out
+
+
+def _test(coeffs: Sequence[Fraction], coords: Sequence[Term], op: str, bound: Fraction) -> Term:
+    """``c1*x1 + ... op bound`` as a term: coprime integers, first coefficient positive."""
+    den = _lcm(c.denominator for c in coeffs)
+    a = [int(c * den) for c in coeffs]
+    g = 0
+    for v in a:
+        g = math.gcd(g, v)
+    a = [v // g for v in a]
+    rhs = bound * den / g
+    if all(v <= 0 for v in a) or (op == "=" and next(v for v in a if v) < 0):
+        a, rhs = [-v for v in a], -rhs
+        op = {">=": "=<", "=<": ">=", "=": "="}[op]
+    order = [k for k in range(len(a)) if a[k] > 0] + [k for k in range(len(a)) if a[k] < 0]
+    lhs: Term | None = None
+    for c, coord in ((a[k], coords[k]) for k in order):
+        if not c:
+            continue
+        term = coord
+        if abs(c) != 1:
+            term = (
+                Struct("*", (Struct("*", (Num(abs(c)), coord.args[0])), coord.args[1]))  # type: ignore[union-attr]
+                if _is_product(coord)
+                else Struct("*", (Num(abs(c)), coord))
+            )
+        lhs = term if lhs is None else Struct("+" if c > 0 else "-", (lhs, term))
+    assert lhs is not None
+    constant: Term = Num(rhs.numerator) if rhs.denominator == 1 else Struct("/", (Num(rhs.numerator), Num(rhs.denominator)))
+    return Struct(op, (lhs, constant))
+
+
+def _is_product(coord: Term) -> bool:
+    return isinstance(coord, Struct) and coord.name == "*" and len(coord.args) == 2
+
+
+def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) -> Region:
+    """The region of the observed ``points`` (exact values, one per coordinate), as tests (module docs)."""
+    coords = list(coords)
+    unique = sorted(set(tuple(p) for p in points))
+    if not coords or not unique:
+        return Region((), tuple(coords), len(unique), 0, 0)
+    width = len(coords)
+    scale = [_lcm(p[k].denominator for p in unique) for k in range(width)]
+    ints = [tuple(int(v * s) for v, s in zip(p, scale)) for p in unique]
+    basis = _span_basis(ints)
+    dim = len(basis)
+    # the equations in row echelon form over the coordinates taken last first: each fixes the latest
+    # coordinate it names, and the earliest ones stay free
+    back = list(range(width - 1, -1, -1))
+    equations, pivots = [], []
+    if dim < width:
+        reduced, at = _rref([[row[k] for k in back] for row in _nullspace(basis, width)], width)
+        equations = [[row[back.index(k)] for k in range(width)] for row in reduced]
+        pivots = [back[c] for c in at]
+    tests: list[Term] = []
+    origin = ints[0]
+    for row in equations:  # in scaled coordinates: row . X = row . origin
+        bound = sum(r * o for r, o in zip(row, origin))
+        tests.append(_test([r * s for r, s in zip(row, scale)], coords, "=", bound))
+    free = [k for k in range(width) if k not in pivots]
+    projected = sorted(set(tuple(p[k] for k in free) for p in ints))
+    fallback = None
+    facets: list[tuple[list[int], int]] = []
+    if dim == 1:
+        (k,) = free
+        values = [p[0] for p in projected]
+        facets = [([1], min(values)), ([-1], -max(values))]
+    elif dim >= 2:
+        try:
+            if dim > MAX_DIMENSION:
+                raise _Fallback(f"the hull has {dim} dimensions, more than {MAX_DIMENSION}")
+            facets = _qhull_facets(projected)
+        except _Fallback as why:
+            fallback = str(why)
+            facets = _simplex_facets(projected)
+    for a, b in facets:
+        full = [Fraction(0)] * width
+        for k, c in zip(free, a):
+            full[k] = Fraction(c * scale[k])
+        tests.append(_test(full, coords, ">=", Fraction(b)))
+    tests.sort(key=_text)
+    region = Region(tuple(tests), tuple(coords), len(unique), dim, len(facets), fallback)
+    if fallback is None:
+        _check(region, ints, scale)
+    return region
+
+
+def _check(region: Region, points: Sequence[Sequence[int]], scale: Sequence[int]) -> None:
+    """Every observed point satisfies every printed test, exactly: each test is parsed back
+    (:func:`linear_form`) and checked on the scaled integer points."""
+    import numpy as np
+
+    index = {c: k for k, c in enumerate(region.coordinates)}
+    array = np.array(points, dtype=float)
+    for test in region.tests:
+        form = linear_form(test.args[0])  # type: ignore[union-attr]
+        assert form is not None
+        coeffs = [Fraction(0)] * len(index)
+        for monomial, c in form.items():
+            coord = monomial[0] if len(monomial) == 1 else product(*monomial)
+            coeffs[index[coord]] = c / scale[index[coord]]
+        bound = rational_value(test.args[1])  # type: ignore[union-attr]
+        den = _lcm([c.denominator for c in coeffs] + [bound.denominator])
+        a, b = [int(c * den) for c in coeffs], int(bound * den)
+        ok = True
+        if test.name in (">=", "="):  # type: ignore[union-attr]
+            ok = not _violated(a, b, points, array)
+        if test.name in ("=<", "="):  # type: ignore[union-attr]
+            ok = ok and not _violated([-x for x in a], -b, points, array)
+        if not ok:
+            raise AssertionError(f"the region test {_text(test)} excludes an observed point")
+
+
+def metric_names(predicates: Mapping[tuple[str, int], Sequence]) -> frozenset[str]:
+    """``total-cost`` and the names of the BK's ``metric_function/1`` facts."""
+    names = set(METRIC_NAMES)
+    for clause in predicates.get(("metric_function", 1), ()):
+        head = getattr(clause, "head", None)
+        if isinstance(head, Struct) and isinstance(head.args[0], Atom):
+            names.add(head.args[0].name)
+    return frozenset(names)
+
+
+def _name(feature: Term) -> str | None:
+    if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
+        feature = feature.args[0]
+    return feature.name if isinstance(feature, (Atom, Struct)) else None
+
+
+def action_region(
+    log, survivors: Iterable, metrics: frozenset[str] = METRIC_NAMES, degree: int = 1
+) -> Region:
+    """The safe region of one action from its conditions record (module docs).
+
+    ``log`` is the action's :class:`~evolt_cli.pipeline.conditions.ConditionLog`;
+    ``survivors`` its surviving hypotheses (their feature bindings name the
+    product coordinates); ``degree=2`` adds every product of two coordinates.
+    """
+    base: list[tuple[Term, list[Fraction | None]]] = []
+    for subject, column in log.columns.items():
+        table = log.tables[subject]
+        if is_param_subject(subject) or not is_own(subject) or not is_numeric(table) or _name(subject) in metrics:
+            continue
+        if not log.n or ABSENT in column:
+            continue
+        values = [exact(v.term.value) for v in table]  # type: ignore[union-attr]
+        if any(v is None for v in values):
+            continue
+        base.append((subject, values))
+    base.sort(key=lambda item: _text(item[0]))
+    names = [f for f, _ in base]
+    known = set(names)
+    products: set[tuple[int, int]] = set()
+    position = {f: k for k, f in enumerate(names)}
+    for h in survivors:
+        bound = [v for _, v in getattr(h, "constants", ()) if is_binding(v) and v in known]
+        for f, g in itertools.combinations(bound, 2):
+            products.add(tuple(sorted((position[f], position[g]))))  # type: ignore[arg-type]
+    if degree >= 2:
+        products.update(itertools.combinations_with_replacement(range(len(names)), 2))
+    columns = [log.columns[f] for f in names]
+    rows = set(zip(*columns)) if columns else set()
+    coords = names + [product(names[i], names[j]) for i, j in sorted(products)]
+    points = []
+    for row in rows:
+        vals = [base[k][1][j] for k, j in enumerate(row)]
+        points.append(tuple(vals) + tuple(vals[i] * vals[j] for i, j in sorted(products)))  # type: ignore[operator]
+    order = sorted(range(len(coords)), key=lambda k: _text(coords[k]))
+    coords = [coords[k] for k in order]
+    points = [tuple(p[k] for k in order) for p in points]
+    return safe_region(coords, points)
