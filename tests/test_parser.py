@@ -160,8 +160,10 @@ def test_positions_are_one_based_and_excluded_from_equality():
 
 
 def test_comments_and_clause_ends():
-    text = "% a comment\np(a). % trailing\n/* block\n comment */ q(b).%x\nr(1.5)./* c */s.\n"
+    text = "% a comment\np(a). % trailing\n/* block\n comment */ q(b).%x\nr(1.5). /* c */s.\n"
     assert parse_text(text) == (s("p", a), s("q", b), s("r", Num(1.5)), Atom("s"))
+    with pytest.raises(ParseError):  # '.' then '/*' ends no clause, in SWI-Prolog either (test_swi_reading.py)
+        parse_text("r(1.5)./* c */s.\n")
     assert parse_text("p.") == (Atom("p"),)  # '.' at the end of the file
     assert parse_text("") == ()
     assert parse_text("  % only a comment\n") == ()

@@ -177,7 +177,6 @@ def test_bool_is_normalised_to_an_integer(std):
         ("yes", "bool", "a bool value must be 0 or 1"),
         ("3", "obj", "an obj value must be an atom (an object identifier)"),
         ("[a, b]", "obj", "an obj value must be an atom (an object identifier)"),
-        ("[]", "obj", "an obj value must be an atom (an object identifier)"),
         ("f(a)", "obj", "an obj value must be an atom (an object identifier)"),
         ("[1, 2, 3]", "pos", "a pos value is a list of 2 (num, num)"),
         ("[1]", "pos", "a pos value is a list of 2 (num, num)"),

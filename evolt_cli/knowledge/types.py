@@ -221,7 +221,7 @@ class TypeSystem:
             items = list_items(term)
             if items is not None and len(items) == 1:
                 term = items[0]
-            if not isinstance(term, Atom) or term.name == "[]":
+            if not isinstance(term, Atom):  # [] and '[]' are objects too (two of them, as in SWI-Prolog 7)
                 raise ValueError(f"{_article(shown)} {shown} value must be an atom (an object identifier)")
             return term
         if not is_ground(term):

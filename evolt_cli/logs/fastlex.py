@@ -20,6 +20,7 @@ import math
 import re
 from typing import TYPE_CHECKING, Any
 
+from ..syntax.lexis import END as LEXIS_END
 from ..syntax.parser import MAX_DIGITS
 from ..syntax.printer import term_to_text
 from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
@@ -34,7 +35,7 @@ WS = r"[ \t\r\n]*"
 NUM = r"-?(?:[0-9]+\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+[eE][+-]?[0-9]+|[0-9]+)"
 ATOM = r"[a-z][A-Za-z0-9_]*"
 SCALAR = rf"(?:{NUM}|{ATOM})"
-END = r"\.(?=\s|%|/\*|$)"
+END = LEXIS_END
 
 # Words the grammar also knows as operators: left to Lark.
 OPWORDS = frozenset({"is", "mod", "rem"})

@@ -61,7 +61,7 @@ from __future__ import annotations
 import gc
 import re
 
-from ..syntax.lexis import QUOTED, SYMBOL_CHARS
+from ..syntax.lexis import BLOCK_COMMENT, QUOTED, SYMBOL_CHARS
 from ..syntax.parser import parse_text_collect, read_source
 from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
 from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
@@ -101,9 +101,9 @@ _LAYOUT = re.compile(r"[ \t\f\r\n]*")
 _GAP_TOKEN = re.compile(
     r"(?P<ws>[ \t\f\r\n]+)"
     r"|(?P<com>%[^\n]*)"
-    r"|(?P<bc>/\*(?:[^*]|\*+[^*/])*\*+/)"
+    rf"|(?P<bc>{BLOCK_COMMENT})"
     rf"|(?P<q>{QUOTED})"
-    r"|(?P<end>\.(?=\s|%|/\*|$))"
+    rf"|(?P<end>{END})"
     r"|[^ \t\f\r\n%/'.]+|.",
     re.S,
 )

@@ -37,6 +37,7 @@ from typing import Any, Callable, Sequence, TypeVar
 from ..knowledge.types import TypeSystem
 from ..logs.fastread import read_text
 from ..logs.records import DEFAULT_EPISODE, Reader, episode_key
+from ..syntax.lexis import BLOCK_COMMENT
 from ..syntax.parser import read_source
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom
@@ -228,7 +229,7 @@ _MARKER = re.compile(_MARKER_TEXT.encode(), re.M)
 # a marker inside a quoted atom or a comment is no marker.
 _TOKENS = re.compile(
     (
-        r"%[^\n]*|/\*.*?\*/|'(?:[^'\\]|\\.|'')*'|\"(?:[^\"\\]|\\.|\"\")*\"|`(?:[^`\\]|\\.)*`|(?P<m>"
+        r"%[^\n]*|" + BLOCK_COMMENT + r"|'(?:[^'\\]|\\.|'')*'|\"(?:[^\"\\]|\\.|\"\")*\"|`(?:[^`\\]|\\.)*`|(?P<m>"
         + _MARKER_TEXT
         + ")"
     ).encode(),

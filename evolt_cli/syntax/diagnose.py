@@ -20,10 +20,10 @@ import re
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from ..errors import ParseError, Pos
-from .lexis import QUOTED, SYMBOL_CHARS
+from .lexis import BLOCK_COMMENT, END, QUOTED, SYMBOL_CHARS
 
 
-END_RE = re.compile(r"\.(?=\s|%|/\*|$)")
+END_RE = re.compile(END)
 
 
 def line_col(text: str, offset: int) -> tuple[int, int]:
@@ -148,7 +148,7 @@ def blank(text: str, start: int, stop: int) -> str:
 
 
 _SCAN_RE = re.compile(
-    QUOTED + r"|%[^\n]*|/\*(?:.|\n)*?\*/|\d+(?:\.\d+)?|(?P<end>\.(?=\s|%|/\*|$))|[^'%/.\d]+|.",
+    QUOTED + r"|%[^\n]*|" + BLOCK_COMMENT + r"|\d+(?:\.\d+)?|(?P<end>" + END + r")|[^'%/.\d]+|.",
     re.DOTALL,
 )
 

@@ -26,7 +26,7 @@ from .. import resources
 from ..errors import EvoltError, ParseError
 from .diagnose import END_RE, MISSING_END, blank, clause_start, recovery_point, source_line, to_error
 from .lexis import MAX_DEPTH, MAX_DIGITS, MAX_ERRORS, OPWORDS, BadEscape, unquote
-from .terms import NIL, Atom, Num, Pos, Struct, Term, Var
+from .terms import NIL, QUOTED_NIL, Atom, Num, Pos, Struct, Term, Var
 
 
 def _depth(term: Term) -> int:
@@ -105,7 +105,12 @@ class _ToTerms(Transformer):
             ) from None
 
     def qatom(self, tok: Token) -> Atom:
-        return Atom(self._name(tok), self._pos(tok))
+        name = self._name(tok)
+        if name == "[]":  # an atom, not the empty list (SWI-Prolog 7)
+            name = QUOTED_NIL
+        elif name == QUOTED_NIL:
+            raise ParseError("this atom's name is the one EVOLT keeps for '[]'", self._pos(tok), "rename it")
+        return Atom(name, self._pos(tok))
 
     def empty_list(self, lsqb: Token) -> Atom:
         return Atom("[]", self._pos(lsqb))

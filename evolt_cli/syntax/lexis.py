@@ -31,6 +31,28 @@ QUOTED = r"'(?:[^'\\\n]|\\(?>x[0-9a-fA-F]+\\?|[0-7]+\\?|[^\n])|\\\n|'')*'"
 An escape is one unit, so ``'\\x41\\'`` ends at its second quote: the hex
 escape takes its closing backslash, as in SWI-Prolog."""
 
+COMMENT_DEPTH = 4
+"""Block comments nest, as in SWI-Prolog (``/* a /* b */ c */`` is one comment); this deep at most."""
+
+
+def _nested_comment(depth: int) -> str:
+    element = r"[^*/]|\*(?!/)|/(?!\*)"  # neither the start of "/*" nor of "*/"
+    pattern = r"/\*(?:" + element + r")*\*/"
+    for _ in range(depth - 1):
+        pattern = r"/\*(?:" + element + "|" + pattern + r")*\*/"
+    return pattern
+
+
+BLOCK_COMMENT = _nested_comment(COMMENT_DEPTH)
+"""A block comment token, exactly as the grammar's ``BLOCK_COMMENT`` (a test keeps them equal).
+
+Every alternative starts with another character, so matching is linear."""
+
+END = r"\.(?=\s|%|$)"
+"""The end of a clause: ``.`` followed by layout, ``%`` or the end of the text.
+
+Not by ``/*``: SWI-Prolog reads ``a./*c*/`` as an unfinished clause."""
+
 _ESCAPES = {
     "a": "\a", "b": "\b", "f": "\f", "n": "\n", "r": "\r", "t": "\t", "v": "\v",
     "e": "\x1b", "s": " ", "\\": "\\", "'": "'", '"': '"', "`": "`", "\n": "",

@@ -20,7 +20,7 @@ import math
 import re
 
 from .lexis import SYMBOL_CHARS
-from .terms import CONS, Atom, Num, Struct, Term, Var
+from .terms import CONS, QUOTED_NIL, Atom, Num, Struct, Term, Var
 
 INFIX: dict[str, tuple[int, str]] = {
     ":-": (1200, "xfx"),
@@ -48,6 +48,8 @@ def quote_atom(name: str) -> str:
     """``name`` as an atom token: bare when possible, else single-quoted."""
     if name == "[]" or (_PLAIN_ATOM.match(name) and name not in _WORD_OPS):
         return name
+    if name == QUOTED_NIL:
+        return "'[]'"
     return "'" + "".join(_escape(c) for c in name) + "'"
 
 

@@ -3,7 +3,8 @@
 Everything EVOLT reads is a Prolog term, and it is represented by four small
 immutable classes:
 
-* :class:`Atom` -- a constant symbol (``foo``, ``'Huey'``, ``[]``);
+* :class:`Atom` -- a constant symbol (``foo``, ``'Huey'``, ``[]``; the
+  quoted ``'[]'`` is another atom, named :data:`QUOTED_NIL`);
 * :class:`Num` -- a number; Python ``int`` stays ``int`` and ``float`` stays
   ``float``, so ``3`` and ``3.0`` print differently but compare equal;
 * :class:`Var` -- a logic variable; ``serial`` tells renamed copies of the same
@@ -69,6 +70,15 @@ Term = Union[Atom, Num, Var, Struct]
 
 NIL = Atom("[]")
 CONS = "[|]"
+
+QUOTED_NIL = "\x00'[]'"
+"""The name under which the quoted atom ``'[]'`` is kept.
+
+In SWI-Prolog 7 ``[]`` is the empty list, a constant of its own, and
+``'[]'`` an ordinary atom: ``'[]' == []`` fails.  EVOLT keeps them apart the
+same way: the reader names the atom ``'[]'`` by this string (which no other
+atom can have: the reader refuses it) and the printer writes it back as
+``'[]'``."""
 
 
 def mklist(items: Iterable[Term], tail: Term = NIL) -> Term:

@@ -147,8 +147,8 @@ class Theory:
 def feature_text(feature: Term) -> str:
     """A feature id as written in theories: ``r_pos``, ``obj_pos(obst)/2``.
 
-    An entry named ``'[]'`` is written quoted, ``'[]'``: for SWI-Prolog the
-    bare ``[]`` is the empty list, a different constant.
+    An entry named ``'[]'`` is written quoted, ``'[]'``: for SWI-Prolog (and
+    EVOLT) the bare ``[]`` is the empty list, a different constant.
     """
     if isinstance(feature, Struct) and feature.name == "/" and len(feature.args) == 2:
         left, right = feature.args
@@ -158,7 +158,7 @@ def feature_text(feature: Term) -> str:
 
 
 def _base_text(term: Term, priority: int) -> str:
-    return "'[]'" if term == Atom("[]") else term_to_text(term, priority)
+    return term_to_text(term, priority)
 
 
 def constant_value(value: int | float, atol: float = DEFAULT_ATOL, rtol: float = DEFAULT_RTOL) -> int | float:
