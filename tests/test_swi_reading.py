@@ -141,3 +141,51 @@ def test_nil_and_quoted_nil_are_two_objects(tmp_path):
     (episode,) = read.snapshots.values()
     values = [s.entries[0].components[0].term for s in episode]
     assert values[0] == NIL and values[1] != NIL and term_to_text(values[1]) == "'[]'"
+
+
+# -- logs consult in SWI-Prolog together, losing nothing --------------------------------------
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted(p.parent for p in ROOT.glob("data/*/actions.pl") if (p.parent / "states.pl").is_file())
+
+
+def _consult_counts(files: list[Path], tmp_path: Path) -> tuple[str, list[int]]:
+    goal = ("aggregate_all(count, episode(_), E), aggregate_all(count, state_spec(_, _), S), "
+            "aggregate_all(count, state(_, _), K), aggregate_all(count, action(_, _, _), A), writeln([E, S, K, A])")
+    prog = tmp_path / "consult.pl"
+    prog.write_text(":- dynamic episode/1, state_spec/2, state/2, action/3.\n")
+    done = subprocess.run([SWIPL, "-q", "-g", goal, "-t", "halt", str(prog), *map(str, files)],
+                          capture_output=True, text=True, timeout=120)
+    return done.stderr, [int(n) for n in done.stdout.strip().strip("[]").split(",")]
+
+
+@needs_swipl
+@pytest.mark.parametrize("folder", EXAMPLES, ids=lambda p: p.name)
+def test_shipped_logs_consult_together_cleanly(folder, tmp_path):
+    from evolt_cli.logs.read import read_logs
+
+    files = [folder / "states.pl", folder / "actions.pl"]
+    warnings, (episodes, snaps, kv, actions) = _consult_counts(files, tmp_path)
+    assert warnings == ""
+    words = (folder / "options.txt").read_text().split() if (folder / "options.txt").is_file() else []
+    bk = load_bk([str(ROOT / w) for i, w in enumerate(words[1:]) if words[i] == "--bk"])
+    log = read_logs([str(f) for f in files], bk.types, {k: v[0] for k, v in bk.keys.items()})
+    assert snaps + kv == sum(len(s) for s in log.snapshots.values())
+    assert actions == len(log.actions)
+    markers = sum(f.read_text().count("\nepisode(") for f in files)
+    assert episodes == markers
+
+
+@needs_swipl
+def test_imported_logs_consult_together_cleanly(tmp_path):
+    from click.testing import CliRunner
+
+    from evolt_cli.cli import main
+
+    out = tmp_path / "out"
+    logistics = ROOT / "data" / "logistics"
+    done = CliRunner().invoke(main, ["import", "pddl", str(logistics / "domain.pddl"),
+                                     *map(str, sorted(logistics.glob("*.trajectory"))), "-o", str(out)])
+    assert done.exit_code == 0, done.output
+    warnings, (episodes, snaps, _, actions) = _consult_counts([out / "states.pl", out / "actions.pl"], tmp_path)
+    assert warnings == "" and (episodes, snaps, actions) == (6, 20, 17)

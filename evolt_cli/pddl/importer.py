@@ -334,6 +334,12 @@ def _header(domain_path: str, trajectories: Sequence[str], what: str) -> str:
     )
 
 
+def _log_directives(facts: str) -> str:
+    """For SWI-Prolog: both logs define episode/1 (multifile, else the second file replaces the first's),
+    and the markers interleave with the facts (discontiguous); EVOLT ignores directives."""
+    return f":- multifile(episode/1).\n:- discontiguous((episode/1, {facts})).\n"
+
+
 _DEFINE = re.compile(r"(?:\s|;[^\n]*\n)*\(\s*define\s*\(\s*(\w+)", re.IGNORECASE)
 
 
@@ -417,8 +423,10 @@ def import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
                 "episodes are named after the trajectory (or plan) files: rename one",
             )
         seen[t.episode] = t
-    states = [_header(domain_path, sources, "PDDL states: [p, o1:T1, .., 1:bool] while p holds, 0:bool while not; [f, o1:T1, .., v:num].")]
-    actions = [_header(domain_path, sources, "PDDL operators: action(name, T, [o1:T1, ...]), between states T-1 and T+1.")]
+    states = [_header(domain_path, sources, "PDDL states: [p, o1:T1, .., 1:bool] while p holds, 0:bool while not; [f, o1:T1, .., v:num]."),
+              _log_directives("state_spec/2")]
+    actions = [_header(domain_path, sources, "PDDL operators: action(name, T, [o1:T1, ...]), between states T-1 and T+1."),
+               _log_directives("action/3")]
     snapshots = steps = 0
     for t in trajectories:
         run = [t.init, *(s.state for s in t.steps)]
