@@ -69,6 +69,10 @@ def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_pa
     assert found, [r.get("learned_message") for r in result["held_out"]]
     assert all(r["valid"] for r in found), [r.get("invalid_because") for r in found]
     assert result["all_found_valid"] and result["valid_in_true"] == len(found)
+    # the true plans, step by step in the learned domain: every step allowed, every effect the true one
+    assert result["true_steps"] > 0
+    assert result["true_steps_allowed"] == result["true_steps_same_effects"] == result["true_steps"], [
+        r["true_plan_in_learned"]["first_difference"] for r in result["held_out"]]
     assert (tmp_path / "shuttle" / "learned.pddl").read_text().startswith("; PDDL domain exported by `evolt export pddl`")
 
 
@@ -126,3 +130,22 @@ def test_problems_are_deterministic_and_declared_names_are_read():
     assert decl == planning.Declared("theory", True, frozenset({"k1", "k2"}), frozenset({"at", "fuel", "max_int"}))
     text = problems.counters(1).pddl(domain="theory", typed=False)
     assert "(:domain theory)" in text and " - counter" not in text
+
+
+def test_replay_finds_wrong_effects_and_too_strict_preconditions(shuttle_domain, tmp_path):
+    p = shuttle(3)
+    pf = tmp_path / "p.pddl"
+    pf.write_text(p.pddl())
+    plan = planning.solve(shuttle_domain, pf, tmp_path / "p.plan", 120).plan
+    assert plan
+    same = planning.replay(shuttle_domain, pf, shuttle_domain, pf, plan)
+    assert same == {"steps": len(plan), "allowed": len(plan), "same_effects": len(plan), "first_difference": ""}
+    wrong = tmp_path / "wrong.pddl"
+    wrong.write_text(SHUTTLE.replace("(increase (travelled ?c) (span ?from ?to))", "(increase (travelled ?c) 1)"))
+    got = planning.replay(shuttle_domain, pf, wrong, pf, plan)
+    assert got["allowed"] == len(plan) and got["same_effects"] < len(plan)
+    assert "travelled cart1 is" in got["first_difference"]
+    strict = tmp_path / "strict.pddl"
+    strict.write_text(SHUTTLE.replace("(track ?from ?to))", "(track ?from ?to) (< (travelled ?c) 0))"))
+    got = planning.replay(shuttle_domain, pf, strict, pf, plan)
+    assert got["allowed"] == 0 and "not applicable in the learned domain" in got["first_difference"]

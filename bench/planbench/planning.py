@@ -272,3 +272,59 @@ def declared(domain_text: str) -> Declared:
         elif part[0] in (":predicates", ":functions"):
             symbols |= {x[0] for x in part[1:] if isinstance(x, list) and x}
     return Declared(name, typed, frozenset(constants), frozenset(symbols))
+
+
+def replay(true_domain: Path, true_problem: Path, learned_domain: Path, learned_problem: Path, steps: list[str]) -> dict:
+    """The true domain's plan, step by step, against the learned domain.
+
+    Each step is taken in the state the true domain reaches before it, copied
+    into the learned domain: is it applicable there (the learned preconditions
+    allow what truly works), and is the state it leads to the true one (on the
+    fluents both domains have)?  Counts, and the first difference seen.
+    """
+    from unified_planning.engines.sequential_simulator import UPSequentialSimulator
+    from unified_planning.model.state import UPState
+
+    out = {"steps": len(steps), "allowed": 0, "same_effects": 0, "first_difference": ""}
+    truth = read_problem(true_domain, true_problem)
+    try:
+        learned = read_problem(learned_domain, learned_problem)
+    except Exception as exc:  # unified-planning's reader is stricter than the planner's on some files
+        out["first_difference"] = f"unified-planning does not read the learned domain: {str(exc)[:200]}"
+        return out
+    em = learned.environment.expression_manager
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        tsim = UPSequentialSimulator(truth, error_on_failed_checks=False)
+        lsim = UPSequentialSimulator(learned, error_on_failed_checks=False)
+    current = tsim.get_initial_state()
+    for step in steps:
+        (tai,) = _reader().parse_plan_string(truth, step + "\n").actions
+        before = _state(truth, current)
+        after = tsim.apply(current, tai.action, tai.actual_parameters)
+        try:
+            (lai,) = _reader().parse_plan_string(learned, step + "\n").actions
+            values = {}
+            for expr in learned.initial_values:
+                v = before.get(_key(expr))
+                if v is not None:
+                    values[expr] = em.Bool(v) if isinstance(v, bool) else em.Real(Fraction(v))
+            lstate = UPState(values, learned)
+            ok = lsim.is_applicable(lstate, lai.action, lai.actual_parameters)
+        except Exception as exc:  # an action the export left out, or a fluent the learned domain reads but lacks
+            ok, why = False, f"{step}: {str(exc)[:200]}"
+        else:
+            why = f"{step}: not applicable in the learned domain"
+        if ok:
+            out["allowed"] += 1
+            mine, real = _state(learned, lsim.apply(lstate, lai.action, lai.actual_parameters)), _state(truth, after)
+            wrong = sorted(k for k in mine if k in real and mine[k] != real[k])
+            if not wrong:
+                out["same_effects"] += 1
+            elif not out["first_difference"]:
+                k = wrong[0]
+                out["first_difference"] = f"{step}: {' '.join(k)} is {real[k]} in the true domain, {mine[k]} in the learned"
+        elif not out["first_difference"]:
+            out["first_difference"] = why
+        current = after
+    return out

@@ -172,6 +172,8 @@ def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], 
         known = decl.symbols.__contains__
         lf.write_text(p.pddl(domain=decl.name, typed=decl.typed, constants=decl.constants, known=known))
         row["facts_dropped"] = p.dropped(known)
+        if truth.plan is not None:
+            row["true_plan_in_learned"] = planning.replay(domain, pf, learned, lf, truth.plan)
         got = planning.solve(learned, lf, folder / f"{p.name}.learned.plan", timeout)
         row.update(learned=got.status, learned_seconds=round(got.seconds, 2), learned_length=len(got.plan or []))
         if got.message and got.status != "solved":
@@ -208,6 +210,10 @@ def run_domain(
         solved_learned_of_true=sum(r.get("valid", False) and r["true"] == "solved" for r in rows),
         seconds=round(time.perf_counter() - start, 1), held_out=rows,
     )
+    replays = [r["true_plan_in_learned"] for r in rows if "true_plan_in_learned" in r]
+    result["true_steps"] = sum(x["steps"] for x in replays)
+    result["true_steps_allowed"] = sum(x["allowed"] for x in replays)
+    result["true_steps_same_effects"] = sum(x["same_effects"] for x in replays)
     result["all_found_valid"] = valid == len(found)
     result["solves_90_percent"] = result["solved_learned_of_true"] >= 0.9 * solved_true and solved_true > 0
     return result
@@ -215,15 +221,17 @@ def run_domain(
 
 def table(results: list[dict]) -> str:
     head = ("| domain | training plans (steps, failed steps) | held-out problems | solved, true domain "
-            "| solved, learned domain | learned plans valid in the true domain | learn without / with --conditions "
+            "| solved, learned domain | learned plans valid in the true domain "
+            "| true plans' steps: allowed, same effects in the learned domain | learn without / with --conditions "
             "| time | targets |")
-    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
         missed = [t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"])) if not ok]
         learn_times = f"{r.get('learn_plain_seconds')} s / {r.get('learn_seconds')} s" if "learn_seconds" in r else "-"
         lines.append(
             f"| {r['domain']} | {r['training_plans']} from {r['imported_from']} ({r['logged_steps']}, {r['failed_steps']}) "
             f"| {r['problems']} | {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
+            f"| {r.get('true_steps_allowed', 0)}, {r.get('true_steps_same_effects', 0)} of {r.get('true_steps', 0)} "
             f"| {learn_times} | {r['seconds']} s | {', '.join(missed) or 'both met'} |"
         )
     return "\n".join(lines)
@@ -243,6 +251,10 @@ def why_not(results: list[dict]) -> list[str]:
         bad = [x for x in r["held_out"] if x.get("valid") is False]
         if bad:
             notes.append(f"{r['domain']}: {len(bad)} invalid plan(s), e.g. {bad[0]['problem']}: {bad[0]['invalid_because'][:300]}")
+        diffs = [x["true_plan_in_learned"]["first_difference"] for x in r["held_out"]
+                 if x.get("true_plan_in_learned", {}).get("first_difference")]
+        if diffs:
+            notes.append(f"{r['domain']}: true plans in the learned domain, first difference: {diffs[0][:300]}")
         unsolved = [x for x in r["held_out"] if x["true"] == "solved" and x.get("learned") != "solved"]
         if unsolved:
             x = unsolved[0]
