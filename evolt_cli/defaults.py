@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from types import MappingProxyType
 
-REFINE = "intersect"  # --refine: intersect | changed (docs/refinement.md)
+REFINE_MODES = ("intersect", "changed")  # the choices of --refine (docs/refinement.md)
+REFINE = "intersect"  # --refine
 MIN_SUPPORT = 1.0  # --min-support, with --refine changed
 ATOL = 1e-9  # --atol (docs/refinement.md#tolerance)
 RTOL = 1e-9  # --rtol

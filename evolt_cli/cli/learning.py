@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import click
 
+from .. import defaults as D
 from ..errors import ErrorList, EvoltError
 from .options import Jobs, bk_options, condition_options, handles_errors, learn_options, lift_option
 from .output import (
@@ -62,7 +63,7 @@ def _fail_on_warnings(count: int) -> None:
 @click.option("--like", metavar="THEORY", type=click.Path(dir_okay=False),
               help="Use the options recorded in THEORY's header (refine, min-support, atol, rtol, max-steps, "
                    "conditions, lift); options given explicitly win.")
-@click.option("--jobs", type=Jobs(), default=1, show_default=True,
+@click.option("--jobs", type=Jobs(), default=D.JOBS, show_default=True,
               help="Worker processes, or 'auto' for one per CPU (the output is identical for any value).")
 @click.option("--dask", "dask", metavar="ADDRESS", envvar="EVOLT_DASK",
               help="Learn on the Dask scheduler at ADDRESS (tcp://host:port; also $EVOLT_DASK): workers read and "

@@ -23,6 +23,7 @@ from typing import Callable
 
 import click
 
+from .. import defaults as D
 from ..errors import EvoltError, flatten
 from .output import DEFAULT_MAX_ERRORS, EXIT_BAD, quiet_broken_pipe, report_errors, say, stderr_console
 
@@ -147,28 +148,30 @@ def bk_options(func: Callable) -> Callable:
 
 
 def tolerance_options(func: Callable, defaults: bool = True) -> Callable:
-    default = 1e-9 if defaults else None
-    note = "" if defaults else "  [default: 1e-09]"
-    func = click.option("--rtol", type=TOLERANCE, default=default, show_default=defaults,
-                        help="Relative tolerance (finite, >= 0)." + note)(func)
-    return click.option("--atol", type=TOLERANCE, default=default, show_default=defaults,
-                        help="Absolute tolerance (finite, >= 0)." + note)(func)
+    """``--atol --rtol``: with their defaults, or None (so ``--like`` or a theory's header can fill them)."""
+    def note(value: float) -> str:
+        return "" if defaults else f"  [default: {value:g}]"
+
+    func = click.option("--rtol", type=TOLERANCE, default=D.RTOL if defaults else None, show_default=defaults,
+                        help="Relative tolerance (finite, >= 0)." + note(D.RTOL))(func)
+    return click.option("--atol", type=TOLERANCE, default=D.ATOL if defaults else None, show_default=defaults,
+                        help="Absolute tolerance (finite, >= 0)." + note(D.ATOL))(func)
 
 
 def learn_options(func: Callable) -> Callable:
     """``--refine --min-support --atol --rtol --max-steps``, default None (so --like can fill them)."""
     func = click.option("--max-steps", type=POSITIVE, default=None, metavar="N",
-                        help="Resolution steps per proof before it is abandoned.  [default: 100000]")(func)
+                        help=f"Resolution steps per proof before it is abandoned.  [default: {D.MAX_STEPS}]")(func)
     func = tolerance_options(func, defaults=False)
     func = click.option("--min-support", type=FiniteFloat(0.0), default=None, metavar="P",
                         help="With --refine changed: fraction of occurrences a candidate must explain "
-                             "(0 < P <= 1).  [default: 1]")(func)
+                             f"(0 < P <= 1).  [default: {D.MIN_SUPPORT:g}]")(func)
     return click.option(
         "--refine",
-        type=click.Choice(["intersect", "changed"]),
+        type=click.Choice(D.REFINE_MODES),
         default=None,
         help="intersect: keep what every occurrence proves; changed: per feature, only where it changed.  "
-             "[default: intersect]",
+             f"[default: {D.REFINE}]",
     )(func)
 
 
@@ -176,7 +179,7 @@ def condition_options(func: Callable) -> Callable:
     """``--conditions --max-tests``, default None (so --like can fill them)."""
     func = click.option("--max-tests", type=POSITIVE, default=None, metavar="N",
                         help="With --conditions: tests per condition at most (implies --conditions).  "
-                             "[default: 2]")(func)
+                             f"[default: {D.MAX_TESTS}]")(func)
     return click.option("--conditions", is_flag=True, default=None,
                         help="Also learn when each sometimes-effect happens (action_when) and what held every "
                              "time an action was taken (action_requires).")(func)

@@ -40,10 +40,11 @@ from pathlib import Path
 from functools import cache
 from typing import TYPE_CHECKING, Iterable, Sequence
 
+from .. import defaults as D
 from ..errors import EvoltError, SourceCache, UsageError, format_error
 
 EXIT_OK, EXIT_DIFFERENT, EXIT_BAD = 0, 1, 2
-DEFAULT_MAX_ERRORS = 20
+DEFAULT_MAX_ERRORS = D.MAX_ERRORS
 
 
 if TYPE_CHECKING:

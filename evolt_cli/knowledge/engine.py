@@ -97,6 +97,7 @@ import itertools
 from dataclasses import dataclass, field
 from typing import Any, Iterator, Mapping
 
+from .. import defaults as D
 from ..errors import BKError, EvoltError
 from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist  # noqa: F401 -- the doctests use them
 from .bk import BackgroundKnowledge, Relation
@@ -206,7 +207,7 @@ class Engine:
     """Proves goals and candidate relations against one background knowledge."""
 
     def __init__(
-        self, bk: BackgroundKnowledge, tol: Tolerance = Tolerance(), max_steps: int = 100_000, compile: bool = True
+        self, bk: BackgroundKnowledge, tol: Tolerance = Tolerance(), max_steps: int = D.MAX_STEPS, compile: bool = True
     ) -> None:
         self.bk = bk
         self.compile = compile  # prove simple candidate clauses with closures (evolt_cli.sld.compile)

@@ -55,6 +55,7 @@ from typing import Iterable, Mapping, Sequence
 
 from ..knowledge.bk import STD_NAME, load_bk
 from ..sld.constants import is_binding
+from ..sld.termops import param_index
 from ..pipeline.lifting import is_lifted
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term
@@ -108,12 +109,7 @@ def _value(term: Term) -> Term:
     return term
 
 
-def _param_index(term: Term) -> int | None:
-    if isinstance(term, Struct) and term.name == "param" and len(term.args) == 1:
-        arg = term.args[0]
-        if isinstance(arg, Num) and isinstance(arg.value, int) and arg.value >= 1:
-            return arg.value
-    return None
+_param_index = param_index  # the one rule of param(I) (evolt_cli.sld.termops)
 
 
 @dataclass

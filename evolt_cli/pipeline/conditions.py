@@ -77,14 +77,15 @@ from typing import Callable, Iterable, Mapping, Sequence
 
 from ..errors import BKError
 from ..knowledge.bk import BackgroundKnowledge, Relation
+from .. import defaults as D
 from ..knowledge.engine import Context, Engine
 from ..knowledge.types import TypeSystem, Value
 from ..syntax.terms import Atom, Num, Struct, Term, is_typed
 from ..sld.tolerance import Tolerance
-from .lifting import is_lifted, shape
+from .lifting import is_lifted, is_param, shape
 from .truth import ABSENT, AtomicTest, adjusted, bitset, is_discrete, param_subject, truth_rows
 
-DEFAULT_MAX_TESTS = 2
+DEFAULT_MAX_TESTS = D.MAX_TESTS
 
 
 # ---------------------------------------------------------------------------
@@ -437,14 +438,10 @@ def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) ->
         table = log.tables[subject]
         if len(table) == 1 and is_discrete(table):
             found.append(AtomicTest.of(Struct("=", (subject, table[0].term))))
-        if not _is_param(subject) and sometimes_absent(subject):
+        if not is_param(subject) and sometimes_absent(subject):
             found.append(AtomicTest.of(Struct("present", (subject,))))
     for (key, subject), raw in log.proved.items():
         if all(raw):
             found.append(AtomicTest.of(Struct(key[0], (subject,))))
     unique = {t.text: t for t in found}
     return tuple(unique[k] for k in sorted(unique))
-
-
-def _is_param(subject: Term) -> bool:
-    return isinstance(subject, Struct) and subject.name == "param" and len(subject.args) == 1

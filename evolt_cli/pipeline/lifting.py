@@ -41,6 +41,7 @@ import itertools
 from typing import Mapping, Sequence, TypeVar
 
 from ..sld.constants import Constants, is_binding
+from ..sld.termops import param_index
 from ..knowledge.types import Value
 from ..syntax.terms import Atom, Num, Struct, Term
 
@@ -82,8 +83,12 @@ def _split(feature: Term) -> tuple[Term, Term | None]:
 
 
 def is_param(term: Term) -> bool:
-    """Is ``term`` a ``param(I)`` key component?"""
-    return isinstance(term, Struct) and term.name == "param" and len(term.args) == 1 and isinstance(term.args[0], Num)
+    """Is ``term`` a ``param(I)`` key component (``I`` an integer from 1: :func:`~evolt_cli.sld.termops.param_index`)?
+
+    >>> is_param(param_term(1)), is_param(Struct("param", (Num(1.0),))), is_param(Struct("param", (Atom("a"),)))
+    (True, False, False)
+    """
+    return param_index(term) is not None
 
 
 def is_lifted(feature: Term) -> bool:

@@ -21,24 +21,25 @@ import gc
 from dataclasses import dataclass
 from typing import Iterator
 
+from .. import defaults as D
 from ..knowledge.bk import BackgroundKnowledge
 from ..knowledge.engine import Engine
 from ..sld.tolerance import Tolerance
-from .conditions import DEFAULT_MAX_TESTS, ConditionProver, condition_relations
+from .conditions import ConditionProver, condition_relations
 from .fold import FoldSettings
 from .hypotheses import Prover
 
 
 @dataclass(frozen=True)
 class LearnOptions:
-    refine: str = "intersect"
-    min_support: float = 1.0
-    atol: float = 1e-9
-    rtol: float = 1e-9
-    max_steps: int = 100_000
-    conditions: bool = False  # --conditions (docs/conditions.md)
-    max_tests: int = DEFAULT_MAX_TESTS  # --max-tests: tests per condition at most
-    lift: bool = True  # --lift / --no-lift: object parameters name features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
+    refine: str = D.REFINE
+    min_support: float = D.MIN_SUPPORT
+    atol: float = D.ATOL
+    rtol: float = D.RTOL
+    max_steps: int = D.MAX_STEPS
+    conditions: bool = D.CONDITIONS  # --conditions (docs/conditions.md)
+    max_tests: int = D.MAX_TESTS  # --max-tests: tests per condition at most
+    lift: bool = D.LIFT  # --lift / --no-lift: object parameters name features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 
     @property
     def tol(self) -> Tolerance:

@@ -50,7 +50,7 @@ from ..knowledge.types import Value
 from ..sld.tolerance import Tolerance
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term
-from .lifting import atom_positions, is_lifted, lifted_ids
+from .lifting import atom_positions, is_lifted, is_param, lifted_ids
 
 ABSENT = -1
 """The value index of a subject that is absent from a pre-state."""
@@ -62,8 +62,8 @@ def param_subject(index: int) -> Term:
 
 
 def is_param_subject(subject: Term) -> bool:
-    """Is ``subject`` the ``param(I)`` of an action parameter?"""
-    return isinstance(subject, Struct) and subject.name == "param" and len(subject.args) == 1
+    """Is ``subject`` the ``param(I)`` of an action parameter (the one rule: :func:`~evolt_cli.pipeline.lifting.is_param`)?"""
+    return is_param(subject)
 
 
 @dataclass(frozen=True, slots=True)

@@ -113,10 +113,18 @@ class _Param:
         self.term = term
 
 
-def _index(t: Any) -> int | None:
+def param_index(t: Any) -> int | None:
+    """``I`` of a ``param(I)`` key component, the one rule for every layer: ``I`` is an integer from 1.
+
+    Anything else -- ``param(0)``, ``param(1.0)``, ``param(a)``, ``param(1, 2)`` -- is no parameter
+    reference, just a term (docs/background-knowledge.md#features-named-by-a-parameter-parami).
+
+    >>> [param_index(Struct("param", (a,))) for a in (Num(2), Num(0), Num(1.0), Num(True), Atom("a"))]
+    [2, None, None, None, None]
+    """
     if type(t) is Struct and t.name == "param" and len(t.args) == 1:
         i = t.args[0]
-        if type(i) is Num and type(i.value) is int:
+        if type(i) is Num and type(i.value) is int and i.value >= 1:
             return i.value
     return None
 
@@ -127,7 +135,8 @@ def ground_params(feature: Term, params: Sequence[Any]) -> Term | None:
     ``params`` are the occurrence's parameters (typed values, counted from 1).
     Replacement is one pass from the outside in: a parameter's own term is not
     searched again.  An ``I`` out of range gives None, and the lookup fails
-    (None is never a feature); ``param(x)`` or ``param(1.0)`` is left alone.
+    (None is never a feature); ``param(x)``, ``param(0)`` or ``param(1.0)`` is left alone
+    (:func:`param_index`).
 
     >>> from evolt_cli.knowledge.types import Value
     >>> from evolt_cli.syntax.printer import term_to_text
@@ -147,7 +156,7 @@ def ground_params(feature: Term, params: Sequence[Any]) -> Term | None:
     stack = [feature]
     while stack:  # most ids hold no param(I): leave them as they are
         t = stack.pop()
-        if _index(t) is not None:
+        if param_index(t) is not None:
             break
         stack.extend(a for a in t.args if type(a) is Struct)
     else:
@@ -156,7 +165,7 @@ def ground_params(feature: Term, params: Sequence[Any]) -> Term | None:
 
     def leaf(t: Any) -> Any:
         nonlocal missing
-        i = _index(t)
+        i = param_index(t)
         if i is None:
             return t
         if 1 <= i <= len(params):

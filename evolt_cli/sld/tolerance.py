@@ -25,13 +25,14 @@ import math
 from dataclasses import dataclass
 from fractions import Fraction
 
+from .. import defaults as D
 from ..syntax.terms import Atom, Num, Struct, Term, Var
 
 
 @dataclass(frozen=True, slots=True)
 class Tolerance:
-    atol: float = 1e-9
-    rtol: float = 1e-9
+    atol: float = D.ATOL
+    rtol: float = D.RTOL
 
     def eq(self, a: float, b: float) -> bool:
         if a == b:

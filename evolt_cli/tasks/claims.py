@@ -67,11 +67,12 @@ from ..knowledge.types import Value
 from ..pipeline.effects import Effects, effects
 from ..sld.constants import grounded
 from ..pipeline.hypotheses import Hypothesis, Prover, constants_match, proved
-from ..pipeline.lifting import lift
+from ..pipeline.conditions import condition_relations as find_condition_relations
+from ..pipeline.lifting import is_param, lift
 from ..pipeline.memo import Verdicts
 from ..pipeline import region
 from ..pipeline.transitions import transitions
-from ..syntax.terms import Atom, Num, Struct, Term, Var, is_typed
+from ..syntax.terms import Atom, Num, Struct, Term, Var
 from ..theory import ActionTheory, Candidate
 
 CLAIMS = ("changes", "adds", "deletes", "preserves", "relation", "when", "requires")
@@ -112,38 +113,10 @@ def as_test(test: Any) -> Term:
 
 
 def condition_relations(bk: BackgroundKnowledge) -> Mapping[str, Relation]:
-    """The condition relations of ``bk`` by name: arity 1, every head typed.
-
-    Uses ``bk.conditions`` when the loader provides it; otherwise finds them
-    among the predicates (a typed head whose type is not known is skipped).
-    """
-    known = getattr(bk, "conditions", None)
-    if known is not None:
-        return {key[0] if isinstance(key, tuple) else key: rel for key, rel in dict(known).items()}
-    out = {}
-    for (name, arity), clauses in bk.predicates.items():
-        if arity != 1 or not all(is_typed(c.head.args[0]) for c in clauses):  # type: ignore[union-attr]
-            continue
-        rows = []
-        for c in clauses:
-            declared = c.head.args[0].args[1]  # type: ignore[union-attr]
-            resolved = bk.types.resolve(declared.name) if hasattr(declared, "name") else None
-            if resolved is None:
-                break
-            rows.append((resolved,))
-        else:
-            out[name] = Relation(name, 1, clauses, tuple(rows))
-    return out
-
-
-def is_param(term: Term) -> bool:
-    return (
-        isinstance(term, Struct)
-        and term.name == "param"
-        and len(term.args) == 1
-        and isinstance(term.args[0], Num)
-        and isinstance(term.args[0].value, int)
-    )
+    """The condition relations of ``bk`` by name, by the one rule of
+    :func:`evolt_cli.pipeline.conditions.condition_relations` (arity 1, every
+    head typed; a type that is not known is a located error)."""
+    return {name: rel for (name, _), rel in find_condition_relations(bk).items()}
 
 
 def is_test(test: Term) -> bool:

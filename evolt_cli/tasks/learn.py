@@ -32,6 +32,7 @@ import os
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Protocol, Sequence
 
+from .. import defaults as D
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
 from ..logs.read import FeatureCache, Log, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
@@ -55,7 +56,7 @@ from ..run.pool import run_parallel, run_rounds, split_evenly
 from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
 from ..run.shares import ShareRunner, fold_share, learn_shares, refold_share
 
-REFINE_MODES = ("intersect", "changed")
+REFINE_MODES = D.REFINE_MODES
 
 
 class Progress(Protocol):

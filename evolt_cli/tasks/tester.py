@@ -79,6 +79,7 @@ from collections import Counter
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Sequence
 
+from .. import defaults as D
 from ..errors import DataError, EvoltError, Pos
 from ..sld.constants import is_binding
 from ..knowledge.bk import BackgroundKnowledge, load_bk
@@ -96,7 +97,7 @@ from .claims import CLAIMS, ActionClaims, Checker, Refutation, as_test, conditio
 from .learn import Progress
 
 JSON_VERSION = 1
-DEFAULT_LIMIT = 20
+DEFAULT_LIMIT = D.LIMIT
 
 
 @dataclass(frozen=True)
@@ -105,8 +106,8 @@ class TesterOptions:
 
     atol: float | None = None  # None: the theory's own tolerance
     rtol: float | None = None
-    max_steps: int = 100_000
-    min_accuracy: float = 1.0
+    max_steps: int = D.MAX_STEPS
+    min_accuracy: float = D.MIN_ACCURACY
     limit: int = DEFAULT_LIMIT  # failures kept per action
     lift: bool | None = None  # None: as the theory was learned (its header; docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 

@@ -41,18 +41,19 @@ from html import escape
 from dataclasses import dataclass, replace
 from typing import Callable, Iterable
 
+from .. import defaults as D
 from ..syntax.printer import format_number, term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term, Var, mklist
 from ..sld.constants import constant_term, is_binding
 from ..sld.tolerance import Tolerance
 
 BANNER = "% EVOLT theory. Do not edit: regenerate with `evolt learn`."
-REFINE_MODES = ("intersect", "changed")
-DEFAULT_REFINE = "intersect"
-DEFAULT_ATOL = 1e-9
-DEFAULT_RTOL = 1e-9
-DEFAULT_MIN_SUPPORT = 1.0
-DEFAULT_MAX_STEPS = 100000
+REFINE_MODES = D.REFINE_MODES
+DEFAULT_REFINE = D.REFINE  # what a header that does not say means (evolt_cli/defaults.py)
+DEFAULT_ATOL = D.ATOL
+DEFAULT_RTOL = D.RTOL
+DEFAULT_MIN_SUPPORT = D.MIN_SUPPORT
+DEFAULT_MAX_STEPS = D.MAX_STEPS
 JSON_VERSION = 1
 
 Constant = tuple[str, "int | float | Term"]
