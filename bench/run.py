@@ -45,6 +45,7 @@ from typing import Any, Sequence
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import variants  # noqa: E402  (bench/variants.py: the issue 15 rows)
+import worstcase  # noqa: E402  (bench/worstcase.py: the reader's worst cases, issue 26)
 
 BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
@@ -58,6 +59,10 @@ SWIPL_RATIO_MIN = 1 / 6
 LEARN_100K_MAX_S = 10.0
 LINEARITY_MAX = 11.0  # issue 15 (issue 6: 12)
 RSS_1M_MAX_MB = 400.0
+# Issue 26: the SWI-Prolog EVOLT learns the 100k log in 6.6 x the time of a plain
+# SWI read_term loop over states.pl; ours must take at most 0.75 x that, timed in the same run.
+SWI_REFERENCE_FACTOR = 6.6
+SWI_REFERENCE_RATIO_MAX = 0.75
 
 
 # ---------------------------------------------------------------- results
@@ -434,6 +439,13 @@ def linearity(results: list[SizeResult]) -> float | None:
     return None
 
 
+def swi_reference_ratio(result: SizeResult | None) -> float | None:
+    """learn s / (6.6 x the SWI read_term loop's s) on the same file, in the same run (issue 26)."""
+    if result is None or not result.learn_s() or not (result.swipl and result.swipl.ok and result.swipl.seconds):
+        return None
+    return result.learn_s() / (SWI_REFERENCE_FACTOR * result.swipl.seconds)
+
+
 def check(name: str, value: float | None, limit: str, ok) -> Target:
     return Target(name, value, limit, None if value is None else bool(ok(value)))
 
@@ -453,6 +465,8 @@ def targets(results: list[SizeResult]) -> list[Target]:
               f"<= {LINEARITY_MAX}", lambda v: v <= LINEARITY_MAX),
         check("peak RSS MB (1,000,000)", at_1m and at_1m.rss_mb(),
               f"<= {RSS_1M_MAX_MB:.0f}", lambda v: v <= RSS_1M_MAX_MB),
+        check("learn / SWI reference EVOLT (100,000)", swi_reference_ratio(at_100k),
+              f"<= {SWI_REFERENCE_RATIO_MAX}", lambda v: v <= SWI_REFERENCE_RATIO_MAX),
     ]
 
 
@@ -521,6 +535,12 @@ def report(console, results: list[SizeResult], items: list[Target]) -> None:
                  if r.parse and r.parse.ok and r.parse.detail.get("reader_only_mb_s")]
         if alone:
             console.print("parse MB/s of the reader alone (standard BK loaded before the clock): " + ", ".join(alone))
+    at_100k = by_size(results, 100_000)
+    ratio = swi_reference_ratio(at_100k)
+    if ratio is not None:
+        console.print(f"100,000: learn {at_100k.learn_s():.2f} s, SWI read_term loop {at_100k.swipl.seconds:.3f} s, "
+                      f"SWI reference EVOLT ({SWI_REFERENCE_FACTOR} x the loop) {SWI_REFERENCE_FACTOR * at_100k.swipl.seconds:.2f} s: "
+                      f"learn / reference {ratio:.2f} (target <= {SWI_REFERENCE_RATIO_MAX})")
     lin = linearity(results)
     console.print(f"linearity (learn time at 1M / at 100k): {fmt(lin)}"
                   + ("" if lin is None else f"  (target <= {LINEARITY_MAX})"))
@@ -577,7 +597,7 @@ def run_variants(results: list[SizeResult], args: argparse.Namespace, say) -> di
 
 def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
                results: list[SizeResult], items: list[Target], support: list | None = None,
-               found: dict[str, Any] | None = None) -> None:
+               found: dict[str, Any] | None = None, worst: dict[str, Any] | None = None) -> None:
     doc = {
         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0],
                     "platform": platform.platform(), "swipl": swipl_version(swipl)},
@@ -591,6 +611,8 @@ def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
         "targets": [asdict(t) for t in items],
         "min_support": support or [],
         "variants": found,
+        "swi_reference_ratio": swi_reference_ratio(by_size(results, 100_000)),
+        "worstcase": worst,
     }
     path.write_text(json.dumps(doc, indent=2) + "\n")
 
@@ -638,6 +660,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="also time evolt learn from this source tree (PYTHONPATH) on the reference log")
     parser.add_argument("--no-variants", action="store_true",
                         help="skip the issue 15 rows (--jobs 1/2, --conditions, baseline)")
+    parser.add_argument("--no-worstcase", action="store_true",
+                        help="skip the reader's worst cases (one huge snapshot, a bad last line)")
     parser.add_argument("--strict", action="store_true",
                         help="exit 1 when a step failed or a target was missed")
     parser.add_argument("--parse-worker", type=Path, help=argparse.SUPPRESS)
@@ -658,13 +682,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = [bench_size(n, args, swipl, console.print) for n in args.sizes]
     support = [] if args.no_support else bench_support(args, console.print)
     found = None if args.no_variants or args.no_learn else run_variants(results, args, console.print)
-    items = targets(results) + variants.variant_targets(found, check)
+    worst = None
+    if not args.no_worstcase:
+        console.print("[bold]reader worst cases[/]")
+        worst = worstcase.bench_worstcase(args.out, evolt_command()[0], child_env(), run_measured,
+                                          args.timeout, console.print)
+    items = targets(results) + variants.variant_targets(found, check) + worstcase.worstcase_targets(worst, check)
     report(console, results, items)
+    for table in worstcase.worstcase_tables(worst) if worst else ():
+        console.print(table)
     if found:
         console.print(variants.variants_table(found))
     if support:
         console.print(support_table(support))
-    write_json(args.out / "results.json", args, swipl, results, items, support, found)
+    write_json(args.out / "results.json", args, swipl, results, items, support, found, worst)
     console.print(f"results written to {args.out / 'results.json'}")
     missed = any(t.passed is False for t in items) or bool(failures(results))
     return 1 if args.strict and missed else 0

@@ -238,6 +238,9 @@ class Recogniser:
         group = 1 if LIST_POS_AT_BRACKET else 2  # where Lark puts the entry
         out = []
         p = 0
+        dl = 0  # newlines before `seen`, counted once each (linear in the body, however many entries)
+        seen = 0
+        last_nl = -1  # offset of the last newline before `seen`
         while True:
             em = _ENTRY.match(text, p)
             if em is None:
@@ -250,9 +253,12 @@ class Recogniser:
             if cached is None:
                 return None
             off = em.start(group)
-            dl = text.count("\n", 0, off)
-            k = off - text.rfind("\n", 0, off) if dl else off
-            out.append((cached[0], cached[1], dl, k))
+            nl = text.count("\n", seen, off)
+            if nl:
+                dl += nl
+                last_nl = text.rfind("\n", seen, off)
+            seen = off
+            out.append((cached[0], cached[1], dl, off - last_nl if dl else off))
             p = em.end()
             if em.group(3) == "]":
                 return tuple(out) if p == stop else None

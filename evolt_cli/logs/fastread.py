@@ -29,9 +29,13 @@ Why the merge is exact:
   comments, and no comment or quoted atom runs into the fact.  So Lark is at
   the start of a clause when it reaches the fact, in the whole file exactly as
   in the blanked text;
-* if Lark reports *any* syntax error in the blanked text, the fast result is
-  thrown away and the whole file is read by Lark, as before: error recovery
-  and the error limit then behave exactly as they always did.
+* if Lark reports a syntax error in the blanked text, the gaps are parsed
+  again with a sentinel clause in place of each fact that follows a gap
+  (:func:`~evolt_cli.logs.gaperrors.whole_text_errors`): when every sentinel
+  reads as a clause of its own, Lark's error recovery went exactly as it
+  goes in the whole file, and its errors and clauses are kept; at any doubt
+  (or at the error limit) the whole file is read by Lark, so error recovery
+  and the error limit behave exactly as they always did.
 
 A snapshot read by the fast path also carries its *shape*: the recognised
 layout of its entries list, shared by every snapshot with the same text (see
@@ -63,6 +67,7 @@ import re
 
 from ..syntax.lexis import BLOCK_COMMENT, QUOTED, SYMBOL_CHARS
 from ..syntax.parser import parse_text_collect, read_source
+from .gaperrors import whole_text_errors
 from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
 from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
 
@@ -140,8 +145,9 @@ class _Scan(Recogniser):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
         ``facts``: Snapshot, ActionFact and episode ids (str), in file order.
-        ``gaps``: ``(index_in_facts, start, stop, stop_line, stop_col)`` for
-        every stretch of text Lark must read.
+        ``gaps``: ``(index_in_facts, start, stop, (stop_line, stop_col),
+        fact_end)`` for every stretch of text Lark must read, ``fact_end``
+        being where the fact after it ends (None after the last fact).
         """
         make_entry = builder(Entry)
         make_snapshot = builder(Snapshot)
@@ -279,7 +285,7 @@ class _Scan(Recogniser):
                 fact = episode = self.episode_id(m.group(1))
             # Accepted: close the gap before it.
             if significant:
-                gaps.append((len(facts), gap_start, s, (line, s - line_start + 1)))
+                gaps.append((len(facts), gap_start, s, (line, s - line_start + 1), e))
             facts.append(fact)
             gap_start = scan_pos = e
             closed = True
@@ -296,24 +302,38 @@ class _Scan(Recogniser):
                 p = m.end()  # type: ignore[union-attr]
             if significant:
                 last = line + text.count("\n", counted, n)
-                gaps.append((len(facts), gap_start, n, (last, n - (text.rfind("\n", 0, n) + 1) + 1)))
+                gaps.append((len(facts), gap_start, n, (last, n - (text.rfind("\n", 0, n) + 1) + 1), None))
         return facts, gaps
 
-    def gap_text(self, gaps) -> str:
-        """The gaps in place, everything else blank (line and column kept)."""
+    def gap_text(self, gaps, sentinels: bool = False) -> str:
+        """The gaps in place, everything else blank (line and column kept).
+
+        With ``sentinels``, the fact right after each gap is not blanked but
+        replaced by the clause ``x(0).`` spread over its place (its first
+        three and last two characters, newlines kept), see
+        :func:`~evolt_cli.logs.gaperrors.whole_text_errors`.
+        """
         text = self.text
         pieces = []
         prev = 0
-        for _, start, stop, _end in gaps:
-            nl = text.count("\n", prev, start)
-            if nl:
-                pieces.append("\n" * nl)
-                pieces.append(" " * (start - text.rfind("\n", prev, start) - 1))
-            else:
-                pieces.append(" " * (start - prev))
+        for _, start, stop, _end, fact_end in gaps:
+            pieces.append(_blank_between(text, prev, start))
             pieces.append(text[start:stop])
             prev = stop
+            if sentinels and fact_end is not None:
+                pieces.append("x(0")
+                pieces.append(_blank_between(text, stop + 3, fact_end - 2))
+                pieces.append(").")
+                prev = fact_end
         return "".join(pieces)
+
+
+def _blank_between(text: str, start: int, stop: int) -> str:
+    """Layout standing for ``text[start:stop]``: its newlines, then blanks up to ``stop``'s column."""
+    nl = text.count("\n", start, stop)
+    if nl:
+        return "\n" * nl + " " * (stop - text.rfind("\n", start, stop) - 1)
+    return " " * (stop - start)
 
 
 
@@ -354,7 +374,13 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     clauses: tuple = ()
     if gaps:
         clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
-        if errors or any(c.pos is None for c in clauses):
+        if errors:
+            found = whole_text_errors(text, path, gaps, fast.gap_text(gaps, sentinels=True))
+            if found is None:
+                return read_text_lark(reader, text, path, episode)
+            clauses, errors = found
+            reader.errors.extend(errors)
+        if any(c.pos is None for c in clauses):
             return read_text_lark(reader, text, path, episode)
     return _commit(reader, facts, gaps, clauses, episode)
 
@@ -373,7 +399,7 @@ def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> s
                 episode = fact
         return episode
     # Lark clauses belong to the gap whose text holds their position.
-    bounds = [(index, end) for index, _start, _stop, end in gaps]
+    bounds = [(index, end) for index, _start, _stop, end, _fact_end in gaps]
     ci = 0
     nclauses = len(clauses)
     gi = 0

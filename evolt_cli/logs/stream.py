@@ -85,8 +85,10 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     Each chunk starts in the episode the previous one ended in, as the reader
     says (:func:`~evolt_cli.logs.fastread.read_text` returns it), so a marker
     may stand anywhere: indented, or on a line with other facts.  A chunk
-    that reads with errors is retried joined to the next one (the cut may have
-    fallen inside a comment); errors that remain raise :class:`NotStreamable`.
+    that reads with errors is retried once, joined to the next one (the cut
+    may have fallen inside a comment); errors that remain raise
+    :class:`NotStreamable` (retrying up to the end of the file would read it
+    again and again: quadratic).
     """
     chunk_bytes = chunk_bytes or CHUNK_BYTES
     episode = DEFAULT_EPISODE
@@ -97,7 +99,7 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     except OSError as exc:
         raise NotStreamable(str(exc)) from None
     with fh:
-        at_eof = False
+        at_eof = retried = False
         while not at_eof:
             block = fh.read(chunk_bytes)
             at_eof = block == ""
@@ -112,10 +114,12 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
                 lexicon.clear()
             ends_in = read_text(reader, piece, path, episode, lexicon)
             if reader.errors:
-                if at_eof:
+                if at_eof or retried:  # once is enough for a cut inside a comment: no re-reading to the end
                     raise NotStreamable("the logs have errors")
                 carry = piece + carry  # retry with more text
+                retried = True
                 continue
+            retried = False
             episode = ends_in
             yield reader
     if carry.strip():
