@@ -20,6 +20,7 @@ RTOL = 1e-9  # --rtol
 MAX_STEPS = 100_000  # --max-steps: resolution steps per proof (docs/background-knowledge.md#step-limit-and-errors)
 CONDITIONS = False  # --conditions (docs/conditions.md)
 MAX_TESTS = 2  # --max-tests: tests per condition at most
+PRECONDITION_DEGREE = 1  # the safe numeric region over the features (2: and every product of two; docs/conditions.md#the-safe-numeric-region)
 LIFT = True  # --lift / --no-lift (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 JOBS = 1  # --jobs: worker processes
 MIN_ACCURACY = 1.0  # evolt test --min-accuracy

@@ -11,7 +11,7 @@ action_preserves(move_forward, [obj_grab/1, obj_grab/2, obj_num, obj_pos(box), r
 action_changes(move_forward, []).
 action_when(move_forward, r_battery, [clear_ahead(r_pos)]).
 action_when(move_forward, r_pos, [clear_ahead(r_pos)]).
-action_requires(move_forward, [obj_grab/1 = none, obj_grab/2 = 0]).
+action_requires(move_forward, [30 * r_battery - r_orient >= 1320, 36 * r_battery + r_orient =< 2160, obj_grab/1 = none, obj_grab/2 = 0, obj_num = 1, r_orient =< 180, r_orient >= 0, wall_x = 11]).
 effect_support(move_forward, r_battery, 9, 13).
 effect_support(move_forward, r_pos, 9, 13).
 
@@ -21,5 +21,5 @@ action_theory(turn_left, [P1:angle], relation_is([
 action_observed(turn_left, 4, 4).
 action_preserves(turn_left, [obj_grab/1, obj_grab/2, obj_num, obj_pos(box), r_battery, r_pos, wall_x]).
 action_changes(turn_left, [r_orient]).
-action_requires(turn_left, [obj_grab/1 = none, obj_grab/2 = 0]).
+action_requires(turn_left, [45 * r_battery + r_orient >= 2250, 60 * r_battery + r_orient =< 3300, obj_grab/1 = none, obj_grab/2 = 0, obj_num = 1, r_orient =< 180, r_orient >= 0, wall_x = 11]).
 effect_support(turn_left, r_orient, 4, 4).

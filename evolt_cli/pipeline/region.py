@@ -1,4 +1,4 @@
-"""The safe numeric region of an action: the convex hull of its pre-states (docs/conditions.md#what-an-action-requires).
+"""The safe numeric region of an action: the convex hull of its pre-states (docs/conditions.md#the-safe-numeric-region).
 
 A planner needs to know *where* an action may be taken.  With only positive
 observations, the honest answer for numbers is the set of states that are

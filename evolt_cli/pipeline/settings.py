@@ -39,6 +39,7 @@ class LearnOptions:
     max_steps: int = D.MAX_STEPS
     conditions: bool = D.CONDITIONS  # --conditions (docs/conditions.md)
     max_tests: int = D.MAX_TESTS  # --max-tests: tests per condition at most
+    precondition_degree: int = D.PRECONDITION_DEGREE  # --precondition-degree: 2 adds every product of two features to the region
     lift: bool = D.LIFT  # --lift / --no-lift: object parameters name features (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids)
 
     @property

@@ -313,7 +313,7 @@ class Checker:
 
 
 REGION_REASON = "outside the numeric region (the pre-state is not within the observed ones' hull)"
-"""The reason of a ``requires`` refutation by a test of the safe numeric region (docs/conditions.md#what-an-action-requires)."""
+"""The reason of a ``requires`` refutation by a test of the safe numeric region (docs/conditions.md#the-safe-numeric-region)."""
 
 
 def _exact(value: Value | None):

@@ -45,6 +45,7 @@ from ..pipeline.conditions import (
     sometimes_absent,
 )
 from ..pipeline.failures import merged_warnings
+from ..pipeline.region import Region, action_region, metric_names
 from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fold_items
 from ..pipeline.merge import finish_merge, mergeable, plan_merge
 from ..pipeline.hypotheses import Hypothesis, Prover
@@ -317,6 +318,23 @@ def condition_notes(found: Mapping[str, Mapping[Term, Condition]], options: Lear
     return notes
 
 
+def numeric_region(run: ActionFold, bk: BackgroundKnowledge, options: LearnOptions, survivors) -> Region | None:
+    """The safe numeric region of an action with ``--conditions`` (docs/conditions.md#the-safe-numeric-region), or None."""
+    if not options.conditions or run.conditions is None or not run.conditions.n:
+        return None
+    return action_region(run.conditions, survivors, metric_names(bk.predicates), options.precondition_degree)
+
+
+def region_note(name: str, region: Region) -> str | None:
+    """The note for an action whose region is a simplex of observed points instead of the hull."""
+    if region.fallback is None:
+        return None
+    return (
+        f"{name}: its numeric region is a simplex of {region.dimension + 1} observed points, inside their hull, "
+        f"not the hull itself ({region.fallback}); some observed pre-states fall outside it"
+    )
+
+
 def action_theory(
     name: str,
     run: ActionFold,
@@ -324,6 +342,7 @@ def action_theory(
     options: LearnOptions,
     found: Mapping[Term, Condition] | None = None,
     absent=None,
+    notes: list[str] | None = None,
 ) -> ActionTheory:
     found = found or {}
     when = tuple((f, tuple(t.term for t in c.tests)) for f, c in found.items() if c.tests is not None)
@@ -332,6 +351,12 @@ def action_theory(
     requires: tuple = ()
     if options.conditions and run.conditions is not None and absent is not None:
         requires = tuple(t.term for t in requirements(run.conditions, absent))
+        region = numeric_region(run, bk, options, facts.survivors)
+        if region is not None:
+            requires += region.tests
+            note = region_note(name, region)
+            if note is not None and notes is not None:
+                notes.append(note)
     return ActionTheory(
         name=name,
         params=run.params,
@@ -354,7 +379,10 @@ def theory_of(
     """The theory of folded states (the conditions step included), and the notes it makes."""
     found = conditions_of(runs, options)
     absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
-    actions = tuple(action_theory(name, runs[name], bk, options, found.get(name), absent) for name in sorted(runs))
+    notes: list[str] = []
+    actions = tuple(
+        action_theory(name, runs[name], bk, options, found.get(name), absent, notes) for name in sorted(runs)
+    )
     theory = Theory(
         actions=actions,
         inputs=tuple(sorted(files)),
@@ -367,7 +395,7 @@ def theory_of(
         max_tests=options.max_tests if options.conditions else None,
         lift=options.lift,
     )
-    return theory, condition_notes(found, options)
+    return theory, condition_notes(found, options) + notes
 
 
 def _input_bytes(files: Sequence[str]) -> int:
