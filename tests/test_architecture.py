@@ -5,7 +5,8 @@
   click or rich;
 * this file checks what import-linter does not: no import circle between
   modules, no import of another module's ``_private`` name, no module over
-  600 lines, at most 8 modules directly in ``evolt_cli/``.
+  600 lines, no package over a fifth of the lines, at most 8 modules
+  directly in ``evolt_cli/``, and no module of the product named like a test.
 """
 
 from __future__ import annotations
@@ -126,9 +127,35 @@ def test_modules_are_small_and_say_what_they_own():
     assert undocumented == []
 
 
+MAX_PACKAGE_SHARE = 0.20
+
+
+def package_shares() -> dict[str, float]:
+    """Each package of ``evolt_cli`` (and the modules at the top, together) as a share of all its lines."""
+    lines: dict[str, int] = {}
+    for path in PKG.rglob("*.py"):
+        parts = path.relative_to(PKG).parts
+        key = parts[0] if len(parts) > 1 else "(top)"
+        lines[key] = lines.get(key, 0) + path.read_text(encoding="utf-8").count("\n")
+    total = sum(lines.values())
+    return {k: v / total for k, v in sorted(lines.items())}
+
+
+def test_no_package_holds_more_than_a_fifth_of_the_code():
+    shares = package_shares()
+    assert len(shares) >= 10 and abs(sum(shares.values()) - 1) < 1e-9
+    too_big = {k: f"{v:.1%}" for k, v in shares.items() if v > MAX_PACKAGE_SHARE}
+    assert too_big == {}, f"split these packages (at most {MAX_PACKAGE_SHARE:.0%} of the lines each): {too_big}"
+
+
 def test_few_modules_at_the_top():
     top = [p.name for p in PKG.glob("*.py") if p.name != "__init__.py"]
     assert len(top) <= 8, top
+
+
+def test_no_module_of_the_product_is_named_like_a_test():
+    """pytest collects ``test_*.py`` and ``*_test.py`` (and evolt_cli/ is among its testpaths, for the doctests)."""
+    assert [p.name for p in PKG.rglob("*.py") if p.name.startswith("test_") or p.name.endswith("_test.py")] == []
 
 
 def test_the_cycle_finder_finds_cycles():

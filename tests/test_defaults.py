@@ -19,7 +19,7 @@ from evolt_cli.cli import main
 from evolt_cli.knowledge.engine import Engine
 from evolt_cli.pipeline.settings import LearnOptions
 from evolt_cli.sld.tolerance import Tolerance
-from evolt_cli.tasks.tester import TesterOptions
+from evolt_cli.tasks.tester import TheoryTestOptions
 from evolt_cli.theory import Theory
 
 from golden import ROOT
@@ -71,7 +71,7 @@ def test_the_api_and_the_option_objects_use_the_table():
             options.max_tests, options.lift) == (D.REFINE, D.MIN_SUPPORT, D.ATOL, D.RTOL, D.MAX_STEPS, D.CONDITIONS,
                                                  D.MAX_TESTS, D.LIFT)
     assert evolt.learn_options() == options
-    tester = TesterOptions()
+    tester = TheoryTestOptions()
     assert (tester.max_steps, tester.min_accuracy, tester.limit) == (D.MAX_STEPS, D.MIN_ACCURACY, D.LIMIT)
     theory = Theory(())
     assert (theory.refine, theory.atol, theory.rtol, theory.min_support, theory.max_steps) == (

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from evolt_cli.cli import main
 from evolt_cli.tasks.explain import explain_action
 from evolt_cli.tasks.learn import LearnOptions, learn
-from evolt_cli.tasks.tester import TesterOptions, check_theory
+from evolt_cli.tasks.tester import TheoryTestOptions, check_theory
 from evolt_cli.knowledge.types import Value
 from evolt_cli.pipeline.lifting import is_lifted, lift, param_term, shape
 from evolt_cli.syntax.terms import Atom, Num, Struct
@@ -279,7 +279,7 @@ def test_evolt_test_lifts_as_the_theory_was_learned(tmp_path):
     log = str(grab_cup_log(tmp_path / "cup.pl"))
     lifted = check_theory("data/robot/expected.pl", [log], ROBOT_BK)
     assert (lifted.tested, lifted.consistent) == (1, 1)
-    forced = check_theory("data/robot/expected.pl", [log], ROBOT_BK, options=TesterOptions(lift=False))
+    forced = check_theory("data/robot/expected.pl", [log], ROBOT_BK, options=TheoryTestOptions(lift=False))
     assert forced.consistent == 0  # grab deletes obj_pos(param(1)): no such feature without lifting
     plain_theory = tmp_path / "plain.pl"
     plain_theory.write_text(to_prolog(learn(ROBOT, ROBOT_BK, options=LearnOptions(lift=False)).theory))

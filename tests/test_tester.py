@@ -191,7 +191,7 @@ def test_an_undefined_condition_relation_is_bad_input(bk):
 
 
 def robot_test(files, theory="data/robot/expected.pl", **options):
-    return check_theory(theory, files, ["bk/robot.pl"], options=tester.TesterOptions(**options))
+    return check_theory(theory, files, ["bk/robot.pl"], options=tester.TheoryTestOptions(**options))
 
 
 @pytest.mark.parametrize("files", [ROBOT, BLOCKED], ids=["robot", "blocked"])

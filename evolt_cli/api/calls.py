@@ -357,12 +357,12 @@ def test(
     """
     import sys
 
-    from ..tasks.tester import TesterOptions, check_theory
+    from ..tasks.tester import TheoryTestOptions, check_theory
     from .results import TestReport
 
     if not 0 <= min_accuracy <= 1:
         raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
-    options = TesterOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift)
+    options = TheoryTestOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift)
     loaded_theory = read_theory(theory)
     label = _label(theory, "<theory>")
     knowledge = load_bk(bk, std=std)

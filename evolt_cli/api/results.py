@@ -94,7 +94,7 @@ class TestReport:
 
     __test__ = False  # not a pytest test class, despite its name
 
-    report: tester.TesterReport
+    report: tester.TheoryTestReport
 
     @property
     def passed(self) -> bool:

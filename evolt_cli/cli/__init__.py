@@ -3,7 +3,7 @@
 One click group (:class:`~evolt_cli.cli.options.EvoltGroup`), one small
 function per command, in modules named for their commands: :mod:`.learning`
 (``learn``, ``check``), :mod:`.diff_explain` (``diff``, ``explain``),
-:mod:`.theory_test` (``test``), :mod:`.pddl_commands` (``import pddl``,
+:mod:`.theory_checks` (``test``), :mod:`.pddl_commands` (``import pddl``,
 ``export pddl``) and :mod:`.bk_and_example` (``bk``, ``example``).
 :mod:`.options` holds the shared options and their validation, :mod:`.output`
 the consoles, error reports and output files, :mod:`.render` the rich
@@ -27,7 +27,7 @@ from .options import EvoltGroup
 from .output import EXIT_BAD, EXIT_DIFFERENT, EXIT_OK, write_atomically
 from .diff_explain import diff, explain
 from .pddl_commands import export, import_
-from .theory_test import theory_test_command
+from .theory_checks import theory_test_command
 
 
 @click.group(cls=EvoltGroup, context_settings={"help_option_names": ["-h", "--help"]})

@@ -21,7 +21,7 @@ from rich.text import Text
 from ..tasks.diff import TheoryDiff
 from ..reports.diff import report_lines
 from ..reports.testrun import COLUMNS, failure_block, header_line, summary_line, table_rows, unknown_lines
-from ..tasks.tester import TesterReport
+from ..tasks.tester import TheoryTestReport
 from ..tasks.explain import Explanation
 
 
@@ -114,7 +114,7 @@ def render_lines(lines: Iterable[tuple[tuple[str, str | None], ...]], console: C
     _print(console, (_line(*segments) for segments in lines))
 
 
-def render_report(report: TesterReport, console: Console, quiet: bool = False) -> None:
+def render_report(report: TheoryTestReport, console: Console, quiet: bool = False) -> None:
     """Print the report to ``console``: the table as a rich Table, the rest as plain text."""
     if quiet:
         console.print(Text(summary_line(report)), soft_wrap=True)

@@ -69,7 +69,7 @@ Totals = Mapping[tuple[str, Term], int]  # (action, feature) -> occurrences that
 class FoldSettings:
     """What the fold needs of the options: ``--refine``, ``--min-support``, tolerance."""
 
-    mode: str = "intersect"
+    refine: str = "intersect"  # --refine
     min_support: float = 1.0
     tol: Tolerance = field(default_factory=Tolerance)
     conditions: bool = False  # --conditions: record for docs/conditions.md, count over changes
@@ -78,12 +78,12 @@ class FoldSettings:
     @property
     def counting(self) -> str:
         """Which occurrences count for a feature's hypotheses while folding."""
-        return "changed" if self.conditions else self.mode
+        return "changed" if self.conditions else self.refine
 
     @property
     def needs_totals(self) -> bool:
         """Would knowing the final counts let the fold drop hypotheses early?"""
-        return self.mode != "intersect" and self.min_support < 1
+        return self.refine != "intersect" and self.min_support < 1
 
 
 @dataclass
@@ -378,7 +378,7 @@ def final_facts(run: ActionFold, settings: FoldSettings, conditioned: Iterable[T
     ever = set(state.changed) | set(state.appeared) | set(state.disappeared)
     preserves = tuple((state.in_every_pre or frozenset()) - ever)
     changes = tuple(f for f, n in state.changed.items() if used and n == used)
-    if settings.mode == "intersect":
+    if settings.refine == "intersect":
         adds = tuple(f for f, n in state.appeared.items() if n == used)
         deletes = tuple(f for f, n in state.disappeared.items() if n == used)
         support: tuple = ()
@@ -388,7 +388,7 @@ def final_facts(run: ActionFold, settings: FoldSettings, conditioned: Iterable[T
         total = state.changed + state.appeared + state.disappeared
         support = tuple((f, n, used) for f, n in total.items() if n > 0)
     survivors = final_hypotheses(state, settings.counting, settings.min_support)
-    if settings.conditions and settings.mode == "intersect":
+    if settings.conditions and settings.refine == "intersect":
         # intersect's verdict for the features without a condition: only what
         # changed in every used occurrence keeps candidates (docs/conditions.md#the-condition-of-a-sometimes-effect)
         keep = set(conditioned) | {f for f, n in state.changed.items() if n == used}

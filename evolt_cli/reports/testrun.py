@@ -28,21 +28,21 @@ The CLI prints the same on a terminal with the table as a rich table
 from __future__ import annotations
 
 from ..tasks.claims import CLAIMS
-from ..tasks.tester import ActionReport, Failure, TesterReport
+from ..tasks.tester import ActionReport, Failure, TheoryTestReport
 from ..syntax.printer import term_to_text
 from ..theory import candidate_text, feature_text
 
 COLUMNS = ("action", "seen", "tested", "consistent") + CLAIMS + ("skipped",)
 
 
-def table_rows(report: TesterReport) -> list[tuple[str, ...]]:
+def table_rows(report: TheoryTestReport) -> list[tuple[str, ...]]:
     return [
         (a.name, str(a.seen), str(a.tested), str(a.consistent), *(str(a.failed.get(k, 0)) for k in CLAIMS), str(a.skipped))
         for a in report.actions
     ]
 
 
-def _plain_table(report: TesterReport) -> list[str]:
+def _plain_table(report: TheoryTestReport) -> list[str]:
     rows = [COLUMNS] + table_rows(report)
     widths = [max(len(r[i]) for r in rows) for i in range(len(COLUMNS))]
     out = []
@@ -84,7 +84,7 @@ def _actionfailure_block(a: ActionReport) -> list[str]:
     return out
 
 
-def summary_line(report: TesterReport) -> str:
+def summary_line(report: TheoryTestReport) -> str:
     unknown = sum(n for _, n in report.unknown)
     verdict = "PASS" if report.passed else "FAIL"
     required = f"required {report.min_accuracy * 100:g}%"
@@ -97,21 +97,21 @@ def summary_line(report: TesterReport) -> str:
     )
 
 
-def header_line(report: TesterReport) -> str:
+def header_line(report: TheoryTestReport) -> str:
     return f"theory: {report.theory}; inputs: {' '.join(report.inputs)}; bk: {' '.join(report.bk)}"
 
 
-def unknown_lines(report: TesterReport) -> list[str]:
+def unknown_lines(report: TheoryTestReport) -> list[str]:
     if not report.unknown:
         return []
     return ["unknown actions (not in the theory): " + ", ".join(f"{n} ({c})" for n, c in report.unknown)]
 
 
-def failure_block(report: TesterReport) -> list[str]:
+def failure_block(report: TheoryTestReport) -> list[str]:
     return [line for a in report.actions if a.refutations for line in _actionfailure_block(a)]
 
 
-def report_lines(report: TesterReport, quiet: bool = False) -> list[str]:
+def report_lines(report: TheoryTestReport, quiet: bool = False) -> list[str]:
     """The plain text report, line by line (``quiet``: the summary line only)."""
     if quiet:
         return [summary_line(report)]

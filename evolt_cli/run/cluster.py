@@ -26,17 +26,8 @@ from typing import Any, Callable, Sequence
 from ..errors import UsageError
 from .shares import ShareJob
 
-DASK_ENV = "EVOLT_DASK"
-"""The environment variable that gives the scheduler address when ``--dask`` is not given."""
-
-
 class DaskUnavailable(UsageError):
     """``--dask`` without the optional ``distributed`` package, or a scheduler that cannot be reached."""
-
-
-def dask_address(given: str | None) -> str | None:
-    """The scheduler address: ``--dask``, else ``$EVOLT_DASK``, else None (learn locally)."""
-    return given or os.environ.get(DASK_ENV) or None
 
 
 def dask_workers(address: str) -> int:

@@ -65,7 +65,7 @@ class ShareSummary:
 
 
 @dataclass(frozen=True)
-class ShareFailed:
+class UnreadShare:
     """A share that did not read cleanly: the whole log is read by the caller, which reports why."""
 
     reason: str
@@ -135,21 +135,21 @@ def _summary(log: Log) -> ShareSummary:
     return ShareSummary(frozenset(log.inferred_keys), tuple(sorted(arity.items())), tuple(sorted(params.items())))
 
 
-def start_share(job: ShareJob) -> ShareKept | ShareFailed:
+def start_share(job: ShareJob) -> ShareKept | UnreadShare:
     """In a worker: read the share and fold it from an empty state, tracing admissions for the merge."""
     with paused_gc():
         return _start_share(job)
 
 
-def _start_share(job: ShareJob) -> ShareKept | ShareFailed:
+def _start_share(job: ShareJob) -> ShareKept | UnreadShare:
     bk = share_bk(job)
     reader = read_share(job.share, bk.types)
     if reader.errors:
-        return ShareFailed(str(reader.errors[0]))
+        return UnreadShare(str(reader.errors[0]))
     try:
         log = build_log(reader.snapshots, reader.actions, dict(job.declared), job.share.files, reader.errors, bk.types)
     except EvoltError as err:
-        return ShareFailed(str(err))
+        return UnreadShare(str(err))
     part, failures = fold_share(log, bk, job.options, job.index)
     return ShareKept(job, log, ShareReport(_summary(log), part, failures))
 
@@ -179,14 +179,14 @@ def refold_share(log: Log, bk: BackgroundKnowledge, options: LearnOptions, index
     return fold_pools(pair_actions(log), log.features, prover, settings(options), request), failures.first
 
 
-def share_report(kept: ShareKept | ShareFailed) -> ShareReport | ShareFailed:
+def share_report(kept: ShareKept | UnreadShare) -> ShareReport | UnreadShare:
     """What the parent learns of a share after the first round."""
-    return kept if isinstance(kept, ShareFailed) else kept.report
+    return kept if isinstance(kept, UnreadShare) else kept.report
 
 
-def finish_share(kept: ShareKept | ShareFailed, request: Request) -> ShareAnswer:
+def finish_share(kept: ShareKept | UnreadShare, request: Request) -> ShareAnswer:
     """In a worker: fold the share again over the requested hypotheses only."""
-    assert not isinstance(kept, ShareFailed)
+    assert not isinstance(kept, UnreadShare)
     with paused_gc():
         return ShareAnswer(*refold_share(kept.log, share_bk(kept.job), kept.job.options, kept.job.index, request))
 
@@ -251,7 +251,7 @@ def learn_shares(
         planned: list[MergePlan] = []
 
         def plan(reports: list) -> list[Request] | None:
-            if any(isinstance(r, ShareFailed) for r in reports) or not _consistent([r.summary for r in reports]):
+            if any(isinstance(r, UnreadShare) for r in reports) or not _consistent([r.summary for r in reports]):
                 return None
             union = inferred.union(*(r.summary.inferred for r in reports))
             if any(r.summary.inferred | inferred != union for r in reports):
@@ -261,7 +261,7 @@ def learn_shares(
 
         reports, answers = runner(start_share, share_report, finish_share, tasks, plan)
         if answers is None:
-            if any(isinstance(r, ShareFailed) for r in reports) or not _consistent([r.summary for r in reports]):
+            if any(isinstance(r, UnreadShare) for r in reports) or not _consistent([r.summary for r in reports]):
                 return None
             inferred = inferred.union(*(r.summary.inferred for r in reports))
             continue

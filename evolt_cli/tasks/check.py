@@ -59,11 +59,6 @@ class CheckReport:
     warnings: list[EvoltError] = field(default_factory=list)
 
 
-def check_inputs(files: Sequence[str], bk_files: Sequence[str], use_std: bool = True) -> str:
-    """A one-line summary when all is well; raises every error otherwise."""
-    return check_all(files, bk_files, use_std).summary
-
-
 def check_all(files: Sequence[str], bk_files: Sequence[str], use_std: bool = True) -> CheckReport:
     """Validate every file; the summary and the warnings of :func:`lint`."""
     errors: list[EvoltError] = []

@@ -62,10 +62,9 @@ class OccurrenceStory:
 
 
 @dataclass(frozen=True)
-class TestCount:
+class TriedTest:
     """One test of the conditions step: true in how many positives and negatives."""
 
-    __test__ = False  # not a pytest test class
     test: str
     in_positives: int
     in_negatives: int
@@ -82,7 +81,7 @@ class ConditionStory:
     chosen: tuple[str, ...] | None  # None: no condition separates them
     misclassified: int
     why: str
-    tried: tuple[TestCount, ...]
+    tried: tuple[TriedTest, ...]
 
 
 @dataclass
@@ -204,7 +203,7 @@ def _condition_story(c, max_tests: int) -> ConditionStory:
         None if c.tests is None else tuple(t.text for t in c.tests),
         c.misclassified,
         why,
-        tuple(TestCount(t.text, t.in_positives, t.in_negatives) for t in c.tried),
+        tuple(TriedTest(t.text, t.in_positives, t.in_negatives) for t in c.tried),
     )
 
 

@@ -101,9 +101,7 @@ DEFAULT_LIMIT = D.LIMIT
 
 
 @dataclass(frozen=True)
-class TesterOptions:
-    __test__ = False  # not a pytest test class, despite its name
-
+class TheoryTestOptions:
     atol: float | None = None  # None: the theory's own tolerance
     rtol: float | None = None
     max_steps: int = D.MAX_STEPS
@@ -137,9 +135,7 @@ class ActionReport:
 
 
 @dataclass
-class TesterReport:
-    __test__ = False  # not a pytest test class, despite its name
-
+class TheoryTestReport:
     theory: str
     inputs: tuple[str, ...]
     bk: tuple[str, ...]
@@ -318,11 +314,11 @@ def check_theory(
     files: Iterable[str],
     bk_files: Sequence[str] = (),
     use_std: bool = True,
-    options: TesterOptions = TesterOptions(),
+    options: TheoryTestOptions = TheoryTestOptions(),
     progress: Progress | None = None,
     stream: bool | None = None,
     loaded: "tuple[Theory | None, BackgroundKnowledge | None, Log | None]" = (None, None, None),
-) -> TesterReport:
+) -> TheoryTestReport:
     """Check ``theory_file`` against the logs; raises :class:`EvoltError` on bad input.
 
     ``stream``: True streams (falling back to memory, with a note, when the
@@ -367,7 +363,7 @@ def check_theory(
             progress.stage("testing", len(log.actions))
         folded = _fold(pair_actions(log), log.features, claims, checker, options.limit, progress)
     reports, unknown = folded
-    return TesterReport(
+    return TheoryTestReport(
         theory=str(theory_file),
         inputs=tuple(sorted(files)),
         bk=tuple(bk.files),
@@ -498,7 +494,7 @@ def _action_json(a: ActionReport) -> dict:
     }
 
 
-def report_to_json(report: TesterReport) -> str:
+def report_to_json(report: TheoryTestReport) -> str:
     """The report as JSON (schema in the module docs)."""
     accuracy = report.accuracy
     document = {
