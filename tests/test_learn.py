@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import json
 import subprocess
 import sys
@@ -161,8 +163,11 @@ def test_progress_reports_stages_and_counts():
 
     rec = Recorder()
     learn(ROBOT[:2], ["bk/robot.pl"], progress=rec)
-    assert rec.events[0] == ("reading logs", None)
-    assert rec.events[1] == ("learning", 28)  # every action of the robot log
+    size = sum(os.path.getsize(f) for f in ROBOT[:2])
+    assert rec.events[0] == ("reading logs", size)  # bytes: a percentage from the start (issue 26)
+    stages = [e for e in rec.events if e[0] != "advance"]
+    assert stages[1] == ("learning", 28)  # every action of the robot log
+    assert sum(n for what, n in rec.events[1 : rec.events.index(stages[1])]) == size
 
 
 def test_a_looping_bk_relation_never_hangs_a_run(tmp_path):

@@ -64,6 +64,7 @@ from __future__ import annotations
 
 import gc
 import re
+from typing import Callable
 
 from ..syntax.lexis import BLOCK_COMMENT, QUOTED, SYMBOL_CHARS
 from ..syntax.parser import parse_text_collect, read_source
@@ -141,10 +142,13 @@ class _Scan(Recogniser):
             return None
         return layout, tuple([Entry(name, comps) for name, comps, _, _ in layout])
 
-    def scan(self, episode: str = DEFAULT_EPISODE):
+    def scan(self, episode: str = DEFAULT_EPISODE, progress: Callable[[int], None] | None = None):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
         ``facts``: Snapshot, ActionFact and episode ids (str), in file order.
+        ``progress`` (if given) is told how many more characters were read,
+        every :data:`PROGRESS_EVERY` of them.
+
         ``gaps``: ``(index_in_facts, start, stop, (stop_line, stop_col),
         fact_end)`` for every stretch of text Lark must read, ``fact_end``
         being where the fact after it ends (None after the last fact).
@@ -163,8 +167,13 @@ class _Scan(Recogniser):
         counted = 0
         bodies = self.bodies
         params_cache = self.params_cache
+        told = 0  # characters reported to `progress`
+        tick = PROGRESS_EVERY if progress is not None else len(text) + 1
         for head in _HEAD.finditer(text):
             s = head.start(1)
+            if s >= tick:  # one comparison per fact when nobody watches
+                progress(s - told)  # type: ignore[misc]
+                told, tick = s, s + PROGRESS_EVERY
             if s < scan_pos:
                 continue  # inside a comment or a rejected stretch already scanned
             # Is the gap before this candidate closed?
@@ -348,7 +357,18 @@ LEXICON_CACHES = ("types_cache", "values", "kv_values", "entries", "bodies", "pa
 """The recognition caches of a scan (:class:`~evolt_cli.logs.fastlex.Recogniser`) a ``lexicon`` carries."""
 
 
-def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE, lexicon: dict | None = None) -> str:
+PROGRESS_EVERY = 1 << 20
+"""Characters between two reports to a reader's ``progress`` (a bar's percentage from the first second)."""
+
+
+def read_text(
+    reader: Reader,
+    text: str,
+    path: str,
+    episode: str = DEFAULT_EPISODE,
+    lexicon: dict | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> str:
     """Read one file's text into ``reader``: fast where sure, Lark elsewhere.
 
     The text starts in ``episode`` (a chunk of a streamed file starts in the
@@ -359,6 +379,8 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     recognition caches from one text to the next, for the same types: the
     chunks of a streamed file then share equal values and entry layouts as
     one whole file does.  The caller bounds it (each cache is bounded too).
+    ``progress`` is told the characters read as the scan goes (not all of
+    them: the caller knows the size).
     """
     fast = _Scan(reader, text, path)
     if lexicon is not None:
@@ -367,7 +389,7 @@ def read_text(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISO
     was = gc.isenabled()
     gc.disable()  # millions of small acyclic records: collections would walk them again and again
     try:
-        facts, gaps = fast.scan(episode)
+        facts, gaps = fast.scan(episode, progress)
     finally:
         if was:
             gc.enable()

@@ -21,7 +21,7 @@ the layers above.
 from __future__ import annotations
 
 import os
-from typing import Iterable, Mapping
+from typing import Callable, Iterable, Mapping
 
 from ..errors import DataError, ErrorList, EvoltError, Related
 from ..syntax.parser import read_source
@@ -46,18 +46,38 @@ from .records import (
 
 __all__ = [
     "DEFAULT_EPISODE", "ActionFact", "Entry", "FeatureCache", "Log", "Reader", "Snapshot", "build_log",
-    "check_entries", "decide_keys", "episode_key", "feature_base", "features_of", "read_file_into", "read_logs",
+    "check_entries", "decide_keys", "episode_key", "feature_base", "features_of", "log_bytes", "read_file_into",
+    "read_logs",
 ]  # fmt: skip
 
 
-def read_file_into(reader: Reader, path: str) -> None:
-    """Read the log file at ``path`` into ``reader`` (an unreadable file is an error, not an exception)."""
+def read_file_into(reader: Reader, path: str, progress: Callable[[int], None] | None = None) -> None:
+    """Read the log file at ``path`` into ``reader`` (an unreadable file is an error, not an exception).
+
+    ``progress``, if given, is told the bytes read as reading goes, the
+    file's size in all (characters while scanning, the rest at the end).
+    """
     try:
         text = read_source(path)
     except EvoltError as err:
         reader.errors.append(err)
         return
-    fastread.read_text(reader, text, path)
+    if progress is None:
+        fastread.read_text(reader, text, path)
+        return
+    told = [0]
+
+    def scanned(n: int) -> None:
+        told[0] += n
+        progress(n)
+
+    fastread.read_text(reader, text, path, progress=scanned)
+    try:
+        size = os.path.getsize(path)
+    except OSError:
+        size = len(text)
+    if size > told[0]:
+        progress(size - told[0])
 
 
 
@@ -156,8 +176,28 @@ def build_log(
     return Log(dict(sorted(by_episode.items(), key=lambda kv: episode_key(kv[0]))), actions, keys, inferred, files)
 
 
-def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[str, int]) -> Log:
-    """Read every log file; raise an :class:`ErrorList` of every problem found."""
+def log_bytes(files: Iterable[str]) -> int:
+    """The size of the log files in bytes (a file that cannot be seen counts 0): what ``progress`` will be told."""
+    total = 0
+    for f in files:
+        try:
+            total += os.path.getsize(f)
+        except OSError:
+            pass
+    return total
+
+
+def read_logs(
+    files: Iterable[str],
+    types: TypeSystem,
+    declared_keys: Mapping[str, int],
+    progress: Callable[[int], None] | None = None,
+) -> Log:
+    """Read every log file; raise an :class:`ErrorList` of every problem found.
+
+    ``progress`` (if given) is told the bytes read as reading goes, in all
+    :func:`log_bytes` of ``files``.
+    """
     reader = Reader(types)
     names = tuple(str(f) for f in files)
     seen: dict[str, int] = {}
@@ -169,5 +209,5 @@ def read_logs(files: Iterable[str], types: TypeSystem, declared_keys: Mapping[st
             also = "" if same == path else f" (as {same} and {path})"
             reader.fail(f"{os.path.basename(path)} is given twice{also}", Pos(path, 0, 0), "give each log file once")
             continue
-        read_file_into(reader, path)
+        read_file_into(reader, path, progress)
     return build_log(reader.snapshots, reader.actions, declared_keys, names, reader.errors, types)

@@ -79,7 +79,9 @@ def _cut(text: str) -> int:
             return i + 2
 
 
-def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) -> Iterator[Reader]:
+def read_chunks(
+    path: str, types: TypeSystem, chunk_bytes: int | None = None, progress: Callable[[int], None] | None = None
+) -> Iterator[Reader]:
     """The facts of ``path``, a few megabytes at a time, each chunk in a reader.
 
     Each chunk starts in the episode the previous one ended in, as the reader
@@ -88,7 +90,8 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
     that reads with errors is retried once, joined to the next one (the cut
     may have fallen inside a comment); errors that remain raise
     :class:`NotStreamable` (retrying up to the end of the file would read it
-    again and again: quadratic).
+    again and again: quadratic).  ``progress`` (if given) is told the
+    characters of each block as it is read.
     """
     chunk_bytes = chunk_bytes or CHUNK_BYTES
     episode = DEFAULT_EPISODE
@@ -103,6 +106,8 @@ def read_chunks(path: str, types: TypeSystem, chunk_bytes: int | None = None) ->
         while not at_eof:
             block = fh.read(chunk_bytes)
             at_eof = block == ""
+            if progress is not None and block:
+                progress(len(block))
             text = carry + block
             cut = len(text) if at_eof else _cut(text)
             if cut < 0:
@@ -189,7 +194,9 @@ def _facts_in_order(reader: Reader) -> list:
     return facts
 
 
-def file_items(path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None) -> Iterator[list[tuple]]:
+def file_items(
+    path: str, types: TypeSystem, index: int, watch: Watch, chunk_bytes=None, progress=None
+) -> Iterator[list[tuple]]:
     """One file's facts as merge items, a list per chunk, checking that they are sorted.
 
     An item is ``(episode key, time, index, n, fact)``, ``n`` counting the
@@ -201,7 +208,7 @@ def file_items(path: str, types: TypeSystem, index: int, watch: Watch, chunk_byt
     """
     episode = ek = last = None  # the episode of the last fact, its key and time
     seq = 0
-    for reader in read_chunks(path, types, chunk_bytes):
+    for reader in read_chunks(path, types, chunk_bytes, progress):
         watch.chunk(reader)
         items: list[tuple] = []
         wrong = False
@@ -256,9 +263,11 @@ def survey(files: Iterable[str], types: TypeSystem, declared: Mapping[str, int])
     return watch
 
 
-def merged_facts(files: Iterable[str], types: TypeSystem, watch: Watch) -> Iterator[Snapshot | ActionFact]:
-    """Every fact of every file, in (episode, time) order, read lazily."""
-    streams = [file_items(p, types, i, watch) for i, p in enumerate(files)]
+def merged_facts(
+    files: Iterable[str], types: TypeSystem, watch: Watch, progress: Callable[[int], None] | None = None
+) -> Iterator[Snapshot | ActionFact]:
+    """Every fact of every file, in (episode, time) order, read lazily (``progress`` told the characters read)."""
+    streams = [file_items(p, types, i, watch, None, progress) for i, p in enumerate(files)]
     return chain.from_iterable(map(itemgetter(4), batch) for batch in _settled(merged_batches(streams), watch))
 
 

@@ -34,7 +34,7 @@ from typing import Iterable, Mapping, Protocol, Sequence
 
 from .. import defaults as D
 from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
-from ..logs.read import FeatureCache, Log, read_logs
+from ..logs.read import FeatureCache, Log, log_bytes, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
 from ..errors import EvoltError
 from ..pipeline.conditions import (
@@ -398,16 +398,6 @@ def theory_of(
     return theory, condition_notes(found, options) + notes
 
 
-def _input_bytes(files: Sequence[str]) -> int:
-    total = 0
-    for f in files:
-        try:
-            total += os.path.getsize(f)
-        except OSError:
-            pass
-    return total
-
-
 def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: LearnOptions, progress):
     """Learn while reading, holding only a window of the log (stream.py)."""
     declared = {k: v[0] for k, v in bk.keys.items()}
@@ -422,13 +412,14 @@ def _stream_once(files, bk, options, progress, watch):
     watch.strict = True
     fold = settings(options)
 
-    def items():
-        return pair_stream(merged_facts(files, bk.types, watch), snapshot_check(watch.keys))
+    def items(tell=None):
+        return pair_stream(merged_facts(files, bk.types, watch, tell), snapshot_check(watch.keys))
 
     totals = change_totals(items(), FeatureCache(watch.keys), fold) if fold.needs_totals else None
     prover = make_prover(bk, options)
     cond = make_condition_prover(bk, prover, options)
-    runs = fold_items(items(), FeatureCache(watch.keys), prover, fold, totals, None, _advance(progress), conditions=cond)
+    # the bar counts the bytes the learning pass has read (the fold keeps up with the reading)
+    runs = fold_items(items(_advance(progress)), FeatureCache(watch.keys), prover, fold, totals, None, None, conditions=cond)
     return runs, list(prover.engine.warnings), tuple(sorted(watch.inferred))
 
 
@@ -472,10 +463,10 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         streamed = learn_shares(files, bk, bk_files, use_std, options, max(jobs, 2), runner)
         if streamed is not None and progress is not None:
             progress.advance(sum(run.seen for run in streamed[0].values()))
-    elif jobs == 1 and (stream or (stream is None and _input_bytes(files) > STREAM_ABOVE_BYTES)):
+    elif jobs == 1 and (stream or (stream is None and log_bytes(files) > STREAM_ABOVE_BYTES)):
         try:
             if progress is not None:
-                progress.stage("learning (streaming)", None)
+                progress.stage("learning (streaming)", log_bytes(files) or None)  # bytes read
             streamed = _learn_streaming(files, bk, options, progress)
         except NotStreamable as why:
             notes.append(f"learned in memory, not streaming: {why}")
@@ -483,8 +474,8 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         runs, warnings, inferred = streamed
     else:
         if progress is not None:
-            progress.stage("reading logs", None)
-        log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+            progress.stage("reading logs", log_bytes(files) or None)  # bytes: a percentage from the start
+        log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()}, _advance(progress))
         inferred = log.inferred_keys
         if progress is not None:
             progress.stage("learning", len(log.actions))
