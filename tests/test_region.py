@@ -178,3 +178,18 @@ def test_without_conditions_there_is_no_region(tmp_path):
     out = tmp_path / "t.pl"
     CliRunner().invoke(main, ["learn", *fly_log(tmp_path / "a", TRAIN), "-q", "-o", str(out)])
     assert "action_requires" not in out.read_text()
+
+
+def test_explain_shows_the_region_in_text_and_json(tmp_path):
+    args = fly_log(tmp_path / "a", TRAIN)
+    text = CliRunner().invoke(main, ["explain", "fly", *args, "--conditions", "--limit", "0"])
+    assert text.exit_code == 0, text.output
+    assert "the safe numeric region" in text.stdout
+    assert "affine hull of dimension 2: 1 equalities, 4 facets" in text.stdout
+    assert "requires  fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0" in text.stdout
+    js = CliRunner().invoke(main, ["explain", "fly", *args, "--conditions", "--format", "json"])
+    region = json.loads(js.stdout)["region"]
+    assert region["points"] == len(TRAIN) and region["dimension"] == 2 and region["fallback"] is None
+    assert region["coordinates"] == ["distance(param(2), param(3))", "distance(param(3), param(2))", "fuel(param(1))"]
+    plain = CliRunner().invoke(main, ["explain", "fly", *args, "--format", "json"])
+    assert json.loads(plain.stdout)["region"] is None  # only with --conditions

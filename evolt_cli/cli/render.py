@@ -99,6 +99,18 @@ def explanation_lines(story: Explanation) -> list[Text]:
         else:
             out.append(_line(("  condition", "bold green"), (f"  [{', '.join(c.chosen)}]", None),
                              (f"  ({c.why})", "dim")))
+    r = story.region
+    if r is not None:
+        out.append(_line(("-- where do its numbers allow it? (the safe numeric region)", "cyan"),
+                         (f"  {r.points} distinct pre-states over {len(r.coordinates)} coordinates", None)))
+        if r.coordinates:
+            out.append(_line(("  coordinates", None), (f"  {', '.join(r.coordinates)}", None)))
+        shape = f"  affine hull of dimension {r.dimension}: {r.equalities} equalities, {r.facets} facets"
+        out.append(_line(("  hull" if r.fallback is None else "  simplex", "bold green" if r.fallback is None
+                          else "yellow"), (shape, None)))
+        if r.fallback is not None:
+            out.append(_line(("  a simplex of observed points, inside the hull", "yellow"), (f"  ({r.fallback})", "dim")))
+        out += [_line(("  requires", None), (f"  {t}", None)) for t in r.tests]
     return out
 
 

@@ -32,7 +32,9 @@ from typing import Sequence
 from ..errors import UsageError
 from ..knowledge.bk import BackgroundKnowledge
 from ..logs.read import Log
-from .learn import LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, prepare, settings
+from .learn import (
+    LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, numeric_region, prepare, settings,
+)
 from ..pipeline.fold import Step, change_totals, final_facts, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
@@ -84,6 +86,19 @@ class ConditionStory:
     tried: tuple[TriedTest, ...]
 
 
+@dataclass(frozen=True)
+class RegionStory:
+    """The safe numeric region of the action (docs/conditions.md#the-safe-numeric-region)."""
+
+    coordinates: tuple[str, ...]
+    points: int  # distinct observed pre-state vectors
+    dimension: int  # of their affine hull
+    equalities: int
+    facets: int
+    fallback: str | None  # why the region is a simplex of observed points (None: the hull)
+    tests: tuple[str, ...]
+
+
 @dataclass
 class Explanation:
     action: str
@@ -97,6 +112,7 @@ class Explanation:
     surviving: tuple[str, ...] = ()
     eliminated_total: int = 0
     conditions: tuple[ConditionStory, ...] = ()
+    region: RegionStory | None = None  # with --conditions
 
 
 def _value_text(value) -> str:
@@ -179,7 +195,15 @@ def explain_action(
     found = conditions_of({action: runs[action]}, options).get(action, {})
     conditioned = [f for f, c in found.items() if c.tests is not None]
     story.params = params
-    story.surviving = tuple(sorted({show(h) for h in final_facts(runs[action], fold, conditioned).survivors}))
+    survivors = final_facts(runs[action], fold, conditioned).survivors
+    story.surviving = tuple(sorted({show(h) for h in survivors}))
+    region = numeric_region(runs[action], bk, options, survivors)
+    if region is not None:
+        story.region = RegionStory(
+            tuple(feature_text(c) for c in region.coordinates), region.points, region.dimension,
+            len(region.tests) - region.facets, region.facets, region.fallback,
+            tuple(term_to_text(t, 999) for t in region.tests),
+        )
     story.conditions = tuple(
         _condition_story(c, options.max_tests) for c in sorted(found.values(), key=lambda c: feature_text(c.feature))
     )
