@@ -29,9 +29,11 @@ plans, logs, theory, learned domain) stays under ``OUT/DOMAIN/``.
 from __future__ import annotations
 
 import argparse
+import collections
 import datetime as dt
 import json
 import random
+import re
 import shutil
 import subprocess
 import sys
@@ -83,6 +85,7 @@ def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path
     pairs: list[str] = []
     trajectories: list[str] = []
     steps = failed = 0
+    seen: collections.Counter[str] = collections.Counter()
     for p in train:
         pf = work / "train" / f"{p.name}.pddl"
         pf.write_text(p.pddl())
@@ -93,12 +96,15 @@ def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path
         proposer, rate = FAILURES.get(name, (None, 0.0))
         first, run = planning.simulate(domain, pf, got.plan, proposer(rng) if proposer else None, rng.random, rate)
         failed += len(run) - len(got.plan)
+        seen.update(step.strip("()").split()[0] for step, _ in run)
         steps += len(run)
         tf = work / "train" / f"{p.name}.trajectory"
         tf.write_text(planning.trajectory_text(f"{p.name}: ENHSP's plan under the true domain, simulated", first, run))
         trajectories.append(str(tf))
         pairs += [str(pf), str(work / "train" / f"{p.name}.plan")]
     info = {"training_problems": len(train), "training_plans": len(trajectories), "logged_steps": steps, "failed_steps": failed}
+    info["training_actions"] = dict(sorted(seen.items()))
+    info["unseen_actions"] = sorted(set(re.findall(r"\(:action\s+([^\s()]+)", domain.read_text().lower())) - set(seen))
     out = work / "logs"
     used = "trajectories"
     if via == "plans" and failed == 0 and pairs:
@@ -244,6 +250,8 @@ def why_not(results: list[dict]) -> list[str]:
         if "error" in r:
             notes.append(f"{r['domain']}: {r['error']}")
             continue
+        if r.get("unseen_actions"):
+            notes.append(f"{r['domain']}: no training plan uses {', '.join(r['unseen_actions'])}")
         if r.get("pddl_package", "ok") != "ok":
             notes.append(f"{r['domain']}: the PyPI pddl package: {r['pddl_package']}")
         if r.get("plans_learn_as_trajectories") is False:
