@@ -43,3 +43,103 @@ def test_a_deeply_nested_json_theory_is_a_located_error(tmp_path, where):
         assert done.exit_code == 2, done.output
         assert f"{bad}:1:" in done.stderr and "nested more than 256 levels deep" in done.stderr
         assert done.exception is None or isinstance(done.exception, SystemExit)
+
+
+# -- issue 25, item 8: silent mistakes ------------------------------------------------------
+
+STATES_IN_EPISODES = """episode(e1).
+state(0, [x-0:num, temp-20:num]).
+state(2, [x-1:num, temp-20:num]).
+state(4, [x-2:num, tmep-20:num]).
+state(6, [x-3:num, temp-20:num]).
+state(8, [x-4:num, temp-20:num]).
+episode(e2).
+state(0, [x-0:num, temp-20:num]).
+state(2, [x-1:num, temp-20:num]).
+"""
+
+
+@pytest.fixture
+def logs(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    Path("s.pl").write_text(STATES_IN_EPISODES)
+    Path("a.pl").write_text("action(inc, 1, []).\naction(inc, 3, []).\naction(inc, 5, []).\n")
+    Path("a2.pl").write_text("episode(e1).\n" + Path("a.pl").read_text())
+    return tmp_path
+
+
+def test_actions_without_the_states_episode_markers(logs):
+    done = run("check", "s.pl", "a.pl")
+    assert "a.pl:1:1: warning: the 3 action(s) in no episode (no episode/1 marker before them) have no snapshot " \
+           "in their episode (the states are in e1, e2)" in done.stderr
+    assert "episode(Id). markers" in done.stderr
+    learned = run("learn", "s.pl", "a.pl", "-q")
+    assert "no used occurrence" in learned.stderr and "in the same episode" in learned.stderr
+    assert "no snapshot in their episode" not in run("check", "s.pl", "a2.pl").stderr
+
+
+def test_a_feature_name_typed_wrong_in_one_snapshot(logs):
+    done = run("check", "s.pl", "a2.pl")
+    assert done.exit_code == 0
+    assert ("s.pl:4:20: warning: entry name tmep occurs in 1 of 7 snapshots, temp in 6: a typo for temp?"
+            in done.stderr)
+    assert "strict" not in done.stderr and run("check", "s.pl", "a2.pl", "--strict").exit_code == 2
+
+
+def test_the_shipped_examples_raise_no_new_warning():
+    for name in ("robot", "logistics", "trucks", "zenotravel"):
+        folder = REPO / "data" / name
+        words = (folder / "options.txt").read_text().split()
+        bk = [a for w, b in zip(words, words[1:]) if w == "--bk" for a in ("--bk", str(REPO / b))]
+        done = run("check", str(folder / "states.pl"), str(folder / "actions.pl"), *bk)
+        assert done.exit_code == 0 and "warning" not in done.stderr, (name, done.stderr)
+
+
+def test_a_misspelt_log_fact_gets_a_did_you_mean(tmp_path):
+    log = tmp_path / "c.pl"
+    log.write_text("state_spce(1, [[x, 1:num]]).\nstate_spec(3, [[x, 1:num]]).\n")
+    done = run("check", str(log))
+    assert done.exit_code == 2
+    assert "unexpected fact state_spce/2 in a log file" in done.stderr and "did you mean state_spec/2?" in done.stderr
+    assert "background knowledge given as a log" not in done.stderr
+
+
+@pytest.mark.parametrize("which", ["s.pl", "a2.pl"])
+def test_a_log_given_as_bk_is_refused(logs, which):
+    done = run("check", "s.pl", "a2.pl", "--bk", which)
+    assert done.exit_code == 2
+    assert f"{which}:1:1: error: this file holds logged" in done.stderr and "not after --bk" in done.stderr
+
+
+def test_an_empty_states_file_gives_one_warning(tmp_path):
+    empty = tmp_path / "states.pl"
+    empty.write_text("")
+    learned = run("learn", str(empty), str(ROBOT / "actions.pl"), "--bk", str(REPO / "bk" / "robot.pl"), "-q")
+    assert learned.stderr.count("warning:") == 1, learned.stderr
+    assert "no action has a used occurrence: all 28 occurrences of the 6 actions were skipped" in learned.stderr
+    checked = run("check", str(empty), str(ROBOT / "actions.pl"), "--bk", str(REPO / "bk" / "robot.pl"))
+    assert "warning: the logs hold no state snapshot: none of the 28 actions can be used" in checked.stderr
+
+
+@pytest.mark.parametrize("text", ["", "% only a comment\n"])
+def test_an_empty_file_is_not_a_theory(tmp_path, text):
+    empty = tmp_path / "t.pl"
+    empty.write_text(text)
+    for args in (["diff", str(empty), str(ROBOT / "expected.pl")], ["test", str(empty), *LOGS]):
+        done = run(*args)
+        assert done.exit_code == 2, done.output
+        assert f"{empty}: error: {empty} " in done.stderr and "it is not a theory" in done.stderr
+
+
+def test_a_theory_learned_from_no_action_still_reads(tmp_path):
+    log = tmp_path / "s.pl"
+    log.write_text("state(0, [x-1:num]).\n")
+    theory = tmp_path / "t.pl"
+    assert run("learn", str(log), "-q", "-o", str(theory)).exit_code == 0
+    assert run("diff", str(theory), str(theory)).exit_code == 0
+
+
+def test_logs_before_the_theory_say_the_theory_comes_first():
+    done = run("test", str(ROBOT / "states.pl"), str(ROBOT / "expected.pl"))
+    assert done.exit_code == 2
+    assert "the theory comes first (evolt test THEORY LOGS...," in done.stderr

@@ -147,8 +147,10 @@ class _Loader:
 
     def add_terms(self, terms: tuple[Term, ...], file: str) -> None:
         self.files.append(file)
-        if terms and all(_is_logged_fact(t) for t in terms):
-            what = "states" if any(t.name == "state_spec" for t in terms) else "actions"  # type: ignore[union-attr]
+        facts = [t for t in terms if not _is_directive(t)]  # an imported log declares multifile/discontiguous
+        if any(_is_logged_fact(t) for t in facts) and all(_is_logged_fact(t) or _is_marker(t) for t in facts):
+            what = "states" if any(t.name in ("state_spec", "state") for t in facts) else "actions"  # type: ignore[union-attr]
+            terms = tuple(facts)
             self.errors.append(
                 BKError(
                     f"this file holds logged {what}, not background knowledge: give it as a log, not after --bk",
@@ -289,11 +291,20 @@ class _Loader:
         return f"known types: {known}; declare new ones with type/1 or type/2"
 
 
-_LOGGED = {("state_spec", 2), ("action", 3)}
+_LOGGED = {("state_spec", 2), ("state", 2), ("action", 3)}
 
 
 def _is_logged_fact(term: Term) -> bool:
     return isinstance(term, Struct) and (term.name, len(term.args)) in _LOGGED
+
+
+def _is_marker(term: Term) -> bool:
+    """``episode(Id).``: a log's marker (alone, it could be knowledge)."""
+    return isinstance(term, Struct) and term.name == "episode" and len(term.args) == 1
+
+
+def _is_directive(term: Term) -> bool:
+    return isinstance(term, Struct) and term.name == ":-" and len(term.args) == 1
 
 
 def _split(term: Term) -> tuple[Term, Term]:

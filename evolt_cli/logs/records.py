@@ -41,6 +41,20 @@ from ..knowledge.types import TypeSystem, Value
 
 DEFAULT_EPISODE = "default"
 
+LOG_FACTS = {"state_spec": 2, "state": 2, "action": 3, "episode": 1}
+"""The facts a log holds, by name and arity."""
+
+
+def misspelt_log_fact(name: str) -> str | None:
+    """The log fact ``name`` is probably a misspelling of (``state_spce`` -> ``state_spec/2``), or None."""
+    import difflib
+
+    if name in LOG_FACTS:
+        return None
+    close = difflib.get_close_matches(name, list(LOG_FACTS), n=1, cutoff=0.8)
+    return f"{close[0]}/{LOG_FACTS[close[0]]}" if close else None
+
+
 _THEORY_FACTS = {
     "action_theory", "action_observed", "action_preserves", "action_changes",
     "action_adds", "action_deletes", "effect_support", "action_when", "action_requires",
@@ -282,6 +296,9 @@ class Reader:
                 "log files hold state_spec/2, state/2, action/3 and episode/1 facts; "
                 "background knowledge goes into a --bk file"
             )
+            meant = misspelt_log_fact(name) if name is not None else None
+            if meant is not None:
+                hint = f"did you mean {meant}? " + hint
         error = DataError(message, clause.pos, hint)
         self.errors.append(error)
         self._unexpected_seen[(file, kind)] = [error, 1, message]

@@ -25,7 +25,11 @@ log for mistakes that are not errors but make a relation silently useless:
   it (a regular-expression scan of the ``action/3`` facts).  Features are
   left alone: an untyped counter is common and fine.
 
-Writing such a value typed would change the theory.
+Writing such a value typed would change the theory.  And about the log
+itself (:mod:`~evolt_cli.tasks.loglint`): no snapshot at all, actions in an
+episode without snapshots (an actions file without its states' ``episode/1``
+markers), an entry name seen in very few snapshots and close to a frequent
+one (a typo).
 
 :func:`bk_given_as_log` rewrites the errors of a log file that is really
 background knowledge (its "unexpected fact" errors, and what follows from
@@ -42,9 +46,10 @@ from ..errors import ErrorList, EvoltError, UsageError, flatten
 from ..knowledge.bk import BackgroundKnowledge, load_bk
 from ..knowledge.engine import BUILTIN_PREDICATES
 from ..logs.read import Log, Snapshot, read_logs
-from ..logs.records import entry_pos
+from ..logs.records import entry_pos, misspelt_log_fact
 from ..syntax.parser import parse_text_collect, read_source
 from ..syntax.terms import Atom, Pos, Struct, Term, is_typed
+from .loglint import lint_log
 
 
 class CheckWarning(EvoltError):
@@ -247,7 +252,7 @@ def _pos_key(pos: Pos | None) -> tuple:
 
 def lint(bk: BackgroundKnowledge, log: Log, files: Sequence[str]) -> list[EvoltError]:
     """Every warning of ``evolt check`` (module docs)."""
-    return lint_bk(bk) + lint_types(log) + lint_params(bk, files)
+    return lint_bk(bk) + lint_log(log) + lint_types(log) + lint_params(bk, files)
 
 
 # -- background knowledge given as a log -------------------------------------------------
@@ -263,7 +268,8 @@ def _holds_clauses(path: str) -> bool:
         return False
     log_facts = {("state_spec", 2), ("state", 2), ("action", 3), ("episode", 1)}
     rules = [c for c in clauses if isinstance(c, Struct) and c.name == ":-" and len(c.args) == 2]
-    other = [c for c in clauses if isinstance(c, (Atom, Struct)) and _indicator(c) not in log_facts]
+    other = [c for c in clauses if isinstance(c, (Atom, Struct)) and _indicator(c) not in log_facts
+             and misspelt_log_fact(_indicator(c)[0]) is None]  # state_spce(...) is a log fact misspelt
     return bool(rules) or len(other) > len(clauses) // 2
 
 

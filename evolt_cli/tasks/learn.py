@@ -99,6 +99,27 @@ def skip_reasons(run: ActionFold) -> tuple[tuple[str, int], ...]:
     )
 
 
+_PAIRING_HINT = ("log a snapshot at or before each action and one after it, in the same episode (the actions' file "
+                 "needs the states' episode(Id). markers), with no other action in between; evolt check says more")
+
+
+_NO_STATE = {"no pre-state", "no post-state"}
+
+
+def nothing_usable(runs: dict[str, ActionFold]) -> LearnWarning:
+    """One warning, not one per action, when no action could be paired with states (an empty states file)."""
+    seen = sum(run.seen for run in runs.values())
+    totals: dict[str, int] = {}
+    for run in runs.values():
+        for reason, n in skip_reasons(run):
+            totals[reason] = totals.get(reason, 0) + n
+    reasons = ", ".join(f"{r} {n}" for r, n in totals.items())
+    first = min((run.first for run in runs.values() if run.first is not None),
+                key=lambda p: (p.file, p.line, p.column), default=None)
+    return LearnWarning(f"no action has a used occurrence: all {seen} occurrences of the {len(runs)} actions were "
+                        f"skipped ({reasons}), so the theory is empty", first, hint=_PAIRING_HINT)
+
+
 def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[LearnWarning]:
     """Warnings about the input as learned: unusable actions, sometimes-effects (issue 14).
 
@@ -109,6 +130,9 @@ def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[L
     if not runs:
         out.append(LearnWarning("the logs have no actions: the theory is empty",
                                 hint="an action is a fact action(Name, Time, [Params]) between two state snapshots"))
+    if len(runs) > 1 and all(run.state.used == 0 and set(run.skipped) <= _NO_STATE for run in runs.values()):
+        out.append(nothing_usable(runs))  # no action ever paired with states: one warning, not one per action
+        return out
     for name in sorted(runs):
         run = runs[name]
         if run.state.used == 0:
@@ -116,7 +140,7 @@ def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[L
             out.append(LearnWarning(
                 f"action {name} has no used occurrence: {run.seen} seen, all skipped ({reasons})",
                 run.first,
-                hint="log a snapshot at or before each action and one after it, with no other action in between",
+                hint=_PAIRING_HINT,
             ))
         elif options.refine == "intersect" and not options.conditions:
             used = run.state.used

@@ -379,7 +379,8 @@ def _check_clause(clause: Term) -> Struct:
 
 
 _LOG_FACTS = frozenset({("state_spec", 2), ("state", 2), ("action", 3), ("episode", 1)})
-_LOG_HINT = "this looks like a log file; `evolt diff` compares theory files written by `evolt learn`"
+_LOG_HINT = ("this looks like a log file, not a theory: the theory comes first (evolt test THEORY LOGS..., "
+             "evolt diff OLD NEW compare theories written by `evolt learn`)")
 
 
 def _regenerate_hint() -> str:
@@ -458,7 +459,15 @@ def read_theory(source: str | os.PathLike[str], file: str | None = None) -> Theo
     if text.lstrip()[:1] == "{":  # the --format json form
         return from_json(text, name)
     header = read_header(text, name)
-    return theory_from_clauses(parse_text(text, name), header)
+    clauses = parse_text(text, name)
+    if not clauses and not _EVOLT_HEADER.search(text):  # a theory learned from no action still has its header
+        empty = "is empty" if not text.strip() else "holds no clause"
+        raise DataError(f"{name} {empty}: it is not a theory", Pos(name, 0, 0),
+                        "a theory is the file `evolt learn -o FILE` writes")
+    return theory_from_clauses(clauses, header)
+
+
+_EVOLT_HEADER = re.compile(r"^% EVOLT theory", re.M)
 
 
 def read_theory_file(path: str | os.PathLike[str]) -> Theory:
