@@ -18,10 +18,10 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP) ## Create .venv and install EVOLT with its test tools (editable)
 
-# The tests also start a real dask.distributed LocalCluster, and run the ENHSP planner on a
-# learned domain (tests/test_planbench.py): the optional extras dask and plan.
+# The tests also start a real dask.distributed LocalCluster, run the ENHSP planner on a
+# learned domain (tests/test_planbench.py) and draw `evolt report`'s plots: the optional extras dask, plan and report.
 $(DASK): $(STAMP)
-	$(BIN)/pip install --quiet -e '.[test,dask,plan]'
+	$(BIN)/pip install --quiet -e '.[test,dask,plan,report]'
 	@touch $(DASK)
 
 run: $(STAMP) ## Learn the theory of the shipped robot example and print it

@@ -27,6 +27,7 @@ from .options import EvoltGroup
 from .output import EXIT_BAD, EXIT_DIFFERENT, EXIT_OK, write_atomically
 from .diff_explain import diff, explain
 from .pddl_commands import export, import_
+from .report_command import report
 from .theory_checks import theory_test_command
 
 
@@ -47,7 +48,7 @@ def main() -> None:
     """
 
 
-for _command in (learn, check, diff, explain, theory_test_command, bk_command, example, export):
+for _command in (learn, check, diff, explain, theory_test_command, report, bk_command, example, export):
     main.add_command(_command)
 main.add_command(import_, "import")
 

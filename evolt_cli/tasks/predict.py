@@ -1,0 +1,114 @@
+"""What a candidate predicts: the post-value its relation computes from the pre-state.
+
+A candidate ``R(X, P, Y)`` (or ``R(X, Y)``) is a claim about a transition:
+``evolt test`` proves it with all three values given.  Where the relation's
+body *computes* ``Y`` -- by ``is``, or by ``=:=`` solved for the one unknown
+as the learner solves a theory constant (SPEC 5.3) -- the candidate also
+*predicts* the post-value, and the report plots that prediction against the
+logged value.
+
+:func:`predict` proves each clause of the relation whose head types accept
+the values (the machine's path, not the compiled closures) with:
+
+* the head unified with the pre-value (and the parameter) and, in the place
+  of the post-value, a fresh variable ``Y``;
+* the candidate's constants bound, as ``evolt test`` binds them;
+* every variable still unbound after that -- those of ``Y``'s head pattern
+  and the body's own -- *eligible* for the linear solve, as a theory
+  constant would be.
+
+The first solution whose ``Y`` is ground is the prediction.  A relation that
+only constrains (``Y > X``), that needs the post-state, or whose proof fails
+or errs, predicts nothing (``None``): it is plotted as such, never guessed.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+from ..errors import EvoltError
+from ..knowledge.bk import Relation
+from ..knowledge.engine import Context, Engine
+from ..knowledge.types import Value
+from ..sld.builtins import EvalError, StepLimit
+from ..sld.clauses import ClauseCode, compile_clause
+from ..sld.constants import ConstantValue, constant_term
+from ..sld.machine import Machine
+from ..syntax.terms import Num, Term, Var, is_ground, list_items
+
+
+class Predictor:
+    """Predictions of candidate relations on one engine; clause code compiled once per relation."""
+
+    def __init__(self, engine: Engine) -> None:
+        self.engine = engine
+        self._code: dict[int, tuple[Relation, tuple[ClauseCode, ...]]] = {}
+
+    def _clauses(self, relation: Relation) -> tuple[ClauseCode, ...]:
+        entry = self._code.get(id(relation))
+        if entry is None or entry[0] is not relation:
+            code = tuple(compile_clause(c.head, c.body, c.pos) for c in relation.clauses)
+            entry = self._code[id(relation)] = (relation, code)
+        return entry[1]
+
+    def predict(
+        self,
+        relation: Relation,
+        given: tuple[Value, ...],
+        post_type: str,
+        ctx: Context,
+        constants: Mapping[str, ConstantValue],
+    ) -> Term | None:
+        """The post-value ``relation`` computes from ``given`` (pre-value, parameter), or None."""
+        engine = self.engine
+        types = tuple(v.type for v in given) + (post_type,)
+        terms = tuple(v.term for v in given)
+        for index, code in enumerate(self._clauses(relation)):
+            if not engine.head_fits(relation.head_types[index], types):
+                continue
+            found = self._solve(code, terms, ctx, constants)
+            if found is not None:
+                return found
+        return None
+
+    def _solve(self, code: ClauseCode, terms: tuple[Term, ...], ctx: Context, constants) -> Term | None:
+        m = Machine(self.engine, ctx, [self.engine.max_steps])
+        post = m.fresh("_Predicted")
+        slots: list = [None] * len(code.names)
+        try:
+            if not m.unify_head(code, terms + (post,), slots):
+                return None
+            for name, value in constants.items():
+                i = code.slot_of.get(name)
+                if i is None:
+                    continue
+                if slots[i] is None:
+                    slots[i] = constant_term(value)
+                elif not m.unify(slots[i], constant_term(value)):
+                    return None
+            eligible = set()
+            for i in range(len(slots)):
+                t = m.deref(m.slot(slots, code.names, i))
+                if type(t) is Var:
+                    eligible.add(t)
+            eligible.update(m.unbound_vars((post,)))
+            m.eligible = eligible
+            for _ in m.run(m.push_body(code, slots, 0, None)):
+                value = m.resolve(post)
+                if is_ground(value):
+                    return value
+        except (StepLimit, EvalError, EvoltError):
+            return None
+        return None
+
+
+def numbers(term: Term | None) -> tuple[float, ...] | None:
+    """A value's numeric components: ``(x,)`` for a number, ``(x, y, ..)`` for a list of numbers, else None."""
+    if term is None:
+        return None
+    if isinstance(term, Num):
+        return (float(term.value),)
+    items = list_items(term)
+    if items and all(isinstance(t, Num) for t in items):
+        return tuple(float(t.value) for t in items)  # type: ignore[union-attr]
+    return None

@@ -1,0 +1,223 @@
+"""`evolt report`: the page's numbers are those of `evolt test` and `evolt learn`, and bad input writes nothing."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import stat
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from evolt_cli.cli import main
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.knowledge.engine import Context, Engine
+from evolt_cli.knowledge.types import Value
+from evolt_cli.reports import plots
+from evolt_cli.reports.html import render
+from evolt_cli.syntax.terms import Num, mklist
+from evolt_cli.tasks import report as report_task
+from evolt_cli.tasks.predict import Predictor, numbers
+
+from report_pages import examples, parse, resolve, svg_count
+
+pytest.importorskip("matplotlib", reason="evolt report needs the report extra: pip install -e '.[report]'")
+
+pytestmark = pytest.mark.usefixtures("at_root")
+
+ROBOT = ["data/robot/expected.pl", "data/robot/states.pl", "data/robot/actions.pl", "--bk", "bk/robot.pl"]
+HELDOUT = ["data/robot/expected.pl", "data/robot-heldout/new-states.pl", "data/robot-heldout/new-actions.pl",
+           "--bk", "bk/robot.pl"]
+
+
+def invoke(*args: str):
+    return CliRunner().invoke(main, list(args), catch_exceptions=False)
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    """Every example's page, written by the command (id -> HTML text)."""
+    folder = tmp_path_factory.mktemp("pages")
+    out = {}
+    old = os.getcwd()
+    os.chdir(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    try:
+        for page in examples():
+            target = folder / f"{page.id}.html"
+            result = invoke("report", *page.args(), "-o", str(target), "-q")
+            assert result.exit_code == 0, result.output
+            out[page.id] = target.read_text()
+    finally:
+        os.chdir(old)
+    return out
+
+
+@pytest.mark.parametrize("page", examples(), ids=lambda p: p.id)
+def test_numbers_on_the_page_are_those_of_test_and_learn(page, pages):
+    island, cells = parse(pages[page.id])
+    tested = invoke("test", *page.args(), "--format", "json", "--limit", "200")
+    assert tested.exit_code in (0, 1)
+    assert island["test"] == json.loads(tested.stdout)
+    learned = invoke("learn", *page.files, *(a for b in page.bk for a in ("--bk", b)), "--like", page.theory,
+                     "--format", "json", "-q")
+    assert learned.exit_code == 0, learned.output
+    assert island["learned"] == json.loads(learned.stdout)
+    if page.trained:  # the shipped theory is what learn makes of its own logs
+        assert island["theory"]["actions"] == island["learned"]["actions"]
+    assert len(cells) > 5
+    for src, text in cells:
+        assert text == str(resolve(island, src)), src
+    # every action of the theory has its section, its numbers among the cells
+    for action in island["theory"]["actions"]:
+        assert f'data-action="{action["name"]}"' in pages[page.id]
+        assert ["test", "actions", action["name"], "tested"] in [json.loads(s) for s, _ in cells]
+
+
+def test_the_held_out_page_shows_the_refutations_where_they_are(pages):
+    text = pages["robot-heldout"]
+    island, cells = parse(text)
+    assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 7
+    # the refuted move_forward at new-actions.pl:5:1 is listed, and its plot marks link to it
+    assert "data/robot-heldout/new-actions.pl:5:1" in text
+    assert 'id="fail-move_forward-0"' in text
+    assert 'href="#fail-move_forward-0"' in text  # a red ring in the r_pos plot links there
+    assert "evolt test: FAIL" in text
+
+
+def test_plots_are_inline_svg_with_no_network(pages):
+    for page_id, text in pages.items():
+        assert svg_count(text) >= 1, page_id
+        # nothing is fetched when the page is viewed: no source, link, style import or url() off the page
+        assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text), page_id
+        assert "<link" not in text and "@import" not in text and not re.search(r"url\((?!#)", text), page_id
+
+
+def test_the_page_is_the_same_bytes_every_time_and_with_the_test_in_a_child_process(tmp_path):
+    one = render(report_task._build("data/robot/expected.pl", ("data/robot/states.pl", "data/robot/actions.pl"),
+                                    ("bk/robot.pl",), True, (), (), 2000, 200, parallel_above=10**12))
+    two = render(report_task._build("data/robot/expected.pl", ("data/robot/states.pl", "data/robot/actions.pl"),
+                                    ("bk/robot.pl",), True, (), (), 2000, 200, parallel_above=0))
+    assert one == two
+    target = tmp_path / "r.html"
+    assert invoke("report", *ROBOT, "-o", str(target), "-q").exit_code == 0
+    assert target.read_text() == one
+
+
+def test_sampling_keeps_every_kth_and_every_refuted_occurrence():
+    full = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"])
+    sampled = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"], max_points=2)
+    by_name = {p.name: p for p in full.actions}
+    for page in sampled.actions:
+        for effect in page.numeric:
+            whole = next(e for e in by_name[page.name].numeric if e.feature == effect.feature)
+            assert effect.occurrences == whole.occurrences
+            kept = {p.index for p in effect.points}
+            assert kept >= {p.index for p in whole.points if p.refuted is not None}
+            unrefuted = [p for p in effect.points if p.refuted is None]
+            assert len(unrefuted) <= -(-len(whole.points) // effect.stride)  # every k-th at most
+            assert len(effect.points) <= len(whole.points)
+    move = next(p for p in sampled.actions if p.name == "move_forward")
+    r_pos = next(e for e in move.numeric if e.feature == "r_pos")
+    assert r_pos.stride == 2
+    assert any(p.refuted is not None for p in r_pos.points)
+    assert "every 2nd occurrence is plotted" in render(sampled)
+
+
+def test_filters_show_only_the_action_and_feature_asked_for(tmp_path):
+    target = tmp_path / "r.html"
+    result = invoke("report", *ROBOT, "--action", "move_forward", "--feature", "r_pos", "-o", str(target), "-q")
+    assert result.exit_code == 0, result.output
+    text = target.read_text()
+    island, _ = parse(text)
+    assert island["shown"]["actions"] == ["move_forward"] and island["shown"]["features"] == ["r_pos"]
+    assert 'data-action="move_forward"' in text and 'data-action="turn_left"' not in text
+    assert 'data-feature="r_pos"' in text and 'data-feature="r_battery"' not in text
+
+
+@pytest.mark.parametrize("option, value, message", [
+    ("--action", "fly", "the theory has no action fly"),
+    ("--feature", "r_speed", "no such feature in the theory"),
+])
+def test_a_filter_that_matches_nothing_is_bad_usage(tmp_path, option, value, message):
+    target = tmp_path / "r.html"
+    result = invoke("report", *ROBOT, option, value, "-o", str(target))
+    assert result.exit_code == 2
+    assert message in result.stderr and not target.exists()
+
+
+def test_a_theory_that_does_not_parse_is_located_and_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.pl"
+    bad.write_text("action_theory(move_forward, [P1:dist], relation_is([\n")
+    target = tmp_path / "r.html"
+    target.write_text("old page")
+    result = invoke("report", str(bad), *ROBOT[1:], "-o", str(target))
+    assert result.exit_code == 2
+    assert f"{bad}:" in result.stderr and "error" in result.stderr
+    assert "Traceback" not in result.output
+    assert target.read_text() == "old page"
+
+
+def test_logs_of_other_actions_are_bad_input_located_at_their_first_action(tmp_path):
+    target = tmp_path / "r.html"
+    result = invoke("report", "data/robot/expected.pl", "data/logistics/states.pl", "data/logistics/actions.pl",
+                    "--bk", "bk/robot.pl", "--bk", "data/logistics/domain.pl", "-o", str(target))
+    assert result.exit_code == 2, result.output
+    assert "data/logistics/actions.pl:" in result.stderr
+    assert "none of the theory's actions" in result.stderr
+    assert not target.exists()
+
+
+def test_an_unwritable_output_is_refused_before_any_work(tmp_path):
+    result = invoke("report", *ROBOT, "-o", str(tmp_path / "no" / "such" / "r.html"))
+    assert result.exit_code == 2 and "does not exist" in result.stderr
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        if os.access(locked, os.W_OK):  # root writes anywhere: a file in the way of the folder instead
+            blocker = tmp_path / "file"
+            blocker.write_text("")
+            result = invoke("report", *ROBOT, "-o", str(blocker / "r.html"))
+        else:
+            result = invoke("report", *ROBOT, "-o", str(locked / "r.html"))
+        assert result.exit_code == 2
+        assert "error" in result.stderr
+    finally:
+        locked.chmod(stat.S_IRWXU)
+    assert list(locked.iterdir()) == []
+
+
+def test_without_matplotlib_the_error_names_the_extra(tmp_path, monkeypatch):
+    monkeypatch.setattr(plots, "_plt", None)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    monkeypatch.setitem(sys.modules, "matplotlib.pyplot", None)
+    target = tmp_path / "r.html"
+    result = invoke("report", *ROBOT, "-o", str(target))
+    assert result.exit_code == 2
+    assert "evolt[report]" in result.stderr and "matplotlib" in result.stderr
+    assert not target.exists()
+
+
+def _pos(x, y):
+    return Value(mklist([Num(x), Num(y)]), "pos")
+
+
+def test_a_candidate_predicts_what_its_relation_computes():
+    bk = load_bk(["bk/robot.pl"])
+    predictor = Predictor(Engine(bk))
+    travel = bk.candidates[("travel_x", 3)]
+    facing_west = Context({}, {}, ())
+    from evolt_cli.syntax.terms import Atom
+
+    ctx = Context({Atom("r_orient"): Value(Num(180), "angle")}, {}, ())
+    got = predictor.predict(travel, (_pos(9, 14), Value(Num(3), "dist")), "pos", ctx, {"C": 2})
+    assert numbers(got) == (3.0, 14.0)
+    ctx = Context({Atom("r_orient"): Value(Num(0), "angle")}, {}, ())
+    got = predictor.predict(travel, (_pos(9, 14), Value(Num(3), "dist")), "pos", ctx, {"C": 2})
+    assert numbers(got) == (15.0, 14.0)
+    # a relation that only constrains predicts nothing; so does one whose proof needs what is not there
+    decreased = bk.candidates[("decreased", 2)]
+    assert predictor.predict(decreased, (Value(Num(5), "num"),), "num", facing_west, {}) is None
+    assert predictor.predict(travel, (_pos(9, 14), Value(Num(3), "dist")), "pos", facing_west, {"C": 2}) is None
