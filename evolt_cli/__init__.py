@@ -21,24 +21,24 @@ from .errors import BKError, DataError, ErrorList, EvoltError, ParseError, Pos, 
 __version__ = "0.1.0"
 
 _API = (
-    "BKListing", "CheckReport", "EvoltWarning", "Explanation", "LearnReport", "TestReport", "TheoryDiff",
+    "BKListing", "CheckReport", "EvoltWarning", "Explanation", "LearnReport", "ReportPage", "TestReport", "TheoryDiff",
     "check", "diff", "explain", "export_pddl", "import_pddl", "learn", "learn_options", "learn_report", "list_bk",
-    "load_bk", "parse_facts", "read_logs", "read_theory", "test",
+    "load_bk", "parse_facts", "read_logs", "read_theory", "report", "test",
 )  # fmt: skip
 _THEORY = ("ActionTheory", "Candidate", "Theory")
 
 __all__ = [
     "ActionTheory", "BKError", "BKListing", "Candidate", "CheckReport", "DataError", "ErrorList", "EvoltError",
-    "EvoltWarning", "Explanation", "LearnReport", "ParseError", "Pos", "TestReport", "Theory", "TheoryDiff",
-    "UsageError", "__version__", "check", "diff", "explain", "export_pddl", "import_pddl", "learn", "learn_options",
-    "learn_report", "list_bk", "load_bk", "parse_facts", "read_logs", "read_theory", "test",
+    "EvoltWarning", "Explanation", "LearnReport", "ParseError", "Pos", "ReportPage", "TestReport", "Theory",
+    "TheoryDiff", "UsageError", "__version__", "check", "diff", "explain", "export_pddl", "import_pddl", "learn",
+    "learn_options", "learn_report", "list_bk", "load_bk", "parse_facts", "read_logs", "read_theory", "report", "test",
 ]  # fmt: skip
 
 if TYPE_CHECKING:
     from .api import (
-        BKListing, CheckReport, EvoltWarning, Explanation, LearnReport, TestReport, TheoryDiff, check, diff, explain,
-        export_pddl, import_pddl, learn, learn_options, learn_report, list_bk, load_bk, parse_facts, read_logs,
-        read_theory, test,
+        BKListing, CheckReport, EvoltWarning, Explanation, LearnReport, ReportPage, TestReport, TheoryDiff, check, diff,
+        explain, export_pddl, import_pddl, learn, learn_options, learn_report, list_bk, load_bk, parse_facts, read_logs,
+        read_theory, report, test,
     )  # fmt: skip
     from .theory import ActionTheory, Candidate, Theory
 

@@ -26,6 +26,8 @@ JOBS = 1  # --jobs: worker processes
 MIN_ACCURACY = 1.0  # evolt test --min-accuracy
 LIMIT = 20  # evolt test: failures shown per action; evolt explain: occurrences shown
 MAX_ERRORS = 20  # --max-errors: errors shown in full
+REPORT_MAX_POINTS = 2000  # evolt report --max-points: occurrences plotted per numeric effect before sampling
+REPORT_LIMIT = 200  # evolt report --limit: refutations listed per action
 
 DEFAULTS = MappingProxyType({
     "refine": REFINE,
@@ -40,4 +42,5 @@ DEFAULTS = MappingProxyType({
     "min-accuracy": MIN_ACCURACY,
     "limit": LIMIT,
     "max-errors": MAX_ERRORS,
+    "max-points": REPORT_MAX_POINTS,
 })  # fmt: skip

@@ -29,9 +29,9 @@ pytestmark = pytest.mark.usefixtures("at_root")
 
 PUBLIC = [
     "ActionTheory", "BKError", "BKListing", "Candidate", "CheckReport", "DataError", "ErrorList", "EvoltError",
-    "EvoltWarning", "Explanation", "LearnReport", "ParseError", "Pos", "TestReport", "Theory", "TheoryDiff",
-    "UsageError", "__version__", "check", "diff", "explain", "export_pddl", "import_pddl", "learn", "learn_options",
-    "learn_report", "list_bk", "load_bk", "parse_facts", "read_logs", "read_theory", "test",
+    "EvoltWarning", "Explanation", "LearnReport", "ParseError", "Pos", "ReportPage", "TestReport", "Theory",
+    "TheoryDiff", "UsageError", "__version__", "check", "diff", "explain", "export_pddl", "import_pddl", "learn",
+    "learn_options", "learn_report", "list_bk", "load_bk", "parse_facts", "read_logs", "read_theory", "report", "test",
 ]  # fmt: skip
 ROBOT = ["data/robot/states.pl", "data/robot/actions.pl"]
 

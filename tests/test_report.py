@@ -95,10 +95,9 @@ def test_plots_are_inline_svg_with_no_network(pages):
 
 
 def test_the_page_is_the_same_bytes_every_time_and_with_the_test_in_a_child_process(tmp_path):
-    one = render(report_task._build("data/robot/expected.pl", ("data/robot/states.pl", "data/robot/actions.pl"),
-                                    ("bk/robot.pl",), True, (), (), 2000, 200, parallel_above=10**12))
-    two = render(report_task._build("data/robot/expected.pl", ("data/robot/states.pl", "data/robot/actions.pl"),
-                                    ("bk/robot.pl",), True, (), (), 2000, 200, parallel_above=0))
+    files = ("data/robot/states.pl", "data/robot/actions.pl")
+    one = render(report_task.build_report("data/robot/expected.pl", files, ("bk/robot.pl",), parallel_above=10**12))
+    two = render(report_task.build_report("data/robot/expected.pl", files, ("bk/robot.pl",), parallel_above=0))
     assert one == two
     target = tmp_path / "r.html"
     assert invoke("report", *ROBOT, "-o", str(target), "-q").exit_code == 0
@@ -170,23 +169,23 @@ def test_logs_of_other_actions_are_bad_input_located_at_their_first_action(tmp_p
 
 
 def test_an_unwritable_output_is_refused_before_any_work(tmp_path):
-    result = invoke("report", *ROBOT, "-o", str(tmp_path / "no" / "such" / "r.html"))
-    assert result.exit_code == 2 and "does not exist" in result.stderr
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    result = invoke("report", *ROBOT, "-o", str(blocker / "r.html"))
+    assert result.exit_code == 2 and "is not a folder" in result.stderr
+    assert blocker.read_text() == ""
+    result = invoke("report", *ROBOT, "-o", str(tmp_path))
+    assert result.exit_code == 2 and "is a folder" in result.stderr
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(stat.S_IRUSR | stat.S_IXUSR)
     try:
-        if os.access(locked, os.W_OK):  # root writes anywhere: a file in the way of the folder instead
-            blocker = tmp_path / "file"
-            blocker.write_text("")
-            result = invoke("report", *ROBOT, "-o", str(blocker / "r.html"))
-        else:
-            result = invoke("report", *ROBOT, "-o", str(locked / "r.html"))
-        assert result.exit_code == 2
-        assert "error" in result.stderr
+        result = invoke("report", *ROBOT, "-o", str(locked / "r.html"))
+        if not os.access(locked, os.W_OK):  # (root writes anywhere)
+            assert result.exit_code == 2 and "cannot write" in result.stderr
+            assert list(locked.iterdir()) == []
     finally:
         locked.chmod(stat.S_IRWXU)
-    assert list(locked.iterdir()) == []
 
 
 def test_without_matplotlib_the_error_names_the_extra(tmp_path, monkeypatch):
@@ -221,3 +220,18 @@ def test_a_candidate_predicts_what_its_relation_computes():
     decreased = bk.candidates[("decreased", 2)]
     assert predictor.predict(decreased, (Value(Num(5), "num"),), "num", facing_west, {}) is None
     assert predictor.predict(travel, (_pos(9, 14), Value(Num(3), "dist")), "pos", facing_west, {"C": 2}) is None
+
+
+def test_the_api_writes_the_page_the_command_writes(tmp_path):
+    import evolt_cli as evolt
+
+    target = tmp_path / "r.html"
+    assert invoke("report", *HELDOUT, "-o", str(target), "-q").exit_code == 0
+    theory = evolt.read_theory(HELDOUT[0])
+    logs = evolt.read_logs(HELDOUT[1:3], bk=["bk/robot.pl"])
+    page = evolt.report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"])
+    assert page.to_html() == target.read_text()
+    assert json.loads(page.to_json()) == parse(target.read_text())[0]
+    in_memory = evolt.report(theory, logs, evolt.load_bk(["bk/robot.pl"]))
+    assert json.loads(in_memory.to_json())["test"]["tested"] == 9
+    assert "<td>move_forward</td>" in page._repr_html_()

@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from ..syntax.terms import Term
     from ..tasks.learn import Progress
     from ..theory import Theory
-    from .results import BKListing, CheckReport, Explanation, LearnReport, TestReport, TheoryDiff
+    from .results import BKListing, CheckReport, Explanation, LearnReport, ReportPage, TestReport, TheoryDiff
 
 Path = Union[str, "os.PathLike[str]"]
 Logs = Union[Path, Sequence[Path], "Log", Sequence["Term"]]
@@ -442,6 +442,51 @@ def explain(
     story = _located(lambda: explain_action(action, paths or (), options=options, limit=limit,
                                             loaded=(knowledge, log)), paths or ())
     return Explanation(story)
+
+
+def report(
+    theory: TheorySource,
+    logs: Logs,
+    bk: BK = (),
+    *,
+    std: bool = True,
+    actions: Sequence[str] = (),
+    features: Sequence[str] = (),
+    max_points: int = D.REPORT_MAX_POINTS,
+    limit: int | None = D.REPORT_LIMIT,
+) -> ReportPage:
+    """A theory and its test on logs, as one HTML page (``evolt report``); ``to_html()`` writes it.
+
+    Args:
+        theory: a :class:`Theory`, a theory file, or its text.
+        logs: as for :func:`learn`.
+        bk: the background knowledge the theory was learned with.
+        std: load ``bk/std.pl`` first.
+        actions: show only these actions (empty: all).
+        features: show only these features, as the theory prints them (empty: all).
+        max_points: occurrences plotted per numeric effect before every k-th is sampled.
+        limit: refutations kept per action (``None``: all); the counts cover every one.
+
+    Raises:
+        UsageError: an action or feature the theory does not have; matplotlib missing (``evolt[report]``).
+        ParseError, DataError, BKError, ErrorList: bad theory, logs or BK, located; logs with none of the
+            theory's actions.
+    """
+    import sys
+
+    from ..reports.plots import require
+    from ..tasks.report import build_report
+    from .results import ReportPage
+
+    require()  # the extra is missing: say so before any work
+    loaded_theory = read_theory(theory)
+    label = _label(theory, "<theory>")
+    knowledge = load_bk(bk, std=std)
+    paths, log = _read(logs, knowledge)
+    built = _located(lambda: build_report(label, paths or (), actions=actions, features=features,
+                                          max_points=max_points, limit=limit or sys.maxsize,
+                                          loaded=(loaded_theory, knowledge, log)), paths or ())
+    return ReportPage(built)
 
 
 def check(logs: Logs, bk: BK = (), *, std: bool = True) -> CheckReport:

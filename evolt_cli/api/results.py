@@ -10,7 +10,8 @@ adds what a caller wants of it:
 * ``to_text()`` where the CLI has a plain-text form (``evolt diff``,
   ``evolt test`` when piped);
 * ``_repr_html_()``: a small table, so that a result shows itself in Jupyter;
-  every piece of text from the data is HTML-escaped.
+  every piece of text from the data is HTML-escaped;
+* ``to_html()`` (``evolt report``): the whole self-contained page.
 
 The JSON of a located error (:func:`error_json`) is ``{"kind", "message",
 "file", "line", "column", "hint"}`` (``null`` where unknown).
@@ -27,6 +28,7 @@ from ..errors import EvoltError
 from ..knowledge.bk import BackgroundKnowledge
 from ..tasks import diff as diff_task
 from ..tasks import explain as explain_task
+from ..tasks import report as report_task
 from ..tasks import tester
 from ..tasks.learn import ActionSummary
 from ..theory import Theory
@@ -255,3 +257,29 @@ class BKListing:
         rows = [(r.group, f"{r.name}/{r.arity}", ", ".join(r.types), r.where) for r in self.relations]
         return html_table(f"EVOLT bk: {' '.join(self.files) or '(no files)'}", ("group", "relation", "types", "where"),
                           rows)
+
+
+@dataclass(frozen=True)
+class ReportPage:
+    """``evolt report``: a theory, its test on logs and the learner's fold of them (``report`` holds it all)."""
+
+    report: report_task.Report
+
+    def to_html(self) -> str:
+        """The page ``evolt report`` writes: self-contained HTML, the same bytes for the same inputs."""
+        from ..reports.html import render
+
+        return render(self.report)
+
+    def to_json(self) -> str:
+        """The page's JSON island: the test, learn and theory documents and what the page shows."""
+        from ..reports.html import report_document
+
+        return _dump(report_document(self.report))
+
+    def _repr_html_(self) -> str:
+        rows = [(p.name, p.test.seen, p.test.tested, p.test.consistent, p.test.refutations, len(p.numeric))
+                for p in self.report.actions]
+        verdict = "holds" if self.report.test.passed else "refuted"
+        return html_table(f"EVOLT report of {self.report.theory_file}: {verdict}",
+                          ("action", "seen", "tested", "consistent", "refutations", "numeric plots"), rows)

@@ -287,8 +287,9 @@ def _filters(report: Report) -> str:
             f"{feats}</select></label></div>")
 
 
-def _island(report: Report) -> str:
-    document = {
+def report_document(report: Report) -> dict:
+    """The page's data (its JSON island): the test, learn and theory documents, and what is shown."""
+    return {
         "format": FORMAT,
         "version": VERSION,
         "theory": json.loads(to_json(report.theory)),
@@ -299,7 +300,10 @@ def _island(report: Report) -> str:
                   "plots": {p.name: {e.feature: {"occurrences": e.occurrences, "plotted": len(e.points),
                                                  "every": e.stride} for e in p.numeric} for p in report.actions}},
     }
-    text = json.dumps(document, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def _island(report: Report) -> str:
+    text = json.dumps(report_document(report), sort_keys=True, separators=(",", ":"), allow_nan=False)
     return '<script type="application/json" id="evolt-data">' + text.replace("</", "<\\/") + "</script>"
 
 

@@ -3,7 +3,7 @@
 A candidate ``R(X, P, Y)`` (or ``R(X, Y)``) is a claim about a transition:
 ``evolt test`` proves it with all three values given.  Where the relation's
 body *computes* ``Y`` -- by ``is``, or by ``=:=`` solved for the one unknown
-as the learner solves a theory constant (SPEC 5.3) -- the candidate also
+as the learner solves a theory constant (docs/background-knowledge.md#theory-constants) -- the candidate also
 *predicts* the post-value, and the report plots that prediction against the
 logged value.
 

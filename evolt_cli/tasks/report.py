@@ -10,13 +10,14 @@ The algorithm::
     theory  = read THEORY; options = its header (refine, tolerances, conditions, lift)
     bk, log = the background knowledge, the logs (once, in memory)
     none of the theory's actions in the logs -> bad input, located at the first action fact
-    test    = check_theory(THEORY, logs)             # the verdict of `evolt test`, same code
+    test    = check_theory(THEORY, log)              # the verdict of `evolt test`, same code; on logs
+                                                     # of many actions in a forked process, meanwhile:
     runs    = the learner's fold (fold_items, as `learn` folds) over the log, with an observer:
                 per action, after each occurrence, the candidates in the pool per feature
-                (the evolution, kept as the points where a count changes), and for a
-                sample of the occurrences -- every k-th, k = ceil(n / max_points), plus
-                every occurrence the test refuted -- the transitions and the context
+                (the evolution, kept as the points where a count changes), and for every
+                k-th used occurrence (k = ceil(n / max_points)) its transitions and context
     learned = theory_of(runs)                        # what `learn --like THEORY` writes
+    the occurrences the test refuted and k did not pick: paired again, their transitions made
     per sampled occurrence and numeric feature of the theory:
         logged = the post-value; per candidate: predicted = predict(candidate)   (tasks.predict)
 
@@ -36,7 +37,10 @@ from collections import Counter
 from dataclasses import dataclass, field, replace
 from typing import Sequence
 
+from .. import defaults as D
 from ..errors import DataError, UsageError
+from ..knowledge.bk import BackgroundKnowledge, load_bk
+from ..logs.read import Log, read_logs
 from ..pipeline.conditions import Condition
 from ..knowledge.engine import Context, Engine
 from ..pipeline.effects import effects
@@ -48,15 +52,15 @@ from ..sld.constants import grounded
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Struct, Term
 from ..theory import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
-from .learn import conditions_of, prepare, theory_of
+from .learn import conditions_of, theory_of
 from .predict import Predictor, numbers
 from .claims import Checker
 from .tester import ActionReport, TheoryTestOptions, TheoryTestReport, action_claims, check_theory
 
-MAX_POINTS = 2000
+MAX_POINTS = D.REPORT_MAX_POINTS
 """Occurrences plotted per numeric effect at most (refuted ones are always plotted)."""
 
-DEFAULT_LIMIT = 200
+DEFAULT_LIMIT = D.REPORT_LIMIT
 """Refutations kept per action (the counts are complete)."""
 
 
@@ -226,24 +230,8 @@ def _check_filters(theory: Theory, actions: Sequence[str], features: Sequence[st
                              hint="its features: " + (", ".join(known) or "none"))
 
 
-def build_report(
-    theory_file: str,
-    files: Sequence[str],
-    bk_files: Sequence[str] = (),
-    use_std: bool = True,
-    actions: Sequence[str] = (),
-    features: Sequence[str] = (),
-    max_points: int = MAX_POINTS,
-    limit: int = DEFAULT_LIMIT,
-) -> Report:
-    """Everything the report page shows (module docs); raises :class:`EvoltError` on bad input."""
-    with paused_gc():
-        return _build(str(theory_file), tuple(files), tuple(bk_files), use_std, tuple(actions), tuple(features),
-                      max_points, limit)
-
-
-PARALLEL_ABOVE = 4 << 20
-"""Bytes of logs above which the test runs in a forked process beside the fold (the same result, sooner)."""
+PARALLEL_ABOVE = 20_000
+"""Actions in the logs above which the test runs in a forked process beside the fold (the same result, sooner)."""
 
 
 class _Background:
@@ -287,34 +275,56 @@ def _child(work, conn) -> None:
     os._exit(0)
 
 
-def _input_bytes(files) -> int:
-    return sum(os.path.getsize(f) for f in files if os.path.isfile(f))
+def build_report(
+    theory_file: str,
+    files: Sequence[str],
+    bk_files: Sequence[str] = (),
+    use_std: bool = True,
+    actions: Sequence[str] = (),
+    features: Sequence[str] = (),
+    max_points: int = MAX_POINTS,
+    limit: int = DEFAULT_LIMIT,
+    loaded: "tuple[Theory | None, BackgroundKnowledge | None, Log | None]" = (None, None, None),
+    parallel_above: int | None = None,
+) -> Report:
+    """Everything the report page shows (module docs); raises :class:`EvoltError` on bad input.
+
+    ``loaded``: the theory, the background knowledge and the log already in
+    memory (the public API's callers); each one given is not read again, and
+    ``theory_file`` / ``files`` only name them.  ``parallel_above``: actions
+    in the log above which the test runs in a forked process beside the fold
+    (default :data:`PARALLEL_ABOVE`; the result is the same either way).
+    """
+    with paused_gc():
+        return _build(str(theory_file), tuple(files), tuple(bk_files), use_std, tuple(actions), tuple(features),
+                      max_points, limit, loaded, PARALLEL_ABOVE if parallel_above is None else parallel_above)
 
 
-def _build(theory_file, files, bk_files, use_std, actions, features, max_points, limit,
-           parallel_above: int = PARALLEL_ABOVE) -> Report:
-    theory = read_theory_file(theory_file)
+def _build(theory_file, files, bk_files, use_std, actions, features, max_points, limit, loaded, parallel_above):
+    theory = loaded[0] or read_theory_file(theory_file)
     _check_filters(theory, actions, features)
     options = options_of(theory)
+    bk = loaded[1] or load_bk(list(bk_files), use_std=use_std)
+    log = loaded[2] or read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()})
+    names = {a.name for a in theory.actions}
+    seen = Counter(a.name for a in log.actions)
+    if not names & set(seen):
+        first = log.actions[0].pos if log.actions else None
+        raise DataError(
+            "none of the theory's actions (" + (", ".join(sorted(names)) or "none") + ") occurs in the logs; "
+            "they hold: " + (", ".join(sorted(seen)) or "no action at all"),
+            first,
+            "give the logs the theory is about, or a theory learned from these logs",
+        )
+    shown = [a for a in theory.actions if not actions or a.name in actions]
+    claims = action_claims(theory, bk, Checker(bk, options.tol, options.max_steps, options.lift), theory_file)
 
     def test_part():
-        return check_theory(theory_file, files, bk_files, use_std, TheoryTestOptions(limit=limit), stream=False)
+        return check_theory(theory_file, files, options=TheoryTestOptions(limit=limit), stream=False,
+                            loaded=(theory, bk, log))
 
-    background = _Background(test_part) if _input_bytes(files) > parallel_above else None
+    background = _Background(test_part) if len(log.actions) > parallel_above else None
     try:
-        bk, log = prepare(files, bk_files, use_std)
-        names = {a.name for a in theory.actions}
-        seen = Counter(a.name for a in log.actions)
-        if not names & set(seen):
-            first = log.actions[0].pos if log.actions else None
-            raise DataError(
-                "none of the theory's actions (" + (", ".join(sorted(names)) or "none") + ") occurs in the logs; "
-                "they hold: " + (", ".join(sorted(seen)) or "no action at all"),
-                first,
-                "give the logs the theory is about, or a theory learned from these logs",
-            )
-        shown = [a for a in theory.actions if not actions or a.name in actions]
-        claims = action_claims(theory, bk, Checker(bk, options.tol, options.max_steps, options.lift), theory_file)
         folded = _fold_part(theory, log, bk, options, files, shown, claims, features, max_points, seen)
         test = background.result() if background is not None else test_part()
     finally:
