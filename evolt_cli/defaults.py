@@ -37,6 +37,7 @@ DEFAULTS = MappingProxyType({
     "max-steps": MAX_STEPS,
     "conditions": CONDITIONS,
     "max-tests": MAX_TESTS,
+    "precondition-degree": PRECONDITION_DEGREE,
     "lift": LIFT,
     "jobs": JOBS,
     "min-accuracy": MIN_ACCURACY,

@@ -38,15 +38,18 @@ def _fmt(value) -> str:
 def test_the_table_names_every_default():
     assert dict(D.DEFAULTS) == {
         "refine": D.REFINE, "min-support": D.MIN_SUPPORT, "atol": D.ATOL, "rtol": D.RTOL, "max-steps": D.MAX_STEPS,
-        "conditions": D.CONDITIONS, "max-tests": D.MAX_TESTS, "lift": D.LIFT, "jobs": D.JOBS,
+        "conditions": D.CONDITIONS, "max-tests": D.MAX_TESTS, "precondition-degree": D.PRECONDITION_DEGREE,
+        "lift": D.LIFT, "jobs": D.JOBS,
         "min-accuracy": D.MIN_ACCURACY, "limit": D.LIMIT, "max-errors": D.MAX_ERRORS,
     }  # fmt: skip
     assert D.REFINE in D.REFINE_MODES
 
 
 @pytest.mark.parametrize("command, options", [
-    (("learn",), ["refine", "min-support", "atol", "rtol", "max-steps", "max-tests", "jobs", "max-errors"]),
-    (("explain",), ["refine", "min-support", "atol", "rtol", "max-steps", "max-tests", "limit"]),
+    (("learn",), ["refine", "min-support", "atol", "rtol", "max-steps", "max-tests", "precondition-degree", "jobs",
+                  "max-errors"]),
+    (("explain",), ["refine", "min-support", "atol", "rtol", "max-steps", "max-tests", "precondition-degree",
+                    "limit"]),
     (("test",), ["max-steps", "min-accuracy", "limit"]),
     (("diff",), ["atol", "rtol"]),
     (("check",), ["max-errors"]),
@@ -61,15 +64,16 @@ def test_the_help_shows_the_table(command, options):
 
 def test_the_api_and_the_option_objects_use_the_table():
     learn = inspect.signature(evolt.learn).parameters
-    for name in ("refine", "min_support", "atol", "rtol", "max_steps", "conditions", "max_tests", "lift", "jobs"):
+    for name in ("refine", "min_support", "atol", "rtol", "max_steps", "conditions", "max_tests", "precondition_degree",
+                 "lift", "jobs"):
         assert learn[name].default == D.DEFAULTS[name.replace("_", "-")], name
     test = inspect.signature(evolt.test).parameters
     assert (test["max_steps"].default, test["min_accuracy"].default, test["limit"].default) == (
         D.MAX_STEPS, D.MIN_ACCURACY, D.LIMIT)
     options = LearnOptions()
     assert (options.refine, options.min_support, options.atol, options.rtol, options.max_steps, options.conditions,
-            options.max_tests, options.lift) == (D.REFINE, D.MIN_SUPPORT, D.ATOL, D.RTOL, D.MAX_STEPS, D.CONDITIONS,
-                                                 D.MAX_TESTS, D.LIFT)
+            options.max_tests, options.precondition_degree, options.lift) == (
+        D.REFINE, D.MIN_SUPPORT, D.ATOL, D.RTOL, D.MAX_STEPS, D.CONDITIONS, D.MAX_TESTS, D.PRECONDITION_DEGREE, D.LIFT)
     assert evolt.learn_options() == options
     tester = TheoryTestOptions()
     assert (tester.max_steps, tester.min_accuracy, tester.limit) == (D.MAX_STEPS, D.MIN_ACCURACY, D.LIMIT)
@@ -86,6 +90,7 @@ def test_the_docs_state_the_same_defaults():
     expected = [
         (commands, rf"`--max-steps N`: resolution steps per proof \(default {D.MAX_STEPS}\)"),
         (commands, rf"`--max-tests` \(default {D.MAX_TESTS}, at least 1\)"),
+        (commands, rf"`--precondition-degree D` \(1 or 2, default {D.PRECONDITION_DEGREE}\)"),
         (commands, rf"`--max-errors N` \(show the first N errors in full, default {D.MAX_ERRORS},"),
         (commands, rf"Shows the first {D.LIMIT} occurrences"),
         (commands, rf"the fraction `P` \(default {_fmt(D.MIN_ACCURACY)}\) of tested occurrences"),

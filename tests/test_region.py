@@ -193,3 +193,24 @@ def test_explain_shows_the_region_in_text_and_json(tmp_path):
     assert region["coordinates"] == ["distance(param(2), param(3))", "distance(param(3), param(2))", "fuel(param(1))"]
     plain = CliRunner().invoke(main, ["explain", "fly", *args, "--format", "json"])
     assert json.loads(plain.stdout)["region"] is None  # only with --conditions
+
+
+def test_precondition_degree_2_adds_the_products_and_is_recorded(tmp_path):
+    args = fly_log(tmp_path / "a", TRAIN)
+    out = tmp_path / "t.pl"
+    run = CliRunner().invoke(main, ["learn", *args, "--precondition-degree", "2", "-q", "-o", str(out)])
+    assert run.exit_code == 0, run.output
+    text = out.read_text()
+    assert "; conditions: max-tests 2; precondition-degree 2" in text.splitlines()[2]  # implies --conditions
+    theory = theory_api.read_theory_file(str(out))
+    assert theory.precondition_degree == 2 and theory_api.from_json(theory_api.to_json(theory)) == theory
+    (fly,) = theory.actions
+    got = [theory_api.test_text(t) for t in fly.requires]
+    assert any("fuel(param(1)) * fuel(param(1))" in t for t in got)  # a square is a coordinate
+    again = tmp_path / "again.pl"
+    CliRunner().invoke(main, ["learn", *args, "--like", str(out), "-q", "-o", str(again)])
+    assert again.read_text() == text  # --like takes the degree from the header
+    plain = tmp_path / "plain.pl"
+    CliRunner().invoke(main, ["learn", *args, "--conditions", "-q", "-o", str(plain)])
+    assert "precondition-degree" not in plain.read_text()
+    assert "fuel(param(1)) * fuel(param(1))" not in plain.read_text()

@@ -145,8 +145,8 @@ def learn_options(like: TheorySource | None = None, **given) -> LearnOptions:
     """The options of a learning run: those given (not ``None``) win over ``like``'s header, then the defaults.
 
     ``given`` are ``refine``, ``min_support``, ``atol``, ``rtol``,
-    ``max_steps``, ``conditions``, ``max_tests`` and ``lift``
-    (:mod:`evolt_cli.defaults`); ``max_tests`` implies ``conditions``.
+    ``max_steps``, ``conditions``, ``max_tests``, ``precondition_degree`` and ``lift``
+    (:mod:`evolt_cli.defaults`); ``max_tests`` and ``precondition_degree`` imply ``conditions``.
 
     Raises:
         UsageError: ``min_support`` out of (0, 1], or below 1 without ``refine="changed"``.
@@ -154,7 +154,7 @@ def learn_options(like: TheorySource | None = None, **given) -> LearnOptions:
     from ..pipeline.settings import LearnOptions
 
     base = dict(refine=D.REFINE, min_support=D.MIN_SUPPORT, atol=D.ATOL, rtol=D.RTOL, max_steps=D.MAX_STEPS,
-                conditions=D.CONDITIONS, max_tests=D.MAX_TESTS, lift=D.LIFT)
+                conditions=D.CONDITIONS, max_tests=D.MAX_TESTS, precondition_degree=D.PRECONDITION_DEGREE, lift=D.LIFT)
     unknown = set(given) - set(base)
     if unknown:
         raise TypeError(f"unknown learning option(s): {', '.join(sorted(unknown))}")
@@ -166,8 +166,11 @@ def learn_options(like: TheorySource | None = None, **given) -> LearnOptions:
             base["max_steps"] = theory.max_steps
         if theory.max_tests is not None:
             base.update(conditions=True, max_tests=theory.max_tests)
-    if given.get("max_tests") is not None and given.get("conditions") is None:
-        given["conditions"] = True  # max_tests says conditions
+        if theory.precondition_degree is not None:
+            base.update(precondition_degree=theory.precondition_degree)
+    for says in ("max_tests", "precondition_degree"):
+        if given.get(says) is not None and given.get("conditions") is None:
+            given["conditions"] = True  # max_tests and precondition_degree say conditions
     if given.get("refine") == "intersect" and given.get("min_support") is None:
         base["min_support"] = D.MIN_SUPPORT
     values = {k: (given[k] if given.get(k) is not None else v) for k, v in base.items()}
@@ -246,6 +249,7 @@ def learn(
     max_steps: int = D.MAX_STEPS,
     conditions: bool = D.CONDITIONS,
     max_tests: int = D.MAX_TESTS,
+    precondition_degree: int = D.PRECONDITION_DEGREE,
     lift: bool = D.LIFT,
     jobs: int = D.JOBS,
     dask: str | None = None,
@@ -265,6 +269,8 @@ def learn(
         max_steps: resolution steps per proof (docs/background-knowledge.md#step-limit-and-errors).
         conditions: also learn when sometimes-effects happen (docs/conditions.md).
         max_tests: with ``conditions``, tests per condition at most.
+        precondition_degree: with ``conditions``, 2 adds every product of two numeric features to the
+            safe numeric region (docs/conditions.md#the-safe-numeric-region).
         lift: name features keyed by object parameters through them
             (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids).
         jobs: worker processes (the theory is the same for any number).
@@ -285,7 +291,8 @@ def learn(
     """
     report = learn_report(logs, bk, std=std, jobs=jobs, dask=dask, inputs=inputs, refine=refine, min_support=min_support,
                           atol=atol, rtol=rtol, max_steps=max_steps, conditions=conditions or None,
-                          max_tests=max_tests if conditions else None, lift=lift)
+                          max_tests=max_tests if conditions else None,
+                          precondition_degree=precondition_degree if conditions else None, lift=lift)
     for warning in report.warnings:
         warnings.warn(str(warning), EvoltWarning, stacklevel=2)
     return report.theory

@@ -68,7 +68,7 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
               help="Show the first N occurrences (0: all); the summary says how many were left out.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @handles_errors
-def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, lift,
+def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, precondition_degree, lift,
             limit, fmt) -> None:
     """Show, occurrence by occurrence, how ACTION's theory came about.
 
@@ -88,7 +88,8 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
     from .render import render_explanation
 
     options = api.learn_options(refine=refine, min_support=min_support, atol=atol, rtol=rtol, max_steps=max_steps,
-                                conditions=conditions, max_tests=max_tests, lift=lift)
+                                conditions=conditions, max_tests=max_tests,
+                                precondition_degree=precondition_degree, lift=lift)
     inputs = read_inputs(list(files))
     try:
         result = api.explain(action, list(inputs.files), list(bk_files), std=not no_std, options=options,

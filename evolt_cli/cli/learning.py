@@ -72,7 +72,7 @@ def _fail_on_warnings(count: int) -> None:
 @click.option("-q", "--quiet", is_flag=True, help="No summary, notes or progress (warnings and errors still print).")
 @click.option("--strict", is_flag=True, help="Treat warnings as errors: exit 2 and write nothing (for CI).")
 @handles_errors
-def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, conditions, max_tests, lift,
+def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_steps, conditions, max_tests, precondition_degree, lift,
           like, jobs, dask, fmt, quiet, strict) -> None:
     """Learn a theory for every action in the logs.
 
@@ -90,7 +90,8 @@ def learn(files, bk_files, no_std, output, refine, min_support, atol, rtol, max_
     from .. import api
 
     options = api.learn_options(like, refine=refine, min_support=min_support, atol=atol, rtol=rtol,
-                                max_steps=max_steps, conditions=conditions, max_tests=max_tests, lift=lift)
+                                max_steps=max_steps, conditions=conditions, max_tests=max_tests,
+                                precondition_degree=precondition_degree, lift=lift)
     check_output(output, list(files) + list(bk_files))
     inputs = read_inputs([relative(f) for f in files])
     console = None if quiet else stderr_console()  # quiet and no warnings: nothing printed, rich not even imported

@@ -176,7 +176,11 @@ def learn_options(func: Callable) -> Callable:
 
 
 def condition_options(func: Callable) -> Callable:
-    """``--conditions --max-tests``, default None (so --like can fill them)."""
+    """``--conditions --max-tests --precondition-degree``, default None (so --like can fill them)."""
+    func = click.option("--precondition-degree", type=click.IntRange(1, 2), default=None, metavar="D",
+                        help="With --conditions: 2 also bounds the safe numeric region by every product of two "
+                             "of the action's numeric features (implies --conditions).  "
+                             f"[default: {D.PRECONDITION_DEGREE}]")(func)
     func = click.option("--max-tests", type=POSITIVE, default=None, metavar="N",
                         help="With --conditions: tests per condition at most (implies --conditions).  "
                              f"[default: {D.MAX_TESTS}]")(func)

@@ -323,7 +323,8 @@ def _when(old: ActionTheory, new: ActionTheory) -> tuple[FeatureDiff, ...]:
 
 
 _SETTINGS = (("refine", "refine"), ("min-support", "min_support"), ("atol", "atol"), ("rtol", "rtol"),
-             ("max-steps", "max_steps"), ("max-tests", "max_tests"), ("lift", "lift"))
+             ("max-steps", "max_steps"), ("max-tests", "max_tests"),
+             ("precondition-degree", "precondition_degree"), ("lift", "lift"))
 
 
 def settings_changes(old: Theory, new: Theory) -> tuple[SettingChange, ...]:

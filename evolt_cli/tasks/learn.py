@@ -417,6 +417,7 @@ def theory_of(
         min_support=options.min_support,
         max_steps=options.max_steps,
         max_tests=options.max_tests if options.conditions else None,
+        precondition_degree=options.precondition_degree if options.conditions and options.precondition_degree != 1 else None,
         lift=options.lift,
     )
     return theory, condition_notes(found, options) + notes

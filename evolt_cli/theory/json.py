@@ -120,6 +120,8 @@ def to_json(theory: Theory) -> str:
         "lift": theory.lift,
         "actions": [_action_json(a) for a in theory.actions],
     }
+    if theory.precondition_degree is not None:
+        document["precondition_degree"] = theory.precondition_degree
     return json.dumps(document, sort_keys=True, indent=2, allow_nan=False) + "\n"
 
 
@@ -281,6 +283,9 @@ def from_json(text: str, file: str = "<string>") -> Theory:
     max_tests = data.get("max_tests")
     if max_tests is not None and (isinstance(max_tests, bool) or not isinstance(max_tests, int) or max_tests < 0):
         raise doc.fail("'max_tests' must be null or an integer >= 0", max_tests)
+    degree = data.get("precondition_degree")
+    if degree is not None and (isinstance(degree, bool) or not isinstance(degree, int) or degree < 1):
+        raise doc.fail("'precondition_degree' must be null or an integer >= 1", degree)
     lift = data.get("lift", True)  # absent (written before the field existed): the default, as in the Prolog header
     if not isinstance(lift, bool):
         raise doc.fail("'lift' must be true or false", lift)
@@ -302,6 +307,7 @@ def from_json(text: str, file: str = "<string>") -> Theory:
         min_support=_number(doc, data, "min_support"),
         max_steps=_count(doc, data, "max_steps", "the theory") if "max_steps" in data else DEFAULT_MAX_STEPS,
         max_tests=max_tests,
+        precondition_degree=degree,
         lift=lift,
     )
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))

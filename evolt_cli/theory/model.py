@@ -107,6 +107,7 @@ class Theory:
     min_support: float = DEFAULT_MIN_SUPPORT
     max_steps: int = DEFAULT_MAX_STEPS
     max_tests: int | None = None  # conditions: the learner's bound on tests per condition
+    precondition_degree: int | None = None  # conditions: 2 when the numeric region had the products of two features
     lift: bool = True  # learned with lifted feature ids (docs/logs.md#features-named-by-an-actions-parameters-lifted-ids); --no-lift: False
 
     @property

@@ -23,7 +23,8 @@ The layout::
 
 * Header line 3 holds ``; min-support: P`` only when ``refine`` is
   ``changed``, then always ``; max-steps: N`` (the learner's step budget), then
-  ``; conditions: max-tests K`` only when :attr:`Theory.max_tests` is set,
+  ``; conditions: max-tests K`` only when :attr:`Theory.max_tests` is set
+  (then ``; precondition-degree D`` when :attr:`Theory.precondition_degree` is),
   then ``; no-lift`` only when the theory was learned without lifted feature
   ids (:attr:`Theory.lift` false, ``--no-lift``).
   Header numbers are Python's ``repr`` of the float (the shortest
@@ -150,6 +151,8 @@ def _header(theory: Theory) -> list[str]:
     settings += f"; max-steps: {theory.max_steps}"
     if theory.max_tests is not None:
         settings += f"; conditions: max-tests {theory.max_tests}"
+        if theory.precondition_degree is not None:
+            settings += f"; precondition-degree {theory.precondition_degree}"
     if not theory.lift:
         settings += "; no-lift"
     return [BANNER, f"% inputs:{inputs}; bk:{bk}", settings]

@@ -65,6 +65,7 @@ class Header:
     min_support: float = DEFAULT_MIN_SUPPORT
     max_steps: int = DEFAULT_MAX_STEPS
     max_tests: int | None = None
+    precondition_degree: int | None = None
     lift: bool = True
 
 
@@ -74,6 +75,7 @@ _SETTINGS_LINE = re.compile(
     r"(?:\s*;\s*min-support:\s*(?P<min_support>[^\s;]+))?"
     r"(?:\s*;\s*max-steps:\s*(?P<max_steps>[^\s;]+))?"
     r"(?:\s*;\s*conditions:\s*max-tests\s+(?P<max_tests>[^\s;]+))?"
+    r"(?:\s*;\s*precondition-degree\s+(?P<precondition_degree>[^\s;]+))?"
     r"(?:\s*;\s*(?P<no_lift>no-lift))?\s*\Z"
 )
 _PATH_TOKEN = re.compile(r"\s*(?:(?P<quoted>'(?:[^'\\]|\\x[0-9a-fA-F]+\\|\\.)*')|(?P<sep>;\s*bk:)|(?P<bare>[^\s';]+))")
@@ -142,7 +144,7 @@ def _settings(match: re.Match[str], pos: Pos) -> dict:
     }
     if match["min_support"] is not None:
         out["min_support"] = _header_number(match["min_support"], "min-support", pos)
-    for key, what in (("max_steps", "max-steps"), ("max_tests", "max-tests")):
+    for key, what in (("max_steps", "max-steps"), ("max_tests", "max-tests"), ("precondition_degree", "precondition-degree")):
         if match[key] is not None:
             if not match[key].isdigit():
                 raise DataError(f"the header's {what} is not an integer >= 0: {match[key]!r}", pos, _HEADER_HINT)
@@ -436,6 +438,7 @@ def theory_from_clauses(clauses: Iterable[Term], header: Header = Header()) -> T
         min_support=header.min_support,
         max_steps=header.max_steps,
         max_tests=header.max_tests,
+        precondition_degree=header.precondition_degree,
         lift=header.lift,
     )
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))
