@@ -96,10 +96,10 @@ def fleet(seed: int) -> Problem:
         burn = rng.randint(1, 3)
         tank = burn * longest * len(places) * 2 + rng.randint(0, 10)
         numbers[("burn", t)], numbers[("tank", t)] = burn, tank
-        numbers[("fuel", t)] = rng.randint(burn * longest, tank)
+        numbers[("fuel", t)] = rng.randint(burn * longest, 2 * burn * longest)  # low: trucks must refuel
         numbers[("payload", t)] = 0
         numbers[("payload-limit", t)] = rng.randint(max(weights.values()), 12)
-        atoms.append(("at", t, rng.choice(places)))
+        atoms.append(("at", t, rng.choice(depots)))  # with its low fuel, a truck starts where it can refuel
     for c in cargo:
         numbers[("weight", c)] = weights[c]
         atoms.append(("cargo-at", c, rng.choice(places)))
