@@ -1,26 +1,11 @@
 """The functions of the public API (docs/api.md), one per task.
 
-Every function takes what a notebook has at hand and returns a result
-object (:mod:`evolt_cli.api.results`) or a :class:`~evolt_cli.theory.Theory`;
-bad input raises a located :class:`~evolt_cli.errors.EvoltError`.  The CLI
-calls these same functions and only prints what they return, so a theory
-learned here is byte for byte the one ``evolt learn`` writes.
-
-What the functions accept:
-
-* *logs*: a path or a list of paths (``str`` or ``os.PathLike``); or a
-  :class:`~evolt_cli.logs.read.Log` that :func:`read_logs` returned; or a
-  list of terms already in memory (``state_spec/2``, ``action/3`` and
-  ``episode/1`` facts, built with :mod:`evolt_cli.syntax.terms` or parsed
-  with :func:`parse_facts`);
-* *bk*: a path or a list of paths, or the
-  :class:`~evolt_cli.knowledge.bk.BackgroundKnowledge` :func:`load_bk`
-  returned (then ``std`` is what it was loaded with);
-* *theory*: a :class:`~evolt_cli.theory.Theory`, a path, or a theory's text.
-
-Paths are used and recorded (in a theory's header, in error positions) as
-given; the CLI gives them relative to the working directory when they lie
-below it, so that a theory's bytes do not depend on where a checkout lives.
+Every function takes what a notebook has at hand (:mod:`.inputs` says what
+and reads it) and returns a result object (:mod:`evolt_cli.api.results`) or
+a :class:`~evolt_cli.theory.Theory`; bad input raises a located
+:class:`~evolt_cli.errors.EvoltError`.  The CLI calls these same functions
+and only prints what they return, so a theory learned here is byte for byte
+the one ``evolt learn`` writes.
 """
 
 from __future__ import annotations
@@ -28,117 +13,21 @@ from __future__ import annotations
 import dataclasses
 import os
 import warnings
-from typing import TYPE_CHECKING, Iterable, Sequence, Union
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 from .. import defaults as D
 from ..errors import EvoltError, UsageError
+from .inputs import BK, Logs, Path, TheorySource, label_of, load_bk, located, paths_of, read_input, read_theory
 
 if TYPE_CHECKING:
-    from ..knowledge.bk import BackgroundKnowledge
-    from ..logs.read import Log
     from ..pipeline.settings import LearnOptions
-    from ..syntax.terms import Term
     from ..tasks.learn import Progress
     from ..theory import Theory
     from .results import BKListing, CheckReport, Explanation, LearnReport, ReportPage, TestReport, TheoryDiff
 
-Path = Union[str, "os.PathLike[str]"]
-Logs = Union[Path, Sequence[Path], "Log", Sequence["Term"]]
-BK = Union[Path, Sequence[Path], "BackgroundKnowledge"]
-TheorySource = Union["Theory", Path]
-
 
 class EvoltWarning(UserWarning):
     """A warning of a learning run (the CLI prints it as ``warning: ...``), raised through :mod:`warnings`."""
-
-
-def _paths(given) -> list[str] | None:
-    """The paths in ``given`` (one path or a sequence of them), else ``None``."""
-    if isinstance(given, (str, os.PathLike)):
-        return [os.fspath(given)]
-    items = list(given)
-    if all(isinstance(p, (str, os.PathLike)) for p in items):
-        return [os.fspath(p) for p in items]
-    return None
-
-
-def load_bk(bk: BK = (), *, std: bool = True) -> BackgroundKnowledge:
-    """Load background knowledge: ``bk/std.pl`` (unless ``std=False``), then the files in order.
-
-    Args:
-        bk: a path or paths of BK files (docs/background-knowledge.md); a loaded
-            :class:`BackgroundKnowledge` is returned as it is.
-        std: load the standard relations of ``bk/std.pl`` first (docs/std.md).
-
-    Raises:
-        ParseError: a file cannot be read or is not Prolog syntax.
-        BKError: a clause is malformed, a declared type is unknown.
-        ErrorList: several of these at once (``.errors`` lists them).
-    """
-    from ..knowledge.bk import BackgroundKnowledge, load_bk as load
-
-    if isinstance(bk, BackgroundKnowledge):
-        return bk
-    paths = _paths(bk)
-    if paths is None:
-        raise UsageError("bk must be a path, a list of paths or what load_bk returned")
-    return load(paths, use_std=std)
-
-
-def parse_facts(text: str, file: str = "<string>") -> list[Term]:
-    """The clauses of ``text`` as terms (Prolog syntax, docs/logs.md#syntax-of-every-file).
-
-    Raises:
-        ParseError: the text is not valid syntax (located in ``file``).
-    """
-    from ..syntax.parser import parse_text
-
-    return list(parse_text(text, file))
-
-
-def read_logs(logs: Logs, bk: BK = (), *, std: bool = True) -> Log:
-    """Read and validate logs against the types of the background knowledge.
-
-    Args:
-        logs: a path or paths of log files, or terms in memory (``state_spec/2``,
-            ``action/3``, ``episode/1`` facts); a :class:`Log` is returned as it is.
-        bk: the background knowledge whose types and keys the logs use.
-        std: with the standard relations (``bk/std.pl``).
-
-    Raises:
-        DataError: inconsistent states or actions (types, keys, time stamps).
-        ParseError: a file cannot be read or is not Prolog syntax.
-        ErrorList: several problems at once, each located.
-    """
-    return _read(logs, load_bk(bk, std=std))[1]
-
-
-def _read(logs: Logs, knowledge: BackgroundKnowledge) -> tuple[list[str] | None, Log]:
-    """The paths (``None`` for data in memory) and the log."""
-    from ..logs.read import Log, Reader, build_log
-    from ..logs.read import read_logs as read_files
-
-    keys = {k: v[0] for k, v in knowledge.keys.items()}
-    if isinstance(logs, Log):
-        return None, logs
-    paths = _paths(logs)
-    if paths is not None:
-        return paths, _located(lambda: read_files(paths, knowledge.types, keys), paths)
-    reader = Reader(knowledge.types)
-    reader.read_clauses(list(logs))  # type: ignore[arg-type]
-    return None, build_log(reader.snapshots, reader.actions, keys, (), reader.errors)
-
-
-def _located(work, paths: Sequence[str]):
-    """Run ``work``; a log file that is really background knowledge becomes one error with the fix."""
-    from ..errors import ErrorList, flatten
-    from ..tasks.check import bk_given_as_log
-
-    try:
-        return work()
-    except EvoltError as err:
-        errors = bk_given_as_log(flatten(err), paths)
-        raise (errors[0] if len(errors) == 1 else ErrorList(errors)) from None
 
 
 def learn_options(like: TheorySource | None = None, **given) -> LearnOptions:
@@ -199,9 +88,23 @@ def learn_report(
 
     Takes the arguments of :func:`learn`; ``options`` (from :func:`learn_options`)
     replaces the individual settings.  Warnings are in the report, not raised.
-    ``stream``: True streams the log files with bounded memory, False never
-    does, ``None`` (the default) streams large ones.  ``progress`` is told
-    the stages and the occurrences done (the CLI's bar).
+    Args:
+        logs: as for :func:`learn`.
+        bk: as for :func:`learn`.
+        std: load ``bk/std.pl`` first.
+        options: a :class:`LearnOptions` from :func:`learn_options` (explicit
+            options, then a ``like`` theory's header, then the defaults).
+        jobs: worker processes.
+        dask: the address of a Dask scheduler.
+        stream: True streams the log files with bounded memory, False never
+            does, ``None`` (the default) streams large ones.
+        progress: told the stages and the occurrences done (the CLI's bar).
+        inputs: the names the header records as inputs.
+        settings: learn's settings by name (``refine="changed"``), instead of ``options``.
+
+    Raises:
+        TypeError: both ``options`` and settings, or an unknown setting.
+        ParseError, DataError, BKError, UsageError, ErrorList: as for :func:`learn`.
     """
     from ..tasks.learn import learn as learn_files
     from ..tasks.learn import learn_from_log
@@ -217,18 +120,18 @@ def learn_report(
 
         runner = dask_runner(dask)
         jobs = max(jobs, dask_workers(dask))
-    paths = None if not isinstance(bk, (str, os.PathLike, list, tuple)) else _paths(bk)
-    log_paths = _paths(logs) if isinstance(logs, (str, os.PathLike, list, tuple)) else None
+    paths = None if not isinstance(bk, (str, os.PathLike, list, tuple)) else paths_of(bk)
+    log_paths = paths_of(logs) if isinstance(logs, (str, os.PathLike, list, tuple)) else None
     if paths is not None and log_paths is not None:  # as the CLI: streaming, --jobs shares and Dask need files
         kwargs = dict(bk_files=paths, use_std=std, options=options, progress=progress, stream=stream)
         if jobs > 1:
             kwargs["jobs"] = jobs
         if runner is not None:
             kwargs["runner"] = runner
-        result = _located(lambda: learn_files(log_paths, **kwargs), log_paths)
+        result = located(lambda: learn_files(log_paths, **kwargs), log_paths)
     else:
         knowledge = load_bk(bk, std=std)
-        _, log = _read(logs, knowledge)
+        _, log = read_input(logs, knowledge)
         result = learn_from_log(log, knowledge, options, progress, jobs)
     theory = result.theory
     if inputs is not None:
@@ -298,37 +201,6 @@ def learn(
     return report.theory
 
 
-def read_theory(theory: TheorySource) -> Theory:
-    """Read a theory: a path to a theory file, or the text of one (Prolog or JSON).
-
-    A ``str`` is a path when it holds no line break and no ``(`` or ``{``
-    (a theory's text always does); an ``os.PathLike`` is always a path.  A
-    :class:`Theory` is returned as it is.
-
-    Raises:
-        ParseError: bad syntax, or the file cannot be read.
-        DataError: facts that are not a theory's (docs/theories.md).
-    """
-    from pathlib import Path as FilePath
-
-    from ..theory import Theory, read_theory as read
-
-    if isinstance(theory, Theory):
-        return theory
-    if isinstance(theory, str) and not any(c in theory for c in "\n({"):
-        theory = FilePath(theory)
-    if isinstance(theory, os.PathLike):
-        return read(FilePath(theory), os.fspath(theory))
-    return read(theory)
-
-
-def _label(theory: TheorySource, default: str) -> str:
-    """How reports name a theory: its path, or ``default`` for one in memory."""
-    if isinstance(theory, os.PathLike) or (isinstance(theory, str) and not any(c in theory for c in "\n({")):
-        return os.fspath(theory)
-    return default
-
-
 def test(
     theory: TheorySource,
     logs: Logs,
@@ -371,14 +243,14 @@ def test(
         raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
     options = TheoryTestOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift)
     loaded_theory = read_theory(theory)
-    label = _label(theory, "<theory>")
+    label = label_of(theory, "<theory>")
     knowledge = load_bk(bk, std=std)
-    paths = _paths(logs) if isinstance(logs, (str, os.PathLike, list, tuple)) else None
+    paths = paths_of(logs) if isinstance(logs, (str, os.PathLike, list, tuple)) else None
     if paths is not None:
-        report = _located(lambda: check_theory(label, paths, options=options, progress=progress, stream=stream,
+        report = located(lambda: check_theory(label, paths, options=options, progress=progress, stream=stream,
                                                loaded=(loaded_theory, knowledge, None)), paths)
     else:
-        _, log = _read(logs, knowledge)
+        _, log = read_input(logs, knowledge)
         report = check_theory(label, (), options=options, progress=progress, loaded=(loaded_theory, knowledge, log))
     return TestReport(report)
 
@@ -411,7 +283,7 @@ def diff(
     from .results import TheoryDiff
 
     a, b = read_theory(old), read_theory(new)
-    return TheoryDiff(diff_theories(a, b, Tolerance(atol, rtol), _label(old, "old"), _label(new, "new"),
+    return TheoryDiff(diff_theories(a, b, Tolerance(atol, rtol), label_of(old, "old"), label_of(new, "new"),
                                     ignore_counts))
 
 
@@ -445,8 +317,8 @@ def explain(
     if options is None:
         options = learn_options(**settings)
     knowledge = load_bk(bk, std=std)
-    paths, log = _read(logs, knowledge)
-    story = _located(lambda: explain_action(action, paths or (), options=options, limit=limit,
+    paths, log = read_input(logs, knowledge)
+    story = located(lambda: explain_action(action, paths or (), options=options, limit=limit,
                                             loaded=(knowledge, log)), paths or ())
     return Explanation(story)
 
@@ -487,10 +359,10 @@ def report(
 
     require()  # the extra is missing: say so before any work
     loaded_theory = read_theory(theory)
-    label = _label(theory, "<theory>")
+    label = label_of(theory, "<theory>")
     knowledge = load_bk(bk, std=std)
-    paths, log = _read(logs, knowledge)
-    built = _located(lambda: build_report(label, paths or (), actions=actions, features=features,
+    paths, log = read_input(logs, knowledge)
+    built = located(lambda: build_report(label, paths or (), actions=actions, features=features,
                                           max_points=max_points, limit=limit or sys.maxsize,
                                           loaded=(loaded_theory, knowledge, log)), paths or ())
     return ReportPage(built)
@@ -507,13 +379,16 @@ def check(logs: Logs, bk: BK = (), *, std: bool = True) -> CheckReport:
         logs: log files (a path or paths).
         bk: background knowledge files.
         std: load ``bk/std.pl`` first.
+
+    Raises:
+        UsageError: logs or bk that are not paths (a check reads files).
     """
     from ..errors import flatten
     from ..tasks.check import check_all
     from .results import CheckReport
 
-    paths = _paths(logs)
-    bk_paths = _paths(bk)
+    paths = paths_of(logs)
+    bk_paths = paths_of(bk)
     if paths is None or bk_paths is None:
         raise UsageError("check reads files: give the logs and the bk as paths")
     try:
@@ -588,9 +463,9 @@ def export_pddl(theory: TheorySource, bk: BK = (), *, std: bool = True, name: st
     from ..pddl.exporter import domain_name, export_theory, redefined_relations
 
     loaded = read_theory(theory)
-    label = _label(theory, "theory")
+    label = label_of(theory, "theory")
     if isinstance(bk, (str, os.PathLike, list, tuple)):
-        bk_paths = _paths(bk) or []
+        bk_paths = paths_of(bk) or []
     else:  # loaded knowledge: the files it was loaded from, but the standard one
         from ..knowledge.bk import STD_NAME
 
