@@ -250,7 +250,7 @@ def measure(folder: Path, out: Path, max_trajectories: int, timeout: float) -> d
     work.mkdir(parents=True, exist_ok=True)
     evolt = evolt_command()
     result: dict = {"folder": str(folder), "domain": str(domain), "trajectories": [t.name for t in trajectories]}
-    code, secs, err = run([*evolt, "import", "pddl", str(domain), *map(str, trajectories), "-o", str(work)], timeout)
+    code, secs, err = run([*evolt, "import", "pddl", str(domain), *map(str, trajectories), "-o", str(work), "--force"], timeout)
     result["import"] = {"exit": code, "seconds": round(secs, 3), "stderr": err.strip()[-2000:]}
     if code != 0:
         return result

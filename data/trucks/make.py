@@ -1,7 +1,7 @@
 """Simulate random problems of domain.pddl and write their trajectories.
 
     python data/trucks/make.py            # writes data/trucks/problem*.trajectory
-    evolt import pddl data/trucks/domain.pddl data/trucks/problem*.trajectory -o data/trucks
+    evolt import pddl data/trucks/domain.pddl data/trucks/problem*.trajectory --force -o data/trucks
 
 Each problem has its own distances, burn rates, weights and starting places
 (one ``random.Random(seed)`` per problem, integers only, so the files are the

@@ -1,7 +1,7 @@
 """Simulate random problems of domain.pddl (numeric Zenotravel) and write their trajectories.
 
     python data/zenotravel/make.py
-    evolt import pddl data/zenotravel/domain.pddl data/zenotravel/problem*.trajectory -o data/zenotravel
+    evolt import pddl data/zenotravel/domain.pddl data/zenotravel/problem*.trajectory --force -o data/zenotravel
 
 Each problem draws its own distances (symmetric), burn rates, capacities and
 starting places from one ``random.Random(seed)``, integers only, so the files

@@ -23,7 +23,7 @@ import click
 
 from ..errors import UsageError
 from .options import bk_options, handles_errors
-from .output import say, stderr_console, stdout_console, write_output
+from .output import refuse_clashes, say, stderr_console, stdout_console, write_output
 
 
 @click.command(name="bk")
@@ -85,7 +85,23 @@ def _examples() -> dict[str, Path]:
     root = resource_folder("data")
     if not root.is_dir():
         return {}
-    return {p.name: p for p in sorted(root.iterdir()) if (p / "states.pl").is_file()}
+    return {p.name: p for p in sorted(root.iterdir()) if p.is_dir() and _example_files(p)}
+
+
+_SHIPPED = (".pl", ".txt", ".pddl", ".trajectory")
+
+
+def _example_files(folder: Path) -> list[Path]:
+    """The files an example is made of: logs, options, PDDL, also in subfolders (minigrid's train/, heldout/)."""
+    return sorted(p for p in folder.rglob("*") if p.is_file() and p.suffix in _SHIPPED and "__pycache__" not in p.parts)
+
+
+def _logs_of(source: Path) -> Path | None:
+    """The folder whose states.pl and actions.pl the next step learns from (train/ where there is one)."""
+    for folder in (source, source / "train"):
+        if (folder / "states.pl").is_file() and (folder / "actions.pl").is_file():
+            return folder
+    return None
 
 
 def _bk_files_of(options: Path) -> list[str]:
@@ -104,7 +120,8 @@ def example(name, folder, force, quiet) -> None:
 
     The files keep the repository's layout: FOLDER/data/NAME/states.pl,
     actions.pl, the expected theories, options.txt, and the bk files it needs
-    under FOLDER/bk/. Examples: robot, robot-noisy, blocked, gridworld, logistics.
+    under FOLDER/bk/. Examples: robot, robot-noisy, robot-heldout, blocked,
+    gridworld, logistics, trucks, zenotravel, minigrid.
 
     \b
     Example:
@@ -119,18 +136,14 @@ def example(name, folder, force, quiet) -> None:
     source = examples[name]
     plan: list[tuple[Path, bytes]] = []
     target = Path(folder)
-    for path in sorted(source.iterdir()):
-        if path.is_file() and path.suffix in (".pl", ".txt", ".pddl", ".trajectory"):
-            plan.append((target / "data" / name / path.name, path.read_bytes()))
+    for path in _example_files(source):
+        plan.append((target / "data" / name / path.relative_to(source), path.read_bytes()))
     for bk in _bk_files_of(source / "options.txt"):
         rel = Path(bk)
         if rel.parts[:1] != ("bk",) or len(rel.parts) != 2:
             continue
         plan.append((target / rel, resource_path("bk", rel.name).read_bytes()))
-    clashes = [str(p) for p, data in plan if p.exists() and (not p.is_file() or p.read_bytes() != data)]
-    if clashes and not force:
-        raise UsageError("these files exist with other content: " + ", ".join(clashes),
-                         hint="choose another folder, or give --force to overwrite them")
+    refuse_clashes(plan, force)
     console = stderr_console()
     for path, data in plan:
         if path.is_file() and path.read_bytes() == data:
@@ -145,6 +158,8 @@ def example(name, folder, force, quiet) -> None:
     if not quiet:
         opts = " ".join(shlex.quote(w) for w in shlex.split((source / "options.txt").read_text(encoding="utf-8"))) \
             if (source / "options.txt").is_file() else ""
-        base = Path("data") / name
-        where = "" if target.resolve() == Path.cwd().resolve() else f"cd {shlex.quote(folder)} && "
-        say(console, f"next: {where}evolt learn {base / 'states.pl'} {base / 'actions.pl'} {opts}".rstrip())
+        logs = _logs_of(source)
+        if logs is not None:
+            base = Path("data") / name / logs.relative_to(source)
+            where = "" if target.resolve() == Path.cwd().resolve() else f"cd {shlex.quote(folder)} && "
+            say(console, f"next: {where}evolt learn {base / 'states.pl'} {base / 'actions.pl'} {opts}".rstrip())

@@ -248,6 +248,15 @@ def _stdin_is(target: Path) -> bool:
     return stat.S_ISREG(here.st_mode) and (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
 
 
+def refuse_clashes(plan: Iterable[tuple[Path, bytes]], force: bool) -> None:
+    """The rule of the commands that write a folder (``example``, ``import``): a file that exists with
+    other content is replaced only with ``--force``; one with the same content is left alone."""
+    clashes = [str(p) for p, data in plan if p.exists() and (not p.is_file() or p.read_bytes() != data)]
+    if clashes and not force:
+        raise UsageError("these files exist with other content: " + ", ".join(clashes),
+                         hint="choose another folder, or give --force to replace them")
+
+
 def write_atomically(path: str, text: str) -> None:
     """Write ``text`` to ``path`` so that a failure never leaves a partial file.
 

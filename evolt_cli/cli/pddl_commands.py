@@ -16,7 +16,7 @@ import click
 
 from ..errors import UsageError
 from .options import handles_errors
-from .output import write_atomically
+from .output import refuse_clashes, write_atomically
 
 
 @click.group("import")
@@ -33,9 +33,10 @@ def import_() -> None:
 @import_.command("pddl")
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=False))
-@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False), help="Folder for states.pl, actions.pl and domain.pl (created if missing).")
+@click.option("-o", "--output", "out_dir", required=True, type=click.Path(file_okay=False), metavar="DIR", help="Folder for states.pl, actions.pl and domain.pl (created if missing).")
+@click.option("--force", is_flag=True, help="Replace files in DIR that exist with other content (an edited or older import).")
 @handles_errors
-def import_pddl(domain, files, out_dir) -> None:
+def import_pddl(domain, files, out_dir, force) -> None:
     """Turn a PDDL domain and trajectories or plans into logs.
 
     FILES are N-SAM/SAM trajectories, ((:init ...) (operator: (name obj ...))
@@ -57,10 +58,13 @@ def import_pddl(domain, files, out_dir) -> None:
 
     result = api.import_pddl(domain, files)
     folder = Path(out_dir)
+    plan = [(folder / name, text) for name, text in
+            (("states.pl", result.states), ("actions.pl", result.actions), ("domain.pl", result.domain))]
+    refuse_clashes([(path, text.encode("utf-8")) for path, text in plan], force)
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        for name, text in (("states.pl", result.states), ("actions.pl", result.actions), ("domain.pl", result.domain)):
-            write_atomically(str(folder / name), text)
+        for path, text in plan:
+            write_atomically(str(path), text)
     except OSError as err:
         raise UsageError(f"cannot write into {out_dir}: {err.strerror or err}", hint="choose another -o folder") from err
     learn = f"evolt learn {folder / 'states.pl'} {folder / 'actions.pl'} --bk {folder / 'domain.pl'}"
@@ -87,7 +91,7 @@ def export() -> None:
 @click.argument("theory", type=click.Path(dir_okay=False))
 @click.option("--bk", "bk_files", multiple=True, type=click.Path(dir_okay=False), metavar="FILE", help="Background knowledge the theory was learned with (repeatable): a relation it redefines is not taken for the standard one.")
 @click.option("--no-std", is_flag=True, help="Do not load the standard background knowledge bk/std.pl.")
-@click.option("--name", default=None, help="The PDDL domain's name (default: the theory file's name).")
+@click.option("--name", default=None, metavar="NAME", help="The PDDL domain's name (default: the theory file's name).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the domain here (atomically); default stdout.")
 @handles_errors
 def export_pddl(theory, bk_files, no_std, name, output) -> None:

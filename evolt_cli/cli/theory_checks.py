@@ -27,9 +27,9 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @bk_options
 @click.option("--atol", type=TOLERANCE, default=None, help="Absolute tolerance (finite, >= 0).  [default: the theory's]")
 @click.option("--rtol", type=TOLERANCE, default=None, help="Relative tolerance (finite, >= 0).  [default: the theory's]")
-@click.option("--max-steps", type=POSITIVE, default=D.MAX_STEPS, show_default=True, help="Resolution steps per proof before it is abandoned.")
-@click.option("--min-accuracy", type=float, default=D.MIN_ACCURACY, show_default=True, help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
-@click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, help="Failures shown per action (0: all).")
+@click.option("--max-steps", type=POSITIVE, default=D.MAX_STEPS, show_default=True, metavar="N", help="Resolution steps per proof before it is abandoned.")
+@click.option("--min-accuracy", type=float, default=D.MIN_ACCURACY, show_default=True, metavar="P", help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
+@click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, metavar="N", help="Failures shown per action (0: all).")
 @lift_option("the theory's")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="Only the verdict line (text); no notes, warnings or progress.")
