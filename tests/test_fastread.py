@@ -291,7 +291,7 @@ def test_regular_file_needs_no_lark(monkeypatch):
 def test_unusual_facts_are_read_by_lark_in_place(monkeypatch):
     text = (
         "state_spec(1, [[a, 1:num]]).\n"
-        "state_spec(3, [[a, 'Q':obj]]).  % a quoted atom\n"
+        "state_spec(3, [[a, 'Q.q':obj]]).  % a quoted atom the fast reader leaves to Lark (a '.' in it)\n"
         "episode('Ep 2').\n"
         "state_spec(5, [[a, 2:num /* in a fact */]]).\n"
         "state_spec(7, [[a, 3:dst]]).\n"
@@ -302,7 +302,7 @@ def test_unusual_facts_are_read_by_lark_in_place(monkeypatch):
     fast = assert_same(text)
     assert len(calls) == 1  # one Lark pass over all the gaps
     gaps = calls[0]
-    assert "state_spec(1," not in gaps and "state_spec(9," not in gaps and "'Q'" in gaps
+    assert "state_spec(1," not in gaps and "state_spec(9," not in gaps and "'Q.q'" in gaps
     assert len(gaps) < len(text)  # the fast facts are blanked, the text after the last gap left out
     assert [s.episode for s in fast.snapshots] == ["default", "default", "'Ep 2'", "'Ep 2'"]
     assert [e.message for e in fast.errors] == ["unknown type 'dst'", "a num value must be a number: X:num"]

@@ -114,3 +114,34 @@ def test_an_unclosed_comment_that_swallows_facts_is_left_to_lark(monkeypatch):
     assert any(len(c) == len(text) for c in calls)
     assert reader.snapshots == [] and [e.message for e in reader.errors] == ["unterminated block comment"]
     assert_same_errors(text)
+
+
+PDDL_NAMES = (
+    "episode('walk-1').\n"
+    "state_spec(1, [['drive-time', s0:obj, 'loc-1':obj, 5:num], [at, 'truck-1':obj, s0:obj, 1:bool],\n"
+    "    ['is', x:obj, 1:bool], [n, 'a-b':obj, 0:bool]]).\n"
+    "action('walk-to', 2, ['truck-1':obj, 'is':obj]).\n"
+    "state(3, ['fuel-used'-4:num, x-'a-b']).\n"
+)
+
+
+def test_pddl_names_in_quotes_need_no_lark(monkeypatch):
+    # evolt import pddl quotes every name with a '-' in it: such logs went to Lark whole (issue 26)
+    reader, calls = _lark_inputs(PDDL_NAMES, monkeypatch)
+    assert calls == [] and not reader.errors
+    assert [e.name for e in reader.snapshots[0].entries] == ["drive-time", "at", "is", "n"]
+    assert reader.actions[0].name == "walk-to" and reader.snapshots[0].episode == "'walk-1'"
+    assert_same_errors(PDDL_NAMES)
+
+
+_quoted = st.sampled_from(["'a-b'", "'pkg-at'", "'x'", "'Big'", "'1-2'", "'is'", "'a b'", "'a.b'", "'[]'", "'-'", "'_'"])
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(_quoted, _quoted, _quoted, st.sampled_from(["obj", "num", "bool"])), min_size=1, max_size=4))
+def test_quoted_names_read_as_lark_reads_them(rows):
+    text = "".join(
+        f"state_spec({2 * i + 1}, [[{a}, {b}:obj, [{c}, 1]:obj, 1:{t}]]).\naction({a}, {2 * i + 2}, [{b}:obj]).\nepisode({c}).\n"
+        for i, (a, b, c, t) in enumerate(rows)
+    )
+    assert_same_errors(text)

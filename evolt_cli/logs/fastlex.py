@@ -34,7 +34,12 @@ if TYPE_CHECKING:  # pragma: no cover
 WS = r"[ \t\r\n]*"
 NUM = r"-?(?:[0-9]+\.[0-9]+(?:[eE][+-]?[0-9]+)?|[0-9]+[eE][+-]?[0-9]+|[0-9]+)"
 ATOM = r"[a-z][A-Za-z0-9_]*"
-SCALAR = rf"(?:{NUM}|{ATOM})"
+# A quoted atom with nothing to unescape: PDDL names such as 'pkg-at' or 'truck-1' (issue 26: logs
+# from `evolt import pddl` went to Lark whole).  Letters, digits, '_' and '-' only, so it holds no
+# quote, escape, bracket, comment or '.', and stands for the name between its quotes.
+QATOM = r"'[A-Za-z0-9_\-]+'"
+NAME = rf"(?:{ATOM}|{QATOM})"
+SCALAR = rf"(?:{NUM}|{NAME})"
 END = LEXIS_END
 
 # Words the grammar also knows as operators: left to Lark.
@@ -44,16 +49,21 @@ OPWORDS = frozenset({"is", "mod", "rem"})
 # inside, then ',' (another entry follows) or ']' (the list ends).  Its text
 # is checked strictly (and cached) by Recogniser.entry.
 _ENTRY = re.compile(
-    rf"{WS}(\[{WS}({ATOM})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){WS}([,\]])"
+    rf"{WS}(\[{WS}({NAME})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){WS}([,\]])"
 )
-_ENTRY_NAME = re.compile(rf"\[{WS}({ATOM}){WS},")
+_ENTRY_NAME = re.compile(rf"\[{WS}({NAME}){WS},")
 
 # One component: number | atom | flat list, optional :type, then ',' or ']'.
 _COMP = re.compile(
-    rf"{WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"{WS}(?:({NUM})|({NAME})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
     rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
 )
-_SCALAR_ITEM = re.compile(rf"{WS}(?:({NUM})|({ATOM})){WS}(?:,|$)")
+_SCALAR_ITEM = re.compile(rf"{WS}(?:({NUM})|({NAME})){WS}(?:,|$)")
+
+
+def name_of(text: str) -> str:
+    """The atom a :data:`NAME` match stands for (a quoted one holds nothing to unescape)."""
+    return text[1:-1] if text[0] == "'" else text
 
 _BLANK = re.compile(r"[ \t\r\n]*\Z")
 
@@ -159,9 +169,9 @@ class Recogniser:
                 content: Term = number(num)
                 default = "num"
             elif atom is not None:
-                if atom in OPWORDS:
+                if atom in OPWORDS:  # bare: an operator to the grammar ('is' quoted is a plain atom)
                     return None
-                content = Atom(atom)
+                content = Atom(name_of(atom))
                 default = "obj"
             else:
                 terms = []
@@ -171,7 +181,7 @@ class Recogniser:
                     elif m.group(2) in OPWORDS:
                         return None
                     else:
-                        terms.append(Atom(m.group(2)))
+                        terms.append(Atom(name_of(m.group(2))))
                 content = NIL
                 for t in reversed(terms):
                     content = Struct("[|]", (t, content))
@@ -220,7 +230,7 @@ class Recogniser:
         comps = self.components(text, m.end(), len(text))
         if comps is None:
             return None
-        return (m.group(1), comps)
+        return (name_of(m.group(1)), comps)
 
     def body(self, body: str) -> tuple | None:
         """The entries of a state_spec list, ``body`` being the text inside its brackets.

@@ -10,7 +10,8 @@ token.
 
 The Lark grammar stays the single source of truth.  The fast path accepts a
 fact only when it is sure the fact reads (and validates) without any problem;
-everything else -- comments inside a fact, quoted atoms, operators,
+everything else -- comments inside a fact, quoted atoms with more than
+letters, digits, ``_`` and ``-`` in them, operators,
 variables, a type error, an unknown type, odd layout, ANY doubt -- is left in
 place as *gap* text, and all gap text of a file is parsed by Lark in one go,
 with every fast fact blanked out (newlines kept, so every line and column
@@ -57,7 +58,10 @@ Shapes handled (layout ``[ \\t\\r\\n]`` allowed between tokens)::
 
 where ``T`` is a number and a component ``C`` (or a key-value ``V``) is a
 number, a plain atom or a flat list of numbers and plain atoms, optionally
-followed by ``:type`` with a plain atom type.
+followed by ``:type`` with a plain atom type.  A name, or an atom among the
+components, may also be a quoted atom of letters, digits, ``_`` and ``-``
+(``'pkg-at'``, ``'truck-1'``: PDDL names), which stands for the name between
+its quotes.
 """
 
 from __future__ import annotations
@@ -69,7 +73,7 @@ from typing import Callable
 from ..syntax.lexis import BLOCK_COMMENT, QUOTED, SYMBOL_CHARS
 from ..syntax.parser import parse_text_collect, read_source
 from .gaperrors import whole_text_errors
-from .fastlex import ATOM, END, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, number, remember
+from .fastlex import ATOM, END, NAME, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, name_of, number, remember
 from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
 
 __all__ = ["read_text", "read_text_lark", "read_file"]
@@ -85,19 +89,19 @@ _TAIL = re.compile(rf"{WS}\){END}")
 
 # action( name, T, [ params ] ).
 _ACTION = re.compile(
-    rf"{WS}({ATOM}){WS},{WS}({NUM}){WS},{WS}\[([^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*)\]{WS}\){END}"
+    rf"{WS}({NAME}){WS},{WS}({NUM}){WS},{WS}\[([^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*)\]{WS}\){END}"
 )
 
 # A key-value item of state/2: name - V [:type], then ',' or ']'.
 _KV_ITEM = re.compile(
-    rf"{WS}({ATOM}){WS}-(?![{re.escape(SYMBOL_CHARS)}]){WS}(?:({NUM})|({ATOM})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
+    rf"{WS}({NAME}){WS}-(?![{re.escape(SYMBOL_CHARS)}]){WS}(?:({NUM})|({NAME})|\[{WS}({SCALAR}(?:{WS},{WS}{SCALAR})*){WS}\])"
     rf"(?:{WS}:{WS}({ATOM}))?{WS}([,\]])"
 )
 
 # episode( name ).
 _END_AT = re.compile(END)
 
-_EPISODE = re.compile(rf"{WS}({ATOM}){WS}\){END}")
+_EPISODE = re.compile(rf"{WS}({NAME}){WS}\){END}")
 
 # Gap text: layout only (the common case, no scanning needed).
 _LAYOUT = re.compile(r"[ \t\f\r\n]*")
@@ -258,7 +262,7 @@ class _Scan(Recogniser):
                             cur_line += nl
                             cur_start = text.rfind("\n", cur_off, off) + 1
                         cur_off = off
-                        entries.append(make_entry(km.group(1), (value,), make_pos(path, cur_line, off - cur_start + 1)))
+                        entries.append(make_entry(name_of(km.group(1)), (value,), make_pos(path, cur_line, off - cur_start + 1)))
                         p = km.end()
                         if km.group(6) == "]":
                             break
@@ -285,13 +289,13 @@ class _Scan(Recogniser):
                 except ValueError:
                     continue
                 e = m.end()
-                fact = make_action(m.group(1), episode, time, params, make_pos(path, line, s - line_start + 1))
+                fact = make_action(name_of(m.group(1)), episode, time, params, make_pos(path, line, s - line_start + 1))
             else:  # episode
                 m = _EPISODE.match(text, head.end())
                 if m is None or m.group(1) in OPWORDS:
                     continue
                 e = m.end()
-                fact = episode = self.episode_id(m.group(1))
+                fact = episode = self.episode_id(name_of(m.group(1)))
             # Accepted: close the gap before it.
             if significant:
                 gaps.append((len(facts), gap_start, s, (line, s - line_start + 1), e))
