@@ -55,6 +55,7 @@ which could hold unsafe states.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -91,6 +92,7 @@ def exact(value: object) -> Fraction | None:
     return Fraction(repr(value))
 
 
+@functools.lru_cache(maxsize=4096)
 def _text(term: Term) -> str:
     return term_to_text(term, 999)
 
@@ -245,39 +247,51 @@ def _rref(rows: list[list[Fraction]], width: int) -> tuple[list[list[Fraction]],
     return m[:r], pivots
 
 
-def _nullspace(rows: list[list[Fraction]], width: int) -> list[list[Fraction]]:
-    """A basis of the vectors orthogonal to every row (exact)."""
-    reduced, pivots = _rref(rows, width)
-    free = [c for c in range(width) if c not in pivots]
+def _reduce(v: list[int], basis: Sequence[tuple[int, list[int]]]) -> list[int]:
+    """``v`` with the pivot columns of ``basis`` eliminated, fraction-free (a primitive integer vector)."""
+    for pivot, row in basis:
+        if v[pivot]:
+            a, b = row[pivot], v[pivot]
+            v = [x * a - y * b for x, y in zip(v, row)]
+            g = 0
+            for x in v:
+                g = math.gcd(g, x)
+            if g > 1:
+                v = [x // g for x in v]
+    return v
+
+
+def _echelon(rows: Iterable[Sequence[int]], width: int) -> list[tuple[int, list[int]]]:
+    """An integer basis of the span of ``rows``: ``(pivot, row)``, each row zero at the earlier rows' pivots."""
+    basis: list[tuple[int, list[int]]] = []
+    for r in rows:
+        v = _reduce(list(r), basis)
+        lead = next((c for c in range(width) if v[c]), None)
+        if lead is not None:
+            basis.append((lead, v))
+            if len(basis) == width:
+                break
+    return basis
+
+
+def _nullspace(rows: Sequence[Sequence[int]], width: int) -> list[list[Fraction]]:
+    """A basis of the vectors orthogonal to every (integer) row, exact: one vector per free column."""
+    basis = _echelon(rows, width)
+    pivots = {p for p, _ in basis}
     out = []
-    for f in free:
+    for f in (c for c in range(width) if c not in pivots):
         v = [Fraction(0)] * width
         v[f] = Fraction(1)
-        for row, p in zip(reduced, pivots):
-            v[p] = -row[f]
+        for pivot, row in reversed(basis):  # a row is zero at the earlier rows' pivots: solve the last first
+            v[pivot] = -sum((row[c] * v[c] for c in range(width) if c != pivot and row[c]), Fraction(0)) / row[pivot]
         out.append(v)
     return out
 
 
-def _span_basis(points: Sequence[Sequence[int]]) -> list[list[Fraction]]:
-    """A basis (row echelon, exact) of the differences of ``points`` from the first."""
-    basis: list[tuple[int, list[Fraction]]] = []  # (pivot, row with 1 at the pivot)
-    width = len(points[0])
+def _span_basis(points: Sequence[Sequence[int]]) -> list[list[int]]:
+    """An integer basis of the differences of ``points`` from the first."""
     origin = points[0]
-    for p in points[1:]:
-        v = [Fraction(a - b) for a, b in zip(p, origin)]
-        for pivot, row in basis:
-            if v[pivot]:
-                f = v[pivot]
-                v = [a - f * b for a, b in zip(v, row)]
-        lead = next((c for c in range(width) if v[c]), None)
-        if lead is None:
-            continue
-        v = [a / v[lead] for a in v]
-        basis.append((lead, v))
-        if len(basis) == width:
-            break
-    return [row for _, row in basis]
+    return [row for _, row in _echelon(([a - b for a, b in zip(p, origin)] for p in points[1:]), len(origin))]
 
 
 class _Fallback(Exception):
@@ -287,7 +301,7 @@ class _Fallback(Exception):
 def _facet_through(vertices: Sequence[Sequence[int]], inside: Sequence[int] | None) -> tuple[list[int], int]:
     """The exact hyperplane ``a . x = b`` through affinely independent integer points."""
     width = len(vertices[0])
-    diffs = [[Fraction(a - b) for a, b in zip(v, vertices[0])] for v in vertices[1:]]
+    diffs = [[a - b for a, b in zip(v, vertices[0])] for v in vertices[1:]]
     normal = _nullspace(diffs, width)
     if len(normal) != 1:
         raise _Fallback("a facet of Qhull's hull has affinely dependent vertices")
@@ -323,6 +337,9 @@ def _qhull_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
     except QhullError as why:
         raise _Fallback(f"Qhull failed: {str(why).splitlines()[0]}") from None
     dim = len(points[0])
+    planes = len({tuple(np.round(e / np.abs(e[:-1]).max(), 9)) for e in hull.equations})
+    if planes > 2 * MAX_FACETS:  # far over the limit already in floating point: no exact work
+        raise _Fallback(f"the hull has about {planes} facets, more than {MAX_FACETS}")
     centre = [sum(p[k] for p in points) for k in range(dim)]  # n * the centroid: strictly inside
     n = len(points)
     ridges: dict[tuple[int, ...], int] = {}
