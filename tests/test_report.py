@@ -235,3 +235,44 @@ def test_the_api_writes_the_page_the_command_writes(tmp_path):
     in_memory = evolt.report(theory, logs, evolt.load_bk(["bk/robot.pl"]))
     assert json.loads(in_memory.to_json())["test"]["tested"] == 9
     assert "<td>move_forward</td>" in page._repr_html_()
+
+
+def test_explain_tells_the_story_of_the_features_asked_for_only():
+    whole = invoke("explain", "move_forward", *ROBOT[1:], "--format", "json", "--limit", "0")
+    part = invoke("explain", "move_forward", *ROBOT[1:], "--feature", "r_pos", "--format", "json", "--limit", "0")
+    assert whole.exit_code == 0 and part.exit_code == 0, part.output
+    full, only = json.loads(whole.stdout), json.loads(part.stdout)
+    assert only["used"] == full["used"] == 12 and only["shown"] == 12
+    assert {s.split(":")[0] for s in full["surviving"]} == {"r_battery", "r_pos"}
+    assert only["surviving"] == [s for s in full["surviving"] if s.startswith("r_pos: ")]
+    for occ, mine in zip(full["occurrences"], only["occurrences"]):
+        assert mine["proved"] == [p for p in occ["proved"] if p.startswith("r_pos: ")]
+        assert [c[0] for c in mine["changes"]] == ["r_pos"]
+        assert all(e["candidate"].startswith("r_pos: ") for e in mine["eliminated"])
+    assert only["eliminated_total"] == sum(len(o["eliminated"]) for o in only["occurrences"]) < full["eliminated_total"]
+    limited = json.loads(invoke("explain", "move_forward", *ROBOT[1:], "--feature", "r_pos", "--format", "json",
+                                "--limit", "2").stdout)
+    assert limited["occurrences"] == only["occurrences"][:2] and limited["eliminated_total"] == only["eliminated_total"]
+    bad = invoke("explain", "move_forward", *ROBOT[1:], "--feature", "r_speed")
+    assert bad.exit_code == 2 and "never mentions it" in bad.stderr and "r_pos" in bad.stderr
+
+
+def test_unchecked_narrowed_and_unexplained_are_shown_when_the_test_reports_them():
+    import dataclasses
+    from types import SimpleNamespace
+
+    from evolt_cli.syntax.terms import Atom
+
+    built = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"], actions=["move_forward"])
+    page = built.actions[0]
+    first = page.test.failures[0]
+    fields = {k: getattr(page.test, k) for k in ("name", "seen", "tested", "consistent", "skipped", "failed",
+                                                 "refutations", "failures")}
+    test = SimpleNamespace(**fields, unchecked=[("preserves", Atom("obj_num"), "the feature occurs in no tested occurrence")],
+                           narrowed={(Atom("r_pos"), "moved_along_x(...)"): [2, first]},
+                           unexplained={Atom("r_speed"): [3, first]})
+    text = render(dataclasses.replace(built, actions=[dataclasses.replace(page, test=test)]))
+    assert "Unchecked" in text and "the feature occurs in no tested occurrence" in text
+    assert "Narrowed" in text and "refuted in 2 occurrences where another candidate held" in text
+    assert "Unexplained" in text and "had an effect in 3 occurrences" in text
+    assert text.count("data/robot-heldout/new-actions.pl:5:1") >= 3

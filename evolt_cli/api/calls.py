@@ -295,6 +295,7 @@ def explain(
     std: bool = True,
     options: LearnOptions | None = None,
     limit: int | None = D.LIMIT,
+    features: Sequence[str] = (),
     **settings,
 ) -> Explanation:
     """Replay the learning of one action (``evolt explain``), occurrence by occurrence.
@@ -306,9 +307,10 @@ def explain(
         std: load ``bk/std.pl`` first.
         options: from :func:`learn_options`; or give learn's settings (``refine=...``) by name.
         limit: occurrences kept in the story (``None``: all); the counts cover every one.
+        features: tell the story of these features only, as the theory prints them (empty: all).
 
     Raises:
-        UsageError: no such action in the logs.
+        UsageError: no such action in the logs; a feature the story never mentions.
         ParseError, DataError, BKError, ErrorList: bad logs or BK, located.
     """
     from ..tasks.explain import explain_action
@@ -318,8 +320,12 @@ def explain(
         options = learn_options(**settings)
     knowledge = load_bk(bk, std=std)
     paths, log = read_input(logs, knowledge)
-    story = located(lambda: explain_action(action, paths or (), options=options, limit=limit,
-                                            loaded=(knowledge, log)), paths or ())
+    story = located(lambda: explain_action(action, paths or (), options=options,
+                                           limit=None if features else limit, loaded=(knowledge, log)), paths or ())
+    if features:
+        from ..tasks.explain_filter import only_features
+
+        story = only_features(story, features, limit)
     return Explanation(story)
 
 

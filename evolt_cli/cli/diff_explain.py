@@ -66,10 +66,12 @@ def diff(old, new, fmt, atol, rtol, ignore_counts) -> None:
 @lift_option()
 @click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, metavar="N",
               help="Show the first N occurrences (0: all); the summary says how many were left out.")
+@click.option("--feature", "features", multiple=True, metavar="FEATURE",
+              help="Tell only this feature's story, as the theory prints it, e.g. r_pos (repeatable).")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @handles_errors
 def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, max_steps, conditions, max_tests, precondition_degree, lift,
-            limit, fmt) -> None:
+            limit, features, fmt) -> None:
     """Show, occurrence by occurrence, how ACTION's theory came about.
 
     For each occurrence: the features that changed, the candidates proved
@@ -82,6 +84,7 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
       evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --limit 3
       evolt explain turn_left data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --format json
       evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --conditions --limit 1
+      evolt explain move_forward data/robot/states.pl data/robot/actions.pl --bk bk/robot.pl --feature r_pos
     """
     from .. import api
     from .learning import located
@@ -93,7 +96,7 @@ def explain(action, files, bk_files, no_std, refine, min_support, atol, rtol, ma
     inputs = read_inputs(list(files))
     try:
         result = api.explain(action, list(inputs.files), list(bk_files), std=not no_std, options=options,
-                             limit=limit or None)
+                             limit=limit or None, features=features)
     except EvoltError as err:
         raise located(err, inputs) from None
     finally:

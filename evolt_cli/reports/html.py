@@ -89,17 +89,48 @@ def _verdict(page: ActionPage) -> tuple[str, str]:
     return "bad", f"refuted in {t.tested - t.consistent} of {t.tested} occurrences"
 
 
+def _first(f: Failure) -> str:
+    r = f.refutation
+    where = str(f.pos) if f.pos is not None else "unknown place"
+    values = ""
+    if r.feature is not None and (r.before is not None or r.after is not None):
+        before = "absent" if r.before is None else term_to_text(r.before.term)
+        after = "absent" if r.after is None else term_to_text(r.after.term)
+        values = f" ({_e(before)} &rarr; {_e(after)})"
+    return f"first at <code>{_e(where)}</code>{values}"
+
+
 def _extra_verdicts(page: ActionPage) -> str:
-    """What the test reports beyond refutations (unchecked, narrowed, unexplained), when it reports it."""
+    """What the test reports beyond refutations: unchecked claims, narrowed candidates, unexplained effects.
+
+    Shown when the test reports them (``unchecked``: (claim, feature, reason); ``narrowed``: (feature,
+    candidate) -> [occurrences, first failure]; ``unexplained``: feature -> [occurrences, first failure]).
+    """
+    t = page.test
     out = []
-    for kind, title in (("unchecked", "Unchecked claims"), ("narrowed", "Narrowed candidates"),
-                        ("unexplained", "Unexplained effects")):
-        items = getattr(page.test, kind, None)
-        if not items:
-            continue
-        rows = items.items() if isinstance(items, dict) else ((None, x) for x in items)
-        lis = "".join(f"<li>{_e(k) + ': ' if k is not None else ''}{_e(v)}</li>" for k, v in rows)
-        out.append(f'<div class="verdict-extra {kind}"><h4>{title}</h4><ul>{lis}</ul></div>')
+    unchecked = getattr(t, "unchecked", None) or ()
+    if unchecked:
+        items = "".join(f'<li data-feature="{_e(feature_text(f))}"><code>{_e(k)}</code> <code>{_e(feature_text(f))}</code>: '
+                        f"{_e(why)}</li>" for k, f, why in unchecked)
+        out.append(f'<div class="verdict-extra unchecked"><h4>Unchecked: no tested occurrence could check these '
+                   f"claims</h4><ul>{items}</ul></div>")
+    narrowed = getattr(t, "narrowed", None) or {}
+    if narrowed:
+        items = "".join(
+            f'<li data-feature="{_e(feature_text(f))}"><code>{_e(feature_text(f))}</code> <code>{_e(c)}</code>: refuted in '
+            f"{n} occurrence{'s' if n != 1 else ''} where another candidate held; {_first(first)}</li>"
+            for (f, c), (n, first) in sorted(narrowed.items(), key=lambda kv: (feature_text(kv[0][0]), str(kv[0][1])))
+        )
+        out.append(f'<div class="verdict-extra narrowed"><h4>Narrowed: candidates these logs refute (the feature\'s '
+                   f"claim still holds)</h4><ul>{items}</ul></div>")
+    unexplained = getattr(t, "unexplained", None) or {}
+    if unexplained:
+        items = "".join(
+            f'<li data-feature="{_e(feature_text(f))}"><code>{_e(feature_text(f))}</code>: had an effect in {n} '
+            f"occurrence{'s' if n != 1 else ''} and the theory says nothing about it; {_first(first)}</li>"
+            for f, (n, first) in sorted(unexplained.items(), key=lambda kv: feature_text(kv[0]))
+        )
+        out.append(f'<div class="verdict-extra unexplained"><h4>Unexplained effects</h4><ul>{items}</ul></div>')
     return "".join(out)
 
 
@@ -371,7 +402,9 @@ figcaption { font-size: 12px; color: var(--muted); margin-top: 4px; }
 .silent { font-size: 12px; color: var(--muted); margin: 4px 0 0; max-width: 560px; }
 tr.chosen td { background: #e3f4ea; font-weight: 600; }
 .notes { font-size: 12.5px; color: var(--muted); } .hint { color: var(--muted); font-size: 12.5px; margin: 0 0 6px; }
-.verdict-extra { margin: 8px 0; font-size: 13px; } .verdict-extra h4 { margin: 4px 0; }
+.verdict-extra { margin: 8px 0; font-size: 13px; padding: 6px 10px; border-left: 3px solid var(--warn);
+                 background: #fffaf0; } .verdict-extra h4 { margin: 2px 0 4px; }
+.verdict-extra ul { margin: 0; padding-left: 18px; }
 [hidden] { display: none !important; }
 """
 
