@@ -192,7 +192,7 @@ class ActionRow:
 def compare(truth: dict[str, list[str]], theory_path: str) -> list[ActionRow]:
     theory = read_theory_file(theory_path)
     forms = effect_forms(theory)
-    exported_text = export_theory(theory).text
+    exported_text = export_theory(theory, unsafe=True).text  # the effects the theory states, safe for a planner or not
     exported_domain = parse_sexprs(exported_text, "<export>")[0]
     chosen: dict[str, set[str]] = {}
     for section in exported_domain.items[2:]:

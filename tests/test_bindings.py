@@ -193,7 +193,7 @@ def test_the_learned_theory_exports_the_domain_it_was_simulated_from(tmp_path, d
     learned, out = tmp_path / "learned.pl", tmp_path / "learned.pddl"
     logs = [f"data/{domain}/states.pl", f"data/{domain}/actions.pl", "--bk", f"data/{domain}/domain.pl"]
     assert runner.invoke(main, ["learn", *logs, "-q", "-o", str(learned)]).exit_code == 0
-    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out)]).exit_code == 0
+    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out), "--unsafe"]).exit_code == 0  # effects, safe or not
     truth, exported = read_domain(f"data/{domain}/domain.pddl"), read_domain(str(out))
     assert set(exported.actions) == set(truth.actions)
     for name, action in truth.actions.items():

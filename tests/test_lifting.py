@@ -308,7 +308,7 @@ def test_the_lifted_logistics_theory_exports_the_domains_logical_effects(tmp_pat
     learned, out = tmp_path / "lifted.pl", tmp_path / "exported.pddl"
     args = ["learn", *LOGISTICS, "--bk", *LOGISTICS_BK, "--conditions", "-q", "-o", str(learned)]
     assert runner.invoke(main, args).exit_code == 0
-    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out)]).exit_code == 0
+    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out), "--unsafe"]).exit_code == 0  # effects, safe or not
     truth, exported = read_domain(str(ROOT / "data/logistics/domain.pddl")), read_domain(str(out))
 
     def logical(action):

@@ -79,7 +79,7 @@ def lifted_model(path) -> Theory:
             relations.append((feature, tuple(cand_from_term(c) for c in list_items(cands))))
         requires = tuple(list_items(f["action_requires"].args[1])) if "action_requires" in f else ()
         actions.append(Action(name, params, tuple(relations), requires=requires))
-    return Theory(tuple(actions))
+    return Theory(tuple(actions), max_tests=read_theory_file(path).max_tests)
 
 
 def cand_from_term(t: Term) -> Candidate:
@@ -115,7 +115,7 @@ HAND = Theory((
 
 
 def test_hand_built_theory_gives_the_expected_effects(tmp_path):
-    result = export_theory(HAND, "hand")
+    result = export_theory(HAND, "hand", unsafe=True)
     domain = parse_domain_text(tmp_path, result.text)
     actions = {a.name: a for a in domain.actions}
     assert str(actions["load"].effect) == (
@@ -142,14 +142,14 @@ def test_alternatives_are_comments_and_bound_relations_come_first():
         cand("where(offset(X:num, Y:num), ['C' = 3])"),
         cand("where(plus_feature(X:num, Y:num), ['F' = g(param(1))])"),
     )),)),))
-    text = export_theory(theory).text
+    text = export_theory(theory, unsafe=True).text
     assert "      (increase (f ?p1) (g ?p1))\n" in text
     assert "; also fits: (increase (f ?p1) 3) (where(offset(X:num, Y:num), ['C' = 3]) for f(param(1)))" in text
 
 
 def test_a_condition_without_pddl_form_leaves_the_effect_out(tmp_path):
     theory = Theory((Action("a", (), ((term("f"), (cand("incremented(X:num, Y:num)"),)),), when=((term("f"), (term("clear_ahead(r_pos)"),)),)),))
-    result = export_theory(theory)
+    result = export_theory(theory, unsafe=True)
     assert "(increase (f) 1)" not in result.text.replace("; left out: (increase (f) 1)", "")
     assert "; left out: (increase (f) 1) when clear_ahead(r_pos)" in result.text
     assert result.left_out == 1
@@ -157,7 +157,7 @@ def test_a_condition_without_pddl_form_leaves_the_effect_out(tmp_path):
 
 
 def test_numbers_have_no_exponent():
-    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16, -0.0)] == ["3", "2", "(- 2.5)", "0.000001", "10000000000000000", "0"]
+    assert [pddl_number(v) for v in (3, 2.0, -2.5, 1e-06, 1e16, -0.0, 0.6666666667)] == ["3", "2", "(- 0 2.5)", "0.000001", "10000000000000000", "0", "(/ 2 3)"]
 
 
 def test_redefined_relation_is_not_taken_for_the_standard_one(tmp_path):
@@ -168,9 +168,9 @@ def test_redefined_relation_is_not_taken_for_the_standard_one(tmp_path):
         "action_theory(a, [], relation_is([[f, [where(offset(X:num, Y:num), ['C' = 2])]]])).\n"
         "action_observed(a, 1, 1).\naction_preserves(a, []).\naction_changes(a, [f]).\n"
     )
-    plain = CliRunner().invoke(main, ["export", "pddl", str(theory)])
+    plain = CliRunner().invoke(main, ["export", "pddl", str(theory), "--unsafe"])
     assert plain.exit_code == 0 and "(increase (f) 2)" in plain.stdout
-    redefined = CliRunner().invoke(main, ["export", "pddl", str(theory), "--bk", str(bk)])
+    redefined = CliRunner().invoke(main, ["export", "pddl", str(theory), "--bk", str(bk), "--unsafe"])
     assert redefined.exit_code == 0, redefined.output
     assert "(increase (f) 2)" not in redefined.stdout.split("left out")[0]
     assert f"offset is redefined in {bk}" in redefined.stdout
@@ -183,14 +183,14 @@ def test_redefined_relation_is_not_taken_for_the_standard_one(tmp_path):
 @pytest.mark.parametrize("golden", ["robot", "blocked", "logistics"])
 def test_learned_theories_export_and_parse(golden, tmp_path):
     out = tmp_path / "domain.pddl"
-    result = CliRunner().invoke(main, ["export", "pddl", str(ROOT / f"data/{golden}/expected.pl"), "-o", str(out)])
+    result = CliRunner().invoke(main, ["export", "pddl", str(ROOT / f"data/{golden}/expected.pl"), "-o", str(out), "--unsafe"])
     assert result.exit_code == 0, result.output
     domain = pddl.parse_domain(str(out))
     assert {a.name for a in domain.actions} == {a.name for a in read_theory_file(ROOT / f"data/{golden}/expected.pl").actions}
 
 
 def test_robot_export_counts_what_it_leaves_out(tmp_path):
-    result = CliRunner().invoke(main, ["export", "pddl", str(ROOT / "data/robot/expected.pl")])
+    result = CliRunner().invoke(main, ["export", "pddl", str(ROOT / "data/robot/expected.pl"), "--unsafe"])
     assert result.exit_code == 0
     comments = result.stdout.count("; left out:")
     assert comments > 0 and f"note: {comments} candidate(s) or test(s)" in result.stderr
@@ -210,7 +210,7 @@ def test_bad_theory_is_located(tmp_path):
 def test_lifted_theory_exports_the_domains_effects(tmp_path):
     """The theory lifting should learn on data/logistics exports domain.pddl's effects."""
     truth = read_domain(str(LOGISTICS / "domain.pddl"))
-    result = export_theory(lifted_model(LOGISTICS / "expected-lifted.pl"), "logistics-fuel")
+    result = export_theory(lifted_model(LOGISTICS / "expected-lifted.pl"), "logistics-fuel", unsafe=True)
     path = tmp_path / "exported.pddl"
     path.write_text(result.text)
     pddl.parse_domain(str(path))
@@ -224,6 +224,7 @@ def test_lifted_theory_exports_the_domains_effects(tmp_path):
 def test_expected_lifted_reads_back():
     theory = read_theory_file(LOGISTICS / "expected-lifted.pl")
     assert export_theory(theory).text == export_theory(lifted_model(LOGISTICS / "expected-lifted.pl")).text
+    assert export_theory(theory, unsafe=True).text == export_theory(lifted_model(LOGISTICS / "expected-lifted.pl"), unsafe=True).text
 
 
 def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
@@ -233,7 +234,7 @@ def test_learned_lifted_theory_exports_the_domains_effects(tmp_path):
     result = runner.invoke(main, [*args, "--lift", "--conditions", "-q", "-o", str(learned)])
     assert result.exit_code == 0, result.output
     out = tmp_path / "exported.pddl"
-    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out)]).exit_code == 0
+    assert runner.invoke(main, ["export", "pddl", str(learned), "-o", str(out), "--unsafe"]).exit_code == 0
     truth, exported = read_domain(str(LOGISTICS / "domain.pddl")), read_domain(str(out))
     for name, action in truth.actions.items():
         assert effects_of(exported.actions[name]) == effects_of(action), name
@@ -277,12 +278,15 @@ actions = st.builds(
 @settings(deadline=None, max_examples=40)
 @given(st.lists(actions, max_size=3))
 def test_any_theory_exports_to_parsable_pddl(tmp_path_factory, acts):
-    result = export_theory(Theory(tuple(acts)), "random")
-    assert result.left_out == sum(line.strip().startswith("; left out:") for line in result.text.splitlines())
-    path = tmp_path_factory.mktemp("pddl") / "random.pddl"
-    path.write_text(result.text)
-    domain = pddl.parse_domain(str(path))
-    assert len(domain.actions) == len(acts)
+    for unsafe in (True, False):
+        result = export_theory(Theory(tuple(acts)), "random", unsafe=unsafe)
+        comments = sum(line.strip().startswith("; left out:") for line in result.text.splitlines())
+        assert result.left_out + result.actions_left_out == comments
+        path = tmp_path_factory.mktemp("pddl") / "random.pddl"
+        path.write_text(result.text)
+        domain = pddl.parse_domain(str(path))
+        assert len(domain.actions) == len(acts) - result.actions_left_out
+        assert result.actions_left_out == 0 or not unsafe
 
 
 def test_only_the_stated_effects_declare_what_they_read(tmp_path):
@@ -291,6 +295,6 @@ def test_only_the_stated_effects_declare_what_they_read(tmp_path):
     runner = CliRunner()
     args = ["learn", "data/logistics/states.pl", "data/logistics/actions.pl", "--bk", "data/logistics/domain.pl"]
     assert runner.invoke(main, [*args, "-q", "-o", str(learned)]).exit_code == 0
-    text = export_theory(read_theory_file(learned)).text
+    text = export_theory(read_theory_file(learned), unsafe=True).text
     assert "; also fits: (increase (fuel ?p1) (* (distance l3 l4) (weight p2)))" in text
     assert "(:constants" not in text  # no stated effect (and, without --conditions, no precondition) names an object

@@ -452,16 +452,18 @@ def import_pddl(domain: Path, files: Iterable[Path]):
     return run_import(os.fspath(domain), [os.fspath(f) for f in files])
 
 
-def export_pddl(theory: TheorySource, bk: BK = (), *, std: bool = True, name: str | None = None):
+def export_pddl(theory: TheorySource, bk: BK = (), *, std: bool = True, name: str | None = None, unsafe: bool = False):
     """A theory as a PDDL domain (``evolt export pddl``, docs/planning.md#export).
 
-    Returns ``.text`` (the domain) and ``.left_out`` (candidates and tests with no PDDL form).
+    Returns ``.text`` (the domain), ``.left_out`` (candidates and tests with no PDDL form) and
+    ``.actions_left_out`` (actions not written because a part of them is not safe for a planner).
 
     Args:
         theory: a :class:`Theory`, a theory file or its text.
         bk: the BK files the theory was learned with (a relation they redefine is not the standard one).
         std: the standard relations were loaded.
         name: the domain's name (default: the theory file's name, or ``theory``).
+        unsafe: write every action with what has a PDDL form (the file says it is not safe).
 
     Raises:
         ParseError, DataError: the theory cannot be read.
@@ -477,4 +479,5 @@ def export_pddl(theory: TheorySource, bk: BK = (), *, std: bool = True, name: st
 
         bk_paths = [f for f in load_bk(bk).files if f != STD_NAME]
     redefined = redefined_relations(bk_paths, std) if bk_paths else {}
-    return export_theory(loaded, name or domain_name(label), label, redefined)
+    knowledge = load_bk(bk_paths, std) if bk_paths else None  # types and signature (docs/planning.md)
+    return export_theory(loaded, name or domain_name(label), label, redefined, unsafe=unsafe, bk=knowledge)

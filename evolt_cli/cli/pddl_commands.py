@@ -92,15 +92,21 @@ def export() -> None:
 @click.option("--bk", "bk_files", multiple=True, type=click.Path(dir_okay=False), metavar="FILE", help="Background knowledge the theory was learned with (repeatable): a relation it redefines is not taken for the standard one.")
 @click.option("--no-std", is_flag=True, help="Do not load the standard background knowledge bk/std.pl.")
 @click.option("--name", default=None, metavar="NAME", help="The PDDL domain's name (default: the theory file's name).")
+@click.option("--unsafe", is_flag=True, help="Write every action with what has a PDDL form, instead of leaving out the actions a part of which is not safe for a planner (the file says so).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write the domain here (atomically); default stdout.")
 @handles_errors
-def export_pddl(theory, bk_files, no_std, name, output) -> None:
-    """Write a PDDL 2.1 domain whose actions are the theory's.
+def export_pddl(theory, bk_files, no_std, name, unsafe, output) -> None:
+    """Write a PDDL 2.1 domain whose actions are the theory's, safe for a planner.
 
-    became_true / became_false become add / delete effects, the standard
-    arithmetic relations increase, decrease and assign; action_requires become
-    preconditions and action_when (when ...) effects. A candidate with no PDDL
-    form is left out with a ';' comment naming it.
+    Parameters are typed with the theory's types (the object types of --bk's
+    type/2 facts become (:types ...)). became_true / became_false become add /
+    delete effects, the standard arithmetic relations increase, decrease and
+    assign with exact numbers; action_requires become preconditions (tests
+    naming objects that are not parameters are left out) and action_when
+    (when ...) effects. An action with a part that is not safe (an effect
+    that happened only sometimes with no condition, candidates that disagree,
+    a test with no PDDL form) is left out whole, with a ';' comment saying
+    why; --unsafe writes it anyway.
 
     \b
     Example:
@@ -109,7 +115,7 @@ def export_pddl(theory, bk_files, no_std, name, output) -> None:
     """
     from .. import api
 
-    result = api.export_pddl(Path(theory), list(bk_files), std=not no_std, name=name)
+    result = api.export_pddl(Path(theory), list(bk_files), std=not no_std, name=name, unsafe=unsafe)
     if output:
         try:
             write_atomically(output, result.text)
@@ -117,6 +123,11 @@ def export_pddl(theory, bk_files, no_std, name, output) -> None:
             raise UsageError(f"cannot write {output}: {err.strerror or err}", hint="choose another -o file") from err
     else:
         click.echo(result.text, nl=False)
+    if result.actions_left_out:
+        click.echo(
+            f"note: {result.actions_left_out} action(s) are not safe for a planner and were left out (see the ';' comments; --unsafe writes them)",
+            err=True,
+        )
     if result.left_out:
         click.echo(
             f"note: {result.left_out} candidate(s) or test(s) have no PDDL form and were left out (see the ';' comments)",
