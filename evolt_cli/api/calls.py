@@ -439,7 +439,7 @@ def list_bk(bk: BK = (), *, std: bool = True) -> BKListing:
 def import_pddl(domain: Path, files: Iterable[Path]):
     """A PDDL domain and its runs as EVOLT logs (``evolt import pddl``, docs/planning.md#import).
 
-    ``files`` are trajectories, or (problem, plan) pairs of files, in any order.
+    ``files`` are trajectories and (problem, plan) pairs: each problem file followed by its plan.
 
     Returns the texts of ``states.pl``, ``actions.pl`` and ``domain.pl``
     (``.states``, ``.actions``, ``.domain``) and their counts.
@@ -479,5 +479,5 @@ def export_pddl(theory: TheorySource, bk: BK = (), *, std: bool = True, name: st
 
         bk_paths = [f for f in load_bk(bk).files if f != STD_NAME]
     redefined = redefined_relations(bk_paths, std) if bk_paths else {}
-    knowledge = load_bk(bk_paths, std) if bk_paths else None  # types and signature (docs/planning.md)
+    knowledge = load_bk(bk_paths, std=std) if bk_paths else None  # types and signature (docs/planning.md)
     return export_theory(loaded, name or domain_name(label), label, redefined, unsafe=unsafe, bk=knowledge)

@@ -57,6 +57,7 @@ from ..knowledge.bk import STD_NAME, BackgroundKnowledge, load_bk
 from ..theory import Theory, feature_text, read_theory_file
 from .symbols import MAPPED, PARAMETER_RELATIONS, Exported, domain_name, pddl_name, pddl_number
 from .writer import Writer
+from ..sld.termops import param_index as _param_index  # the one rule of param(I), which symbols.py uses too
 
 
 def export_theory(
@@ -115,6 +116,8 @@ def export_file(path: str, bk_files: Iterable[str] = (), use_std: bool = True, n
     redefined = _redefined(bk) if bk is not None else {}
     return export_theory(theory, name or domain_name(path), path, redefined, unsafe, bk)
 
+
+_ = _param_index
 
 __all__ = [
     "Exported", "MAPPED", "domain_name", "effect_forms", "export_file", "export_theory", "pddl_name", "pddl_number",
