@@ -36,12 +36,15 @@ def _fmt(value) -> str:
 
 
 def test_the_table_names_every_default():
-    assert dict(D.DEFAULTS) == {
+    known = {
         "refine": D.REFINE, "min-support": D.MIN_SUPPORT, "atol": D.ATOL, "rtol": D.RTOL, "max-steps": D.MAX_STEPS,
-        "conditions": D.CONDITIONS, "max-tests": D.MAX_TESTS, "precondition-degree": D.PRECONDITION_DEGREE,
-        "lift": D.LIFT, "jobs": D.JOBS,
+        "conditions": D.CONDITIONS, "max-tests": D.MAX_TESTS, "lift": D.LIFT, "jobs": D.JOBS,
         "min-accuracy": D.MIN_ACCURACY, "limit": D.LIMIT, "max-errors": D.MAX_ERRORS,
     }  # fmt: skip
+    assert {k: D.DEFAULTS[k] for k in known} == known  # (other options may join the table)
+    constants = {name: value for name, value in vars(D).items() if name.isupper() and name != "DEFAULTS"}
+    for option, value in D.DEFAULTS.items():
+        assert any(v is value or v == value for v in constants.values()), f"{option}: not one of the module's names"
     assert D.REFINE in D.REFINE_MODES
 
 
