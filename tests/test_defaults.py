@@ -96,7 +96,7 @@ def test_the_docs_state_the_same_defaults():
         (commands, rf"`--precondition-degree D` \(1 or 2, default {D.PRECONDITION_DEGREE}\)"),
         (commands, rf"`--max-errors N` \(show the first N errors in full, default {D.MAX_ERRORS},"),
         (commands, rf"Shows the first {D.LIMIT} occurrences"),
-        (commands, rf"the fraction `P` \(default {_fmt(D.MIN_ACCURACY)}\) of tested occurrences"),
+        (commands, rf"the fraction `--min-accuracy P` \(default {_fmt(D.MIN_ACCURACY)}\) of tested occurrences"),
         (commands, r"`--lift` \(default\) / `--no-lift`" if D.LIFT else r"`--lift` / `--no-lift` \(default\)"),
         (refinement, rf"## `--refine {D.REFINE}` \(default\)"),
         (refinement, rf"\(`0 < P <= 1`, default {_fmt(D.MIN_SUPPORT)}: all of them\)"),
