@@ -182,3 +182,13 @@ def test_the_checker_evaluates_the_new_kinds(tmp_path):
     assert holds("set_point = param(2)") and not holds("set_point \\= param(2)")
     assert holds("missing \\= param(2)") and not holds("missing = param(2)")
     assert not holds("missing >= fuel(param(1))") and not holds("missing < fuel(param(1))")
+
+
+def test_jobs_learn_the_lifted_condition_too(tmp_path):
+    many = dict(DOORS, **{f"x{k}": [(door(f"d{k}", k % 2, 0), f"push(d{k}:obj)"), (door(f"d{k}", k % 2, 1 - k % 2), None)]
+                          for k in range(4, 9)})
+    args = write_log(tmp_path / "train", {"locked": 1, "open": 1}, many)
+    runs = [CliRunner().invoke(main, ["learn", *args, "--conditions", "-q", *extra]) for extra in ([], ["--jobs", "2"])]
+    assert runs[0].exit_code == runs[1].exit_code == 0
+    assert runs[0].stdout == runs[1].stdout
+    assert "action_when(push, open(param(1)), [locked(param(1)) = 0])." in runs[0].stdout

@@ -214,3 +214,14 @@ def test_precondition_degree_2_adds_the_products_and_is_recorded(tmp_path):
     CliRunner().invoke(main, ["learn", *args, "--conditions", "-q", "-o", str(plain)])
     assert "precondition-degree" not in plain.read_text()
     assert "fuel(param(1)) * fuel(param(1))" not in plain.read_text()
+
+
+def test_jobs_and_streaming_learn_the_same_region(tmp_path):
+    args = fly_log(tmp_path / "a", TRAIN + [(70, 15), (90, 7)])
+    outs = []
+    for extra in ([], ["--jobs", "2"], ["--jobs", "3"]):
+        run = CliRunner().invoke(main, ["learn", *args, "--conditions", "-q", *extra])
+        assert run.exit_code == 0, run.output
+        outs.append(run.stdout)
+    assert outs[0] == outs[1] == outs[2]
+    assert "fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0" in outs[0]
