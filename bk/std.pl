@@ -160,6 +160,24 @@ set_to_feature(_:num, Y:num) :- pre(F, V:num), Y =:= V.
 % minus_feature).
 scaled_feature(X:num, Y:num) :- pre(F, V:num), Y =:= X + C * V, C =\= 1, C =\= -1.
 
+% offset_feature(X, Y): Y = X + V + C, V the value of a numeric feature F of
+% the action's own objects (every key component of F is a parameter's value),
+% C a theory constant other than 0 (that is plus_feature): a truck's fuel
+% rate grows by its load plus 1.  (Over any feature, a feature that happened
+% to have one value would fit every constant change.)
+offset_feature(X:num, Y:num) :- pre(F, V:num), std_own_feature(F), Y =:= X + V + C, C =\= 0.
+
+% std_own_feature(F): F is keyed by values of the action's parameters only,
+% no value twice (distance(c1, c1), a city to itself, is constant).
+std_own_feature(F) :- F =.. [_, K | Ks], \+ (member(A, [K | Ks]), \+ std_parameter_value(A)), std_distinct([K | Ks]).
+
+% std_parameter_value(A): A is the value of one of the action's parameters.
+std_parameter_value(A) :- param(_, P), P == A.
+
+% std_distinct(L): no value twice in the list L.
+std_distinct([]).
+std_distinct([K | Ks]) :- \+ member(K, Ks), std_distinct(Ks).
+
 % plus_product(X, Y): Y = X + V1 * V2, the values of numeric features F1, F2.
 plus_product(X:num, Y:num) :- pre(F1, V1:num), pre(F2, V2:num), Y =:= X + V1 * V2.
 
