@@ -477,15 +477,25 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
         except _Fallback as why:
             fallback = str(why)
             facets = _simplex_facets(projected)
-    for a, b in facets:
-        full = [Fraction(0)] * width
-        for k, c in zip(free, a):
-            full[k] = Fraction(c * scale[k])
-        tests.append(_test(full, coords, ">=", Fraction(b)))
-    tests.sort(key=_text)
-    region = Region(tuple(tests), tuple(coords), len(unique), dim, len(facets), fallback)
+
+    def region_of(facets: list[tuple[list[int], int]], fallback: str | None) -> Region:
+        out = list(tests)
+        for a, b in facets:
+            full = [Fraction(0)] * width
+            for k, c in zip(free, a):
+                full[k] = Fraction(c * scale[k])
+            out.append(_test(full, coords, ">=", Fraction(b)))
+        out.sort(key=_text)
+        return Region(tuple(out), tuple(coords), len(unique), dim, len(facets), fallback)
+
+    region = region_of(facets, fallback)
     if fallback is None:
-        _check(region, ints, scale)
+        try:
+            _check(region, ints, scale)
+        except AssertionError as why:  # never seen: Qhull's facets failed the exact check; a safe region all the same
+            if dim < 2:
+                raise
+            region = region_of(_simplex_facets(projected), str(why))
     return region
 
 
