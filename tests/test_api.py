@@ -150,7 +150,7 @@ def test_results_render_as_json_with_format_and_version_and_as_escaped_html(tmp_
     }
     for fmt, result in results.items():
         document = json.loads(result.to_json())
-        assert (document["format"], document["version"]) == (fmt, 1)
+        assert (document["format"], document["version"]) == (fmt, 2 if fmt == "evolt-test" else 1)  # test: version 2
         assert result.to_json().endswith("}\n")
         assert result._repr_html_().startswith("<table>")
         with pytest.raises(Exception):  # frozen

@@ -32,9 +32,12 @@ def run(*args: str):
 
 def test_heldout_report_byte_for_byte():
     result = run(THEORY, *HELDOUT, *BK)
-    assert result.exit_code == 1
+    assert result.exit_code == 0  # two candidates narrowed (each had a sibling that held): only --strict fails
     assert result.stdout == (ROOT / "data/robot-heldout/expected-test.txt").read_text()
     assert "new-actions.pl:5:1" in result.stdout and "beep (1)" in result.stdout
+    assert "predicted [9, 8] (C = 2), logged [10, 8]; C = 3 would fit" in result.stdout
+    strict = run(THEORY, *HELDOUT, *BK, "--strict")
+    assert strict.exit_code == 1 and strict.stdout.endswith("2 narrowed: FAIL\n")
 
 
 def test_heldout_log_is_what_its_script_writes(tmp_path):
@@ -47,8 +50,10 @@ def test_heldout_log_is_what_its_script_writes(tmp_path):
 
 
 def test_min_accuracy_decides_the_exit_code():
-    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.7").exit_code == 0
-    assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "0.8").exit_code == 1
+    allow = "--allow-unchecked"  # the blocked logs have no cup or obstacle: their preserves claims are unchecked
+    assert run(THEORY, *BLOCKED, *BK, "--min-accuracy", "0.7", allow).exit_code == 0
+    assert run(THEORY, *BLOCKED, *BK, "--min-accuracy", "0.8", allow).exit_code == 1
+    assert run(THEORY, *BLOCKED, *BK, "--min-accuracy", "0.7").exit_code == 1
     assert run(THEORY, *HELDOUT, *BK, "--min-accuracy", "1.5").exit_code == 2
 
 
@@ -58,6 +63,9 @@ def test_learn_then_test_on_the_same_logs_exits_0(files, tmp_path):
     learned = CliRunner().invoke(main, ["learn", *files, *BK, "-q", "-o", str(theory)], catch_exceptions=False)
     assert learned.exit_code == 0
     result = run(str(theory), *files, *BK)
+    if files is BLOCKED:  # r_pos and r_battery change in 5 of 7 moves: the intersection lost them
+        assert result.exit_code == 1 and "move_forward: 2 unexplained effects" in result.stdout
+        result = run(str(theory), *files, *BK, "--allow-unexplained")
     assert result.exit_code == 0 and "PASS" in result.stdout
 
 
@@ -74,14 +82,17 @@ def test_robot_theory_on_blocked_logs_exits_1_at_the_blocked_moves():
 def test_an_altered_constant_is_refuted_in_json(tmp_path):
     theory = tmp_path / "altered.pl"
     theory.write_text((ROOT / THEORY).read_text().replace("['C' = 2]", "['C' = 3]"))
-    result = run(str(theory), *ROBOT, *BK, "--format", "json")
+    assert run(str(theory), *ROBOT, *BK, "-q").exit_code == 0  # narrowed only: allowed without --strict
+    result = run(str(theory), *ROBOT, *BK, "--format", "json", "--strict")
     assert result.exit_code == 1
     doc = json.loads(result.stdout)
-    assert doc["format"] == "evolt-test" and doc["version"] == 1 and doc["passed"] is False
+    assert doc["format"] == "evolt-test" and doc["version"] == 2 and doc["passed"] is False
     move = next(a for a in doc["actions"] if a["name"] == "move_forward")
-    assert move["failed"]["relation"] == move["tested"] == 12
-    assert {f["candidate"]["relation"] for f in move["failures"]} == {"travel_x/3"}
-    assert all(f["claim"] == "relation" and f["candidate"]["constants"] == {"C": 3} for f in move["failures"])
+    # moved_along_x still holds: travel_x with C = 3 is narrowed in every move, and --strict fails the run
+    assert move["failed"]["relation"] == 0 and move["consistent"] == move["tested"] == 12
+    [narrowed] = move["narrowed"]
+    assert narrowed["occurrences"] == 12 and narrowed["first"]["candidate"]["relation"] == "travel_x/3"
+    assert narrowed["first"]["candidate"]["constants"] == {"C": 3} and narrowed["first"]["fit"] == {"C": 2}
 
 
 def test_bad_theory_files_exit_2_located(tmp_path):
@@ -123,9 +134,9 @@ def test_nothing_tested_warns_and_exits_1_unless_min_accuracy_0(tmp_path):
 
 
 def test_quiet_prints_only_the_verdict():
-    result = run(THEORY, *HELDOUT, *BK, "-q")
+    result = run(THEORY, *HELDOUT, *BK, "-q", "--strict")
     assert result.exit_code == 1 and result.stderr == ""
-    assert result.stdout == "9 tested, 7 consistent (77.8%), 0 skipped, 1 unknown; required 100%: FAIL\n"
+    assert result.stdout == "9 tested, 9 consistent (100.0%), 0 skipped, 1 unknown; required 100%; 2 narrowed: FAIL\n"
 
 
 def test_limit_caps_the_failures_shown():
@@ -135,13 +146,14 @@ def test_limit_caps_the_failures_shown():
 
 
 def test_terminal_rendering_is_a_table_and_shows_data_literally():
-    report = check_theory(THEORY, HELDOUT, ["bk/robot.pl"])
+    report = check_theory(THEORY, BLOCKED, ["bk/robot.pl"])
     console = Console(record=True, width=160, force_terminal=True, markup=False, emoji=False, highlight=False)
     render_report(report, console)
     text = console.export_text()
     assert "EVOLT test" in text and ("┃" in text or "│" in text)
-    assert "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2]): not proved" in text
-    assert "required 100%: FAIL" in text
+    assert "changes r_pos: kept its value" in text and "preserves obj_pos(cup): the feature occurs in no" in text
+    assert "where(rotated(A:angle, B:angle), ['C' = 90]): refuted in 2 occurrences" in text
+    assert "required 100%; 4 unchecked, 1 narrowed (allowed): FAIL" in text
 
 
 def test_help_has_an_example():

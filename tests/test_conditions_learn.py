@@ -62,10 +62,15 @@ def test_minigrid_conditions_are_the_environments_rules(minigrid):
 def test_minigrid_conditions_predict_held_out_episodes(minigrid, tmp_path):
     theory = tmp_path / "theory.pl"
     theory.write_text(to_prolog(minigrid.theory))
-    result = run("test", str(theory), *HELDOUT, *bk_args(MG_BK), "--format", "json")
+    result = run("test", str(theory), *HELDOUT, *bk_args(MG_BK), "--format", "json", "--allow-unexplained")
     report = json.loads(result.output)
     assert result.exit_code == 0, result.output[-2000:]
     assert report["tested"] > 1000 and report["consistent"] == report["tested"]
+    # `front` changes in some forward / turn occurrences, and no condition for it was learned: the
+    # theory says nothing about it, so a plain `evolt test` fails on those unexplained effects
+    unexplained = {(a["name"], u["feature"]["text"]) for a in report["actions"] for u in a["unexplained"]}
+    assert unexplained == {("forward", "front"), ("turn_left", "front"), ("turn_right", "front")}
+    assert run("test", str(theory), *HELDOUT, *bk_args(MG_BK), "-q").exit_code == 1
 
 
 def test_a_refuted_condition_is_reported_as_a_when_claim(minigrid, tmp_path):

@@ -22,7 +22,7 @@ from evolt_cli.knowledge.types import Value
 from evolt_cli.logs import stream
 from evolt_cli.syntax.parser import parse_text
 from evolt_cli.syntax.terms import Atom, Num, mklist
-from evolt_cli.theory import read_theory, to_prolog
+from evolt_cli.theory import feature_text, read_theory, to_prolog
 
 from golden import ROOT
 
@@ -200,7 +200,14 @@ def test_learned_theory_holds_on_its_own_log(files, tmp_path):
         theory = tmp_path / f"{refine}.pl"
         theory.write_text(to_prolog(learn(files, ["bk/robot.pl"], options=LearnOptions(refine=refine)).theory))
         report = robot_test(files, str(theory))
-        assert report.passed and report.tested == report.consistent > 0
+        assert report.tested == report.consistent > 0 and report.unchecked == 0
+        unexplained = {(a.name, feature_text(f)) for a in report.actions for f in a.unexplained}
+        if files is BLOCKED and refine == "intersect":
+            # r_pos and r_battery change in 5 of 7 moves: intersect keeps nothing about them
+            assert unexplained == {("move_forward", "r_pos"), ("move_forward", "r_battery")}
+            assert not report.passed and robot_test(files, str(theory), allow_unexplained=True).passed
+        else:
+            assert unexplained == set() and report.passed
 
 
 def test_noisy_theory_holds_with_the_tolerance_of_its_header():
@@ -221,15 +228,37 @@ def test_robot_theory_on_blocked_logs_fails_at_the_blocked_moves():
         assert f.refutation.before == f.refutation.after  # blocked: it stayed put
 
 
-def test_heldout_log_refutes_one_relation_and_counts_the_unknown_action():
+def test_heldout_log_narrows_two_candidates_and_counts_the_unknown_action():
     report = robot_test(HELDOUT)
-    assert (report.tested, report.consistent, report.unknown) == (9, 7, (("beep", 1),))
-    failure, coincidence = [f for a in report.actions for f in a.failures]
+    assert (report.tested, report.consistent, report.unknown) == (9, 9, (("beep", 1),))
+    # each refuted candidate had a sibling that held (moved_along_x, offset C = 20): narrowed, not refuted
+    assert [f for a in report.actions for f in a.failures] == []
+    (failure,), (coincidence,) = [[e[1] for e in a.narrowed.values()] for a in report.actions if a.narrowed]
     assert failure.refutation.claim == "relation" and failure.refutation.hypothesis.relation == ("travel_x", 3)
     assert str(failure.pos) == "data/robot-heldout/new-actions.pl:5:1"
+    assert term_text(failure.refutation.predicted) == "[9, 8]" and failure.refutation.fit == (("C", 3),)
     assert coincidence.refutation.hypothesis.relation == ("scaled_feature", 2)  # a binding refuted by new data
-    assert robot_test(HELDOUT, min_accuracy=0.7).passed and not robot_test(HELDOUT, min_accuracy=0.8).passed
-    assert robot_test(HELDOUT, min_accuracy=7 / 9).passed
+    assert term_text(coincidence.refutation.predicted) == "105"  # 75 + 10 * 3 objects; logged 95
+    assert report.narrowed == 2 and report.passed and not robot_test(HELDOUT, strict=True).passed
+
+
+def term_text(term) -> str:
+    from evolt_cli.syntax.printer import term_to_text
+
+    return term_to_text(term)
+
+
+def test_min_accuracy_decides_on_the_consistent_fraction():
+    report = robot_test(BLOCKED)
+    assert (report.tested, report.consistent) == (9, 7)
+    # the blocked logs have a box, not the cup and obstacle the theory preserves: unchecked claims
+    assert {(a.name, k, feature_text(f)) for a in report.actions for k, f, _ in a.unchecked} == {
+        (a, "preserves", f"obj_pos({o})") for a in ("move_forward", "turn_left") for o in ("cup", "obst")
+    }
+    assert not robot_test(BLOCKED, min_accuracy=0).passed  # unchecked claims fail whatever the accuracy
+    allowed = functools.partial(robot_test, BLOCKED, allow_unchecked=True)
+    assert allowed(min_accuracy=0.7).passed and not allowed(min_accuracy=0.8).passed
+    assert allowed(min_accuracy=7 / 9).passed
 
 
 def test_limit_keeps_counts_complete():
@@ -266,14 +295,22 @@ def test_relation_missing_from_the_bk_is_located_in_the_theory(tmp_path):
 
 
 def test_json_schema():
-    doc = json.loads(report_to_json(robot_test(HELDOUT)))
-    assert (doc["format"], doc["version"], doc["passed"], doc["accuracy"]) == ("evolt-test", 1, False, 0.777777778)
+    doc = json.loads(report_to_json(robot_test(HELDOUT, strict=True)))
+    assert (doc["format"], doc["version"], doc["passed"], doc["accuracy"]) == ("evolt-test", 2, False, 1.0)
     assert {"theory", "inputs", "bk", "atol", "rtol", "min_accuracy", "tested", "consistent", "skipped", "unknown",
-            "actions", "unknown_actions", "notes", "warnings"} <= set(doc)  # fmt: skip
+            "actions", "unknown_actions", "notes", "warnings", "accurate", "unchecked", "narrowed", "unexplained",
+            "strict", "allow_unchecked", "allow_unexplained"} <= set(doc)  # fmt: skip
+    assert (doc["accurate"], doc["narrowed"], doc["unchecked"], doc["unexplained"], doc["strict"]) == (True, 2, 0, 0, True)
     assert doc["unknown_actions"] == [{"name": "beep", "count": 1}]
     move = next(a for a in doc["actions"] if a["name"] == "move_forward")
-    assert move["failed"] == {"changes": 0, "adds": 0, "deletes": 0, "preserves": 0, "relation": 1, "when": 0, "requires": 0}
-    [f] = move["failures"]
+    assert move["failed"] == {"changes": 0, "adds": 0, "deletes": 0, "preserves": 0, "relation": 0, "when": 0, "requires": 0}
+    assert move["failures"] == [] and move["unchecked"] == [] and move["unexplained"] == []
+    [narrowed] = move["narrowed"]
+    assert narrowed["feature"]["text"] == "r_pos" and narrowed["occurrences"] == 1
+    assert narrowed["candidate"] == "where(travel_x([X1, Y]:pos, P1:dist, [X2, Y]:pos), ['C' = 2])"
+    f = narrowed["first"]
+    assert f["reason"] == "refuted where another candidate holds"
+    assert f["predicted"] == {"text": "[9, 8]", "value": [9, 8]} and f["fit"] == {"C": 3}
     assert f["feature"] == {"text": "r_pos", "term": {"atom": "r_pos"}}
     assert f["before"] == {"type": "pos", "text": "[7, 8]", "value": [7, 8]}
     assert f["after"]["value"] == [10, 8] and f["params"] == [{"type": "dist", "text": "1", "value": 1}]
@@ -284,8 +321,9 @@ def test_json_schema():
     assert (f["episode"], f["time"], f["claim"]) == ("default", 6, "relation")
     assert f["candidate"]["bindings"] == {}
     # the robot recharges with 2 objects in every training log: "r_battery grows by 10 * obj_num" held there
-    [b] = next(a for a in doc["actions"] if a["name"] == "recharge")["failures"]
+    [b] = [n["first"] for n in next(a for a in doc["actions"] if a["name"] == "recharge")["narrowed"]]
     assert b["candidate"]["constants"] == {"C": 10} and b["candidate"]["bindings"] == {"F": {"atom": "obj_num"}}
+    assert b["predicted"]["value"] == 105 and b["after"]["value"] == 95 and b["fit"] == {"C": 6.66666667, "F": {"atom": "obj_num"}}
 
 
 def test_json_theory_input(tmp_path):
@@ -339,14 +377,18 @@ def test_a_theory_holds_on_the_log_it_was_learned_from(tmp_path_factory, generat
     report = check_theory(str(theory), [str(log)], [str(bk)])
     assert report.consistent == report.tested, report_to_json(report)
     assert report.tested == sum(s.used for s in result.summary)
-    assert report.passed or report.tested == 0
+    assert report.unchecked == 0, report_to_json(report)  # every claim was learned from an occurrence that checks it
+    # consistent; it passes unless an effect the theory lost (a sometimes-change) is unexplained
+    allowed = check_theory(str(theory), [str(log)], [str(bk)], options=tester.TheoryTestOptions(allow_unexplained=True))
+    assert allowed.passed or report.tested == 0
+    assert report.passed == (allowed.passed and report.unexplained == 0)
 
 
 def test_streamed_failures_in_quoted_episodes_are_located(tmp_path, monkeypatch):
     lines = []
     for episode in ("'run 1'", "run2"):
         lines.append(f"episode({episode}).")
-        for t, (x, battery) in enumerate([(0, 10), (2, 9), (5, 8)]):
+        for t, (x, battery) in enumerate([(0, 10), (2, 9), (5, 9)]):  # the second move keeps the battery
             lines.append(f"state_spec({2 * t}, [[r_pos, [{x}, 0]:pos], [r_orient, 0:angle], [r_battery, {battery}:num]]).")
             if t < 2:
                 lines.append(f"action(move_forward, {2 * t + 1}, [1:dist]).")
@@ -487,4 +529,5 @@ def test_a_remembered_verdict_is_told_apart_by_the_state_its_relation_reads(tmp_
         tmp_path, step.format(n=2), f"episode(a).\n{step.format(n=2)}episode(b).\n{step.format(n=1)}", READING["by_n"])
     assert remembered == plain
     failures = [f for a in json.loads(plain)["actions"] for f in a["failures"]]
-    assert any(f["claim"] == "relation" and "by_n" in json.dumps(f) for f in failures), plain
+    narrowed = [n["first"] for a in json.loads(plain)["actions"] for n in a["narrowed"]]
+    assert any(f["claim"] == "relation" and "by_n" in json.dumps(f) for f in failures + narrowed), plain

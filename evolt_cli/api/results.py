@@ -100,7 +100,7 @@ class TestReport:
 
     @property
     def passed(self) -> bool:
-        """At least the ``min_accuracy`` share of tested occurrences is consistent."""
+        """The verdict: accurate enough, nothing unchecked or unexplained unless allowed, no narrowing under strict."""
         return self.report.passed
 
     @property

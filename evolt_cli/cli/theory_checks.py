@@ -31,17 +31,23 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @click.option("--min-accuracy", type=float, default=D.MIN_ACCURACY, show_default=True, metavar="P", help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
 @click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, metavar="N", help="Failures shown per action (0: all).")
 @lift_option("the theory's")
+@click.option("--strict", is_flag=True, help="Fail when a candidate is narrowed (refuted where another candidate holds).")
+@click.option("--allow-unchecked", is_flag=True, help="Do not fail for claims that no occurrence could check.")
+@click.option("--allow-unexplained", is_flag=True, help="Do not fail for effects the theory says nothing about.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
 @click.option("-q", "--quiet", is_flag=True, help="Only the verdict line (text); no notes, warnings or progress.")
 @handles_errors
-def theory_test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, lift, fmt, quiet) -> None:
+def theory_test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, min_accuracy, limit, lift, strict,
+                        allow_unchecked, allow_unexplained, fmt, quiet) -> None:
     """Check THEORY against new logs; exit 0 if it holds, 1 if refuted.
 
     Every occurrence of every action the theory names is checked against its
     claims (changes, adds, deletes, preserves, relations with their
     constants, when, requires). Exit 0 when the consistent fraction is at
     least --min-accuracy, 1 below it or when nothing could be tested, 2 for
-    bad input.
+    bad input. A claim no occurrence could check (unchecked) and an effect
+    the theory says nothing about (unexplained) also fail the run, unless
+    allowed; a narrowed candidate fails it only with --strict.
 
     \b
     Example:
@@ -53,7 +59,8 @@ def theory_test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, 
 
     err = stderr_console()
     kwargs = dict(std=not no_std, atol=atol, rtol=rtol, max_steps=max_steps, min_accuracy=min_accuracy,
-                  limit=limit or None, lift=lift)  # --limit 0: all, as in explain
+                  limit=limit or None, lift=lift, strict=strict, allow_unchecked=allow_unchecked,
+                  allow_unexplained=allow_unexplained)  # --limit 0: all, as in explain
     if quiet or not err.is_terminal:
         result = api.test(Path(theory), list(files), list(bk_files), **kwargs)
     else:

@@ -72,6 +72,7 @@ from ..pipeline.lifting import is_param, lift
 from ..pipeline.memo import Verdicts
 from ..pipeline import region
 from ..pipeline.transitions import transitions
+from .predict import Predictor, fitting, predicted
 from ..syntax.terms import Atom, Num, Struct, Term, Var
 from ..theory import ActionTheory, Candidate
 
@@ -93,6 +94,27 @@ class Refutation:
     tests: tuple[Term, ...] = ()  # the tests of a `when` or `requires` claim
     before: Value | None = None
     after: Value | None = None
+    predicted: Term | None = None  # relation: the after-value the candidate predicts (None: none)
+    fit: tuple | None = None  # relation: constants of the same names that would fit here (None: none)
+
+
+@dataclass(frozen=True, slots=True)
+class Examined:
+    """What one occurrence tells about an action's claims (:meth:`Checker.examine`).
+
+    ``refutations``: the claims it refutes (empty: consistent); ``narrowed``:
+    candidates refuted where another candidate of their feature holds (the
+    relation claim holds); ``unexplained``: features that had an effect
+    although the theory says nothing about them; ``checked`` and ``present``:
+    of the ``pending`` claim keys asked about, those this occurrence checked
+    and those whose feature it holds (before or after).
+    """
+
+    refutations: list[Refutation]
+    narrowed: list[Refutation]
+    unexplained: tuple[Term, ...]
+    checked: frozenset = frozenset()
+    present: frozenset = frozenset()
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,6 +139,32 @@ def condition_relations(bk: BackgroundKnowledge) -> Mapping[str, Relation]:
     :func:`evolt_cli.pipeline.conditions.condition_relations` (arity 1, every
     head typed; a type that is not known is a located error)."""
     return {name: rel for (name, _), rel in find_condition_relations(bk).items()}
+
+
+def mentioned(claims: ActionClaims) -> frozenset[Term]:
+    """The features an action's theory says something about (changes, when, preserves, adds, deletes, relations).
+
+    An effect on any other feature is *unexplained* (docs/ci.md#testing-a-theory).
+    ``adds`` and ``deletes`` are the theory's lists, also under ``--refine
+    changed`` where they claim nothing per occurrence.
+    """
+    theory = claims.theory
+    return frozenset((*theory.changes, *theory.preserves, *theory.adds, *theory.deletes,
+                      *(f for f, _ in claims.when), *(f for f, _ in claims.relations)))
+
+
+def coverable(claims: ActionClaims) -> tuple[tuple[str, Term], ...]:
+    """The claim keys an occurrence may leave unchecked: ``preserves``, ``relation`` and ``when`` per feature.
+
+    The other claims are checked by every tested occurrence (a feature that
+    is absent refutes ``changes``, ``adds``; a test on an absent feature is
+    false).
+    """
+    theory = claims.theory
+    keys = [("preserves", f) for f in theory.preserves]
+    keys += [("relation", f) for f, _ in claims.relations]
+    keys += [("when", f) for f, _ in claims.when]
+    return tuple(dict.fromkeys(keys))
 
 
 def is_test(test: Term) -> bool:
@@ -153,6 +201,8 @@ class Checker:
         # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
         self.verdicts = Verdicts() if memo else None
         self.conditions = condition_relations(bk)
+        self.predictor = Predictor(self.engine)  # what a refuted candidate predicted
+        self._mentioned: dict[int, tuple[ActionClaims, frozenset[Term]]] = {}  # id(claims) -> (claims, features said)
 
     # -- tests (docs/conditions.md#tests) ---------------------------------------------------------
     def subject(self, term: Term, pre: Mapping[Term, Value], params: tuple[Value, ...]) -> Value | None:
@@ -226,6 +276,21 @@ class Checker:
         ``pre`` and ``post`` are the plain feature maps; with :attr:`lift` the
         claims are checked on their lifted forms.
         """
+        return self.examine(claims, pre, post, params).refutations
+
+    def examine(
+        self,
+        claims: ActionClaims,
+        pre: Mapping[Term, Value],
+        post: Mapping[Term, Value],
+        params: tuple[Value, ...],
+        pending: frozenset | set = frozenset(),
+    ) -> Examined:
+        """Refutations, narrowed candidates and unexplained effects of one occurrence.
+
+        ``pending``: claim keys (:func:`coverable`) not yet checked by an
+        earlier occurrence; the result says which of them this one checks.
+        """
         plain_pre, plain_post = pre, post
         if self.lift:
             pre, post = lift(pre, params), lift(post, params)
@@ -251,7 +316,8 @@ class Checker:
         for f in theory.preserves:
             if f in pre and f not in eff.unchanged:
                 refute("preserves", "disappeared" if f not in post else "changed", f)
-        out.extend(self._relations(claims, eff, pre, post, params, Context(plain_pre, plain_post, params)))
+        refuted, narrowed = self._relations(claims, eff, pre, post, params, Context(plain_pre, plain_post, params))
+        out.extend(refuted)
         for f, tests in claims.when:
             had_effect = f in eff.changed or f in eff.appeared or f in eff.disappeared
             condition = all(self.holds(t, pre, params, plain_pre) for t in tests)
@@ -264,27 +330,58 @@ class Checker:
             if not self.holds(t, pre, params, plain_pre):
                 outside = _in_region(t, pre)  # a test of the safe numeric region
                 refute("requires", REGION_REASON if outside else "does not hold in the pre-state", tests=(t,))
-        return out
+        said = self._said(claims)
+        unexplained = tuple(f for f in (*eff.changed, *eff.appeared, *eff.disappeared) if f not in said)
+        checked, present = set(), set()
+        for key in pending:
+            kind, f = key
+            if f in pre or f in post:
+                present.add(key)
+            if (kind == "preserves" and f in pre) or (kind == "relation" and f in eff.changed) or (
+                kind == "when" and (f in pre or f in post or any(r.claim == "when" and r.feature == f for r in out))
+            ):
+                checked.add(key)
+        return Examined(out, narrowed, unexplained, frozenset(checked), frozenset(present))
 
-    def _relations(self, claims, eff: Effects, pre, post, params, ctx: Context) -> list[Refutation]:
+    def _said(self, claims: ActionClaims) -> frozenset[Term]:
+        """The features the theory says something about for this action (found once per action)."""
+        found = self._mentioned.get(id(claims))
+        if found is None or found[0] is not claims:
+            found = self._mentioned[id(claims)] = (claims, mentioned(claims))
+        return found[1]
+
+    def _relations(self, claims, eff: Effects, pre, post, params, ctx: Context) -> tuple[list[Refutation], list[Refutation]]:
+        """Refutations (no candidate of a changed feature holds) and narrowings (some do, these do not)."""
         wanted = [(f, cands) for f, cands in claims.relations if f in eff.changed]
         if not wanted:
-            return []
+            return [], []
         changed = Effects(frozenset(f for f, _ in wanted), frozenset(), frozenset(), frozenset())
         trans = transitions(changed, pre, post, params)
         by_slot = {(t.feature, t.param): t for t in trans}
-        out = []
+        refuted, narrowed = [], []
         for f, cands in wanted:
+            failed = []
             for candidate, h in cands:
                 t = by_slot.get((f, h.param))
-                if not self._holds(h, by_slot, ctx) and not self._rounded(h, t, ctx):
-                    reason = "not proved"
-                    if t is None:
-                        reason = f"the occurrence has no parameter P{h.param}"
-                    elif not self.prover.fits(h.relation, t.args):
-                        reason = "the values' types do not fit the relation: " + ", ".join(v.type for v in t.args)
-                    out.append(Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f)))
-        return out
+                if self._holds(h, by_slot, ctx) or self._rounded(h, t, ctx):
+                    continue
+                reason = "not proved"
+                if t is None:
+                    reason = f"the occurrence has no parameter P{h.param}"
+                elif not self.prover.fits(h.relation, t.args):
+                    reason = "the values' types do not fit the relation: " + ", ".join(v.type for v in t.args)
+                failed.append((candidate, h, t, reason))
+            held = len(failed) < len(cands)
+            for candidate, h, t, reason in failed:
+                more: dict = {}
+                if t is not None and reason == "not proved":
+                    more = dict(predicted=predicted(self.prover, h, t, ctx, self.predictor), fit=fitting(self.prover, h, t, ctx))
+                if held:
+                    reason = "refuted where another candidate holds"
+                (narrowed if held else refuted).append(
+                    Refutation("relation", reason, f, candidate, h, before=pre.get(f), after=post.get(f), **more)
+                )
+        return refuted, narrowed
 
     def _holds(self, h: Hypothesis, by_slot, ctx: Context) -> bool:
         """The learner's rule: some clause with all the candidate's names proves it with them bound."""

@@ -20,6 +20,15 @@ the values (the machine's path, not the compiled closures) with:
 The first solution whose ``Y`` is ground is the prediction.  A relation that
 only constrains (``Y > X``), that needs the post-state, or whose proof fails
 or errs, predicts nothing (``None``): it is plotted as such, never guessed.
+
+``evolt test`` shows the prediction of a refuted candidate beside the logged
+value (docs/ci.md#testing-a-theory: "predicted 21.0 (C = 0.15), logged 22.0;
+C = 0.2 would fit"): :func:`predicted` predicts with the clauses that have all
+of the candidate's constant names (the learner's rule,
+:meth:`~evolt_cli.pipeline.hypotheses.Prover.owners`), its numbers rounded to
+the tolerance, and :func:`fitting` proves the relation freely on the logged
+transition for constants of the same names that would have fitted.  Neither
+changes a verdict.
 """
 
 from __future__ import annotations
@@ -34,7 +43,11 @@ from ..sld.builtins import EvalError, StepLimit
 from ..sld.clauses import ClauseCode, compile_clause
 from ..sld.constants import ConstantValue, constant_term
 from ..sld.machine import Machine
-from ..syntax.terms import Num, Term, Var, is_ground, list_items
+from ..pipeline.hypotheses import Hypothesis, Prover
+from ..pipeline.transitions import Transition
+from ..sld.constants import Constants, grounded, is_binding
+from ..syntax.terms import Num, Struct, Term, Var, is_ground, list_items
+from ..theory import canonical_constant
 
 
 class Predictor:
@@ -112,3 +125,47 @@ def numbers(term: Term | None) -> tuple[float, ...] | None:
     if items and all(isinstance(t, Num) for t in items):
         return tuple(float(t.value) for t in items)  # type: ignore[union-attr]
     return None
+
+
+def predicted(prover: Prover, h: Hypothesis, t: Transition, ctx: Context, predictor: Predictor | None = None) -> Term | None:
+    """The after-value candidate ``h`` predicts on this transition, rounded to the tolerance (None: none).
+
+    Only the clauses with all of ``h``'s constant names predict, as only they can confirm it.
+    """
+    constants = grounded(h.constants, ctx.params)
+    relation, _ = prover.owners(h.relation, tuple(name for name, _ in constants))
+    found = (predictor or Predictor(prover.engine)).predict(relation, t.args[:-1], t.args[-1].type, ctx, dict(constants))
+    return None if found is None else rounded(found, prover)
+
+
+def fitting(prover: Prover, h: Hypothesis, t: Transition, ctx: Context) -> Constants | None:
+    """Constants of the same names with which the relation holds on this transition (None: none do).
+
+    A solution that keeps the candidate's bindings (``F = obj_num``) is
+    preferred to one that reads another feature; numbers are rounded to the
+    tolerance as a theory file writes them.
+    """
+    if not h.constants:
+        return None
+    names = [name for name, _ in h.constants]
+    bindings = {n: v for n, v in grounded(h.constants, ctx.params) if is_binding(v)}
+    found = None
+    for _, solved in prover.solutions(h.relation, t, ctx):
+        if [name for name, _ in solved] != names:
+            continue
+        if all(prover.tol.terms_eq(v, bindings[n]) for n, v in solved if n in bindings and is_binding(v)):
+            found = solved
+            break
+        found = found or solved
+    if found is None:
+        return None
+    return tuple((n, canonical_constant(v, prover.tol.atol, prover.tol.rtol)) for n, v in found)
+
+
+def rounded(term: Term, prover: Prover) -> Term:
+    """A predicted value with its numbers rounded to the tolerance (``21.000000000000004`` as ``21``)."""
+    if isinstance(term, Num):
+        return Num(canonical_constant(term.value, prover.tol.atol, prover.tol.rtol))
+    if isinstance(term, Struct):
+        return Struct(term.name, tuple(rounded(a, prover) for a in term.args))
+    return term
