@@ -75,10 +75,24 @@ def test_numbers_on_the_page_are_those_of_test_and_learn(page, pages):
         assert ["test", "actions", action["name"], "tested"] in [json.loads(s) for s, _ in cells]
 
 
-def test_the_held_out_page_shows_the_refutations_where_they_are(pages):
-    text = pages["robot-heldout"]
+def only_travel_x(tmp_path) -> str:
+    """The robot theory without moved_along_x: on the held-out logs the 3-cell move refutes r_pos's only candidate.
+
+    (With moved_along_x beside it, travel_x is only narrowed there and the test passes: docs/ci.md#testing-a-theory.)
+    """
+    text = open("data/robot/expected.pl", encoding="utf-8").read()
+    assert "moved_along_x([X1, Y]:pos, [X2, Y]:pos), " in text
+    theory = tmp_path / "travel_x.pl"
+    theory.write_text(text.replace("moved_along_x([X1, Y]:pos, [X2, Y]:pos), ", ""))
+    return str(theory)
+
+
+def test_the_held_out_page_shows_the_refutations_where_they_are(pages, tmp_path):
+    island, cells = parse(pages["robot-heldout"])
+    assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 9 and island["test"]["narrowed"] == 2
+    text = render(report_task.build_report(only_travel_x(tmp_path), HELDOUT[1:3], ["bk/robot.pl"]))
     island, cells = parse(text)
-    assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 7
+    assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 8
     # the refuted move_forward at new-actions.pl:5:1 is listed, and its plot marks link to it
     assert "data/robot-heldout/new-actions.pl:5:1" in text
     assert 'id="fail-move_forward-0"' in text
@@ -104,9 +118,10 @@ def test_the_page_is_the_same_bytes_every_time_and_with_the_test_in_a_child_proc
     assert target.read_text() == one
 
 
-def test_sampling_keeps_every_kth_and_every_refuted_occurrence():
-    full = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"])
-    sampled = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"], max_points=2)
+def test_sampling_keeps_every_kth_and_every_refuted_occurrence(tmp_path):
+    theory = only_travel_x(tmp_path)
+    full = report_task.build_report(theory, HELDOUT[1:3], ["bk/robot.pl"])
+    sampled = report_task.build_report(theory, HELDOUT[1:3], ["bk/robot.pl"], max_points=2)
     by_name = {p.name: p for p in full.actions}
     for page in sampled.actions:
         for effect in page.numeric:
@@ -257,15 +272,15 @@ def test_explain_tells_the_story_of_the_features_asked_for_only():
     assert bad.exit_code == 2 and "never mentions it" in bad.stderr and "r_pos" in bad.stderr
 
 
-def test_unchecked_narrowed_and_unexplained_are_shown_when_the_test_reports_them():
+def test_unchecked_narrowed_and_unexplained_are_shown_when_the_test_reports_them(tmp_path):
     import dataclasses
     from types import SimpleNamespace
 
     from evolt_cli.syntax.terms import Atom
 
-    built = report_task.build_report(HELDOUT[0], HELDOUT[1:3], ["bk/robot.pl"], actions=["move_forward"])
+    built = report_task.build_report(only_travel_x(tmp_path), HELDOUT[1:3], ["bk/robot.pl"], actions=["move_forward"])
     page = built.actions[0]
-    first = page.test.failures[0]
+    first = page.test.failures[0]  # travel_x alone: the 3-cell move is a refutation
     fields = {k: getattr(page.test, k) for k in ("name", "seen", "tested", "consistent", "skipped", "failed",
                                                  "refutations", "failures")}
     test = SimpleNamespace(**fields, unchecked=[("preserves", Atom("obj_num"), "the feature occurs in no tested occurrence")],

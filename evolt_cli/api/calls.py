@@ -213,9 +213,7 @@ def test(
     min_accuracy: float = D.MIN_ACCURACY,
     limit: int | None = D.LIMIT,
     lift: bool | None = None,
-    strict: bool = False,
-    allow_unchecked: bool = False,
-    allow_unexplained: bool = False,
+    strict: bool = False, allow_unchecked: bool = False, allow_unexplained: bool = False,
     stream: bool | None = None,
     progress: Progress | None = None,
 ) -> TestReport:
@@ -226,15 +224,12 @@ def test(
         logs: as for :func:`learn`.
         bk: the background knowledge the theory was learned with.
         std: load ``bk/std.pl`` first.
-        atol: absolute tolerance (``None``: the theory's own).
-        rtol: relative tolerance (``None``: the theory's own).
+        atol, rtol: absolute and relative tolerance (``None``: the theory's own).
         max_steps: resolution steps per proof.
         min_accuracy: the report passes when at least this share of tested occurrences is consistent.
         limit: failures kept per action (``None``: all).
         lift: lifted feature ids (``None``: as the theory was learned).
-        strict: a narrowed candidate (refuted where another held) fails the report.
-        allow_unchecked: claims no occurrence could check do not fail it.
-        allow_unexplained: effects the theory says nothing about do not fail it.
+        strict, allow_unchecked, allow_unexplained: fail on narrowed candidates; pass despite unchecked claims, unexplained effects.
 
     Raises:
         UsageError: ``min_accuracy`` outside [0, 1].
@@ -247,8 +242,7 @@ def test(
 
     if not 0 <= min_accuracy <= 1:
         raise UsageError(f"--min-accuracy must be in [0, 1], not {min_accuracy}")
-    options = TheoryTestOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift, strict=strict,
-                            allow_unchecked=allow_unchecked, allow_unexplained=allow_unexplained)
+    options = TheoryTestOptions(atol, rtol, max_steps, min_accuracy, limit or sys.maxsize, lift, strict, allow_unchecked, allow_unexplained)
     loaded_theory = read_theory(theory)
     label = label_of(theory, "<theory>")
     knowledge = load_bk(bk, std=std)
