@@ -141,3 +141,25 @@ def test_the_screenshot_in_docs_is_of_the_held_out_page(browser, tmp_path):
     if os.environ.get("EVOLT_UPDATE_GOLDEN"):
         SCREENSHOT.write_bytes(data)
     assert SCREENSHOT.exists(), "run EVOLT_UPDATE_GOLDEN=1 pytest tests/test_report_browser.py to make docs/report.png"
+
+
+@pytest.mark.skipif(not os.environ.get("EVOLT_REPORT_100K"),
+                    reason="the 100k bench log's page takes a minute on a busy machine: EVOLT_REPORT_100K=1 runs it")
+def test_the_100k_bench_page_is_small_and_works_in_chromium(browser, tmp_path):
+    import time
+
+    out = tmp_path / "logs"
+    subprocess.run([sys.executable, str(ROOT / "bench" / "gen.py"), "--snapshots", "100000", "--out", str(out)],
+                   check=True, capture_output=True)
+    files = [str(out / "states.pl"), str(out / "actions.pl")]
+    theory = tmp_path / "theory.pl"
+    learned = CliRunner().invoke(main, ["learn", *files, "--bk", str(out / "bk.pl"), "-q", "-o", str(theory)],
+                                 catch_exceptions=False)
+    assert learned.exit_code == 0, learned.output
+    target = tmp_path / "bench.html"
+    start = time.perf_counter()
+    _write([str(theory), *files, "--bk", str(out / "bk.pl")], target)
+    print(f"100k report: {time.perf_counter() - start:.1f} s, {target.stat().st_size} bytes")
+    assert target.stat().st_size < 5_000_000
+    assert "every 14th occurrence is plotted" in target.read_text()
+    _check_page(browser, target)

@@ -39,6 +39,7 @@ from ..errors import EvoltError
 from ..knowledge.bk import Relation
 from ..knowledge.engine import Context, Engine
 from ..knowledge.types import Value
+from ..pipeline.hypotheses import kinds, read_set
 from ..sld.builtins import EvalError, StepLimit
 from ..sld.clauses import ClauseCode, compile_clause
 from ..sld.constants import ConstantValue, constant_term
@@ -51,11 +52,26 @@ from ..theory import canonical_constant
 
 
 class Predictor:
-    """Predictions of candidate relations on one engine; clause code compiled once per relation."""
+    """Predictions of candidate relations on one engine; clause code compiled once per relation.
+
+    A relation that reads nothing of the occurrence (``pre/2``, ``post/2``,
+    ``param/2``: :func:`~evolt_cli.pipeline.hypotheses.read_set` is empty)
+    predicts by its arguments and constants alone, so its predictions are
+    remembered by them (numbers' kinds included: ``4`` and ``4.0`` are two keys).
+    """
 
     def __init__(self, engine: Engine) -> None:
         self.engine = engine
         self._code: dict[int, tuple[Relation, tuple[ClauseCode, ...]]] = {}
+        self._free: dict[tuple[str, int], bool] = {}
+        self._memo: dict[tuple, Term | None] = {}
+
+    def _context_free(self, relation: Relation) -> bool:
+        key = (relation.name, relation.arity)
+        free = self._free.get(key)
+        if free is None:
+            free = self._free[key] = read_set(key, self.engine.bk.predicates) == ()
+        return free
 
     def _clauses(self, relation: Relation) -> tuple[ClauseCode, ...]:
         entry = self._code.get(id(relation))
@@ -73,6 +89,18 @@ class Predictor:
         constants: Mapping[str, ConstantValue],
     ) -> Term | None:
         """The post-value ``relation`` computes from ``given`` (pre-value, parameter), or None."""
+        if self._context_free(relation):
+            terms = tuple(v.term for v in given)
+            key = (relation.name, relation.arity, terms, tuple(kinds(t) for t in terms),
+                   tuple(v.type for v in given), post_type,
+                   tuple(sorted((n, repr(c)) for n, c in constants.items())))
+            if key in self._memo:
+                return self._memo[key]
+            found = self._memo[key] = self._predict(relation, given, post_type, ctx, constants)
+            return found
+        return self._predict(relation, given, post_type, ctx, constants)
+
+    def _predict(self, relation, given, post_type, ctx, constants) -> Term | None:
         engine = self.engine
         types = tuple(v.type for v in given) + (post_type,)
         terms = tuple(v.term for v in given)
