@@ -71,7 +71,12 @@ FAILURES = {"rover": (rover_failures, 0.5)}  # domain: (proposer of failed steps
 
 
 def evolt(*args: str, timeout: float) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "evolt_cli", *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    """Run the evolt CLI; a command that outlives `timeout` is stopped and reported as failed (exit code -1)."""
+    cmd = [sys.executable, "-m", "evolt_cli", *args]
+    try:
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=ROOT)
+    except subprocess.TimeoutExpired:
+        return subprocess.CompletedProcess(cmd, -1, "", f"error: evolt {args[0]} did not finish within {timeout:g} s\n")
 
 
 def first_error(done: subprocess.CompletedProcess) -> str:
@@ -79,7 +84,9 @@ def first_error(done: subprocess.CompletedProcess) -> str:
     return next((line for line in lines if "error" in line), lines[0] if lines else f"exit {done.returncode}")[:400]
 
 
-def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path, via: str, timeout: float) -> dict:
+def make_logs(
+    name: str, domain: Path, train: list[problems.Problem], work: Path, via: str, timeout: float, evolt_timeout: float
+) -> dict:
     """Solve the training problems, write their plans and logs, import them; returns what happened."""
     (work / "train").mkdir(parents=True, exist_ok=True)
     pairs: list[str] = []
@@ -108,14 +115,14 @@ def make_logs(name: str, domain: Path, train: list[problems.Problem], work: Path
     out = work / "logs"
     used = "trajectories"
     if via == "plans" and failed == 0 and pairs:
-        done = evolt("import", "pddl", str(domain), *pairs, "-o", str(out), timeout=timeout)
+        done = evolt("import", "pddl", str(domain), *pairs, "-o", str(out), timeout=evolt_timeout)
         if done.returncode == 0:
             used = "plans"
         else:
             info["plans_import_error"] = first_error(done)
     # from trajectories: the log itself, or (plans read) the log to compare with
     target = out if used == "trajectories" else work / "logs-trajectories"
-    done = evolt("import", "pddl", str(domain), *trajectories, "-o", str(target), timeout=timeout)
+    done = evolt("import", "pddl", str(domain), *trajectories, "-o", str(target), timeout=evolt_timeout)
     if done.returncode != 0:
         info["error"] = f"evolt import pddl (trajectories): {first_error(done)}"
     info["imported_from"] = used
@@ -195,17 +202,17 @@ def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], 
 
 def run_domain(
     name: str, domain: Path, generate: Callable[[int], problems.Problem], train: int, test: int, out: Path, via: str,
-    timeout: float,
+    timeout: float, evolt_timeout: float = 900.0,
 ) -> dict:
     """The whole check for one domain: training seeds 1..train, held-out seeds 1001..1000+test."""
     start = time.perf_counter()
     work = out / name
     shutil.rmtree(work, ignore_errors=True)
     result: dict = {"domain": name}
-    result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout))
+    result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout, evolt_timeout))
     learned = None
     if "error" not in result:
-        result.update(learn_and_export(work, timeout))
+        result.update(learn_and_export(work, evolt_timeout))
         learned = work / "learned.pddl" if "error" not in result else None
     rows = held_out(domain, learned, [generate(1000 + s) for s in range(1, test + 1)], work, timeout)
     solved_true = sum(r["true"] == "solved" for r in rows)
@@ -279,7 +286,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "out")
     ap.add_argument("--via", choices=("plans", "trajectories"), default="plans",
                     help="import training problems with their plans (default; trajectories where the import cannot)")
-    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per planner call or evolt command")
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per planner call (default 120)")
+    ap.add_argument("--evolt-timeout", type=float, default=900.0, help="seconds per evolt command (default 900)")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     args = ap.parse_args(argv)
     why = planning.missing()
@@ -297,7 +305,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in names:
         print(f"planbench: {name} ...", file=sys.stderr, flush=True)
         domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
-        results.append(run_domain(name, domain, generate, args.train, args.test, args.out, args.via, args.timeout))
+        results.append(run_domain(name, domain, generate, args.train, args.test, args.out, args.via, args.timeout,
+                                  args.evolt_timeout))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": args.train, "test": args.test,
             "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs", "validator": "unified-planning SequentialPlanValidator"}
