@@ -33,6 +33,7 @@ class Problem:
     atoms: list[tuple[str, ...]]
     numbers: dict[tuple[str, ...], int] = field(default_factory=dict)
     goal: str = "(and)"
+    metric: str | None = None  # a 0-ary function to minimise
 
     def pddl(
         self,
@@ -55,7 +56,10 @@ class Problem:
         init += [f"(= ({' '.join(k)}) {v})" for k, v in self.numbers.items() if keep(k[0])]
         lines = [f"(define (problem {self.name}) (:domain {domain or self.domain})", f"  (:objects {decl})", "  (:init"]
         lines += [f"    {x}" for x in init]
-        lines += ["  )", f"  (:goal {self.goal}))"]
+        lines += ["  )", f"  (:goal {self.goal})"]
+        if self.metric is not None and keep(self.metric):
+            lines.append(f"  (:metric minimize ({self.metric}))")
+        lines[-1] += ")"
         return "\n".join(lines) + "\n"
 
     def dropped(self, known: Callable[[str], bool]) -> int:
@@ -106,7 +110,7 @@ def fleet(seed: int) -> Problem:
     goals = [f"(cargo-at {c} {rng.choice(places)})" for c in cargo]
     objects = [(p, "depot" if p.startswith("depot") else "city") for p in sorted(places)]
     objects += [(t, "truck") for t in trucks] + [(c, "cargo") for c in cargo]
-    return Problem(f"fleet-{seed}", "fleet", objects, atoms, numbers, f"(and {' '.join(goals)})")
+    return Problem(f"fleet-{seed}", "fleet", objects, atoms, numbers, f"(and {' '.join(goals)})", "fuel-used")
 
 
 def gridbot(seed: int) -> Problem:

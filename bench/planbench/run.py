@@ -129,9 +129,12 @@ def make_logs(
     return info
 
 
-def learn(logs: Path, theory: Path, timeout: float, *options: str) -> tuple[subprocess.CompletedProcess, float]:
+def learn(
+    logs: Path, theory: Path, timeout: float, *options: str, bk: Path | None = None
+) -> tuple[subprocess.CompletedProcess, float]:
     start = time.perf_counter()
-    done = evolt("learn", str(logs / "states.pl"), str(logs / "actions.pl"), "--bk", str(logs / "domain.pl"), "-q", *options,
+    bk = bk or logs / "domain.pl"
+    done = evolt("learn", str(logs / "states.pl"), str(logs / "actions.pl"), "--bk", str(bk), "-q", *options,
                  "-o", str(theory), timeout=timeout)
     return done, round(time.perf_counter() - start, 2)
 
@@ -159,7 +162,9 @@ def learn_and_export(work: Path, timeout: float) -> dict:
     done, seconds = learn(logs, work / "theory-plain.pl", timeout)
     info["learn_plain_seconds"] = seconds if done.returncode == 0 else None
     if (work / "logs-trajectories").is_dir():
-        done, _ = learn(work / "logs-trajectories", work / "theory-trajectories.pl", timeout, "--conditions")
+        # with the BK of the import from problems: a trajectory does not say which function a metric names
+        done, _ = learn(work / "logs-trajectories", work / "theory-trajectories.pl", timeout, "--conditions",
+                        bk=logs / "domain.pl")
         same = done.returncode == 0 and theory_body(work / "theory.pl") == theory_body(work / "theory-trajectories.pl")
         info["plans_learn_as_trajectories"] = same
     return info
