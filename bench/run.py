@@ -46,6 +46,7 @@ from typing import Any, Sequence
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import variants  # noqa: E402  (bench/variants.py: the issue 15 rows)
 import worstcase  # noqa: E402  (bench/worstcase.py: the reader's worst cases, issue 26)
+import planlogs  # noqa: E402  (bench/planlogs.py: planning logs, the import route, issue 26)
 
 BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
@@ -597,7 +598,8 @@ def run_variants(results: list[SizeResult], args: argparse.Namespace, say) -> di
 
 def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
                results: list[SizeResult], items: list[Target], support: list | None = None,
-               found: dict[str, Any] | None = None, worst: dict[str, Any] | None = None) -> None:
+               found: dict[str, Any] | None = None, worst: dict[str, Any] | None = None,
+               planning: list | None = None) -> None:
     doc = {
         "machine": {"cpus": os.cpu_count(), "python": sys.version.split()[0],
                     "platform": platform.platform(), "swipl": swipl_version(swipl)},
@@ -613,6 +615,7 @@ def write_json(path: Path, args: argparse.Namespace, swipl: str | None,
         "variants": found,
         "swi_reference_ratio": swi_reference_ratio(by_size(results, 100_000)),
         "worstcase": worst,
+        "planning": planning,
     }
     path.write_text(json.dumps(doc, indent=2) + "\n")
 
@@ -662,6 +665,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="skip the issue 15 rows (--jobs 1/2, --conditions, baseline)")
     parser.add_argument("--no-worstcase", action="store_true",
                         help="skip the reader's worst cases (one huge snapshot, a bad last line)")
+    parser.add_argument("--no-planning", action="store_true",
+                        help="skip the planning logs (evolt import pddl, imported vs converted logs)")
+    parser.add_argument("--plan-transitions", type=int, default=11_000,
+                        help="transitions of each planning log (default 11000, in 10 trajectories)")
     parser.add_argument("--strict", action="store_true",
                         help="exit 1 when a step failed or a target was missed")
     parser.add_argument("--parse-worker", type=Path, help=argparse.SUPPRESS)
@@ -687,15 +694,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         console.print("[bold]reader worst cases[/]")
         worst = worstcase.bench_worstcase(args.out, evolt_command()[0], child_env(), run_measured,
                                           args.timeout, console.print)
-    items = targets(results) + variants.variant_targets(found, check) + worstcase.worstcase_targets(worst, check)
+    planning = None
+    if not args.no_planning:
+        console.print("[bold]planning logs[/]")
+        planning = planlogs.bench_planning(args.out, evolt_command()[0], child_env(), run_measured, args.timeout,
+                                           console.print, args.plan_transitions)
+    items = (targets(results) + variants.variant_targets(found, check) + worstcase.worstcase_targets(worst, check)
+             + planlogs.planning_targets(planning, check))
     report(console, results, items)
     for table in worstcase.worstcase_tables(worst) if worst else ():
         console.print(table)
+    if planning:
+        console.print(planlogs.planning_table(planning))
     if found:
         console.print(variants.variants_table(found))
     if support:
         console.print(support_table(support))
-    write_json(args.out / "results.json", args, swipl, results, items, support, found, worst)
+    write_json(args.out / "results.json", args, swipl, results, items, support, found, worst, planning)
     console.print(f"results written to {args.out / 'results.json'}")
     missed = any(t.passed is False for t in items) or bool(failures(results))
     return 1 if args.strict and missed else 0
