@@ -664,9 +664,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-variants", action="store_true",
                         help="skip the issue 15 rows (--jobs 1/2, --conditions, baseline)")
     parser.add_argument("--no-worstcase", action="store_true",
-                        help="skip the reader's worst cases (one huge snapshot, a bad last line)")
+                        help="skip the reader's worst cases (one huge snapshot, a bad last line; "
+                             "run only when --sizes reaches 100000)")
     parser.add_argument("--no-planning", action="store_true",
-                        help="skip the planning logs (evolt import pddl, imported vs converted logs)")
+                        help="skip the planning logs (evolt import pddl, imported vs converted logs; "
+                             "run only when --sizes reaches 100000)")
     parser.add_argument("--plan-transitions", type=int, default=11_000,
                         help="transitions of each planning log (default 11000, in 10 trajectories)")
     parser.add_argument("--strict", action="store_true",
@@ -689,13 +691,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = [bench_size(n, args, swipl, console.print) for n in args.sizes]
     support = [] if args.no_support else bench_support(args, console.print)
     found = None if args.no_variants or args.no_learn else run_variants(results, args, console.print)
+    full = max(args.sizes) >= 100_000  # the issue 26 rows take minutes: only in a full bench
     worst = None
-    if not args.no_worstcase:
+    if full and not args.no_worstcase:
         console.print("[bold]reader worst cases[/]")
         worst = worstcase.bench_worstcase(args.out, evolt_command()[0], child_env(), run_measured,
                                           args.timeout, console.print)
     planning = None
-    if not args.no_planning:
+    if full and not args.no_planning:
         console.print("[bold]planning logs[/]")
         planning = planlogs.bench_planning(args.out, evolt_command()[0], child_env(), run_measured, args.timeout,
                                            console.print, args.plan_transitions)

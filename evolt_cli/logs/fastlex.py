@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+from array import array
 from typing import TYPE_CHECKING, Any
 
 from ..syntax.lexis import END as LEXIS_END
@@ -25,6 +26,8 @@ from ..syntax.parser import MAX_DIGITS
 from ..syntax.printer import term_to_text
 from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
 from ..knowledge.types import Value
+
+from .records import Entry, Layout
 
 if TYPE_CHECKING:  # pragma: no cover
     from .records import Reader
@@ -108,6 +111,7 @@ def builder(cls):
 
 
 make_pos = builder(Pos)
+make_entry = builder(Entry)
 
 
 LIST_POS_AT_BRACKET = True
@@ -222,33 +226,37 @@ class Recogniser:
             if m.group(5) == "]":
                 return tuple(values) if p == stop else None
 
-    def entry(self, text: str) -> tuple | None:
-        """``(name, components)`` for the text of one state_spec entry."""
+    def entry(self, text: str) -> Entry | None:
+        """The entry (without a position: one object for every snapshot that has this text) of one state_spec entry's text."""
         m = _ENTRY_NAME.match(text)
         if m is None or m.group(1) in OPWORDS:
             return None
         comps = self.components(text, m.end(), len(text))
         if comps is None:
             return None
-        return (name_of(m.group(1)), comps)
+        return make_entry(name_of(m.group(1)), comps)
 
-    def body(self, body: str) -> tuple | None:
-        """The entries of a state_spec list, ``body`` being the text inside its brackets.
+    def body(self, body: str) -> tuple[tuple[Entry, ...], Layout] | None:
+        """The entries of a state_spec list and where they lie, ``body`` being the text inside its brackets.
 
-        Returns ``(name, components, lines_down, k)`` per entry, where the
-        entry's '[' is ``lines_down`` lines below the body's start, at column
-        ``k`` of its line, or, on the body's first line, ``k`` columns after
-        the body's start.
+        Each entry is the one object for its text (:meth:`entry`); the
+        :class:`~evolt_cli.logs.records.Layout` says, per entry, how many
+        lines below the body's start its '[' is and at which column (on the
+        body's first line: how many columns after the start).  Newlines are
+        counted once each, so the work is linear in the body however many
+        entries it has.
         """
         if _BLANK.match(body):
-            return ()
+            return (), Layout(array("l"), array("l"))
         text = body + "]"
         stop = len(text)
         cache = self.entries
         group = 1 if LIST_POS_AT_BRACKET else 2  # where Lark puts the entry
         out = []
+        lines = array("l")
+        cols = array("l")
         p = 0
-        dl = 0  # newlines before `seen`, counted once each (linear in the body, however many entries)
+        dl = 0  # newlines before `seen`
         seen = 0
         last_nl = -1  # offset of the last newline before `seen`
         while True:
@@ -257,10 +265,10 @@ class Recogniser:
                 return None
             etext = em.group(1)
             try:
-                cached = cache[etext]
+                entry = cache[etext]
             except KeyError:
-                cached = remember(cache, etext, self.entry(etext))
-            if cached is None:
+                entry = remember(cache, etext, self.entry(etext))
+            if entry is None:
                 return None
             off = em.start(group)
             nl = text.count("\n", seen, off)
@@ -268,10 +276,12 @@ class Recogniser:
                 dl += nl
                 last_nl = text.rfind("\n", seen, off)
             seen = off
-            out.append((cached[0], cached[1], dl, off - last_nl if dl else off))
+            out.append(entry)
+            lines.append(dl)
+            cols.append(off - last_nl if dl else off)
             p = em.end()
             if em.group(3) == "]":
-                return tuple(out) if p == stop else None
+                return (tuple(out), Layout(lines, cols)) if p == stop else None
 
     def params(self, text: str) -> tuple | None:
         if _BLANK.match(text):

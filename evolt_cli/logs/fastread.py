@@ -138,13 +138,16 @@ class _Scan(Recogniser):
         """``(layout, entries)`` of a state_spec body (:meth:`body`): one tuple of entries for every snapshot of it.
 
         The entries carry no position (a snapshot's ``at`` and the layout
-        give it, :func:`~evolt_cli.logs.records.entry_pos`): most snapshots of
-        a log repeat an earlier one's text, and then cost no entries at all.
+        give it, :func:`~evolt_cli.logs.records.entry_pos`), and an entry is
+        the one object for its text: most snapshots of a log repeat an
+        earlier one's text, and then cost no entries at all, and a snapshot
+        of a new text (a planning log's) shares every entry it repeats.
         """
-        layout = self.body(body)
-        if layout is None:
+        found = self.body(body)
+        if found is None:
             return None
-        return layout, tuple([Entry(name, comps) for name, comps, _, _ in layout])
+        entries, layout = found
+        return layout, entries
 
     def scan(self, episode: str = DEFAULT_EPISODE, progress: Callable[[int], None] | None = None):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.

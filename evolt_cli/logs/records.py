@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import bisect
 import re
+from array import array
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
@@ -101,6 +102,30 @@ class Snapshot:
     pos: Pos | None = field(default=None, compare=False)
     shape: object = field(default=None, compare=False, repr=False)
     at: tuple[str, int, int] | None = field(default=None, compare=False, repr=False)
+
+
+class Layout:
+    """Where the entries of one entries text lie (a snapshot's ``shape`` from the fast reader), in two int arrays.
+
+    Entry ``i``'s '[' is ``lines[i]`` lines below the text's start, at
+    column ``cols[i]`` of its line, or, on the first line, ``cols[i]``
+    columns after the start.  ``layout[i]`` gives ``(None, None, lines[i],
+    cols[i])``.  Two arrays of machine ints instead of a tuple per entry: a
+    planning log, whose every snapshot is a new text of hundreds of entries,
+    keeps one layout per snapshot (issue 26).
+    """
+
+    __slots__ = ("lines", "cols")
+
+    def __init__(self, lines: "array[int]", cols: "array[int]") -> None:
+        self.lines = lines
+        self.cols = cols
+
+    def __len__(self) -> int:
+        return len(self.cols)
+
+    def __getitem__(self, i: int) -> tuple[None, None, int, int]:
+        return (None, None, self.lines[i], self.cols[i])
 
 
 def entry_pos(snapshot: Snapshot, i: int) -> Pos | None:
