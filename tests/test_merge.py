@@ -266,3 +266,25 @@ def test_jobs_on_a_log_that_cannot_be_cut_merge_the_whole_logs_shares(shares_lea
                 assert to_prolog(many.theory) == to_prolog(one.theory)
                 assert [str(w) for w in many.warnings] == [str(w) for w in one.warnings]
     assert done and all(d is None for d in done)
+
+
+@example(log=READS, mode=0, limit=1)
+@example(log=KINDS, mode=1, limit=3)
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(log=logs(), mode=st.integers(0, len(MODES) - 1), limit=st.integers(1, 12))
+def test_the_memo_forgetting_by_size_changes_nothing(log, mode, limit):
+    # memo.Verdicts forgets what it remembered once its maps hold ANALYSED_ENTRIES_LIMIT feature
+    # entries (issue 26: planning states); a tiny limit forgets all the time, the result stays the plain fold's
+    from evolt_cli.pipeline import memo
+
+    options = MODES[mode]
+    with tempfile.TemporaryDirectory() as tmp:
+        files, _, bk, parsed = _prepare(tmp, log)
+        plain, _ = learn_log(parsed, bk, options, prover=make_prover(bk, options, memo=False))
+        saved = memo.ANALYSED_ENTRIES_LIMIT
+        memo.ANALYSED_ENTRIES_LIMIT = limit
+        try:
+            forgetting, _ = learn_log(parsed, bk, options)
+        finally:
+            memo.ANALYSED_ENTRIES_LIMIT = saved
+        assert forgetting == plain

@@ -39,6 +39,13 @@ VERDICT_LIMIT = 65_536
 ANALYSED_LIMIT = 16_384
 """Occurrences whose maps, effects and transitions are remembered (tens of megabytes at most)."""
 
+ANALYSED_ENTRIES_LIMIT = 1 << 20
+"""Feature entries of the lifted maps remembered, in all (then forgotten at once, with the occurrences).
+
+A robot's map has a few features; a planning state's has hundreds, and lifting
+makes a new map for nearly every occurrence (its objects are placed anew), so
+16 384 occurrences of a planning log held gigabytes (issue 26)."""
+
 
 class Verdicts:
     """What a fold has worked out before, remembered by identity (the plain path recomputes it).
@@ -72,6 +79,7 @@ class Verdicts:
         self._lifted: dict[tuple[int, tuple], tuple] = {}
         self._positions: dict[int, tuple] = {}  # id(params) -> (params, their atom_positions)
         self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
+        self._weight = 0  # feature entries of the lifted maps held by _analysed and _lifted
 
     def analysed(self, occ: Occurrence, features: Features, lift: bool, tol: Tolerance) -> tuple:
         """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, context)``."""
@@ -80,10 +88,11 @@ class Verdicts:
         key = (id(plain_pre), id(plain_post), id(params))
         found = self._analysed.get(key)
         if found is None:
-            if len(self._analysed) >= ANALYSED_LIMIT:
+            if len(self._analysed) >= ANALYSED_LIMIT or self._weight >= ANALYSED_ENTRIES_LIMIT:
                 self._analysed.clear()
                 self._at.clear()
                 self._lifted.clear()
+                self._weight = 0
             pre, post, _, _ = lifted_maps(plain_pre, plain_post, params, lift, self._lift)
             eff = effects(pre, post, tol)
             trans = transitions(eff, pre, post, params)
@@ -91,6 +100,7 @@ class Verdicts:
             ctx = Context(plain_pre, plain_post, params)  # it keeps the parameters alive with their id
             found = (pre, post, plain_pre, plain_post, eff, trans, by_slot, frozenset(pre), len(self._analysed), ctx)
             self._analysed[key] = found
+            self._weight += len(plain_pre) + len(plain_post)  # the plain maps and pre's features, kept alive here
         return found
 
     def _lift(self, plain: FeatureMap, params: tuple) -> FeatureMap:
@@ -111,6 +121,7 @@ class Verdicts:
         found = self._lifted.get(key)
         if found is None:
             found = self._lifted[key] = (lift_at(plain, positions), plain)
+            self._weight += len(plain)
         return found[0]
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
