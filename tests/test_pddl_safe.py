@@ -234,3 +234,10 @@ def test_without_a_region_the_simplest_candidate_is_written_and_the_header_says_
     text = export_theory(theory_of(COUNT.replace("action_requires(count, [count_log = 1, max_int = 100]).\n", "")), "count", bk=bk).text
     assert "      (increase (v) 1)\n" in text and "      (increase (w) 4)\n" in text
     assert "; No safe region (action_requires has no numeric test) for count: the simplest candidate is written" in text
+
+
+def test_a_change_without_candidates_leaves_the_action_out(bk):
+    """Under intersect, a sometimes-effect's candidates are refuted: it is in action_changes with none left."""
+    wiped = action("count", "", "    [v, [incremented(X:num, Y:num)]]", "v, w", "action_requires(count, [max_int = 100]).")
+    text = export_theory(theory_of(wiped), "count", bk=bk).text
+    assert "; left out: action count, since w changes, but no candidate says how" in text

@@ -293,6 +293,9 @@ class Writer:
         for key in when:
             if key not in done:
                 raise Unsafe(f"{key} changes under a condition, but no candidate says how")
+        for feature in getattr(action, "changes", ()):
+            if feature_text(feature) not in done:  # a change whose candidates were all refuted
+                raise Unsafe(f"{feature_text(feature)} changes, but no candidate says how")
         return lines
 
     def agreeing(self, action, feature: Term, key: str, kind: str, cands, equalities, lines: list[str]) -> list:
