@@ -61,9 +61,10 @@ def shuttle_domain(tmp_path_factory) -> Path:
 
 
 def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_path):
-    result = planbench.run_domain("shuttle", shuttle_domain, shuttle, 4, 4, tmp_path, "plans", 120)
+    result = planbench.run_domain("shuttle", shuttle_domain, shuttle, 4, 4, tmp_path, "plans", 120, compare=True)
     assert "error" not in result, result.get("error")
     assert result["training_plans"] == 4 and result["logged_steps"] > 0 and result["unseen_actions"] == []
+    assert result["imported_from"] == "plans" and result["plans_learn_as_trajectories"] is True
     assert sum(result["training_actions"].values()) == result["logged_steps"]
     assert result["solved_true"] == result["problems"] == 4
     found = [r for r in result["held_out"] if r["learned"] == "solved"]

@@ -144,7 +144,7 @@ def theory_body(path: Path) -> list[str]:
     return [line for line in path.read_text().splitlines() if not line.startswith("%")]
 
 
-def learn_and_export(work: Path, timeout: float) -> dict:
+def learn_and_export(work: Path, timeout: float, compare: bool = False) -> dict:
     """learn --conditions, export pddl; also what learning costs without --conditions, and whether the log
     imported from problems and plans learns the theory that their trajectories learn."""
     logs, info = work / "logs", {}
@@ -161,7 +161,7 @@ def learn_and_export(work: Path, timeout: float) -> dict:
     info["pddl_package"] = planning.pddl_package_reads(work / "learned.pddl")
     done, seconds = learn(logs, work / "theory-plain.pl", timeout)
     info["learn_plain_seconds"] = seconds if done.returncode == 0 else None
-    if (work / "logs-trajectories").is_dir():
+    if compare and (work / "logs-trajectories").is_dir():
         # with the BK of the import from problems: a trajectory does not say which function a metric names
         done, _ = learn(work / "logs-trajectories", work / "theory-trajectories.pl", timeout, "--conditions",
                         bk=logs / "domain.pl")
@@ -207,7 +207,7 @@ def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], 
 
 def run_domain(
     name: str, domain: Path, generate: Callable[[int], problems.Problem], train: int, test: int, out: Path, via: str,
-    timeout: float, evolt_timeout: float = 900.0,
+    timeout: float, evolt_timeout: float = 900.0, compare: bool = False,
 ) -> dict:
     """The whole check for one domain: training seeds 1..train, held-out seeds 1001..1000+test."""
     start = time.perf_counter()
@@ -217,7 +217,7 @@ def run_domain(
     result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout, evolt_timeout))
     learned = None
     if "error" not in result:
-        result.update(learn_and_export(work, evolt_timeout))
+        result.update(learn_and_export(work, evolt_timeout, compare))
         learned = work / "learned.pddl" if "error" not in result else None
     rows = held_out(domain, learned, [generate(1000 + s) for s in range(1, test + 1)], work, timeout)
     solved_true = sum(r["true"] == "solved" for r in rows)
@@ -293,6 +293,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="import training problems with their plans (default; trajectories where the import cannot)")
     ap.add_argument("--timeout", type=float, default=120.0, help="seconds per planner call (default 120)")
     ap.add_argument("--evolt-timeout", type=float, default=900.0, help="seconds per evolt command (default 900)")
+    ap.add_argument("--compare-import", action="store_true",
+                    help="also learn from the trajectories of the training plans and compare with the plans' theory")
     ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
     args = ap.parse_args(argv)
     why = planning.missing()
@@ -311,7 +313,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"planbench: {name} ...", file=sys.stderr, flush=True)
         domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
         results.append(run_domain(name, domain, generate, args.train, args.test, args.out, args.via, args.timeout,
-                                  args.evolt_timeout))
+                                  args.evolt_timeout, args.compare_import))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": args.train, "test": args.test,
             "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs", "validator": "unified-planning SequentialPlanValidator"}
