@@ -66,7 +66,7 @@ class Solved:
 def solve(domain: Path, problem: Path, plan_file: Path, timeout: float) -> Solved:
     """Run ENHSP on `domain` and `problem`; the plan (one ``(name args)`` a line) is also left in `plan_file`."""
     plan_file.unlink(missing_ok=True)
-    cmd = ["java", "-jar", enhsp_jar(), "-o", str(domain), "-f", str(problem), "-sp", str(plan_file), "-npm"]
+    cmd = ["java", "-Xmx2g", "-jar", enhsp_jar(), "-o", str(domain), "-f", str(problem), "-sp", str(plan_file), "-npm"]
     cmd += ["-h", "hadd", "-s", "gbfs"]
     start = time.perf_counter()
     try:

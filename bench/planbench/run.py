@@ -291,7 +291,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=HERE / "out")
     ap.add_argument("--via", choices=("plans", "trajectories"), default="plans",
                     help="import training problems with their plans (default; trajectories where the import cannot)")
-    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per planner call (default 120)")
+    ap.add_argument("--timeout", type=float, default=30.0, help="seconds per planner call (default 30)")
     ap.add_argument("--evolt-timeout", type=float, default=900.0, help="seconds per evolt command (default 900)")
     ap.add_argument("--compare-import", action="store_true",
                     help="also learn from the trajectories of the training plans and compare with the plans' theory")
