@@ -37,7 +37,12 @@ def learn_options(like: TheorySource | None = None, **given) -> LearnOptions:
     ``max_steps``, ``conditions``, ``max_tests``, ``precondition_degree`` and ``lift``
     (:mod:`evolt_cli.defaults`); ``max_tests`` and ``precondition_degree`` imply ``conditions``.
 
+    Args:
+        like: a theory (path, text or :class:`Theory`) whose header gives the options not given.
+        given: the options by name; ``None`` means not given.
+
     Raises:
+        TypeError: an option this function does not know.
         UsageError: ``min_support`` out of (0, 1], or below 1 without ``refine="changed"``.
     """
     from ..pipeline.settings import LearnOptions
@@ -412,6 +417,10 @@ def list_bk(bk: BK = (), *, std: bool = True) -> BKListing:
     (docs/background-knowledge.md#condition-relations) and helpers, each with
     its declared types, its place and its first clause.
 
+    Args:
+        bk: background knowledge files, or what :func:`load_bk` returned.
+        std: load ``bk/std.pl`` first.
+
     Raises:
         ParseError, BKError, ErrorList: the background knowledge cannot be loaded.
     """
@@ -444,6 +453,10 @@ def import_pddl(domain: Path, files: Iterable[Path]):
 
     Returns the texts of ``states.pl``, ``actions.pl`` and ``domain.pl``
     (``.states``, ``.actions``, ``.domain``) and their counts.
+
+    Args:
+        domain: the PDDL domain file.
+        files: trajectory files, and problem files each followed by its plan.
 
     Raises:
         ParseError, DataError: the domain or a trajectory cannot be read, located.

@@ -70,6 +70,10 @@ def load_bk(bk: BK = (), *, std: bool = True) -> BackgroundKnowledge:
 def parse_facts(text: str, file: str = "<string>") -> list[Term]:
     """The clauses of ``text`` as terms (Prolog syntax, docs/logs.md#syntax-of-every-file).
 
+    Args:
+        text: Prolog text, such as the facts of a log file.
+        file: the name error positions give the text.
+
     Raises:
         ParseError: the text is not valid syntax (located in ``file``).
     """
@@ -129,6 +133,9 @@ def read_theory(theory: TheorySource) -> Theory:
     A ``str`` is a path when it holds no line break and no ``(`` or ``{``
     (a theory's text always does); an ``os.PathLike`` is always a path.  A
     :class:`Theory` is returned as it is.
+
+    Args:
+        theory: a path, a theory's text (Prolog or JSON), or a :class:`Theory`.
 
     Raises:
         ParseError: bad syntax, or the file cannot be read.
