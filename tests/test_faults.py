@@ -103,9 +103,12 @@ def _running(pid: int) -> bool:
     return state != "Z"
 
 
-def _start_jobs(slow_log) -> tuple[subprocess.Popen, list[int]]:
+MERGED, SEQUENTIAL = (), ("--refine", "changed", "--min-support", "0.5")  # run_rounds; run_parallel (P < 1)
+
+
+def _start_jobs(slow_log, extra: tuple[str, ...] = MERGED) -> tuple[subprocess.Popen, list[int]]:
     proc = subprocess.Popen(
-        EVOLT + ["learn", "states.pl", "actions.pl", "--bk", "bk.pl", "--jobs", "2", "-q", "-o", "theory.pl"],
+        EVOLT + ["learn", "states.pl", "actions.pl", "--bk", "bk.pl", "--jobs", "2", "-q", "-o", "theory.pl", *extra],
         cwd=slow_log, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
     )
     deadline = time.monotonic() + 60
@@ -129,9 +132,9 @@ def _pipes_close_within(proc: subprocess.Popen, seconds: float) -> tuple[bytes, 
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc to find the workers")
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
-def test_workers_die_with_their_parent(slow_log, sig):
-    proc, workers = _start_jobs(slow_log)
+@pytest.mark.parametrize("sig, extra", [(signal.SIGKILL, MERGED), (signal.SIGTERM, MERGED), (signal.SIGKILL, SEQUENTIAL)])
+def test_workers_die_with_their_parent(slow_log, sig, extra):
+    proc, workers = _start_jobs(slow_log, extra)
     try:
         os.kill(proc.pid, sig)
         _pipes_close_within(proc, 5)
@@ -149,8 +152,9 @@ def test_workers_die_with_their_parent(slow_log, sig):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc to find the workers")
-def test_a_killed_worker_is_named(slow_log):
-    proc, workers = _start_jobs(slow_log)
+@pytest.mark.parametrize("extra", [MERGED, SEQUENTIAL])
+def test_a_killed_worker_is_named(slow_log, extra):
+    proc, workers = _start_jobs(slow_log, extra)
     try:
         os.kill(workers[0], signal.SIGKILL)
         _, err = _pipes_close_within(proc, 30)
