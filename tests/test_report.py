@@ -291,3 +291,14 @@ def test_unchecked_narrowed_and_unexplained_are_shown_when_the_test_reports_them
     assert "Narrowed" in text and "refuted in 2 occurrences where another candidate held" in text
     assert "Unexplained" in text and "had an effect in 3 occurrences" in text
     assert text.count("data/robot-heldout/new-actions.pl:5:1") >= 3
+
+
+def test_a_sometimes_effect_shows_the_tests_tried_with_their_counts(pages):
+    text = pages["gridworld"]
+    island, _ = parse(text)
+    assert island["theory"]["max_tests"] is not None  # learned with --conditions
+    when = {w["feature"]: w["tests"] for a in island["theory"]["actions"] for w in a["when"] if a["name"] == "move_forward"}
+    assert when == {"r_battery": ["clear_ahead(r_pos)"], "r_pos": ["clear_ahead(r_pos)"]}
+    assert "effect in 9 of 13 used occurrences; chosen: clear_ahead(r_pos)" in text
+    chosen = text.index('<tr class="chosen"><td><code>clear_ahead(r_pos)</code></td><td>9 / 9</td><td>0 / 4</td></tr>')
+    assert chosen > text.index("Conditions: the tests tried")

@@ -242,16 +242,22 @@ def _conditions(page: ActionPage) -> str:
         ft = feature_text(c.feature)
         chosen = {t.text for t in c.tests} if c.tests is not None else set()
         verdict = ("chosen: " + ", ".join(sorted(chosen))) if c.tests is not None else "no condition separates them"
+        def separation(t) -> float:  # true in the positives, false in the negatives: 1
+            return t.in_positives / max(c.positives, 1) - t.in_negatives / max(c.negatives, 1)
+
+        tried = sorted(c.tried, key=lambda t: (t.text not in chosen, -separation(t), t.text))
         rows = "".join(
             f'<tr class="{"chosen" if t.text in chosen else ""}"><td><code>{_e(t.text)}</code></td>'
             f"<td>{t.in_positives} / {c.positives}</td><td>{t.in_negatives} / {c.negatives}</td></tr>"
-            for t in c.tried
+            for t in tried
         )
         out.append(
             f'<div class="cond" data-feature="{_e(ft)}"><h4><code>{_e(ft)}</code>: effect in '
             f"{c.positives} of {c.positives + c.negatives} used occurrences; {_e(verdict)}</h4>"
-            '<table class="tests"><thead><tr><th>test</th><th>true in positives</th><th>true in negatives</th></tr>'
-            f"</thead><tbody>{rows}</tbody></table></div>"
+            f'<p class="hint">{len(c.tried)} tests tried; the chosen first, then by how well each alone separates '
+            "the occurrences with an effect (positives) from those without (negatives).</p>"
+            '<div class="scroll"><table class="tests"><thead><tr><th>test</th><th>true in positives</th>'
+            f"<th>true in negatives</th></tr></thead><tbody>{rows}</tbody></table></div></div>"
         )
     if not out:
         return ""
@@ -401,6 +407,8 @@ figure svg.plot { display: block; width: 100%; height: auto; }
 figcaption { font-size: 12px; color: var(--muted); margin-top: 4px; }
 .silent { font-size: 12px; color: var(--muted); margin: 4px 0 0; max-width: 560px; }
 tr.chosen td { background: #e3f4ea; font-weight: 600; }
+.scroll { max-height: 260px; overflow-y: auto; display: inline-block; border: 1px solid var(--line); border-radius: 4px; padding: 0 8px; }
+.scroll thead th { position: sticky; top: 0; background: #fff; }
 .notes { font-size: 12.5px; color: var(--muted); } .hint { color: var(--muted); font-size: 12.5px; margin: 0 0 6px; }
 .verdict-extra { margin: 8px 0; font-size: 13px; padding: 6px 10px; border-left: 3px solid var(--warn);
                  background: #fffaf0; } .verdict-extra h4 { margin: 2px 0 4px; }
