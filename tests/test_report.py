@@ -90,6 +90,9 @@ def only_travel_x(tmp_path) -> str:
 def test_the_held_out_page_shows_the_refutations_where_they_are(pages, tmp_path):
     island, cells = parse(pages["robot-heldout"])
     assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 9 and island["test"]["narrowed"] == 2
+    # travel_x is narrowed by the move at new-actions.pl:5:1: listed, and circled in the r_pos plot with a link
+    held_out = pages["robot-heldout"]
+    assert 'id="narrowed-move_forward-0"' in held_out and 'href="#narrowed-move_forward-0"' in held_out
     text = render(report_task.build_report(only_travel_x(tmp_path), HELDOUT[1:3], ["bk/robot.pl"]))
     island, cells = parse(text)
     assert island["test"]["tested"] == 9 and island["test"]["consistent"] == 8

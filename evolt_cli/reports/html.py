@@ -31,7 +31,7 @@ from typing import Iterable
 
 from ..syntax.printer import term_to_text
 from ..tasks.claims import CLAIMS
-from ..tasks.report import ActionPage, Report
+from ..tasks.report import ActionPage, Report, narrowed_items
 from ..tasks.tester import Failure, report_to_json
 from ..theory import candidate_text, feature_text, test_text, to_json
 from .plots import evolution_svg, prediction_svg, require
@@ -114,12 +114,13 @@ def _extra_verdicts(page: ActionPage) -> str:
                         f"{_e(why)}</li>" for k, f, why in unchecked)
         out.append(f'<div class="verdict-extra unchecked"><h4>Unchecked: no tested occurrence could check these '
                    f"claims</h4><ul>{items}</ul></div>")
-    narrowed = getattr(t, "narrowed", None) or {}
+    narrowed = narrowed_items(t)
     if narrowed:
         items = "".join(
-            f'<li data-feature="{_e(feature_text(f))}"><code>{_e(feature_text(f))}</code> <code>{_e(c)}</code>: refuted in '
-            f"{n} occurrence{'s' if n != 1 else ''} where another candidate held; {_first(first)}</li>"
-            for (f, c), (n, first) in sorted(narrowed.items(), key=lambda kv: (feature_text(kv[0][0]), str(kv[0][1])))
+            f'<li id="narrowed-{_e(page.name)}-{j}" data-feature="{_e(feature_text(f))}"><code>{_e(feature_text(f))}'
+            f"</code> <code>{_e(c)}</code>: refuted in {n} occurrence{'s' if n != 1 else ''} where another candidate "
+            f"held; {_first(first)}</li>"
+            for j, ((f, c), (n, first)) in enumerate(narrowed)
         )
         out.append(f'<div class="verdict-extra narrowed"><h4>Narrowed: candidates these logs refute (the feature\'s '
                    f"claim still holds)</h4><ul>{items}</ul></div>")
@@ -396,7 +397,7 @@ dl.facts dt { color: var(--muted); } dl.facts dd { margin: 0; } dl.facts ul { ma
 .badge.untested { background: #fff3dc; color: var(--warn); }
 .dot { display: inline-block; width: 10px; height: 10px; border-radius: 5px; }
 .dot.ok { background: var(--ok); } .dot.bad { background: var(--bad); } .dot.untested { background: var(--warn); }
-.fails tr:target { background: #fff3c4; } .where code { white-space: nowrap; }
+.fails tr:target, .verdict-extra li:target { background: #fff3c4; } .where code { white-space: nowrap; }
 .grid { display: flex; flex-wrap: wrap; gap: 14px; }
 figure.plot-box { margin: 0; border: 1px solid var(--line); border-radius: 4px; padding: 6px; background: #fff;
                   flex: 0 1 480px; }

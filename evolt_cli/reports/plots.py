@@ -12,8 +12,9 @@ none``: smaller than paths, and the page's fonts show it).
 
 * :func:`prediction_svg` -- one numeric effect: the logged post-value (x)
   against the value each candidate predicts (y), the diagonal where they
-  agree, occurrences the test refuted circled in red and linked to their
-  failure on the page (``#fail-ACTION-I``).
+  agree, occurrences the test refuted (a claim, or a narrowed candidate)
+  circled in red and linked to the refutation on the page (``#fail-ACTION-I``,
+  ``#narrowed-ACTION-J``).
 * :func:`evolution_svg` -- one feature: the candidates still in the pool
   after each occurrence folded, a step line.
 """
@@ -116,9 +117,9 @@ def prediction_svg(action: str, effect: NumericEffect, salt: str) -> str:
             for comp in range(effect.components):
                 xs.append(p.logged[comp])
                 ys.append(pred[comp] if pred is not None else p.logged[comp])
-                urls.append(f"#fail-{action}-{p.refuted}")
+                urls.append(f"#{p.refuted}")
         ring = ax.scatter(xs, ys, s=70, facecolors="none", edgecolors=REFUTED, linewidths=1.4, zorder=3,
-                          label="refuted by the test (click: where)")
+                          label="refuted by the test (click: where)")  # or a narrowed candidate's counter-example
         ring.set_urls(urls)
         lo = min([lo, *xs, *ys] if lo is not None else [*xs, *ys])
         hi = max([hi, *xs, *ys] if hi is not None else [*xs, *ys])

@@ -74,7 +74,7 @@ class Point:
     time: int | float
     logged: tuple[float, ...]
     predicted: tuple[tuple[float, ...] | None, ...]  # per candidate of the effect
-    refuted: int | None  # index of the test failure about this occurrence and feature, if any
+    refuted: str | None  # the page anchor of the test's refutation of this occurrence and feature, if any
 
 
 @dataclass
@@ -210,6 +210,12 @@ def _refuted_samples(log, wanted: dict[str, set], fold) -> dict[str, list]:
     return out
 
 
+def narrowed_items(test: ActionReport) -> list:
+    """The test's narrowed candidates ((feature, candidate) -> [occurrences, first failure]), in the page's order."""
+    narrowed = getattr(test, "narrowed", None) or {}
+    return sorted(narrowed.items(), key=lambda kv: (feature_text(kv[0][0]), str(kv[0][1])))
+
+
 def _label(candidate: Candidate) -> str:
     head = candidate.head
     name = head.name if isinstance(head, Struct) else term_to_text(head)
@@ -339,7 +345,9 @@ def _build(theory_file, files, bk_files, use_std, actions, features, max_points,
         for i, fail in enumerate(tests[a.name].failures):
             r = fail.refutation
             if r.feature is not None and r.claim == "relation":
-                mine.setdefault((fail.episode, fail.time, feature_text(r.feature)), i)
+                mine.setdefault((fail.episode, fail.time, feature_text(r.feature)), f"fail-{a.name}-{i}")
+        for j, ((f, _), (_, first)) in enumerate(narrowed_items(tests[a.name])):
+            mine.setdefault((first.episode, first.time, feature_text(f)), f"narrowed-{a.name}-{j}")
     wanted = {}
     for a in shown:
         numeric = parts[a.name][0]
