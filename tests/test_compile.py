@@ -200,6 +200,7 @@ def test_other_clauses_stay_with_the_interpreter_for_a_named_reason(name):
 BINDING_RELATIONS = {
     "plus_feature/2": {"F"}, "minus_feature/2": {"F"}, "set_to_feature/2": {"F"}, "scaled_feature/2": {"F"},
     "plus_product/2": {"F1", "F2"}, "minus_product/2": {"F1", "F2"},
+    "offset_feature/2": {"F"},  # bk/std.pl's newest binding relation (docs/std.md)
 }
 
 
@@ -211,7 +212,9 @@ def test_std_compiles_all_but_the_angle_relations_with_if_then_else():
     # enumerating a feature is the machine's; proving with the feature bound is compiled
     assert report["plus_feature/2"] == ("pre/2 whose first argument may be unbound (it would enumerate)",)
     bound = Engine(STD).compile_report({k: frozenset(v) for k, v in BINDING_RELATIONS.items()})
-    assert all(bound[k] == (None,) for k in BINDING_RELATIONS)
+    assert all(bound[k] == (None,) for k in BINDING_RELATIONS if k != "offset_feature/2")
+    # offset_feature checks that F is the action's own feature with \+ (docs/std.md): the interpreter proves it
+    assert bound["offset_feature/2"] == ("the control construct \\+/1",)
     assert Engine(STD).compile_report({"plus_product/2": frozenset({"F1"})})["plus_product/2"] != (None,)
 
 
