@@ -145,3 +145,13 @@ def test_quoted_names_read_as_lark_reads_them(rows):
         for i, (a, b, c, t) in enumerate(rows)
     )
     assert_same_errors(text)
+
+
+def test_a_symbol_run_ending_in_a_dot_before_a_line_break_ends_no_clause():
+    """`X =..` then a line break: `=..` is one symbol atom, so the fact on the next line is its argument
+    (hypothesis found it: the gap scanner took the last `.` of `=..` for the end of the clause)."""
+    text = "p :- X =.. \nstate_spec(0,[]).\nepisode(none).\nepisode(none).\nepisode('Ep 2').\n"
+    fast = assert_same_errors(text)
+    assert fast.snapshots == []
+    assert_same_errors("p :- X =. \nstate_spec(0,[]).\nepisode(none).\n")
+    assert_same_errors("p :- X = a .. \nstate_spec(0,[]).\n")

@@ -24,14 +24,18 @@ from dataclasses import dataclass
 from html import escape
 from typing import Any, Iterable, Sequence
 
+from typing import TYPE_CHECKING
+
 from ..errors import EvoltError
 from ..knowledge.bk import BackgroundKnowledge
-from ..tasks import diff as diff_task
-from ..tasks import explain as explain_task
-from ..tasks import report as report_task
-from ..tasks import tester
-from ..tasks.learn import ActionSummary
 from ..theory import Theory
+
+if TYPE_CHECKING:  # the tasks are imported where a result is rendered, so `evolt learn` loads none of the others
+    from ..tasks import diff as diff_task
+    from ..tasks import explain as explain_task
+    from ..tasks import report as report_task
+    from ..tasks import tester
+    from ..tasks.learn import ActionSummary
 
 JSON_VERSION = 1
 
@@ -117,6 +121,8 @@ class TestReport:
 
     def to_json(self) -> str:
         """The ``evolt test --format json`` document (docs/ci.md#testing-a-theory)."""
+        from ..tasks import tester
+
         return tester.report_to_json(self.report)
 
     def to_text(self, quiet: bool = False) -> str:
@@ -171,6 +177,8 @@ class Explanation:
 
     def to_json(self) -> str:
         """The ``evolt explain --format json`` document: the story's fields, with ``format``/``version``."""
+        from ..tasks import explain as explain_task
+
         document = json.loads(explain_task.explanation_to_json(self.story))
         return _dump({"format": "evolt-explain", "version": JSON_VERSION, **document})
 

@@ -108,13 +108,17 @@ _LAYOUT = re.compile(r"[ \t\f\r\n]*")
 
 # The light scanner for gap text: the grammar's comment, quoted-atom and END
 # terminals; everything else is "other".
+_SYMBOLS_NO_SLASH = re.escape(SYMBOL_CHARS.replace("/", ""))
 _GAP_TOKEN = re.compile(
     r"(?P<ws>[ \t\f\r\n]+)"
     r"|(?P<com>%[^\n]*)"
     rf"|(?P<bc>{BLOCK_COMMENT})"
     rf"|(?P<q>{QUOTED})"
     rf"|(?P<end>{END})"
-    r"|[^ \t\f\r\n%/'.]+|.",
+    # a run of symbol characters is one token (`=..` before a line break is an atom, not an end);
+    # a `/` starts no run where it opens a block comment
+    rf"|(?:[{_SYMBOLS_NO_SLASH}]|/(?!\*))+"
+    rf"|[^ \t\f\r\n%'{_SYMBOLS_NO_SLASH}/]+|.",
     re.S,
 )
 
