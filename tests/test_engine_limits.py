@@ -11,6 +11,7 @@ the clause simply fails) and never a traceback.
 
 from __future__ import annotations
 
+import gc
 import signal
 import subprocess
 import sys
@@ -106,11 +107,19 @@ def test_partial_lists_grow_in_linear_time():
     bk = knowledge_from_terms(parse_text("mp(X:num, Y:num) :- member(Y, L), fail.", "extra.pl"))
     times = []
     for steps in (20_000, 80_000):
-        engine = Engine(bk, max_steps=steps)
-        start = time.process_time()
-        with within(30):
-            engine.prove(bk.candidates[("mp", 2)], (_num(1), _num(2)), Context())
-        times.append(time.process_time() - start)
+        best = float("inf")
+        for _ in range(3):  # best of 3, the collector off: a full collection of a long session's heap is no growth
+            engine = Engine(bk, max_steps=steps)
+            gc.collect()
+            gc.disable()
+            try:
+                start = time.process_time()
+                with within(30):
+                    engine.prove(bk.candidates[("mp", 2)], (_num(1), _num(2)), Context())
+                best = min(best, time.process_time() - start)
+            finally:
+                gc.enable()
+        times.append(best)
     assert times[1] < 4 * times[0] * 2 + 0.5  # quadratic growth would be 16x
 
 
