@@ -11,6 +11,7 @@ the one ``evolt learn`` writes.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 import warnings
 from typing import TYPE_CHECKING, Iterable, Sequence
@@ -258,7 +259,7 @@ def test(
     else:
         _, log = read_input(logs, knowledge)
         report = check_theory(label, (), options=options, progress=progress, loaded=(loaded_theory, knowledge, log))
-    return TestReport(report)
+    return TestReport(report, page=functools.partial(_page, theory, logs, bk, std, None))
 
 
 test.__test__ = False  # type: ignore[attr-defined]  # pytest: a function named test, not a test
@@ -332,7 +333,7 @@ def explain(
         from ..tasks.explain_filter import only_features
 
         story = only_features(story, features, limit)
-    return Explanation(story)
+    return Explanation(story, page=functools.partial(_page, None, logs, bk, std, options, actions=(action,), features=features))
 
 
 def report(
@@ -378,6 +379,13 @@ def report(
                                           max_points=max_points, limit=limit or sys.maxsize,
                                           loaded=(loaded_theory, knowledge, log)), paths or ())
     return ReportPage(built)
+
+
+def _page(theory, logs, bk, std: bool, options, **page_options) -> ReportPage:
+    """The :func:`report` page of a test's or an explanation's inputs (theory None: learned with ``options``)."""
+    if theory is None:
+        theory = learn_report(logs, bk, std=std, options=options).theory
+    return report(theory, logs, bk, std=std, **page_options)
 
 
 def check(logs: Logs, bk: BK = (), *, std: bool = True) -> CheckReport:

@@ -20,13 +20,13 @@ The JSON of a located error (:func:`error_json`) is ``{"kind", "message",
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from html import escape
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from typing import TYPE_CHECKING
 
-from ..errors import EvoltError
+from ..errors import EvoltError, UsageError
 from ..knowledge.bk import BackgroundKnowledge
 from ..theory import Theory
 
@@ -101,6 +101,11 @@ class TestReport:
     __test__ = False  # not a pytest test class, despite its name
 
     report: tester.TheoryTestReport
+    page: Callable[..., ReportPage] | None = field(default=None, repr=False, compare=False)
+
+    def to_html(self, **page_options) -> str:
+        """The ``evolt report`` page of the theory and logs this report tested (options as for ``report()``)."""
+        return _page_of(self.page, "test", **page_options).to_html()
 
     @property
     def passed(self) -> bool:
@@ -174,6 +179,11 @@ class Explanation:
     """``evolt explain``: occurrence by occurrence, how one action's theory came about."""
 
     story: explain_task.Explanation
+    page: Callable[..., ReportPage] | None = field(default=None, repr=False, compare=False)
+
+    def to_html(self, **page_options) -> str:
+        """The ``evolt report`` page of this action in the theory learned from the same logs and options."""
+        return _page_of(self.page, "explain", **page_options).to_html()
 
     def to_json(self) -> str:
         """The ``evolt explain --format json`` document: the story's fields, with ``format``/``version``."""
@@ -291,3 +301,11 @@ class ReportPage:
         verdict = "holds" if self.report.test.passed else "refuted"
         return html_table(f"EVOLT report of {self.report.theory_file}: {verdict}",
                           ("action", "seen", "tested", "consistent", "refutations", "numeric plots"), rows)
+
+
+def _page_of(page: Callable[..., ReportPage] | None, made_by: str, **page_options) -> ReportPage:
+    """The report page a result knows how to make; a located error for one built by hand."""
+    if page is None:
+        raise UsageError(f"this result was not made by evolt_cli.{made_by}(), so it does not know its inputs",
+                         hint="call evolt_cli.report(theory, logs, bk) for the page")
+    return page(**page_options)
