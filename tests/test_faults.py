@@ -131,6 +131,15 @@ def _pipes_close_within(proc: subprocess.Popen, seconds: float) -> tuple[bytes, 
         raise AssertionError(f"the caller's pipes were still open {seconds} s after the kill") from None
 
 
+def _kill_all(pids) -> None:
+    """Leave no process of a test behind, whatever it asserted."""
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except OSError:
+            pass
+
+
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc to find the workers")
 @pytest.mark.parametrize("sig, extra", [(signal.SIGKILL, MERGED), (signal.SIGTERM, MERGED), (signal.SIGKILL, SEQUENTIAL)])
 def test_workers_die_with_their_parent(slow_log, sig, extra):
@@ -144,11 +153,7 @@ def test_workers_die_with_their_parent(slow_log, sig, extra):
         assert not [w for w in workers if _running(w)], "a worker outlived its parent"
         assert not (slow_log / "theory.pl").exists()
     finally:
-        for pid in [proc.pid, *workers]:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
+        _kill_all([proc.pid, *workers])
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc to find the workers")
@@ -165,11 +170,7 @@ def test_a_killed_worker_is_named(slow_log, extra):
         assert not (slow_log / "theory.pl").exists()
         assert not [w for w in workers if _running(w)]
     finally:
-        for pid in [proc.pid, *workers]:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
+        _kill_all([proc.pid, *workers])
 
 
 _WATCHDOG = """
@@ -200,8 +201,4 @@ def test_without_prctl_the_pipe_watchdog_ends_the_workers(tmp_path):
             time.sleep(0.05)
         assert not [w for w in workers if _running(w)], "the watchdog did not end the workers"
     finally:
-        for pid in [proc.pid, *workers]:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
+        _kill_all([proc.pid, *workers])

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 import os
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from types import MappingProxyType
 from typing import Callable, Iterable, Sequence
@@ -428,19 +428,8 @@ def theory_from_clauses(clauses: Iterable[Term], header: Header = Header()) -> T
                 if err.pos is None:  # every error is located: at least at its clause
                     err.pos = clause.pos
                 raise
-    theory = Theory(
-        actions=tuple(_finish(name, entry) for name, entry in actions.items()),
-        inputs=header.inputs,
-        bk=header.bk,
-        refine=header.refine,
-        atol=header.atol,
-        rtol=header.rtol,
-        min_support=header.min_support,
-        max_steps=header.max_steps,
-        max_tests=header.max_tests,
-        precondition_degree=header.precondition_degree,
-        lift=header.lift,
-    )
+    settings = {f.name: getattr(header, f.name) for f in fields(Header)}  # the header is the theory's settings
+    theory = Theory(actions=tuple(_finish(name, entry) for name, entry in actions.items()), **settings)
     return sorted_theory(theory, lambda cs: tuple(sorted(cs)))
 
 
