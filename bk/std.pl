@@ -97,6 +97,11 @@ offset(X:num, Y:num) :- Y =:= X + C.
 % scaled(X, Y): Y = C * X, C a theory constant.
 scaled(X:num, Y:num) :- Y =:= C * X.
 
+% set_to_constant(_, Y): Y = C, C a theory constant: the feature is set to a
+% fixed value, whatever it was (a robot's heading set to 270 by every move
+% west; the same value again when it already faced west).
+set_to_constant(_:num, Y:num) :- Y =:= C.
+
 % increased(X, Y): Y > X (exact).
 increased(X:num, Y:num) :- Y > X.
 

@@ -38,7 +38,7 @@ effect_support(refuel, fuel(param(1)), 3, 3).
 
 action_theory(unload, [_P1:obj, _P2:obj, _P3:obj], relation_is([
     ['pkg-at'(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
-    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled(X:num, Y:num), ['C' = 0])]],
+    [current_load(param(2)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = weight(param(1))]), where(scaled(X:num, Y:num), ['C' = 0]), where(set_to_constant(_:num, Y:num), ['C' = 0])]],
     [in(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]]
 ])).
 action_observed(unload, 4, 4).

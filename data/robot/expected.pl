@@ -5,7 +5,7 @@
 action_theory(drop, [_P1:obj], relation_is([
     [obj_grab/1, [released(_O:obj, none:obj)]],
     [obj_grab/2, [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
-    [obj_num, [increased(X:num, Y:num), incremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 1]), where(scaled(X:num, Y:num), ['C' = 1.5])]]
+    [obj_num, [increased(X:num, Y:num), incremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 1]), where(scaled(X:num, Y:num), ['C' = 1.5]), where(set_to_constant(_:num, Y:num), ['C' = 3])]]
 ])).
 action_observed(drop, 3, 3).
 action_preserves(drop, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).
@@ -15,7 +15,7 @@ action_adds(drop, [obj_pos(param(1))]).
 action_theory(grab, [P1:obj], relation_is([
     [obj_grab/1, [acquired(none:obj, O:obj), obj_set_to(_:obj, P1:obj, O:obj)]],
     [obj_grab/2, [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
-    [obj_num, [decreased(X:num, Y:num), decremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = -1]), where(scaled(X:num, Y:num), ['C' = 0.666666667])]]
+    [obj_num, [decreased(X:num, Y:num), decremented(X:num, Y:num), where(offset(X:num, Y:num), ['C' = -1]), where(scaled(X:num, Y:num), ['C' = 0.666666667]), where(set_to_constant(_:num, Y:num), ['C' = 2])]]
 ])).
 action_observed(grab, 3, 3).
 action_preserves(grab, [obj_pos(cup), obj_pos(obst), r_battery, r_orient, r_pos]).

@@ -19,7 +19,7 @@ form makes the whole test ``None``.
 **Linear forms** (:class:`Linear`, :func:`candidate_form`).  Every numeric or
 boolean candidate with a PDDL meaning says what the feature's new value is,
 as ``a*F + sum b_i*G_i + c`` over *coordinates*: feature ids and products of
-two (``incremented`` is ``F + 1``, ``set_to_feature`` is ``G``, ``plus_product``
+two (``incremented`` is ``F + 1``, ``set_to_constant`` is ``C``, ``set_to_feature`` is ``G``, ``plus_product``
 is ``F + G1*G2``, ``became_true`` is ``1``, ``toggled`` is ``1 - F``).  Two
 candidates *agree on a region* when their difference is a combination of the
 region's equalities (:func:`agree`, exact Gaussian elimination): ``+ 1`` and
@@ -190,6 +190,7 @@ def candidate_form(name: str, constants: Mapping[str, object], feature: Term, na
         "decremented": lambda: Linear.of({f: one}, -one),
         "offset": lambda: Linear.of({f: one}, cv) if cv is not None else None,
         "scaled": lambda: Linear.of({f: cv}, Fraction(0)) if cv is not None else None,
+        "set_to_constant": lambda: Linear.of({}, cv) if cv is not None else None,
         "plus_feature": lambda: Linear.of(_add({f: one}, g, one), Fraction(0)) if g else None,
         "minus_feature": lambda: Linear.of(_add({f: one}, g, -one), Fraction(0)) if g else None,
         "set_to_feature": lambda: Linear.of({g: one}, Fraction(0)) if g else None,

@@ -26,7 +26,7 @@ from ..theory import Theory
 from . import numeric as nm
 
 BOOL_RELATIONS = {"became_true": "add", "became_false": "delete"}
-ARITH_RELATIONS = {"incremented", "decremented", "offset", "scaled"}
+ARITH_RELATIONS = {"incremented", "decremented", "offset", "scaled", "set_to_constant"}
 BOUND_RELATIONS = {"plus_feature", "minus_feature", "set_to_feature", "scaled_feature", "plus_product", "minus_product", "offset_feature"}
 PARAMETER_RELATIONS = {"add_to", "sub_from", "mult_by", "set_to", "scaled_add"}
 MAPPED = frozenset(BOOL_RELATIONS) | ARITH_RELATIONS | BOUND_RELATIONS | {"toggled"}
