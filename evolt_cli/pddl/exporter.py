@@ -19,7 +19,10 @@ header).  Per action:
 * *effects*: a feature of ``relation_is`` whose change happened every time, or
   a sometimes-effect under its ``action_when`` condition as ``(when ...)``; a
   sometimes-effect without condition (``effect_support`` below ``used``) is
-  not safe.  Its candidates are read as linear forms
+  not safe.  Under ``intersect`` a feature of ``relation_is`` that is in
+  neither ``action_changes`` nor ``action_when`` is a set effect whose
+  candidates hold in every used occurrence (docs/conditions.md#set-effects):
+  its plain effect is written.  Its candidates are read as linear forms
   (:mod:`~evolt_cli.pddl.numeric`); relations that only bound the change
   (``increased``) state nothing; a candidate reading a feature of a
   particular object (not a parameter) cannot be said in a lifted domain and

@@ -59,6 +59,11 @@ positives than the budget allows cannot be part of any condition and is not
 searched either.  An occurrence that is no evidence about a test counts as
 false among the positives and as true among the negatives.  Both cuts keep the result exactly the plain definition's.
 
+**Explained everywhere.**  ``conditions`` takes an ``explained`` callback
+(:mod:`~evolt_cli.pipeline.everywhere`): a sometimes-effect whose candidates
+also hold on every occurrence in which it had no effect (a set effect that
+found its value already there) gets no condition and is not searched.
+
 **Requirements.**  :func:`requirements` lists the tests true in the pre-state
 of every used occurrence, restricted to ``F = V`` (a discrete subject with one
 value throughout), ``present(F)`` (for a feature that the learner saw absent in
@@ -82,6 +87,7 @@ from ..knowledge.engine import Context, Engine
 from ..knowledge.types import TypeSystem, Value
 from ..syntax.terms import Atom, Num, Struct, Term, is_typed
 from ..sld.tolerance import Tolerance
+from .hypotheses import Hypothesis
 from .lifting import is_lifted, is_param, shape
 from .truth import ABSENT, AtomicTest, adjusted, bitset, is_discrete, param_subject, truth_rows
 
@@ -322,6 +328,7 @@ class Condition:
     tests: tuple[AtomicTest, ...] | None  # the chosen conjunction, None when none separates
     misclassified: int
     tried: tuple[Tried, ...]  # every test, in text order
+    everywhere: frozenset[Hypothesis] = frozenset()  # candidates that hold where it had no effect too: no condition needed
 
 
 def budget(positives: int, negatives: int, min_support: float) -> int:
@@ -375,8 +382,14 @@ def conditions(
     max_tests: int = DEFAULT_MAX_TESTS,
     min_support: float = 1.0,
     tol: Tolerance | None = None,
+    explained: Callable[[Term], frozenset[Hypothesis]] | None = None,
 ) -> dict[Term, Condition]:
-    """The condition of every sometimes-effect among ``features`` (``tol``: for ``F = param(I)``)."""
+    """The condition of every sometimes-effect among ``features`` (``tol``: for ``F = param(I)``).
+
+    ``explained(F)``: the candidates of ``F`` that hold on every used
+    occurrence (:func:`~evolt_cli.pipeline.everywhere.explained_everywhere`); when there are any, ``F`` needs
+    no condition and is not searched.
+    """
     everyone = (1 << log.n) - 1
     rows: list | None = None  # the tests, built when the first sometimes-effect needs them
     out = {}
@@ -384,6 +397,11 @@ def conditions(
         positive = bitset(log.effects.get(feature, ()), log.n)
         negative = everyone & ~positive
         if not positive or not negative:
+            continue
+        everywhere = explained(feature) if explained is not None else frozenset()
+        if everywhere:
+            pos, neg = positive.bit_count(), negative.bit_count()
+            out[feature] = Condition(feature, pos, neg, 0, None, 0, (), everywhere)
             continue
         if rows is None:
             rows = truth_rows(log, tol)

@@ -35,7 +35,8 @@ from ..logs.read import Log
 from .learn import (
     LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, numeric_region, prepare, settings,
 )
-from ..pipeline.fold import Step, change_totals, final_facts, fold_items
+from ..pipeline.everywhere import facts_of
+from ..pipeline.fold import Step, change_totals, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses
 from ..pipeline.occurrences import Skipped, pair_actions
 from ..pipeline.refinement import slot
@@ -192,10 +193,9 @@ def explain_action(
     totals = change_totals(items(), log.features, fold) if fold.needs_totals else None
     cond = make_condition_prover(bk, prover, options)
     runs = fold_items(items(), log.features, prover, fold, totals, observe, conditions=cond)
-    found = conditions_of({action: runs[action]}, options).get(action, {})
-    conditioned = [f for f, c in found.items() if c.tests is not None]
+    found = conditions_of({action: runs[action]}, options, bk).get(action, {})
     story.params = params
-    survivors = final_facts(runs[action], fold, conditioned).survivors
+    survivors = facts_of(runs[action], options, found).survivors
     story.surviving = tuple(sorted({show(h) for h in survivors}))
     region = numeric_region(runs[action], bk, options, survivors)
     if region is not None:
@@ -211,7 +211,9 @@ def explain_action(
 
 
 def _condition_story(c, max_tests: int) -> ConditionStory:
-    if c.tests is None:
+    if c.everywhere:
+        why = "no condition needed: a candidate also holds where it had no effect (it was already at its new value)"
+    elif c.tests is None:
         why = f"no conjunction of at most {max_tests} tests separates them"
     else:
         k = len(c.tests)

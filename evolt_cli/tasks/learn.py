@@ -46,7 +46,8 @@ from ..pipeline.conditions import (
 )
 from ..pipeline.failures import merged_warnings
 from ..pipeline.region import Region, action_region, metric_names
-from ..pipeline.fold import ActionFold, Observer, change_totals, final_facts, fold_items
+from ..pipeline.fold import ActionFold, Observer, change_totals, fold_items
+from ..pipeline.everywhere import everywhere_prover, explainer, facts_of
 from ..pipeline.merge import finish_merge, mergeable, plan_merge
 from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
@@ -315,15 +316,23 @@ def candidates_of(
     return {f: list(c.values()) for f, c in out.items()}
 
 
-def conditions_of(runs: Mapping[str, ActionFold], options: LearnOptions) -> dict[str, dict[Term, Condition]]:
-    """The conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect) for every action: its sometimes-effects' searches."""
+def conditions_of(
+    runs: Mapping[str, ActionFold], options: LearnOptions, bk: BackgroundKnowledge | None = None
+) -> dict[str, dict[Term, Condition]]:
+    """The conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect) for every action: its sometimes-effects' searches.
+
+    With ``bk`` and ``--refine intersect``, a sometimes-effect whose candidates
+    also hold where it had no effect needs no condition (docs/conditions.md#set-effects).
+    """
     if not options.conditions:
         return {}
+    prover = everywhere_prover(bk, options)
     out = {}
     for name, run in runs.items():
         if run.conditions is not None:
             out[name] = conditions(
-                run.conditions, run.conditions.effects, options.max_tests, options.min_support, options.tol
+                run.conditions, run.conditions.effects, options.max_tests, options.min_support, options.tol,
+                None if prover is None else explainer(run, prover),
             )
     return out
 
@@ -333,7 +342,7 @@ def condition_notes(found: Mapping[str, Mapping[Term, Condition]], options: Lear
     notes = []
     for name in sorted(found):
         for f, c in sorted(found[name].items(), key=lambda item: feature_text(item[0])):
-            if c.tests is None:
+            if c.tests is None and not c.everywhere:
                 notes.append(
                     f"{name}: {feature_text(f)} had an effect in {c.positives} of {c.positives + c.negatives} "
                     f"used occurrences and no conjunction of at most {options.max_tests} tests separates them; "
@@ -370,7 +379,7 @@ def action_theory(
 ) -> ActionTheory:
     found = found or {}
     when = tuple((f, tuple(t.term for t in c.tests)) for f, c in found.items() if c.tests is not None)
-    facts = final_facts(run, settings(options), [f for f, _ in when])
+    facts = facts_of(run, options, found)
     relations = candidates_of(facts.survivors, bk, run.params, options.tol)
     requires: tuple = ()
     if options.conditions and run.conditions is not None and absent is not None:
@@ -401,7 +410,7 @@ def theory_of(
     runs: Mapping[str, ActionFold], bk: BackgroundKnowledge, options: LearnOptions, files: Sequence[str]
 ) -> tuple[Theory, list[str]]:
     """The theory of folded states (the conditions step included), and the notes it makes."""
-    found = conditions_of(runs, options)
+    found = conditions_of(runs, options, bk)
     absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
     notes: list[str] = []
     actions = tuple(

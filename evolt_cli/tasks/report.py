@@ -411,7 +411,7 @@ def _fold_part(theory, log, bk, options, files, shown, claims, features, max_poi
     cond = make_condition_prover(bk, prover, options)
     fold_items(pair_actions(log), log.features, prover, fold, totals, observe, runs=runs, conditions=cond)
     learned, notes = theory_of(runs, bk, options, files)
-    every = conditions_of(runs, options)
+    every = conditions_of(runs, options, bk)
     found = {a.name: every.get(a.name, {}) for a in shown}
     predictor = Predictor(Engine(bk, options.tol, options.max_steps))
     parts = {}
