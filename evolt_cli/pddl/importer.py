@@ -65,7 +65,7 @@ from ..errors import DataError, ParseError, Pos, Related
 from ..syntax.parser import read_source
 from ..syntax.printer import format_number, quote_atom
 from .reading import OBJECT, Action, Domain, Problem, Signature, read_domain, read_problem
-from .sexpr import SExpr, SList, Sym, number, parse_sexprs, read_plan, sexpr_text
+from .sexpr import SExpr, SList, Sym, collector_paused, number, parse_sexprs, read_plan, sexpr_text
 from .sexpr import expected as _expected
 from .sexpr import slist as _list
 from .sexpr import sym as _sym
@@ -153,11 +153,11 @@ def _close(name: str, known: Iterable[str]) -> str:
 
 
 def _ground(x: SList, table: dict[str, Signature], what: str, domain: Domain) -> tuple[str, ...]:
-    name = _sym(x.items[0] if x.items else None, f"a {what} name", x.pos)
+    name = _sym(x.items[0] if x.items else None, f"a {what} name", x)
     if name.text not in table:
         hint = _close(name.text, table)
         raise DataError(f"{what} {name.text} is not declared in {domain.file}", name.pos, hint)
-    args = tuple(_sym(a, "an object name", x.pos).text for a in x.items[1:])
+    args = tuple(_sym(a, "an object name", x).text for a in x.items[1:])
     sig = table[name.text]
     if len(args) != len(sig.params):
         usage = " ".join([sig.name, *(v for v, _ in sig.params)])
@@ -174,12 +174,12 @@ def _state(x: SList, domain: Domain) -> State:
     atoms: set[tuple[str, ...]] = set()
     fluents: dict[tuple[str, ...], int | float] = {}
     for item in x.items[1:]:
-        item = _list(item, "an atom (p o1 ...) or (= (f o1 ...) value)", x.pos)
+        item = _list(item, "an atom (p o1 ...) or (= (f o1 ...) value)", x)
         if item.head() == "=":
             if len(item.items) != 3:
                 raise _expected("(= (f o1 ...) value)", item, x.pos)
-            fluent = _ground(_list(item.items[1], "(f o1 ...)", item.pos), domain.functions, "function", domain)
-            value = _sym(item.items[2], "a number", item.pos)
+            fluent = _ground(_list(item.items[1], "(f o1 ...)", item), domain.functions, "function", domain)
+            value = _sym(item.items[2], "a number", item)
             v = number(value.text)
             if v is None:
                 raise DataError(f"the value of {fluent[0]} must be a number, not {value.text}", value.pos)
@@ -208,17 +208,17 @@ def read_trajectory(path: str, domain: Domain) -> Trajectory:
     if len(exprs) != 1:
         raise _expected("one list holding the whole trajectory", exprs[1] if exprs else None, Pos(path, 1, 1), hint)
     whole = _list(exprs[0], "((:init ...) ...)", Pos(path, 1, 1), hint)
-    init = _list(whole.items[0] if whole.items else None, "(:init ...)", whole.pos, hint)
+    init = _list(whole.items[0] if whole.items else None, "(:init ...)", whole, hint)
     if init.head() != ":init":
         raise _expected("(:init ...)", init, whole.pos, hint)
     steps = []
     rest = whole.items[1:]
     for i in range(0, len(rest), 2):
-        call = _list(rest[i], "(operator: (name obj ...))", whole.pos, hint)
+        call = _list(rest[i], "(operator: (name obj ...))", whole, hint)
         if call.head() != "operator:" or len(call.items) != 2:
             raise _expected("(operator: (name obj ...))", call, whole.pos, hint)
-        op = _ground(_list(call.items[1], "(name obj ...)", call.pos), _action_table(domain), "operator", domain)
-        after = _list(rest[i + 1] if i + 1 < len(rest) else None, "(:state ...) after the operator", call.pos, hint)
+        op = _ground(_list(call.items[1], "(name obj ...)", call), _action_table(domain), "operator", domain)
+        after = _list(rest[i + 1] if i + 1 < len(rest) else None, "(:state ...) after the operator", call, hint)
         if after.head() != ":state":
             raise _expected("(:state ...)", after, call.pos, hint)
         steps.append(Step(op[0], op[1:], _state(after, domain)))
@@ -286,11 +286,14 @@ def _object_types(t: Trajectory, domain: Domain) -> dict[str, str]:
     if t.problem:
         return dict(t.objects)
     seen: dict[str, set[str]] = {}
-    uses: list[tuple[tuple[str, ...], dict[str, Signature]]] = []
-    for state in (t.init, *(s.state for s in t.steps)):
-        uses.extend((a, domain.predicates) for a in state.atoms)
-        uses.extend((f, domain.functions) for f, _ in state.fluents)
-    uses.extend(((s.operator, *s.args), _action_table(domain)) for s in t.steps)
+    states = (t.init, *(s.state for s in t.steps))
+    actions = _action_table(domain)
+    # each distinct atom, fluent and call once (a state repeats most of the one before)
+    uses: list[tuple[tuple[str, ...], dict[str, Signature]]] = [
+        *((a, domain.predicates) for a in dict.fromkeys(a for state in states for a in state.atoms)),
+        *((f, domain.functions) for f in dict.fromkeys(f for state in states for f, _ in state.fluents)),
+        *((c, actions) for c in dict.fromkeys((s.operator, *s.args) for s in t.steps)),
+    ]
     for (name, *args), table in uses:
         for obj, (_, declared) in zip(args, table[name].params):
             if not declared.startswith("(either"):
@@ -309,15 +312,27 @@ def _obj(name: str, types: dict[str, str]) -> str:
     return f"{quote_atom(name)}:{quote_atom(evolt_type(types.get(name, OBJECT)))}"
 
 
-def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, str]) -> list[str]:
+def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, str],
+             texts: dict[tuple, str] | None = None) -> list[str]:
+    """The state's entries in key order; ``texts`` remembers each entry's text for the trajectory (same types)."""
+    texts = {} if texts is None else texts
     out = []
-    for (name, *objs), value in state.fluents:
-        out.append(((name, *objs), [quote_atom(name), *(_obj(o, types) for o in objs), f"{format_number(value)}:num"]))
+    for key, value in state.fluents:
+        memo = (key, type(value), value)  # 1 and 1.0 are written apart
+        text = texts.get(memo)
+        if text is None:
+            name, *objs = key
+            text = texts[memo] = "[" + ", ".join([quote_atom(name), *(_obj(o, types) for o in objs), f"{format_number(value)}:num"]) + "]"
+        out.append((key, text))
     for atom in atoms:
-        name, *objs = atom
-        holds = "1" if atom in state.atoms else "0"
-        out.append((atom, [quote_atom(name), *(_obj(o, types) for o in objs), f"{holds}:bool"]))
-    return ["[" + ", ".join(parts) + "]" for _, parts in sorted(out)]
+        memo = (atom, atom in state.atoms)
+        text = texts.get(memo)
+        if text is None:
+            name, *objs = atom
+            text = texts[memo] = "[" + ", ".join([quote_atom(name), *(_obj(o, types) for o in objs), f"{'1' if memo[1] else '0'}:bool"]) + "]"
+        out.append((atom, text))
+    out.sort(key=lambda kv: kv[0])  # keys are distinct: a name is a predicate or a function, never both
+    return [text for _, text in out]
 
 
 def _snapshot(time: int, entries: list[str]) -> str:
@@ -411,6 +426,11 @@ def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
 
 def import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
     """Read the domain, the trajectories and the (problem, plan) pairs; the texts of the three log files."""
+    with collector_paused():  # a node per token, kept: see sexpr.collector_paused
+        return _import_pddl(domain_path, paths)
+
+
+def _import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
     domain = read_domain(domain_path)
     trajectories = sorted(_runs(domain, paths), key=lambda t: (t.episode, t.file))
     sources = [p for t in trajectories for p in ([t.problem, t.file] if t.problem else [t.file])]  # argument order does not matter
@@ -432,10 +452,11 @@ def import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
         run = [t.init, *(s.state for s in t.steps)]
         atoms = sorted(set().union(*(s.atoms for s in run)))
         types = _object_types(t, domain)
+        texts: dict[tuple, str] = {}
         states.append(f"episode({t.episode}).\n")
         actions.append(f"episode({t.episode}).\n")
         for k, state in enumerate(run):
-            states.append(_snapshot(2 * k + 1, _entries(state, atoms, types)))
+            states.append(_snapshot(2 * k + 1, _entries(state, atoms, types, texts)))
         for i, step in enumerate(t.steps, 1):
             args = ", ".join(_obj(a, types) for a in step.args)
             actions.append(f"action({quote_atom(step.operator)}, {2 * i}, [{args}]).\n")

@@ -4,8 +4,11 @@
 :func:`parse_sexprs` splits the text into tokens -- ``(``, ``)`` and maximal
 runs of anything else, with ``;`` comments to the end of the line -- and
 builds nested :class:`SList` / :class:`Sym` nodes with an explicit stack (no
-recursion, so any depth of nesting reads), each carrying its
-:class:`~evolt_cli.errors.Pos`.  Symbols are lower-cased (PDDL is
+recursion, so any depth of nesting reads).  A node keeps the number of its
+token, and its :class:`~evolt_cli.errors.Pos` is worked out from it only when
+a message asks (one scan of the text then), so reading costs a string split
+and a node per token: a trajectory of a few MB reads in a fraction of a
+second.  Symbols are lower-cased (PDDL is
 case-insensitive).  A ``)`` without its ``(`` and a ``(`` never closed are
 :class:`~evolt_cli.errors.ParseError`\\ s.  :func:`sexpr_text` prints a node
 back, iteratively too.
@@ -23,9 +26,13 @@ written as a number no EVOLT file can hold.
 
 from __future__ import annotations
 
+import bisect
+import gc
 import math
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Iterator
 
 from ..errors import DataError, ParseError, Pos
 
@@ -34,28 +41,113 @@ from ..errors import DataError, ParseError, Pos
 # --------------------------------------------------------------------------
 
 
-@dataclass(frozen=True, slots=True)
+class _Source:
+    """One text that was read: finds the position of its ``k``-th token when a message needs one.
+
+    The reader keeps only token numbers; the offsets are worked out on the
+    first call (one scan with :data:`_TOKEN`), so a text that reads without
+    an error never pays for its positions.
+    """
+
+    __slots__ = ("file", "text", "_starts", "_lines")
+
+    def __init__(self, file: str, text: str) -> None:
+        self.file, self.text = file, text
+        self._starts: list[int] | None = None
+        self._lines: list[int] = []
+
+    def pos(self, k: int) -> Pos:
+        if self._starts is None:
+            self._starts = [m.start() for m in _TOKEN.finditer(self.text) if m.group()[0] != ";"]
+            self._lines = [m.start() for m in re.finditer("\n", self.text)]
+        start = self._starts[k]
+        line = bisect.bisect_left(self._lines, start)  # newlines before the token
+        line_start = self._lines[line - 1] + 1 if line else 0
+        return Pos(self.file, line + 1, start - line_start + 1)
+
+
 class Sym:
-    """One symbol or number token (lower-cased)."""
+    """One symbol or number token (lower-cased); ``pos`` is where it stands."""
 
-    text: str
-    pos: Pos
+    __slots__ = ("text", "_src", "_k")
+
+    def __init__(self, text: str, src: _Source, k: int) -> None:
+        self.text, self._src, self._k = text, src, k
+
+    @property
+    def pos(self) -> Pos:
+        return self._src.pos(self._k)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Sym) and (self.text, self.pos) == (other.text, other.pos)
+
+    def __hash__(self) -> int:
+        return hash((self.text, self.pos))
+
+    def __repr__(self) -> str:
+        return f"Sym(text={self.text!r}, pos={self.pos!r})"
 
 
-@dataclass(frozen=True, slots=True)
 class SList:
     """A parenthesised list; ``pos`` is where its ``(`` is."""
 
-    items: tuple["SExpr", ...]
-    pos: Pos
+    __slots__ = ("items", "_src", "_k")
+
+    def __init__(self, items: tuple["SExpr", ...], src: _Source, k: int) -> None:
+        self.items, self._src, self._k = items, src, k
+
+    @property
+    def pos(self) -> Pos:
+        return self._src.pos(self._k)
 
     def head(self) -> str | None:
         return self.items[0].text if self.items and isinstance(self.items[0], Sym) else None
 
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, SList) and (self.items, self.pos) == (other.items, other.pos)
+
+    def __hash__(self) -> int:
+        return hash((self.items, self.pos))
+
+    def __repr__(self) -> str:
+        return f"SList(items={self.items!r}, pos={self.pos!r})"
+
 
 SExpr = Sym | SList
 
-_TOKEN = re.compile(r"\s+|;[^\n]*|\(|\)|[^\s();]+")
+_TOKEN = re.compile(r"\(|\)|;[^\n]*|[^\s();]+")  # whitespace between tokens is skipped
+
+
+def _tokens(text: str) -> list[str]:
+    """The tokens of ``text``, lower-cased, comments left out: ``(``, ``)`` and maximal runs of anything else.
+
+    Without a ``;`` the text is split by ``str.split`` around padded
+    parentheses (the same tokens as :data:`_TOKEN`: ``\\s`` is ``str.isspace``,
+    and lower-casing never makes or removes a space, a parenthesis or a
+    ``;``; a property test compares the two ways).
+    """
+    low = text.lower()
+    if ";" not in low:
+        return low.replace("(", " ( ").replace(")", " ) ").split()
+    return [t for t in _TOKEN.findall(low) if t[0] != ";"]
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Python's cycle collector off for the block, then back as it was.
+
+    Reading a trajectory makes a node per token and keeps them all, so every
+    pass of the collector walks a growing heap of young objects that hold no
+    cycles: with it on, reading and importing take two to three times as long
+    (issue 26).  Blocks nest: only the outermost turns it back on.
+    """
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if collecting:
+            gc.enable()
 
 
 def parse_sexprs(text: str, file: str) -> list[SExpr]:
@@ -66,30 +158,36 @@ def parse_sexprs(text: str, file: str) -> list[SExpr]:
     >>> parse_sexprs("(a", "f.pddl")
     Traceback (most recent call last):
     evolt_cli.errors.ParseError: f.pddl:1:1: this '(' is never closed
+
+    One pass over the tokens with an explicit stack; a node keeps its token
+    number, and its position is found from it only when asked for.  The
+    collector is paused while the nodes are made (they hold no cycles, and
+    its passes over a growing heap of young nodes cost more than the
+    reading; :func:`collector_paused`).
     """
-    stack: list[tuple[Pos, list[SExpr]]] = [(Pos(file, 1, 1), [])]
-    line, line_start = 1, 0
-    for match in _TOKEN.finditer(text):
-        token, start = match.group(), match.start()
-        pos = Pos(file, line, start - line_start + 1)
-        if token[0].isspace() or token[0] == ";":
-            newlines = token.count("\n")
-            if newlines:
-                line += newlines
-                line_start = start + token.rindex("\n") + 1
-        elif token == "(":
-            stack.append((pos, []))
-        elif token == ")":
-            if len(stack) == 1:
-                raise ParseError("unexpected ')': no '(' is open here", pos, "remove it, or add the missing '('")
-            opened, items = stack.pop()
-            stack[-1][1].append(SList(tuple(items), opened))
-        else:
-            stack[-1][1].append(Sym(token.lower(), pos))
-    if len(stack) > 1:
-        opened = stack[-1][0]
-        raise ParseError("this '(' is never closed", opened, "add the missing ')' (parentheses must balance)")
-    return stack[0][1]
+    src = _Source(file, text)
+    tokens = _tokens(text)
+    stack: list[list[SExpr]] = []
+    opened: list[int] = []
+    items: list[SExpr] = []
+    shared: dict[str, str] = {}  # one string per distinct symbol
+    with collector_paused():
+        for k, token in enumerate(tokens):
+            if token == "(":
+                stack.append(items)
+                opened.append(k)
+                items = []
+            elif token == ")":
+                if not stack:
+                    raise ParseError("unexpected ')': no '(' is open here", src.pos(k), "remove it, or add the missing '('")
+                node = SList(tuple(items), src, opened.pop())
+                items = stack.pop()
+                items.append(node)
+            else:
+                items.append(Sym(shared.setdefault(token, token), src, k))
+    if stack:
+        raise ParseError("this '(' is never closed", src.pos(opened[-1]), "add the missing ')' (parentheses must balance)")
+    return items
 
 
 def sexpr_text(x: SExpr, limit: int | None = None) -> str:
@@ -116,32 +214,55 @@ def sexpr_text(x: SExpr, limit: int | None = None) -> str:
     return text if limit is None else text[:limit]
 
 
+_INTEGER = re.compile(r"[-+]?\d+")
+_DECIMAL = re.compile(r"[-+]?(\d+\.\d*|\.\d+|\d+)([eE][-+]?\d+)?")
+_NUMBERS: dict[str, int | float | None] = {}  # literal -> value: a trajectory repeats its values
+_NUMBERS_LIMIT = 65_536
+
+
 def number(text: str) -> int | float | None:
     """A PDDL number literal as ``int`` or ``float``; ``None`` for a name, ``inf`` when it overflows a float."""
-    if re.fullmatch(r"[-+]?\d+", text):
+    try:
+        return _NUMBERS[text]
+    except KeyError:
+        pass
+    value = _number(text)
+    if len(_NUMBERS) >= _NUMBERS_LIMIT:
+        _NUMBERS.clear()
+    _NUMBERS[text] = value
+    return value
+
+
+def _number(text: str) -> int | float | None:
+    if _INTEGER.fullmatch(text):
         digits = text.lstrip("+-").lstrip("0")
         if len(digits) > 308:  # beyond any float, and beyond what int() reads from a text
             return math.inf
         return int(text)
-    if re.fullmatch(r"[-+]?(\d+\.\d*|\.\d+|\d+)([eE][-+]?\d+)?", text):
+    if _DECIMAL.fullmatch(text):
         value = float(text)
         return value if math.isfinite(value) else math.inf
     return None
 
 
-def expected(what: str, got: SExpr | None, near: Pos, hint: str | None = None) -> ParseError:
+def _where(near: Pos | SExpr) -> Pos:
+    """``near`` may be the node that lacks an item: its position is found only for the message."""
+    return near if isinstance(near, Pos) else near.pos
+
+
+def expected(what: str, got: SExpr | None, near: Pos | SExpr, hint: str | None = None) -> ParseError:
     if got is None:
-        return ParseError(f"expected {what}, found the end of the list", near, hint)
+        return ParseError(f"expected {what}, found the end of the list", _where(near), hint)
     return ParseError(f"expected {what}, found {sexpr_text(got, 40)!r}", got.pos, hint)
 
 
-def slist(x: SExpr | None, what: str, near: Pos, hint: str | None = None) -> SList:
+def slist(x: SExpr | None, what: str, near: Pos | SExpr, hint: str | None = None) -> SList:
     if not isinstance(x, SList):
         raise expected(what, x, near, hint)
     return x
 
 
-def sym(x: SExpr | None, what: str, near: Pos, hint: str | None = None) -> Sym:
+def sym(x: SExpr | None, what: str, near: Pos | SExpr, hint: str | None = None) -> Sym:
     if not isinstance(x, Sym):
         raise expected(what, x, near, hint)
     return x
