@@ -1,0 +1,92 @@
+"""Numeric conditions of `when` effects: a rover whose drives fail without battery enough for the path.
+
+In the logs, a drive with too little battery changed nothing; `--conditions`
+learns `battery(param(1)) >= energy(param(2), param(3))` for each of its
+effects.  The export writes it as a numeric condition comparing two fluents,
+`(when (>= (battery ?p1) (energy ?p2 ?p3)) ...)`, and ENHSP plans with it: it
+must recharge before the drive that the battery could not pay for.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from evolt_cli.knowledge.bk import load_bk
+from evolt_cli.pddl.exporter import export_theory
+from evolt_cli.theory import read_theory
+
+HEAD = ":- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, action_when/3, action_requires/2)).\n"
+COND = "[battery(param(1)) >= energy(param(2), param(3))]"
+THEORY = f"""action_theory(drive, [_P1:rover, _P2:waypoint, _P3:waypoint], relation_is([
+    [at(param(1), param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
+    [at(param(1), param(3)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]],
+    [battery(param(1)), [decreased(X:num, Y:num), where(minus_feature(X:num, Y:num), ['F' = energy(param(2), param(3))])]]
+])).
+action_observed(drive, 9, 9).
+action_preserves(drive, [energy(param(2), param(3)), path(param(2), param(3))]).
+action_changes(drive, []).
+action_when(drive, at(param(1), param(2)), {COND}).
+action_when(drive, at(param(1), param(3)), {COND}).
+action_when(drive, battery(param(1)), {COND}).
+action_requires(drive, [at(param(1), param(2)) = 1, at(param(1), param(3)) = 0, battery(param(1)) =< 9, battery(param(1)) >= 0,
+    energy(param(2), param(3)) =< 4, energy(param(2), param(3)) >= 1, path(param(2), param(3)) = 1]).
+
+action_theory(recharge, [_P1:rover, _P2:waypoint], relation_is([
+    [battery(param(1)), [increased(X:num, Y:num), where(offset(X:num, Y:num), ['C' = 4])]]
+])).
+action_observed(recharge, 5, 5).
+action_preserves(recharge, [at(param(1), param(2)), sunny(param(2))]).
+action_changes(recharge, []).
+action_when(recharge, battery(param(1)), [battery(param(1)) =< 5]).
+action_requires(recharge, [at(param(1), param(2)) = 1, battery(param(1)) =< 9, battery(param(1)) >= 0, sunny(param(2)) = 1]).
+"""
+BK = """type(rover, obj). type(waypoint, obj).
+pddl_predicate(at, [rover, waypoint]). pddl_predicate(path, [waypoint, waypoint]). pddl_predicate(sunny, [waypoint]).
+pddl_function(battery, [rover]). pddl_function(energy, [waypoint, waypoint]).
+"""
+PROBLEM = """(define (problem short) (:domain rover)
+  (:objects rover1 - rover wp1 wp2 - waypoint)
+  (:init (at rover1 wp1) (path wp1 wp2) (path wp2 wp1) (sunny wp1)
+    (= (battery rover1) 2) (= (energy wp1 wp2) 3) (= (energy wp2 wp1) 3))
+  (:goal (at rover1 wp2)))
+"""
+
+
+def exported(tmp_path: Path) -> str:
+    (tmp_path / "domain.pl").write_text(BK)
+    theory = dataclasses.replace(read_theory(HEAD + THEORY), max_tests=2)
+    result = export_theory(theory, "rover", bk=load_bk([str(tmp_path / "domain.pl")]))
+    assert result.actions_left_out == 0, result.text
+    return result.text
+
+
+def test_a_condition_comparing_two_fluents_is_a_numeric_when(tmp_path):
+    text = exported(tmp_path)
+    drive = text.split("(:action drive\n")[1].split("\n  )\n")[0]
+    for effect in ("(not (at ?p1 ?p2))", "(at ?p1 ?p3)", "(decrease (battery ?p1) (energy ?p2 ?p3))"):
+        assert f"      (when (>= (battery ?p1) (energy ?p2 ?p3)) {effect})\n" in drive, drive
+    assert "      (when (<= (battery ?p1) 5) (increase (battery ?p1) 4))\n" in text
+    assert ":conditional-effects" in text and ":numeric-fluents" in text
+
+
+@pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
+def test_enhsp_recharges_before_the_drive_the_battery_cannot_pay_for(tmp_path):
+    up_enhsp = pytest.importorskip("up_enhsp")
+    pddl = pytest.importorskip("pddl")
+    (tmp_path / "learned.pddl").write_text(exported(tmp_path))
+    pddl.parse_domain(str(tmp_path / "learned.pddl"))
+    (tmp_path / "short.pddl").write_text(PROBLEM)
+    jar = Path(up_enhsp.__file__).parent / "ENHSP" / "enhsp.jar"
+    out = subprocess.run(
+        ["java", "-jar", str(jar), "-o", str(tmp_path / "learned.pddl"), "-f", str(tmp_path / "short.pddl")],
+        capture_output=True, text=True, timeout=120, cwd=tmp_path,
+    )
+    text = out.stdout + out.stderr
+    assert "Problem Solved" in text, text
+    steps = [line.split(":", 1)[1].strip() for line in text.splitlines() if line.strip()[:1].isdigit() and ": (" in line]
+    assert steps == ["(recharge rover1 wp1)", "(drive rover1 wp1 wp2)"], steps
