@@ -78,7 +78,8 @@ def lifted_model(path) -> Theory:
             feature, cands = list_items(pair)
             relations.append((feature, tuple(cand_from_term(c) for c in list_items(cands))))
         requires = tuple(list_items(f["action_requires"].args[1])) if "action_requires" in f else ()
-        actions.append(Action(name, params, tuple(relations), requires=requires))
+        preserves = tuple(list_items(f["action_preserves"].args[1])) if "action_preserves" in f else ()
+        actions.append(Action(name, params, tuple(relations), requires=requires, preserves=preserves))
     return Theory(tuple(actions), max_tests=read_theory_file(path).max_tests)
 
 

@@ -31,9 +31,9 @@ def theory_of(text: str):
     return dataclasses.replace(read_theory(HEAD + text), max_tests=2)
 
 
-def action(name: str, params: str, relations: str, changes: str, *facts: str, used: int = 5) -> str:
+def action(name: str, params: str, relations: str, changes: str, *facts: str, used: int = 5, preserves: str = "") -> str:
     out = f"action_theory({name}, [{params}], relation_is([\n{relations}\n])).\n"
-    out += f"action_observed({name}, {used}, {used}).\naction_preserves({name}, []).\naction_changes({name}, [{changes}]).\n"
+    out += f"action_observed({name}, {used}, {used}).\naction_preserves({name}, [{preserves}]).\naction_changes({name}, [{changes}]).\n"
     return out + "".join(f + "\n" for f in facts)
 
 
@@ -56,6 +56,7 @@ FLY = action(
     " param(2) \\= param(3), present(fuel(param(1))), capacity(param(1)) - fuel(param(1)) >= 0,"
     " distance(param(2), param(3)) * 'slow-burn'(param(1)) - fuel(param(1)) =< 0, fuel(param(1)) >= 7/2,"
     " fuel(param(1)) - 4 * distance(param(2), param(3)) >= -1/3, max_int = 100]).",
+    preserves="at(hoist1, distributor0), capacity(param(1)), distance(param(2), param(3)), max_int, 'slow-burn'(param(1))",
 )
 
 
@@ -155,6 +156,7 @@ COUNT = action(
     "    [level, [where(scaled(X:num, Y:num), ['C' = 0])]]",
     "v, w, third, level",
     "action_requires(count, [count_log = 1, max_int = 100]).",
+    preserves="count_log, max_int",
 )
 
 
@@ -241,3 +243,17 @@ def test_a_change_without_candidates_leaves_the_action_out(bk):
     wiped = action("count", "", "    [v, [incremented(X:num, Y:num)]]", "v, w", "action_requires(count, [max_int = 100]).")
     text = export_theory(theory_of(wiped), "count", bk=bk).text
     assert "; left out: action count, since w changes, but no candidate says how" in text
+
+
+def test_a_feature_that_changed_but_that_the_theory_forgot_leaves_the_action_out(bk):
+    """A sometimes-effect with no condition and no candidate left is in no fact of the theory but
+    `action_requires` (it was there before every occurrence) and not in `action_preserves`: the export
+    cannot write the action as if the feature never changed (planbench visits before set_to_constant)."""
+    move = action(
+        "move", "_P1:aircraft", "    [at(param(1), c1), [became_true(0:bool, 1:bool)]]", "",
+        "action_requires(move, [fuel(param(1)) =< 270, fuel(param(1)) >= 0, v = 1]).", preserves="v",
+    ).replace("at(param(1), c1)", "at(param(1), param(1))")
+    text = export_theory(theory_of(move), "m", bk=bk).text
+    assert "; left out: action move, since fuel(param(1)) had an effect in some occurrences, and the theory does not say which" in text
+    kept = move.replace("action_preserves(move, [v])", "action_preserves(move, [fuel(param(1)), v])")
+    assert "(:action move" in export_theory(theory_of(kept), "m", bk=bk).text

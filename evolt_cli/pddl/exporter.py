@@ -22,7 +22,9 @@ header).  Per action:
   not safe.  Under ``intersect`` a feature of ``relation_is`` that is in
   neither ``action_changes`` nor ``action_when`` is a set effect whose
   candidates hold in every used occurrence (docs/conditions.md#set-effects):
-  its plain effect is written.  Its candidates are read as linear forms
+  its plain effect is written.  A feature that ``action_requires`` names
+  but that is not preserved had an effect somewhere: when nothing says which,
+  the action is not safe.  Its candidates are read as linear forms
   (:mod:`~evolt_cli.pddl.numeric`); relations that only bound the change
   (``increased``) state nothing; a candidate reading a feature of a
   particular object (not a parameter) cannot be said in a lifted domain and

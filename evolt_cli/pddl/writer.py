@@ -73,6 +73,33 @@ def _simplicity(candidate) -> tuple:
     return (bindings, bool(fitted), fractional, candidate_text(candidate))
 
 
+def required_features(action) -> list[Term]:
+    """The features that ``action_requires`` names (each was present before every used occurrence)."""
+    out: dict[str, Term] = {}
+
+    def walk(t: Term) -> None:
+        if nm.number_of(t) is not None or param_index(t):
+            return
+        if isinstance(t, Struct) and t.name in ("+", "-", "*", "/") and len(t.args) in (1, 2):
+            for a in t.args:
+                walk(a)
+        elif isinstance(t, (Atom, Struct)) and not isinstance(t, Num):
+            out.setdefault(feature_text(t), t)
+
+    for test in getattr(action, "requires", ()):
+        if not (isinstance(test, Struct) and len(test.args) in (1, 2)):
+            continue
+        lhs = test.args[0]
+        if len(test.args) == 1:  # present(F), R(F)
+            walk(lhs)
+        elif test.name in ("=", "\\=") and not (isinstance(lhs, Struct) and lhs.name in ("+", "-", "*", "/")):
+            walk(lhs)  # F = V: V is a value, not a feature
+        elif test.name in nm.TEST_OPS:
+            walk(lhs)
+            walk(test.args[1])
+    return list(out.values())
+
+
 def _test_parts(test: Term) -> tuple[str, Term, Term] | None:
     if isinstance(test, Struct) and len(test.args) == 2:
         return test.name, test.args[0], plain_value(test.args[1])
@@ -296,6 +323,10 @@ class Writer:
         for feature in getattr(action, "changes", ()):
             if feature_text(feature) not in done:  # a change whose candidates were all refuted
                 raise Unsafe(f"{feature_text(feature)} changes, but no candidate says how")
+        kept = {feature_text(f) for f in getattr(action, "preserves", ())} | done | set(when)
+        for feature in required_features(action):
+            if feature_text(feature) not in kept:  # in every pre-state, not preserved: it had an effect somewhere
+                raise Unsafe(f"{feature_text(feature)} had an effect in some occurrences, and the theory does not say which")
         return lines
 
     def agreeing(self, action, feature: Term, key: str, kind: str, cands, equalities, lines: list[str]) -> list:
