@@ -22,14 +22,13 @@ import re
 from typing import Mapping, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge
-from ..sld.constants import is_binding
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term
 from ..theory import Theory, candidate_text, feature_text
 from . import numeric as nm
+from .facts import rank, required_features, simplicity, test_parts, when_pairs
 from .symbols import (
     BOOL_RELATIONS,
-    BOUND_RELATIONS,
     MAPPED,
     PARAMETER_RELATIONS,
     Declarations,
@@ -42,68 +41,9 @@ from .symbols import (
     param_index,
     pddl_name,
     pddl_type,
-    plain_value,
 )
 
 __all__ = ["MAPPED", "PARAMETER_RELATIONS", "Exported", "Writer", "pddl_name"]
-
-
-def _when_pairs(action) -> dict[str, tuple[Term, ...]]:
-    when = getattr(action, "when", ())
-    pairs = when.items() if isinstance(when, Mapping) else when
-    return {feature_text(f): tuple(tests) for f, tests in pairs}
-
-
-def _rank(candidate) -> int:
-    """The unsafe export's order: a relation reading features named by the parameters (0),
-    then one with constants only (1), then one reading features of particular objects (2)."""
-    from ..pipeline.lifting import is_lifted
-
-    if name_of(candidate.head) not in BOUND_RELATIONS:
-        return 1
-    bound = [v for _, v in candidate.constants if isinstance(v, (Atom, Struct)) and is_binding(v)]
-    return 0 if bound and all(isinstance(v, Atom) or is_lifted(v) for v in bound) else 2
-
-
-def _simplicity(candidate) -> tuple:
-    """The safe export's order: fewer bindings, no fitted constant, integral constants, then the text."""
-    bindings = sum(1 for _, v in candidate.constants if isinstance(v, (Atom, Struct)) and is_binding(v))
-    fitted = [v for _, v in candidate.constants if isinstance(v, (int, float)) and not isinstance(v, bool)]
-    fractional = any(nm.rational(v).denominator != 1 for v in fitted)
-    return (bindings, bool(fitted), fractional, candidate_text(candidate))
-
-
-def required_features(action) -> list[Term]:
-    """The features that ``action_requires`` names (each was present before every used occurrence)."""
-    out: dict[str, Term] = {}
-
-    def walk(t: Term) -> None:
-        if nm.number_of(t) is not None or param_index(t):
-            return
-        if isinstance(t, Struct) and t.name in ("+", "-", "*", "/") and len(t.args) in (1, 2):
-            for a in t.args:
-                walk(a)
-        elif isinstance(t, (Atom, Struct)) and not isinstance(t, Num):
-            out.setdefault(feature_text(t), t)
-
-    for test in getattr(action, "requires", ()):
-        if not (isinstance(test, Struct) and len(test.args) in (1, 2)):
-            continue
-        lhs = test.args[0]
-        if len(test.args) == 1:  # present(F), R(F)
-            walk(lhs)
-        elif test.name in ("=", "\\=") and not (isinstance(lhs, Struct) and lhs.name in ("+", "-", "*", "/")):
-            walk(lhs)  # F = V: V is a value, not a feature
-        elif test.name in nm.TEST_OPS:
-            walk(lhs)
-            walk(test.args[1])
-    return list(out.values())
-
-
-def _test_parts(test: Term) -> tuple[str, Term, Term] | None:
-    if isinstance(test, Struct) and len(test.args) == 2:
-        return test.name, test.args[0], plain_value(test.args[1])
-    return None
 
 
 class Writer:
@@ -177,7 +117,7 @@ class Writer:
 
     def test(self, test: Term, params: Sequence[str]) -> str | None:
         """One test of ``action_requires`` or ``action_when`` as a PDDL condition, or None."""
-        parts = _test_parts(test)
+        parts = test_parts(test)
         if parts is None:
             return None
         op, lhs, rhs = parts
@@ -248,14 +188,14 @@ class Writer:
 
     def unsafe_effects(self, action) -> list[str]:
         lines: list[str] = []
-        when, params = _when_pairs(action), action.params
+        when, params = when_pairs(action), action.params
         done: set[str] = set()
         for feature, cands in action.relations:
             key = feature_text(feature)
             done.add(key)
             f, kind = self.feature_atom(feature, cands, params)
             forms = [(c, self.candidate_effect(c, feature, f, kind, params, declare=False) if f else None) for c in cands]
-            usable = sorted([(c, e) for c, e in forms if e], key=lambda ce: _rank(ce[0]))
+            usable = sorted([(c, e) for c, e in forms if e], key=lambda ce: rank(ce[0]))
             if usable:
                 self.domain.atom(feature, kind, params)
                 usable[0] = (usable[0][0], self.candidate_effect(usable[0][0], feature, f, kind, params))
@@ -288,7 +228,7 @@ class Writer:
 
     def safe_effects(self, action) -> list[str]:
         lines: list[str] = []
-        when, params = _when_pairs(action), action.params
+        when, params = when_pairs(action), action.params
         support = {feature_text(f): (changed, used) for f, changed, used in getattr(action, "support", ())}
         names: dict = {}
         equalities = [e for t in getattr(action, "requires", ()) if (e := nm.equality_form(t, names)) is not None]
@@ -349,7 +289,7 @@ class Writer:
             if any(not (isinstance(t, Atom) or is_lifted(t)) for t in fnames.values()):
                 self.left_out(lines, f"{candidate_text(c)} for {key} (it reads a feature of a particular object, not of a parameter)")
                 continue
-            forms.append((_simplicity(c), c, form, fnames))
+            forms.append((simplicity(c), c, form, fnames))
         if not forms:
             raise Unsafe(f"no candidate for {key} says what its new value is")
         forms.sort(key=lambda x: x[0])
@@ -365,7 +305,7 @@ class Writer:
     def has_region(self, action) -> bool:
         """Does ``action_requires`` hold a test on a numeric feature (the safe region, docs/planning.md)?"""
         for test in getattr(action, "requires", ()):
-            parts = _test_parts(test)
+            parts = test_parts(test)
             if parts is None or parts[0] not in nm.TEST_OPS or param_index(parts[1]):
                 continue
             lhs = parts[1]
@@ -385,7 +325,7 @@ class Writer:
 
     def toggle(self, action, feature: Term, key: str, f: str, when) -> list[str]:
         for test in getattr(action, "requires", ()):
-            parts = _test_parts(test)
+            parts = test_parts(test)
             if parts and parts[0] == "=" and term_to_text(parts[1]) == term_to_text(feature) and nm.number_of(parts[2]) in (0, 1):
                 return self.conditional(key, f"(not {f})" if nm.number_of(parts[2]) == 1 else f, when, action.params)
         if key in when:
