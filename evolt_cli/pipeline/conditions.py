@@ -67,8 +67,13 @@ found its value already there) gets no condition and is not searched.
 **Requirements.**  :func:`requirements` lists the tests true in the pre-state
 of every used occurrence, restricted to ``F = V`` (a discrete subject with one
 value throughout), ``present(F)`` (for a feature that the learner saw absent in
-some snapshot) and ``R(F)`` for condition relations: what held every time the
-action was taken, never a numeric bound or a negation.
+some snapshot), ``R(F)`` for condition relations and ``param(I) \\= param(J)``
+for two object parameters of one type that never held the same object: what
+held every time the action was taken, never a numeric bound, and no other
+negation.  A feature of a
+closed-world name (:mod:`~evolt_cli.pipeline.truth`) that an occurrence does
+not list counts as ``0`` there, so ``at(param(1), param(3)) = 0`` is a
+requirement when the destination was never where the rover stood.
 """
 
 from __future__ import annotations
@@ -89,7 +94,8 @@ from ..syntax.terms import Atom, Num, Struct, Term, is_typed
 from ..sld.tolerance import Tolerance
 from .hypotheses import Hypothesis
 from .lifting import is_lifted, is_param, shape
-from .truth import ABSENT, AtomicTest, adjusted, bitset, is_discrete, param_subject, truth_rows
+from .truth import ABSENT, FALSE, AtomicTest, ClosedWorld, Evidence, adjusted, bitset, closed_subject, is_discrete
+from .truth import distinct_params, param_subject, truth_rows
 
 DEFAULT_MAX_TESTS = D.MAX_TESTS
 
@@ -144,6 +150,7 @@ class ConditionProver:
     relations: Mapping[tuple[str, int], Relation]
     _fits: dict[tuple[tuple[str, int], str], bool] = field(default_factory=dict)
     failed: Callable | None = None  # called as failed(key, value, ctx, outcome) at every failed proof
+    closed: ClosedWorld = frozenset()  # the closed-world names (docs/conditions.md#closed-world-predicates)
 
     def fits(self, key: tuple[str, int], value: Value) -> bool:
         memo = (key, value.type)
@@ -178,6 +185,7 @@ class ConditionLog:
     states: int = 0  # states counted in ``present``
     episodes: array = field(default_factory=lambda: array("i"))  # episode index per occurrence (empty: one episode)
     episode_names: dict[str, int] = field(default_factory=dict)  # episode -> its index
+    closed: ClosedWorld = frozenset()  # names whose absent bool ids read as 0 (docs/conditions.md#closed-world-predicates)
     lift: bool = False  # the subjects are lifted ids (docs/conditions.md#tests-under-lifting): plain ids that a parameter lifts are no evidence
 
     def episode_index(self, name: str) -> int:
@@ -230,6 +238,8 @@ def record(
             log.episodes.extend(array("i", [log.episode_index("")]) * (i - len(log.episodes)))
         log.episodes.append(log.episode_index(episode))
     log.lift = log.lift or lifted
+    if prover is not None and prover.closed:
+        log.closed = prover.closed
     log.present.update((pre if plain_pre is None else plain_pre).keys())
     log.present.update((post if plain_post is None else plain_post).keys())
     log.states += 2
@@ -270,6 +280,7 @@ def merge(first: ConditionLog, second: ConditionLog) -> ConditionLog:
     out.present = first.present + second.present
     out.states = first.states + second.states
     out.lift = first.lift or second.lift
+    out.closed = first.closed | second.closed
     if first.episodes or second.episodes:
         for part in (first, second):
             if part.episodes or not part.n:
@@ -440,20 +451,33 @@ def sometimes_absent(logs: Iterable[ConditionLog]) -> Callable[[Term], bool]:
     return absent
 
 
-def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) -> tuple[AtomicTest, ...]:
+def requirements(
+    log: ConditionLog, sometimes_absent: Callable[[Term], bool], types: TypeSystem | None = None
+) -> tuple[AtomicTest, ...]:
     """docs/conditions.md#what-an-action-requires: the tests that held in the pre-state of every used occurrence.
 
     Only ``F = V`` (a discrete subject with a single value throughout),
     ``present(F)`` (a feature that ``sometimes_absent`` says was missing from
-    some snapshot the learner used: a pre- or post-state of any action) and proved condition relations ``R(F)``.
+    some snapshot the learner used: a pre- or post-state of any action), proved condition relations ``R(F)``
+    and ``param(I) \\= param(J)`` (:func:`distinct_params`; ``types``: the BK's, for which types may
+    name one object).
     """
     if log.n == 0:
         return ()
     found: list[AtomicTest] = []
+    evidence = Evidence(log)
     for subject, column in log.columns.items():
+        table = log.tables[subject]
+        if closed_subject(log, subject):  # absent reads as 0, and is never "absent"
+            if ABSENT in column:
+                if evidence.undefined(subject, column):
+                    continue
+                table = list(dict.fromkeys([table[j] for j in sorted(set(column) - {ABSENT})] + [FALSE]))
+            if len(table) == 1:
+                found.append(AtomicTest.of(Struct("=", (subject, table[0].term))))
+            continue
         if ABSENT in column:
             continue
-        table = log.tables[subject]
         if len(table) == 1 and is_discrete(table):
             found.append(AtomicTest.of(Struct("=", (subject, table[0].term))))
         if not is_param(subject) and sometimes_absent(subject):
@@ -461,5 +485,7 @@ def requirements(log: ConditionLog, sometimes_absent: Callable[[Term], bool]) ->
     for (key, subject), raw in log.proved.items():
         if all(raw):
             found.append(AtomicTest.of(Struct(key[0], (subject,))))
+    found.extend(distinct_params(log, types))
     unique = {t.text: t for t in found}
     return tuple(unique[k] for k in sorted(unique))
+

@@ -28,6 +28,7 @@ from ..sld.tolerance import Tolerance
 from .conditions import ConditionProver, condition_relations
 from .fold import FoldSettings
 from .hypotheses import Prover
+from .truth import closed_world
 
 
 @dataclass(frozen=True)
@@ -56,7 +57,7 @@ def make_condition_prover(bk: BackgroundKnowledge, prover: Prover, options: Lear
     """With ``--conditions``: the condition relations of the BK (docs/conditions.md#tests), on the run's engine."""
     if not options.conditions:
         return None
-    return ConditionProver(prover.engine, bk.types, condition_relations(bk))
+    return ConditionProver(prover.engine, bk.types, condition_relations(bk), closed=closed_world(bk.predicates))
 
 
 def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = True, memo: bool = True) -> Prover:

@@ -37,16 +37,28 @@ must be *true* in every positive occurrence and *false* in every negative
 one, so the search (:func:`adjusted`) reads an undefined bit as false in the
 positives and as true in the negatives.  ``absent(locked(d1))`` then explains
 nothing it did not observe.
+
+**Closed world.**  Background knowledge may declare a feature name
+*closed-world*, ``closed_world(at, 2).`` (``evolt import pddl`` does so for
+every PDDL predicate): an atom that is not listed does not hold.  For a
+``bool`` subject of such a name (``at(param(1), param(3))``, ``at(r1, w2)``,
+or a 0-ary ``handempty`` for ``closed_world(handempty, 0)``) an occurrence
+that does not list it reads it as ``0`` -- except where it is undefined as
+above -- so ``F = 0`` and ``F \\= 1`` are true there, and ``present(F)`` /
+``absent(F)`` are never tests of it: being absent is being false.  Logs
+that list every atom with ``0:bool`` and logs that list only some give the
+same tests.  Names not declared so keep the open reading of the table above.
 """
 
 from __future__ import annotations
 
 import functools
+import itertools
 import operator
 from dataclasses import dataclass
 from typing import Callable, Iterable, Mapping, Sequence
 
-from ..knowledge.types import Value
+from ..knowledge.types import TypeSystem, Value
 from ..sld.tolerance import Tolerance
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term
@@ -54,6 +66,39 @@ from .lifting import atom_positions, is_lifted, is_param, lifted_ids
 
 ABSENT = -1
 """The value index of a subject that is absent from a pre-state."""
+
+FALSE = Value(Num(0), "bool")
+"""What an absent closed-world subject reads as."""
+
+ClosedWorld = frozenset  # of (name, arity): the closed-world declarations of the BK
+
+
+def closed_world(predicates: Mapping[tuple[str, int], Sequence]) -> ClosedWorld:
+    """The ``(name, arity)`` pairs of the BK's ``closed_world(Name, Arity)`` facts (module docs)."""
+    out = set()
+    for clause in predicates.get(("closed_world", 2), ()):
+        head = getattr(clause, "head", None)
+        if isinstance(head, Struct) and isinstance(head.args[0], Atom) and isinstance(head.args[1], Num):
+            arity = head.args[1].value
+            if isinstance(arity, int) and arity >= 0:
+                out.add((head.args[0].name, arity))
+    return frozenset(out)
+
+
+def is_closed(subject: Term, closed: ClosedWorld) -> bool:
+    """Is ``subject`` a feature id of a closed-world name (by name and number of key components)?"""
+    if not closed:
+        return False
+    if isinstance(subject, Atom):
+        return (subject.name, 0) in closed
+    if isinstance(subject, Struct) and subject.name != "/" and not is_param(subject):
+        return (subject.name, len(subject.args)) in closed
+    return False
+
+
+def closed_subject(log, subject: Term) -> bool:
+    """Does an absent ``subject`` of ``log`` read as ``0``: closed-world, and ``bool`` wherever it was seen?"""
+    return is_closed(subject, log.closed) and all(v.type == "bool" for v in log.tables[subject])
 
 
 def param_subject(index: int) -> Term:
@@ -155,7 +200,7 @@ def _key_atoms(subject: Term) -> frozenset[str] | None:
     return frozenset(k.name for k in base.args if isinstance(k, Atom))
 
 
-class _Evidence:
+class Evidence:
     """Which occurrences are no evidence about a plain keyed subject (module docs)."""
 
     def __init__(self, log) -> None:
@@ -231,7 +276,7 @@ def truth_rows(log, tol: Tolerance | None = None) -> list[Row]:
         out[test.text] = (test, bits, undef) if old is None else (test, combine(old[1], bits), old[2] | undef)
 
     everyone = (1 << n) - 1
-    evidence = _Evidence(log)
+    evidence = Evidence(log)
     undefined: dict[Term, int] = {}
     present_bits: dict[Term, int] = {}
     for subject, column in log.columns.items():
@@ -243,7 +288,10 @@ def truth_rows(log, tol: Tolerance | None = None) -> list[Row]:
         present = everyone & ~bitset(where.get(ABSENT, ()), n)
         undef = undefined[subject] = evidence.undefined(subject, column)
         present_bits[subject] = present
-        if ABSENT in where and present:
+        closed = ABSENT in where and closed_subject(log, subject)
+        if closed:  # absent reads as 0 (module docs: closed world)
+            table, eq = _closed_table(table, eq, everyone & ~present & ~undef)
+        if ABSENT in where and present and not closed:
             add(Struct("present", (subject,)), present, undef)
             add(Struct("absent", (subject,)), everyone & ~present, undef)
         if is_discrete(table):
@@ -263,6 +311,18 @@ def truth_rows(log, tol: Tolerance | None = None) -> list[Row]:
     _param_rows(log, tol, add, undefined, everyone)
     _pair_rows(log, add)
     return [out[t] for t in sorted(out)]
+
+
+def _closed_table(table: Sequence[Value], eq: dict[int, int], missing: int) -> tuple[list[Value], dict[int, int]]:
+    """The values of a closed-world subject with its absent occurrences (``missing``) read as ``0``."""
+    table, eq = list(table), dict(eq)
+    j = next((k for k, v in enumerate(table) if v == FALSE), None)
+    if j is None:
+        table.append(FALSE)
+        eq[len(table) - 1] = missing
+    else:
+        eq[j] |= missing
+    return table, eq
 
 
 def _param_rows(log, tol: Tolerance, add, undefined: Mapping[Term, int], everyone: int) -> None:
@@ -318,3 +378,45 @@ def _pair_rows(log, add) -> None:
 def adjusted(rows: Sequence[Row], negative: int) -> list[tuple[AtomicTest, int]]:
     """The rows as the search reads them for one feature: undefined is false in positives, true in negatives."""
     return [(t, bits | (undef & negative)) for t, bits, undef in rows]
+
+
+def _position_type(table: Sequence[Value], types: TypeSystem | None) -> str | None:
+    """The most specific common supertype of the types seen at a parameter position (None: none)."""
+    names = sorted({v.type for v in table})
+    common: str | None = names[0]
+    for name in names[1:]:
+        common = None if types is None or common is None else types.common_supertype(common, name)
+    return common
+
+
+def _may_share(a: str | None, b: str | None, types: TypeSystem | None) -> bool:
+    """Can one object be of both position types (the same type, or one under the other)?"""
+    if a is None or b is None:
+        return False
+    if a == b:
+        return True
+    return types is not None and (types.matches(a, b) or types.matches(b, a))
+
+
+def distinct_params(log, types: TypeSystem | None = None) -> list[AtomicTest]:
+    """``param(I) \\= param(J)`` for two object parameters of one type never bound to the same object.
+
+    Positions ``I < J`` whose values are all atoms, whose types (the most
+    specific common supertype of the types seen at each) may name one object
+    -- the same type, or one under the other -- and that held different
+    objects in every used occurrence: ``move(R, From, To)`` never went from a
+    cell to itself, so a planner must not either.  Positions of unrelated
+    types (a truck, a place) can never be equal and get no test.
+    """
+    params = sorted((s for s in log.columns if is_param(s)), key=lambda s: s.args[0].value)  # type: ignore[union-attr]
+    out = []
+    for a, b in itertools.combinations(params, 2):
+        ta, tb = log.tables[a], log.tables[b]
+        if not all(isinstance(v.term, Atom) for v in (*ta, *tb)):
+            continue
+        if not _may_share(_position_type(ta, types), _position_type(tb, types), types):
+            continue
+        if any(j != ABSENT and k != ABSENT and ta[j].term == tb[k].term for j, k in zip(log.columns[a], log.columns[b])):
+            continue
+        out.append(AtomicTest.of(Struct("\\=", (a, b))))
+    return out

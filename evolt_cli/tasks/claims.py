@@ -72,6 +72,7 @@ from ..pipeline.lifting import is_param, lift
 from ..pipeline.memo import Verdicts
 from ..pipeline import region
 from ..pipeline.transitions import transitions
+from ..pipeline.truth import FALSE, closed_world, is_closed
 from .predict import Predictor, fitting, predicted
 from ..syntax.terms import Atom, Num, Struct, Term, Var
 from ..theory import ActionTheory, Candidate
@@ -201,6 +202,7 @@ class Checker:
         # the learner's memory of verdicts (memo=False: the plain path, which the tests compare with)
         self.verdicts = Verdicts() if memo else None
         self.conditions = condition_relations(bk)
+        self.closed = closed_world(bk.predicates)  # an unlisted atom of these names is false (docs/conditions.md#closed-world-predicates)
         self.predictor = Predictor(self.engine)  # what a refuted candidate predicted
         self._mentioned: dict[int, tuple[ActionClaims, frozenset[Term]]] = {}  # id(claims) -> (claims, features said)
 
@@ -209,7 +211,10 @@ class Checker:
         if is_param(term):
             i = term.args[0].value  # type: ignore[union-attr]
             return params[i - 1] if 1 <= i <= len(params) else None
-        return pre.get(term)
+        found = pre.get(term)
+        if found is None and is_closed(term, self.closed):
+            return FALSE
+        return found
 
     def holds(
         self, test: Term, pre: Mapping[Term, Value], params: tuple[Value, ...], plain: Mapping[Term, Value] | None = None

@@ -383,7 +383,7 @@ def action_theory(
     relations = candidates_of(facts.survivors, bk, run.params, options.tol)
     requires: tuple = ()
     if options.conditions and run.conditions is not None and absent is not None:
-        requires = tuple(t.term for t in requirements(run.conditions, absent))
+        requires = tuple(t.term for t in requirements(run.conditions, absent, bk.types))
         region = numeric_region(run, bk, options, facts.survivors)
         if region is not None:
             requires += region.tests
