@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 from evolt_cli.run.pool import plan_shares, read_share
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.logs import fastread
-from evolt_cli.logs.records import FeatureCache, Reader, check_entries, decide_keys, entry_pos, features_of
+from evolt_cli.logs.keys import check_entries, decide_keys
+from evolt_cli.logs.records import FeatureCache, Reader, entry_pos, features_of
 
 TYPES = load_bk([], True).types
 

@@ -8,7 +8,7 @@ Reading happens in two passes:
    to the Lark parser; each file starts in episode ``default`` (markers never
    leak into the next file, so file order cannot change the result);
 2. once the whole input is known, :func:`build_log` decides the keys
-   (:func:`~evolt_cli.logs.records.decide_keys`) and checks what only the
+   (:func:`~evolt_cli.logs.keys.decide_keys`) and checks what only the
    whole input can show: consistent entries, unique time stamps per episode,
    parameter types with a common supertype for every occurrence of an action.
 
@@ -29,6 +29,7 @@ from ..syntax.printer import term_to_text
 from ..syntax.terms import Num, Pos
 from ..knowledge.types import TypeSystem
 from . import fastread
+from .keys import check_entries, decide_keys
 from .records import (
     DEFAULT_EPISODE,
     ActionFact,
@@ -37,8 +38,6 @@ from .records import (
     Log,
     Reader,
     Snapshot,
-    check_entries,
-    decide_keys,
     episode_key,
     feature_base,
     features_of,

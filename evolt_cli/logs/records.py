@@ -18,10 +18,10 @@ check`` can report them all.  The fast reader builds the same records
 directly and leaves anything unusual to ``read_fact``.
 
 Two checks need more than one fact and are shared by the in-memory and the
-streaming paths: :func:`decide_keys` (which names are keyed: ``key(Name, N)``
+streaming paths: :func:`~evolt_cli.logs.keys.decide_keys` (which names are keyed: ``key(Name, N)``
 from background knowledge, else the first component of any name that repeats
-within one snapshot) and :func:`check_entries` (consistent arity, no repeated
-key in a snapshot).  Keys turn entries into *features* (:func:`features_of`):
+within one snapshot) and :func:`~evolt_cli.logs.keys.check_entries` (consistent arity, no repeated
+key in a snapshot), in :mod:`~evolt_cli.logs.keys`.  Keys turn entries into *features* (:func:`features_of`):
 ``r_pos``, ``obj_pos(obst)``, ``obj_grab/2``; a :class:`Log` holds the whole
 input once keys are decided.
 """
@@ -34,7 +34,7 @@ from array import array
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Mapping
 
-from ..errors import DataError, EvoltError, Related
+from ..errors import DataError, EvoltError
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
 from ..knowledge.types import TypeSystem, Value
@@ -86,8 +86,8 @@ class Snapshot:
     ``shape`` (optional, never compared) is a token shared by snapshots whose
     entries have equal names and components -- the fast reader gives every
     snapshot with the same entries text the same one.  What depends on the
-    entries alone (feature maps, the checks of :func:`check_entries` and
-    :func:`decide_keys`) is then worked out once per shape.
+    entries alone (feature maps, the checks of :func:`~evolt_cli.logs.keys.check_entries` and
+    :func:`~evolt_cli.logs.keys.decide_keys`) is then worked out once per shape.
 
     The fast reader also shares the entries themselves: every snapshot of the
     same entries text holds the very same tuple of entries, which carry no
@@ -456,108 +456,3 @@ class Reader:
         if time is None or any(p is None for p in params):
             return
         self.actions.append(ActionFact(name.name, episode, time, tuple(params), clause.pos))  # type: ignore[arg-type]
-
-
-# -- pass 2: consistency and keys ----------------------------------------------
-
-
-def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple[dict[str, int], tuple[str, ...]]:
-    keys = dict(declared)
-    inferred = set()
-    shapes: dict[int, object] = {}
-    for snap in snapshots:
-        shape = snap.shape
-        if shape is not None:
-            if shapes.get(id(shape)) is shape:
-                continue  # the same entries: the same answer
-            shapes[id(shape)] = shape
-        seen: set[str] = set()
-        for entry in snap.entries:
-            # a single-component entry cannot be keyed: its repeat is a plain duplicate
-            if entry.name in seen and entry.name not in keys and len(entry.components) > 1:
-                inferred.add(entry.name)
-            seen.add(entry.name)
-    for name in inferred:
-        keys[name] = 1
-    return keys, tuple(sorted(inferred))
-
-
-def check_entries(
-    snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail,
-    clean: dict[int, object] | None = None,
-) -> None:
-    """Check the entries of ``snapshots`` against the keys; ``fail`` receives each complaint.
-
-    ``clean`` remembers the shapes checked without a complaint (the same
-    entries pass again); a caller that checks snapshot by snapshot passes
-    the same dict every time.
-    """
-    arity: dict[str, tuple[int, Pos | None]] = {}
-    short: set[str] = set()
-    clean = {} if clean is None else clean  # shapes checked without a complaint: the same entries pass again
-    complaints = [0]
-
-    def complain(*args) -> None:
-        complaints[0] += 1
-        fail(*args)
-
-    for snap in snapshots:
-        shape = snap.shape
-        if shape is not None and clean.get(id(shape)) is shape:
-            continue
-        before = complaints[0]
-        _check_snapshot(snap, keys, declared, complain, arity, short)
-        if shape is not None and complaints[0] == before:
-            clean[id(shape)] = shape
-
-
-def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:
-    ids: dict[tuple | str, tuple[Entry, int]] = {}
-    for i, entry in enumerate(snap.entries):
-        n = keys.get(entry.name, 0)
-        count = len(entry.components)
-        if count <= n:
-            if entry.name in short:
-                continue  # reported once per name: a big log would repeat it thousands of times
-            short.add(entry.name)
-            fail(
-                f"{entry.name} is keyed by {n} component(s) but this entry has only {count}",
-                entry_pos(snap, i),
-                f"an entry needs its key and at least one value; check key({entry.name}, {n})",
-            )
-            continue
-        first = arity.get(entry.name)
-        if first is None:
-            first = arity[entry.name] = (count, entry_pos(snap, i))
-        elif first[0] != count:
-            fail(
-                f"{entry.name} has {count} components here but {first[0]} elsewhere",
-                entry_pos(snap, i),
-                "every entry of a name needs the same components",
-                [Related(first[1], "first seen here")] if first[1] else [],
-            )
-        # the feature id is made of the key's terms, not its types (features_of)
-        key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
-        if key in ids:
-            other, j = ids[key]
-            other_pos = entry_pos(snap, j)
-            related = [Related(other_pos, "the first one is here")] if other_pos else []
-            types = tuple(v.type for v in entry.components[:n])
-            other_types = tuple(v.type for v in other.components[:n])
-            if types != other_types:
-                shown = ", ".join(term_to_text(v.term) for v in entry.components[:n])
-                fail(
-                    f"two {entry.name} entries in one snapshot have the key {shown}, typed "
-                    f"{', '.join(other_types)} in the first and {', '.join(types)} here: "
-                    f"both would be the feature {term_to_text(feature_base(entry.name, entry.components[:n]))}",
-                    entry_pos(snap, i),
-                    "give the key the same type in every entry, or make the keys differ",
-                    related,
-                )
-                continue
-            hint = None
-            if entry.name not in declared:
-                hint = f"if more components identify one {entry.name} entry, declare key({entry.name}, N). in the background knowledge"
-            fail(f"a second {entry.name} entry with the same key in one snapshot", entry_pos(snap, i), hint, related)
-        else:
-            ids[key] = (entry, i)

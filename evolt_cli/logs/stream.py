@@ -47,7 +47,8 @@ from operator import attrgetter, itemgetter, le
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
-from .records import DEFAULT_EPISODE, ActionFact, Reader, Snapshot, check_entries, decide_keys, episode_key
+from .keys import check_entries, decide_keys
+from .records import DEFAULT_EPISODE, ActionFact, Reader, Snapshot, episode_key
 from .fastread import read_text
 from ..knowledge.types import TypeSystem
 
