@@ -170,10 +170,34 @@ def _ground(x: SList, table: dict[str, Signature], what: str, domain: Domain) ->
     return (name.text, *args)
 
 
-def _state(x: SList, domain: Domain) -> State:
+def _words(item: SExpr) -> tuple | None:
+    """The words of ``(p o1 ...)`` or ``(= (f o1 ...) v)`` (a key for :func:`_state`'s memo); None for any other shape."""
+    if type(item) is not SList:
+        return None
+    words = item.words()  # a list of words only: no nodes made
+    if words is not None:
+        return words
+    items = item.items
+    if len(items) == 3 and type(items[1]) is SList and type(items[2]) is Sym and item.head() == "=":
+        inner = items[1].words()
+        return None if inner is None else ("=", inner, items[2].text)
+    return None
+
+
+def _state(x: SList, domain: Domain, seen: dict[tuple, tuple] | None = None) -> State:
+    """A state's atoms and fluents; ``seen`` remembers what each item's words gave (checked once, the first time)."""
+    seen = {} if seen is None else seen
     atoms: set[tuple[str, ...]] = set()
     fluents: dict[tuple[str, ...], int | float] = {}
     for item in x.items[1:]:
+        words = _words(item)
+        known = seen.get(words) if words is not None else None
+        if known is not None:
+            if known[0] is None:
+                atoms.add(known[1])
+            else:
+                fluents[known[0]] = known[1]
+            continue
         item = _list(item, "an atom (p o1 ...) or (= (f o1 ...) value)", x)
         if item.head() == "=":
             if len(item.items) != 3:
@@ -186,8 +210,13 @@ def _state(x: SList, domain: Domain) -> State:
             if math.isinf(v):
                 raise DataError(f"the value of {fluent[0]} is too large for a number: {value.text[:40]}", value.pos, "numbers must lie within about ±1.8e308")
             fluents[fluent] = v
+            if words is not None:
+                seen[words] = (fluent, v)
         else:
-            atoms.add(_ground(item, domain.predicates, "predicate", domain))
+            atom = _ground(item, domain.predicates, "predicate", domain)
+            atoms.add(atom)
+            if words is not None:
+                seen[words] = (None, atom)
     return State(frozenset(atoms), tuple(sorted(fluents.items())))
 
 
@@ -212,6 +241,7 @@ def read_trajectory(path: str, domain: Domain) -> Trajectory:
     if init.head() != ":init":
         raise _expected("(:init ...)", init, whole.pos, hint)
     steps = []
+    seen: dict[tuple, tuple] = {}  # an item's words -> what they gave (for _state)
     rest = whole.items[1:]
     for i in range(0, len(rest), 2):
         call = _list(rest[i], "(operator: (name obj ...))", whole, hint)
@@ -221,8 +251,8 @@ def read_trajectory(path: str, domain: Domain) -> Trajectory:
         after = _list(rest[i + 1] if i + 1 < len(rest) else None, "(:state ...) after the operator", call, hint)
         if after.head() != ":state":
             raise _expected("(:state ...)", after, call.pos, hint)
-        steps.append(Step(op[0], op[1:], _state(after, domain)))
-    return Trajectory(episode_id(path), path, _state(init, domain), tuple(steps))
+        steps.append(Step(op[0], op[1:], _state(after, domain, seen)))
+    return Trajectory(episode_id(path), path, _state(init, domain, seen), tuple(steps))
 
 
 def _action_table(domain: Domain) -> dict[str, Signature]:

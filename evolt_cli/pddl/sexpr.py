@@ -89,19 +89,39 @@ class Sym:
 
 
 class SList:
-    """A parenthesised list; ``pos`` is where its ``(`` is."""
+    """A parenthesised list; ``pos`` is where its ``(`` is.
 
-    __slots__ = ("items", "_src", "_k")
+    The reader gives a list its words as plain strings (``raw``); the
+    :class:`Sym` nodes of ``items`` are made on the first look, numbered from
+    the list's own token on (a nested list knows where it ends).  So a list
+    of words only (most of a trajectory) costs one object, and
+    :meth:`words` gives its words without making any.
+    """
 
-    def __init__(self, items: tuple["SExpr", ...], src: _Source, k: int) -> None:
-        self.items, self._src, self._k = items, src, k
+    __slots__ = ("_raw", "_items", "_flat", "_src", "_k", "_end")
+
+    def __init__(self, raw: tuple["str | SList", ...], src: _Source, k: int, end: int, flat: bool) -> None:
+        self._raw, self._items, self._flat = raw, None, flat
+        self._src, self._k, self._end = src, k, end
+
+    @property
+    def items(self) -> tuple["SExpr", ...]:
+        items = self._items
+        if items is None:
+            items = self._items = _nodes(self._raw, self._src, self._k + 1)
+        return items
 
     @property
     def pos(self) -> Pos:
         return self._src.pos(self._k)
 
     def head(self) -> str | None:
-        return self.items[0].text if self.items and isinstance(self.items[0], Sym) else None
+        first = self._raw[0] if self._raw else None
+        return first if type(first) is str else None
+
+    def words(self) -> tuple[str, ...] | None:
+        """The list's words when it holds words only (no nested list), else None."""
+        return self._raw if self._flat else None  # type: ignore[return-value]
 
     def __eq__(self, other: object) -> bool:
         return isinstance(other, SList) and (self.items, self.pos) == (other.items, other.pos)
@@ -111,6 +131,20 @@ class SList:
 
     def __repr__(self) -> str:
         return f"SList(items={self.items!r}, pos={self.pos!r})"
+
+
+def _nodes(raw: tuple["str | SList", ...], src: _Source, first: int) -> tuple["SExpr", ...]:
+    """``raw`` as nodes: a word becomes a :class:`Sym` of its token number (``first`` for ``raw[0]``)."""
+    out: list[SExpr] = []
+    k = first
+    for r in raw:
+        if type(r) is str:
+            out.append(Sym(r, src, k))  # type: ignore[arg-type]
+            k += 1
+        else:
+            out.append(r)  # type: ignore[arg-type]
+            k = r._end + 1  # type: ignore[union-attr]
+    return tuple(out)
 
 
 SExpr = Sym | SList
@@ -160,34 +194,38 @@ def parse_sexprs(text: str, file: str) -> list[SExpr]:
     evolt_cli.errors.ParseError: f.pddl:1:1: this '(' is never closed
 
     One pass over the tokens with an explicit stack; a node keeps its token
-    number, and its position is found from it only when asked for.  The
+    number, and its position is found from it only when asked for; the
+    words of a list become nodes only when its ``items`` are looked at
+    (:class:`SList`).  The
     collector is paused while the nodes are made (they hold no cycles, and
     its passes over a growing heap of young nodes cost more than the
     reading; :func:`collector_paused`).
     """
     src = _Source(file, text)
     tokens = _tokens(text)
-    stack: list[list[SExpr]] = []
+    stack: list[tuple[list, bool]] = []
     opened: list[int] = []
-    items: list[SExpr] = []
+    items: list = []  # words (strings) and lists
+    flat = True  # no list among ``items`` so far
     shared: dict[str, str] = {}  # one string per distinct symbol
     with collector_paused():
         for k, token in enumerate(tokens):
             if token == "(":
-                stack.append(items)
+                stack.append((items, flat))
                 opened.append(k)
-                items = []
+                items, flat = [], True
             elif token == ")":
                 if not stack:
                     raise ParseError("unexpected ')': no '(' is open here", src.pos(k), "remove it, or add the missing '('")
-                node = SList(tuple(items), src, opened.pop())
-                items = stack.pop()
+                node = SList(tuple(items), src, opened.pop(), k, flat)
+                items, flat = stack.pop()
                 items.append(node)
+                flat = False
             else:
-                items.append(Sym(shared.setdefault(token, token), src, k))
+                items.append(shared.setdefault(token, token))
     if stack:
         raise ParseError("this '(' is never closed", src.pos(opened[-1]), "add the missing ')' (parentheses must balance)")
-    return items
+    return list(_nodes(tuple(items), src, 0))
 
 
 def sexpr_text(x: SExpr, limit: int | None = None) -> str:

@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from typing import Any, Callable, Mapping
 
-from ..syntax.terms import Num, Struct, Var
+from ..syntax.terms import Atom, Num, Struct, Var
 from .builtins import BUILTIN_PREDICATES, CONTROL_PREDICATES, EvalError
 from .arith import ORDERINGS
 from .constants import constant_term
@@ -281,8 +281,8 @@ def _arg_matcher(p: Any, terms_eq: Callable, seen: set[int]) -> Callable[[Any, E
     tp = type(p)
     if tp is Slot:
         i = p.index
-        if i in seen:
-            return lambda t, env, st: terms_eq(env[i], t)
+        if i in seen:  # the reader shares equal values: identity first
+            return lambda t, env, st: env[i] is t or terms_eq(env[i], t)
         seen.add(i)
 
         def first(t: Any, env: Env, st: State) -> bool:
@@ -313,6 +313,8 @@ def _arg_matcher(p: Any, terms_eq: Callable, seen: set[int]) -> Callable[[Any, E
             return True
 
         return compound
+    if tp is Atom:  # terms_eq of an atom is plain equality (`[]` ends every list pattern)
+        return lambda t, env, st: t is p or t == p
     return lambda t, env, st: terms_eq(p, t)
 
 
