@@ -181,7 +181,8 @@ def test_read_theory_takes_a_path_or_a_text():
 
 
 def test_learn_warns_through_the_warnings_module():
-    facts = evolt.parse_facts("state_spec(1, [[count, 0:num]]). action(add, 2, [1:num]). action(add, 4, [1:num]).")
+    facts = evolt.parse_facts("state_spec(1, [[count, 0:num]]). action(inc, 2, []). state_spec(3, [[count, 1:num]]). "
+                              "action(add, 4, [1:num]). action(add, 6, [1:num]).")  # inc is used: something is learned
     report = evolt.learn_report(facts)
     assert report.warnings, "an action with no post-state is warned about"
     with pytest.warns(evolt.EvoltWarning):

@@ -74,7 +74,8 @@ def test_actions_without_the_states_episode_markers(logs):
            "in their episode (the states are in e1, e2)" in done.stderr
     assert "episode(Id). markers" in done.stderr
     learned = run("learn", "s.pl", "a.pl", "-q")
-    assert "no used occurrence" in learned.stderr and "in the same episode" in learned.stderr
+    assert learned.exit_code == 2 and "no action has a used occurrence" in learned.stderr
+    assert "in the same episode" in learned.stderr
     assert "no snapshot in their episode" not in run("check", "s.pl", "a2.pl").stderr
 
 
@@ -84,6 +85,27 @@ def test_a_feature_name_typed_wrong_in_one_snapshot(logs):
     assert ("s.pl:4:20: warning: entry name tmep occurs in 1 of 7 snapshots, temp in 6: a typo for temp?"
             in done.stderr)
     assert "strict" not in done.stderr and run("check", "s.pl", "a2.pl", "--strict").exit_code == 2
+
+
+def test_learn_warns_of_a_feature_name_typed_wrong_once(logs):
+    """learn gives check's did-you-mean warning, once, however it reads the logs; the theory is unchanged."""
+    from evolt_cli.tasks.learn import learn
+
+    warning = ("s.pl:4:20: warning: entry name tmep occurs in 1 of 7 snapshots, temp in 6: a typo for temp? As "
+               "written, temp is absent there and tmep appears, which changes the theory")
+    Path("a3.pl").write_text(Path("a2.pl").read_text() + "episode(e2).\naction(inc, 1, []).\n")
+    plain = run("learn", "s.pl", "a3.pl", "-q")
+    assert plain.exit_code == 0 and plain.stderr.count(warning) == 1 and plain.stderr.count("warning:") == 1, \
+        plain.stderr
+    jobs = run("learn", "s.pl", "a3.pl", "-q", "--jobs", "2")
+    assert (jobs.stdout, jobs.stderr) == (plain.stdout, plain.stderr)
+    assert "action_preserves(inc, [])." in plain.stdout  # the typo does change the theory, as warned
+    streamed = learn(["s.pl", "a3.pl"], stream=True)
+    assert [str(w) for w in streamed.warnings] == [warning.replace(": warning: ", ": ", 1)]
+    Path("fixed.pl").write_text(STATES_IN_EPISODES.replace("tmep", "temp"))
+    fixed = run("learn", "fixed.pl", "a3.pl", "-q")
+    assert "warning" not in fixed.stderr and "action_preserves(inc, [temp])." in fixed.stdout
+    assert run("learn", "s.pl", "a3.pl", "-q", "--strict").exit_code == 2
 
 
 def test_the_shipped_examples_raise_no_new_warning():
@@ -111,14 +133,43 @@ def test_a_log_given_as_bk_is_refused(logs, which):
     assert f"{which}:1:1: error: this file holds logged" in done.stderr and "not after --bk" in done.stderr
 
 
-def test_an_empty_states_file_gives_one_warning(tmp_path):
+def test_an_empty_states_file_is_a_located_error(tmp_path):
+    """A run that learns nothing says why and writes nothing: exit 2, the -o file untouched."""
     empty = tmp_path / "states.pl"
     empty.write_text("")
-    learned = run("learn", str(empty), str(ROBOT / "actions.pl"), "--bk", str(REPO / "bk" / "robot.pl"), "-q")
-    assert learned.stderr.count("warning:") == 1, learned.stderr
-    assert "no action has a used occurrence: all 28 occurrences of the 6 actions were skipped" in learned.stderr
+    out = tmp_path / "theory.pl"
+    out.write_text("kept\n")
+    learned = run("learn", str(empty), str(ROBOT / "actions.pl"), "--bk", str(REPO / "bk" / "robot.pl"), "-q",
+                  "-o", str(out))
+    assert learned.exit_code == 2, learned.output
+    assert learned.stderr.count("error:") == 1 and "warning:" not in learned.stderr, learned.stderr
+    assert ("data/robot/actions.pl:3:1: error: nothing to learn: the logs hold no state snapshot, so none of the "
+            "28 occurrences of the 6 actions can be used") in learned.stderr
+    assert "is it empty?" in learned.stderr
+    assert out.read_text() == "kept\n"
     checked = run("check", str(empty), str(ROBOT / "actions.pl"), "--bk", str(REPO / "bk" / "robot.pl"))
     assert "warning: the logs hold no state snapshot: none of the 28 actions can be used" in checked.stderr
+
+
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_every_run_that_learns_nothing_is_the_same_error(logs, jobs):
+    """No action, no snapshot, every occurrence skipped: exit 2 with the reason, on every path."""
+    Path("states-only.pl").write_text(STATES_IN_EPISODES)
+    Path("shared.pl").write_text("state(0, [x-1:num]).\naction(go, 1, []).\naction(go, 1, []).\nstate(2, [x-2:num]).\n")
+    cases = {
+        ("states-only.pl",): "states-only.pl: error: nothing to learn: the logs have no actions",
+        ("a2.pl",): "a2.pl:2:1: error: nothing to learn: the logs hold no state snapshot, so none of the 3 "
+                    "occurrences of the 1 action can be used",
+        ("s.pl", "a.pl"): "a.pl:1:1: error: nothing to learn: no action has a used occurrence (all 3 occurrences "
+                          "of the 1 action were skipped: no pre-state 3)",
+        ("shared.pl",): "shared.pl:2:1: error: nothing to learn: no action has a used occurrence (all 2 occurrences "
+                        "of the 1 action were skipped: shares its states 2)",
+    }
+    for files, message in cases.items():
+        done = run("learn", *files, "-q", "--jobs", jobs, "-o", "out.pl")
+        assert done.exit_code == 2 and done.stdout == "", (files, done.output)
+        assert message in done.stderr, (files, done.stderr)
+        assert not Path("out.pl").exists()
 
 
 @pytest.mark.parametrize("text", ["", "% only a comment\n"])
@@ -131,11 +182,12 @@ def test_an_empty_file_is_not_a_theory(tmp_path, text):
         assert f"{empty}: error: {empty} " in done.stderr and "it is not a theory" in done.stderr
 
 
-def test_a_theory_learned_from_no_action_still_reads(tmp_path):
-    log = tmp_path / "s.pl"
-    log.write_text("state(0, [x-1:num]).\n")
+def test_a_theory_of_no_action_still_reads(tmp_path):
+    """Learning refuses to write one (above), but a theory file without actions is still a theory."""
+    from evolt_cli.theory import Theory
+
     theory = tmp_path / "t.pl"
-    assert run("learn", str(log), "-q", "-o", str(theory)).exit_code == 0
+    theory.write_text(Theory(actions=(), inputs=("s.pl",)).to_prolog())
     assert run("diff", str(theory), str(theory)).exit_code == 0
 
 

@@ -212,15 +212,19 @@ def test_an_action_never_used_is_warned_with_its_skip_reasons(tmp_path):
 
 
 def test_shared_states_are_a_skip_reason(tmp_path):
-    log = "state_spec(1, [[x, 0:num]]). action(go, 2, []). action(go, 2, []). state_spec(3, [[x, 1:num]]).\n"
+    log = ("state_spec(1, [[x, 0:num]]). action(go, 2, []). action(go, 2, []). state_spec(3, [[x, 1:num]]).\n"
+           "action(stop, 4, []). state_spec(5, [[x, 1:num]]).\n")  # stop is used: the run learns something
     result = _learn_text(tmp_path, log)
+    assert [s.name for s in result.summary] == ["go", "stop"]
     assert result.summary[0].skip_reasons == (("shares its states", 2),)
     assert any("shares its states 2" in w.message for w in result.warnings)
 
 
-def test_an_empty_log_is_warned(tmp_path):
-    result = _learn_text(tmp_path, "% nothing here\n")
-    assert [w.message for w in result.warnings] == ["the logs have no actions: the theory is empty"]
+def test_an_empty_log_learns_nothing_and_says_so(tmp_path):
+    from evolt_cli.tasks.learn import NothingLearned
+
+    with pytest.raises(NothingLearned, match="nothing to learn: the logs have no actions"):
+        _learn_text(tmp_path, "% nothing here\n")
 
 
 def test_a_sometimes_effect_under_intersect_is_warned(tmp_path):

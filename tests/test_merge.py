@@ -19,10 +19,11 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from evolt_cli.tasks.learn import episodes_of, learn, learn_log, sub_log, theory_of
+from evolt_cli.tasks.learn import NothingLearned, episodes_of, learn, learn_log, sub_log, theory_of
 from evolt_cli.pipeline.settings import LearnOptions, make_prover
 from evolt_cli.pipeline.settings import settings as fold_settings
 from evolt_cli.run.shares import fold_share, refold_share
@@ -217,8 +218,18 @@ def test_jobs_equal_one_job_warnings_included(log, mode):
 
 
 def assert_jobs_like_one_job(files, bk_files, options=LearnOptions(), jobs=(2, 3), each=None):
-    """``learn --jobs N`` gives, for every N, the theory, warnings and notes of ``--jobs 1``; returns that one."""
-    one = learn(files, bk_files, use_std=False, options=options, jobs=1, stream=False)
+    """``learn --jobs N`` gives, for every N, the theory, warnings and notes of ``--jobs 1``; returns that one.
+
+    A log that learns nothing (no action has a used occurrence) is the same error for every N.
+    """
+    try:
+        one = learn(files, bk_files, use_std=False, options=options, jobs=1, stream=False)
+    except NothingLearned as err:
+        for n in jobs:
+            with pytest.raises(NothingLearned) as again:
+                learn(files, bk_files, use_std=False, options=options, jobs=n)
+            assert str(again.value) == str(err), n
+        return None
     for n in jobs:
         if each is not None:
             each(n)

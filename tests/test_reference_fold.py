@@ -19,11 +19,12 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from evolt_cli.tasks.explain import explain_action
-from evolt_cli.tasks.learn import LearnOptions, action_theory, learn, learn_log, make_prover, prepare
+from evolt_cli.tasks.learn import LearnOptions, NothingLearned, action_theory, learn, learn_log, make_prover, prepare
 from evolt_cli.theory import Theory, candidate_text, feature_text, read_theory, to_prolog
 
 from reference_fold import reference_theories
@@ -183,7 +184,12 @@ def test_every_route_equals_the_reference_fold(log, rel, mode):
         Path(bk_files[1]).write_text(rel)
         bk, parsed = prepare(files, bk_files, False)
         expected = text_of(reference_theories(parsed, bk, options), options, files, bk)
+        learns_nothing = not any(a.used for a in reference_theories(parsed, bk, options))
         for jobs, stream in ((1, False), (2, False), (3, False), (1, True)):
+            if learns_nothing:  # no action has a used occurrence: every route says so, as an error
+                with pytest.raises(NothingLearned):
+                    learn(files, bk_files, use_std=False, options=options, jobs=jobs, stream=stream)
+                continue
             result = learn(files, bk_files, use_std=False, options=options, jobs=jobs, stream=stream)
             assert not any("not streaming" in n for n in result.notes)
             assert to_prolog(result.theory) == expected, (jobs, stream)

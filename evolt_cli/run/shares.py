@@ -34,6 +34,7 @@ from typing import Callable, Sequence
 
 from ..errors import EvoltError
 from ..knowledge.bk import BackgroundKnowledge, load_bk
+from ..logs.census import NameCensus, census_of
 from ..logs.read import Log, build_log
 from ..pipeline.failures import Failures, merged_warnings
 from ..pipeline.fold import Trace, fold_items, fold_pools
@@ -62,6 +63,7 @@ class ShareSummary:
     inferred: frozenset[str]
     arity: tuple[tuple[str, int], ...]  # components of the first entry of each name
     params: tuple[tuple[str, tuple[str, ...]], ...]  # parameter types of the first action of each name
+    names: NameCensus | None = None  # snapshots per entry name (the typo warning of learn)
 
 
 @dataclass(frozen=True)
@@ -118,7 +120,7 @@ def share_bk(job: ShareJob) -> BackgroundKnowledge:
     return bk
 
 
-def _summary(log: Log) -> ShareSummary:
+def _summary(log: Log, share: Share | None = None) -> ShareSummary:
     arity: dict[str, int] = {}
     shapes: set[int] = set()
     for snaps in log.snapshots.values():
@@ -132,7 +134,20 @@ def _summary(log: Log) -> ShareSummary:
     params: dict[str, tuple[str, ...]] = {}
     for act in log.actions:
         params.setdefault(act.name, tuple(p.type for p in act.params))
-    return ShareSummary(frozenset(log.inferred_keys), tuple(sorted(arity.items())), tuple(sorted(params.items())))
+    # a tail piece's snapshot (the post-state of the share's last action) is the next share's first: count it there
+    tails = {(p[4], p[5].hi) for p in share.pieces if p[5] is not None and p[5].tail} if share is not None else set()
+    names = census_of(s for snaps in log.snapshots.values() for s in snaps if (s.episode, s.time) not in tails)
+    return ShareSummary(frozenset(log.inferred_keys), tuple(sorted(arity.items())), tuple(sorted(params.items())),
+                        names)
+
+
+def merged_census(summaries: Sequence[ShareSummary]) -> NameCensus:
+    """The entry-name census of the whole log, from its shares' (in share order)."""
+    census = NameCensus()
+    for s in summaries:
+        if s.names is not None:
+            census.merge(s.names)
+    return census
 
 
 def start_share(job: ShareJob) -> ShareKept | UnreadShare:
@@ -151,7 +166,7 @@ def _start_share(job: ShareJob) -> ShareKept | UnreadShare:
     except EvoltError as err:
         return UnreadShare(str(err))
     part, failures = fold_share(log, bk, job.options, job.index)
-    return ShareKept(job, log, ShareReport(_summary(log), part, failures))
+    return ShareKept(job, log, ShareReport(_summary(log, job.share), part, failures))
 
 
 def _ranks(log: Log) -> dict[str, int]:
@@ -231,7 +246,8 @@ def learn_shares(
     inferred in some share are the keys of all (else once more, with them
     declared), entry arities and parameter types agree across shares.  Any
     doubt -- a file that cannot be cut, an error in a share, ``P < 1`` --
-    returns None.
+    returns None.  Else: the merged runs, the warnings, the keys inferred,
+    and the entry-name census of all shares.
     """
     fold = settings(options)
     if not mergeable(fold):
@@ -268,5 +284,5 @@ def learn_shares(
         runs = finish_merge(planned[0], [a.survivors for a in answers], bk.types)
         warnings = merged_warnings(planned[0], [r.failures for r in reports] + [a.failures for a in answers])
         union = inferred.union(*(r.summary.inferred for r in reports))
-        return runs, warnings, tuple(sorted(union))
+        return runs, warnings, tuple(sorted(union)), merged_census([r.summary for r in reports])
     return None

@@ -32,9 +32,8 @@ from typing import Sequence
 from ..errors import UsageError
 from ..knowledge.bk import BackgroundKnowledge
 from ..logs.read import Log
-from .learn import (
-    LearnOptions, candidates_of, conditions_of, make_condition_prover, make_prover, numeric_region, prepare, settings,
-)
+from .learn import LearnOptions, make_condition_prover, make_prover, prepare, settings
+from .theorybuild import candidates_of, conditions_of, numeric_region
 from ..pipeline.everywhere import facts_of
 from ..pipeline.fold import Step, change_totals, fold_items
 from ..pipeline.hypotheses import Hypothesis, hypotheses

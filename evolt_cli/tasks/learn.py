@@ -20,43 +20,50 @@ ways that give the same theory:
 A run pauses the cyclic garbage collector (:func:`~evolt_cli.pipeline.settings.paused_gc`).
 
 At the end every action's folded state becomes an
-:class:`~evolt_cli.theory.ActionTheory` (:func:`action_theory`):
+:class:`~evolt_cli.theory.ActionTheory` (:mod:`~evolt_cli.tasks.theorybuild`):
 candidates printed with their BK heads, one per printed text.  Occurrences are
 processed in a canonical order and the theory is sorted when written, so the
 result never depends on the order in which files were given.
+
+A run that learns nothing -- no action, no snapshot, or every occurrence
+skipped by pairing -- raises :class:`NothingLearned` saying which
+(:func:`nothing_learned`); an action without a used occurrence among others
+that have some is a warning (:func:`learn_warnings`), and so is an entry
+name that looks like a typo of a frequent one
+(:func:`~evolt_cli.tasks.loglint.typo_warnings`, from the census of
+:mod:`~evolt_cli.logs.census` that each way of reading gathers).
 """
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Protocol, Sequence
 
 from .. import defaults as D
-from ..knowledge.bk import BackgroundKnowledge, Relation, load_bk
+from ..errors import EvoltError
+from ..knowledge.bk import BackgroundKnowledge, load_bk
+from ..logs.census import NameCensus, census_of
 from ..logs.read import FeatureCache, Log, log_bytes, read_logs
 from ..logs.stream import STREAM_ABOVE_BYTES, KeysChanged, NotStreamable, merged_facts, peek, snapshot_check, survey
-from ..errors import EvoltError
-from ..pipeline.conditions import (
-    Condition,
-    condition_relations,
-    conditions,
-    requirements,
-    sometimes_absent,
-)
+from ..pipeline.conditions import condition_relations
 from ..pipeline.failures import merged_warnings
-from ..pipeline.region import Region, action_region, metric_names
 from ..pipeline.fold import ActionFold, Observer, change_totals, fold_items
-from ..pipeline.everywhere import everywhere_prover, explainer, facts_of
+from ..pipeline.hypotheses import Prover
 from ..pipeline.merge import finish_merge, mergeable, plan_merge
-from ..pipeline.hypotheses import Hypothesis, Prover
 from ..pipeline.occurrences import pair_actions, pair_stream
-from ..syntax.terms import Atom, Struct, Term, Var, variable_names
-from ..theory import ActionTheory, Candidate, Theory, candidate_text, canonical_constant, feature_text
-from ..sld.tolerance import Tolerance
-from ..run.pool import run_parallel, run_rounds, split_evenly
 from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
+from ..run.pool import run_parallel, run_rounds, split_evenly
 from ..run.shares import ShareRunner, fold_share, learn_shares, refold_share
+from ..syntax.terms import Pos
+from ..theory import Theory, feature_text
+from .loglint import typo_warnings
+from .theorybuild import action_theory, candidates_of, theory_of
+
+__all__ = [  # action_theory and candidates_of: the building of the theory (theorybuild), named here for callers
+    "ActionSummary", "LearnOptions", "LearnResult", "LearnWarning", "NothingLearned", "Progress", "action_theory",
+    "candidates_of", "episodes_of", "learn", "learn_from_log", "learn_log", "learn_warnings", "make_prover",
+    "nothing_learned", "prepare", "skip_reasons", "sub_log", "theory_of",
+]
 
 REFINE_MODES = D.REFINE_MODES
 
@@ -104,21 +111,36 @@ _PAIRING_HINT = ("log a snapshot at or before each action and one after it, in t
                  "needs the states' episode(Id). markers), with no other action in between; evolt check says more")
 
 
-_NO_STATE = {"no pre-state", "no post-state"}
+class NothingLearned(EvoltError):
+    """The logs gave no action a used occurrence: a theory would claim nothing (docs/commands.md, evolt learn)."""
 
 
-def nothing_usable(runs: dict[str, ActionFold]) -> LearnWarning:
-    """One warning, not one per action, when no action could be paired with states (an empty states file)."""
+def nothing_learned(runs: Mapping[str, ActionFold], files: Sequence[str], snapshots: int) -> NothingLearned | None:
+    """The error of a run that learns nothing, saying why; None when some action has a used occurrence.
+
+    No action at all, no snapshot at all (an empty states file), or every
+    occurrence skipped by pairing: the same rule, one located error.
+    """
+    if any(run.state.used for run in runs.values()):
+        return None
+    if not runs:
+        return NothingLearned("nothing to learn: the logs have no actions", Pos(files[0], 0, 0) if files else None,
+                              hint="an action is a fact action(Name, Time, [Params]) between two state snapshots")
     seen = sum(run.seen for run in runs.values())
+    first = min((run.first for run in runs.values() if run.first is not None),
+                key=lambda p: (p.file, p.line, p.column), default=None)
+    counted = f"{seen} occurrence{'s' if seen != 1 else ''} of the {len(runs)} action{'s' if len(runs) != 1 else ''}"
+    if not snapshots:
+        return NothingLearned(f"nothing to learn: the logs hold no state snapshot, so none of the {counted} "
+                              "can be used", first,
+                              hint="give the states file too (state_spec/2 or state/2 facts); is it empty?")
     totals: dict[str, int] = {}
     for run in runs.values():
         for reason, n in skip_reasons(run):
             totals[reason] = totals.get(reason, 0) + n
     reasons = ", ".join(f"{r} {n}" for r, n in totals.items())
-    first = min((run.first for run in runs.values() if run.first is not None),
-                key=lambda p: (p.file, p.line, p.column), default=None)
-    return LearnWarning(f"no action has a used occurrence: all {seen} occurrences of the {len(runs)} actions were "
-                        f"skipped ({reasons}), so the theory is empty", first, hint=_PAIRING_HINT)
+    return NothingLearned(f"nothing to learn: no action has a used occurrence (all {counted} were skipped: "
+                          f"{reasons})", first, hint=_PAIRING_HINT)
 
 
 def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[LearnWarning]:
@@ -128,12 +150,6 @@ def learn_warnings(runs: dict[str, ActionFold], options: LearnOptions) -> list[L
     conditions step explains them, or a note names those it cannot.
     """
     out: list[LearnWarning] = []
-    if not runs:
-        out.append(LearnWarning("the logs have no actions: the theory is empty",
-                                hint="an action is a fact action(Name, Time, [Params]) between two state snapshots"))
-    if len(runs) > 1 and all(run.state.used == 0 and set(run.skipped) <= _NO_STATE for run in runs.values()):
-        out.append(nothing_usable(runs))  # no action ever paired with states: one warning, not one per action
-        return out
     for name in sorted(runs):
         run = runs[name]
         if run.state.used == 0:
@@ -262,176 +278,6 @@ def _learn_jobs(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: 
     return runs, list(prover.engine.warnings)
 
 
-# -- from folded state to the theory ----------------------------------------------
-
-
-def candidate_head(relation: Relation, param: int, param_types: Sequence[str]) -> Term:
-    """The relation's first head, the parameter slot replaced by ``Pi:ti``.
-
-    For an action with parameters, a head variable named like some ``Pi`` is
-    renamed (binary candidates too), to a name fresh among the head's
-    variables and all the ``Pi``: appending ``_`` until it is.
-    """
-    head = relation.clauses[0].head
-    assert isinstance(head, Struct)
-    if not param_types:
-        return head
-    reserved = {f"P{i}" for i in range(1, len(param_types) + 1)}
-    taken = variable_names(head) | reserved
-    renames: dict[str, str] = {}
-    for name in sorted(variable_names(head) & reserved):
-        new = name + "_"
-        while new in taken:
-            new += "_"
-        taken.add(new)
-        renames[name] = new
-    renamed = _rename_vars(head, renames) if renames else head
-    assert isinstance(renamed, Struct)
-    if param == 0:
-        return renamed
-    slot = Struct(":", (Var(f"P{param}"), Atom(param_types[param - 1])))
-    args = list(renamed.args)
-    args[1] = slot
-    return Struct(head.name, tuple(args))
-
-
-def _rename_vars(term: Term, renames: dict[str, str]) -> Term:
-    if isinstance(term, Var):
-        new = renames.get(term.name)
-        return term if new is None else Var(new, term.serial)
-    if isinstance(term, Struct):
-        return Struct(term.name, tuple(_rename_vars(a, renames) for a in term.args))
-    return term
-
-
-def candidates_of(
-    hyps: Iterable[Hypothesis], bk: BackgroundKnowledge, params: Sequence[str], tol: Tolerance
-) -> dict[Term, list[Candidate]]:
-    """Printed candidates per feature, one per printed text (docs/background-knowledge.md#theory-constants: those are one)."""
-    out: dict[Term, dict[str, Candidate]] = {}
-    for h in sorted(hyps, key=repr):
-        head = candidate_head(bk.candidates[h.relation], h.param, params)
-        shown = Candidate(head, tuple((n, canonical_constant(v, tol.atol, tol.rtol)) for n, v in h.constants))
-        out.setdefault(h.feature, {}).setdefault(candidate_text(shown), Candidate(head, h.constants))
-    return {f: list(c.values()) for f, c in out.items()}
-
-
-def conditions_of(
-    runs: Mapping[str, ActionFold], options: LearnOptions, bk: BackgroundKnowledge | None = None
-) -> dict[str, dict[Term, Condition]]:
-    """The conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect) for every action: its sometimes-effects' searches.
-
-    With ``bk`` and ``--refine intersect``, a sometimes-effect whose candidates
-    also hold where it had no effect needs no condition (docs/conditions.md#set-effects).
-    """
-    if not options.conditions:
-        return {}
-    prover = everywhere_prover(bk, options)
-    out = {}
-    for name, run in runs.items():
-        if run.conditions is not None:
-            out[name] = conditions(
-                run.conditions, run.conditions.effects, options.max_tests, options.min_support, options.tol,
-                None if prover is None else explainer(run, prover),
-            )
-    return out
-
-
-def condition_notes(found: Mapping[str, Mapping[Term, Condition]], options: LearnOptions) -> list[str]:
-    """One note per sometimes-effect that no condition separates."""
-    notes = []
-    for name in sorted(found):
-        for f, c in sorted(found[name].items(), key=lambda item: feature_text(item[0])):
-            if c.tests is None and not c.everywhere:
-                notes.append(
-                    f"{name}: {feature_text(f)} had an effect in {c.positives} of {c.positives + c.negatives} "
-                    f"used occurrences and no conjunction of at most {options.max_tests} tests separates them; "
-                    "it is refined as without --conditions"
-                )
-    return notes
-
-
-def numeric_region(run: ActionFold, bk: BackgroundKnowledge, options: LearnOptions, survivors) -> Region | None:
-    """The safe numeric region of an action with ``--conditions`` (docs/conditions.md#the-safe-numeric-region), or None."""
-    if not options.conditions or run.conditions is None or not run.conditions.n:
-        return None
-    return action_region(run.conditions, survivors, metric_names(bk.predicates), options.precondition_degree)
-
-
-def region_note(name: str, region: Region) -> str | None:
-    """The note for an action whose region is a simplex of observed points instead of the hull."""
-    if region.fallback is None:
-        return None
-    return (
-        f"{name}: its numeric region is a simplex of {region.dimension + 1} observed points, inside their hull, "
-        f"not the hull itself ({region.fallback}); some observed pre-states fall outside it"
-    )
-
-
-def action_theory(
-    name: str,
-    run: ActionFold,
-    bk: BackgroundKnowledge,
-    options: LearnOptions,
-    found: Mapping[Term, Condition] | None = None,
-    absent=None,
-    notes: list[str] | None = None,
-) -> ActionTheory:
-    found = found or {}
-    when = tuple((f, tuple(t.term for t in c.tests)) for f, c in found.items() if c.tests is not None)
-    facts = facts_of(run, options, found)
-    relations = candidates_of(facts.survivors, bk, run.params, options.tol)
-    requires: tuple = ()
-    if options.conditions and run.conditions is not None and absent is not None:
-        requires = tuple(t.term for t in requirements(run.conditions, absent, bk.types))
-        region = numeric_region(run, bk, options, facts.survivors)
-        if region is not None:
-            requires += region.tests
-            note = region_note(name, region)
-            if note is not None and notes is not None:
-                notes.append(note)
-    return ActionTheory(
-        name=name,
-        params=run.params,
-        relations=tuple((f, tuple(c)) for f, c in relations.items()),
-        used=run.state.used,
-        seen=run.seen,
-        preserves=facts.preserves,
-        changes=facts.changes,
-        adds=facts.adds,
-        deletes=facts.deletes,
-        support=facts.support,
-        when=when,
-        requires=requires,
-    )
-
-
-def theory_of(
-    runs: Mapping[str, ActionFold], bk: BackgroundKnowledge, options: LearnOptions, files: Sequence[str]
-) -> tuple[Theory, list[str]]:
-    """The theory of folded states (the conditions step included), and the notes it makes."""
-    found = conditions_of(runs, options, bk)
-    absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
-    notes: list[str] = []
-    actions = tuple(
-        action_theory(name, runs[name], bk, options, found.get(name), absent, notes) for name in sorted(runs)
-    )
-    theory = Theory(
-        actions=actions,
-        inputs=tuple(sorted(files)),
-        bk=tuple(bk.files),
-        refine=options.refine,
-        atol=options.atol,
-        rtol=options.rtol,
-        min_support=options.min_support,
-        max_steps=options.max_steps,
-        max_tests=options.max_tests if options.conditions else None,
-        precondition_degree=options.precondition_degree if options.conditions and options.precondition_degree != 1 else None,
-        lift=options.lift,
-    )
-    return theory, condition_notes(found, options) + notes
-
-
 def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: LearnOptions, progress):
     """Learn while reading, holding only a window of the log (stream.py)."""
     declared = {k: v[0] for k, v in bk.keys.items()}
@@ -442,19 +288,33 @@ def _learn_streaming(files: Sequence[str], bk: BackgroundKnowledge, options: Lea
         return _stream_once(files, bk, options, progress, survey(files, bk.types, declared))
 
 
+def _counted(check, census: NameCensus):
+    """``check`` of every streamed snapshot, which also counts it in ``census``."""
+
+    def both(prev, snapshot) -> None:
+        check(prev, snapshot)
+        census.add(snapshot)
+
+    return both
+
+
 def _stream_once(files, bk, options, progress, watch):
     watch.strict = True
     fold = settings(options)
 
-    def items(tell=None):
-        return pair_stream(merged_facts(files, bk.types, watch, tell), snapshot_check(watch.keys))
+    census = NameCensus()
+
+    def items(tell=None, counted=False):
+        check = snapshot_check(watch.keys)
+        return pair_stream(merged_facts(files, bk.types, watch, tell), _counted(check, census) if counted else check)
 
     totals = change_totals(items(), FeatureCache(watch.keys), fold) if fold.needs_totals else None
     prover = make_prover(bk, options)
     cond = make_condition_prover(bk, prover, options)
     # the bar counts the bytes the learning pass has read (the fold keeps up with the reading)
-    runs = fold_items(items(_advance(progress)), FeatureCache(watch.keys), prover, fold, totals, None, None, conditions=cond)
-    return runs, list(prover.engine.warnings), tuple(sorted(watch.inferred))
+    runs = fold_items(items(_advance(progress), True), FeatureCache(watch.keys), prover, fold, totals, None, None,
+                      conditions=cond)
+    return runs, list(prover.engine.warnings), tuple(sorted(watch.inferred)), census
 
 
 def prepare(files: Sequence[str], bk_files: Sequence[str], use_std: bool) -> tuple[BackgroundKnowledge, Log]:
@@ -504,9 +364,9 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
             streamed = _learn_streaming(files, bk, options, progress)
         except NotStreamable as why:
             notes.append(f"learned in memory, not streaming: {why}")
-    if streamed is not None:
-        runs, warnings, inferred = streamed
-    else:
+        if streamed is not None and not any(run.state.used for run in streamed[0].values()):
+            streamed = None  # nothing learned: read in memory, whose positions the error then names exactly
+    if streamed is None:
         if progress is not None:
             progress.stage("reading logs", log_bytes(files) or None)  # bytes: a percentage from the start
         log = read_logs(files, bk.types, {k: v[0] for k, v in bk.keys.items()}, _advance(progress))
@@ -514,7 +374,10 @@ def _learn(files, bk_files, use_std, options, progress, jobs, stream, runner) ->
         if progress is not None:
             progress.stage("learning", len(log.actions))
         runs, warnings = _fold_log(log, bk, options, jobs, progress)
-    return _result(runs, warnings, inferred, bk, options, files, notes)
+        census = log_census(log)
+    else:
+        runs, warnings, inferred, census = streamed
+    return _result(runs, warnings, inferred, bk, options, files, notes, census)
 
 
 def learn_from_log(
@@ -535,7 +398,7 @@ def learn_from_log(
         if progress is not None:
             progress.stage("learning", len(log.actions))
         runs, warnings = _fold_log(log, bk, options, jobs, progress)
-        return _result(runs, warnings, log.inferred_keys, bk, options, log.files, list(bk.notes))
+        return _result(runs, warnings, log.inferred_keys, bk, options, log.files, list(bk.notes), log_census(log))
 
 
 def _fold_log(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: int, progress):
@@ -545,7 +408,15 @@ def _fold_log(log: Log, bk: BackgroundKnowledge, options: LearnOptions, jobs: in
     return runs, list(prover.engine.warnings)
 
 
-def _result(runs, warnings, inferred, bk, options, files, notes) -> LearnResult:
+def log_census(log: Log) -> NameCensus:
+    """The entry-name census of a log held in memory."""
+    return census_of(s for snapshots in log.snapshots.values() for s in snapshots)
+
+
+def _result(runs, warnings, inferred, bk, options, files, notes, census: NameCensus) -> LearnResult:
+    empty = nothing_learned(runs, files, census.total)
+    if empty is not None:
+        raise empty
     theory, more = theory_of(runs, bk, options, files)
     notes += more
     actions = theory.actions
@@ -561,4 +432,4 @@ def _result(runs, warnings, inferred, bk, options, files, notes) -> LearnResult:
         )
         for a in actions
     )
-    return LearnResult(theory, summary, inferred, notes, warnings + learn_warnings(runs, options))
+    return LearnResult(theory, summary, inferred, notes, warnings + typo_warnings(census) + learn_warnings(runs, options))

@@ -13,16 +13,17 @@ Used by ``evolt check`` (:func:`~evolt_cli.tasks.check.lint`):
   is suspect when it occurs in at most a twentieth of the snapshots (at
   least one) and a name at most two edits away (:func:`difflib` similarity
   0.75 or more) occurs in at least four times as many and in half of them.
+  ``evolt learn`` gives this warning too (:func:`typo_warnings`, from the
+  census its reading gathered).
 """
 
 from __future__ import annotations
 
 import difflib
-from collections import Counter
-
 from ..errors import EvoltError
+from ..logs.census import NameCensus, census_of
 from ..logs.read import Log
-from ..logs.records import DEFAULT_EPISODE, entry_pos
+from ..logs.records import DEFAULT_EPISODE
 
 
 class LogWarning(EvoltError):
@@ -72,16 +73,17 @@ def lint_episodes(log: Log) -> list[EvoltError]:
 
 
 def lint_feature_names(log: Log) -> list[EvoltError]:
-    counts: Counter[str] = Counter()
-    first: dict[str, tuple] = {}
-    total = 0
-    for snapshots in log.snapshots.values():
-        for snapshot in snapshots:
-            total += 1
-            names = {entry.name for entry in snapshot.entries}
-            counts.update(names)
-            for k, entry in enumerate(snapshot.entries):
-                first.setdefault(entry.name, (snapshot, k))
+    """The typo warnings of a log held in memory (see :func:`typo_warnings`)."""
+    return typo_warnings(census_of(s for snapshots in log.snapshots.values() for s in snapshots))
+
+
+def typo_warnings(census: NameCensus) -> list[EvoltError]:
+    """An entry name in few snapshots and close to a frequent one (module docs), from the counts of ``census``.
+
+    ``evolt check`` and ``evolt learn`` both give these, from a census of
+    the log however it was read (:mod:`~evolt_cli.logs.census`).
+    """
+    counts, total = census.counts, census.total
     rare_limit = max(1, total // 20)
     frequent = [n for n, c in counts.items() if c * 2 >= total]
     out: list[EvoltError] = []
@@ -93,11 +95,10 @@ def lint_feature_names(log: Log) -> list[EvoltError]:
         if not close:
             continue
         meant = close[0]
-        snapshot, k = first[name]
         out.append(LogWarning(
             f"entry name {name} occurs in {count} of {total} snapshots, {meant} in {counts[meant]}: a typo for "
             f"{meant}? As written, {meant} is absent there and {name} appears, which changes the theory",
-            entry_pos(snapshot, k),
+            census.first.get(name),
             hint=f"if it is {meant}, correct the entry; if not, ignore this warning",
         ))
     return out

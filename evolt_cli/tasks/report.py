@@ -52,7 +52,7 @@ from ..sld.constants import grounded
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Struct, Term
 from ..theory import ActionTheory, Candidate, Theory, candidate_text, feature_text, read_theory_file
-from .learn import conditions_of, theory_of
+from .theorybuild import conditions_of, theory_of
 from .predict import Predictor, numbers
 from .claims import Checker
 from .tester import ActionReport, TheoryTestOptions, TheoryTestReport, action_claims, check_theory
