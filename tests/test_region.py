@@ -138,13 +138,13 @@ def test_learn_writes_the_region_and_test_checks_it(tmp_path):
     assert got == sorted(got)
     ok = CliRunner().invoke(main, ["test", str(out), *fly_log(tmp_path / "in", [(50, 10), (90, 15)]), "-q"])
     assert ok.exit_code == 0, ok.output
-    bad = CliRunner().invoke(
-        main, ["test", str(out), *fly_log(tmp_path / "out", [(30, 10)]), "--format", "json"]
-    )
-    assert bad.exit_code == 1
+    outside = fly_log(tmp_path / "out", [(30, 10)])
+    bad = CliRunner().invoke(main, ["test", str(out), *outside, "--format", "json"])
+    assert bad.exit_code == 0  # outside the region is counted apart, not a refutation: it fails only with --strict
     report = json.loads(bad.stdout)
-    assert "outside the numeric region" in bad.stdout
+    assert "outside the numeric region" in bad.stdout and report["outside_region"] == 1
     assert "fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0" in json.dumps(report)
+    assert CliRunner().invoke(main, ["test", str(out), *outside, "--strict", "-q"]).exit_code == 1
 
 
 def test_the_region_survives_json_and_diff_names_its_tests(tmp_path):

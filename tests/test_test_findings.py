@@ -168,3 +168,88 @@ def test_streamed_findings_are_located_like_in_memory(tmp_path, monkeypatch):
     lines = held_out.read_text().splitlines()
     firsts = [u["first"]["location"] for a in json.loads(memory)["actions"] for u in a["unexplained"]]
     assert len(firsts) == 8 and all(lines[loc["line"] - 1].startswith("action(step,") for loc in firsts)
+
+
+# -- a pre-state outside the numeric region: counted apart, fails only with --strict ---------
+
+
+def _fly_theory(tmp_path):
+    from test_region import TRAIN, fly_log
+
+    theory = tmp_path / "fly.pl"
+    learned = CliRunner().invoke(main, ["learn", *fly_log(tmp_path / "train", TRAIN), "--conditions", "-q",
+                                        "-o", str(theory)])
+    assert learned.exit_code == 0, learned.output
+    return theory, fly_log
+
+
+def test_a_pre_state_outside_the_region_is_counted_apart_not_refuted(tmp_path):
+    theory, fly_log = _fly_theory(tmp_path)
+    # (30, 10): fuel 30 < 4 * 10, outside the region; (50, 10): inside. The fuel burnt is right in both.
+    logs = fly_log(tmp_path / "held", [(30, 10), (50, 10)])
+    text = run(str(theory), *logs)
+    assert text.exit_code == 0, text.output
+    assert "fly: 1 of 2 pre-states outside the numeric region (the model is conservative there, not wrong)" \
+        in text.stdout
+    assert "  first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold" in text.stdout
+    assert f"at {tmp_path / 'held' / 'actions.pl'}:2:1 (episode e0, time 2)" in text.stdout
+    assert text.stdout.rstrip().endswith(
+        "2 tested, 2 consistent (100.0%), 0 skipped, 0 unknown; required 100%; 1 outside the region (allowed): PASS")
+    row = next(line for line in text.stdout.splitlines() if line.startswith("fly "))
+    assert row.split()[-2:] == ["0", "0"]  # requires refuted in 0 occurrences, 0 skipped
+    strict = run(str(theory), *logs, "--strict")
+    assert strict.exit_code == 1 and strict.stdout.rstrip().endswith("1 outside the region: FAIL")
+    doc = json.loads(run(str(theory), *logs, "--format", "json").stdout)
+    assert (doc["passed"], doc["consistent"], doc["outside_region"]) == (True, 2, 1)
+    (fly,) = doc["actions"]
+    assert fly["failed"]["requires"] == 0 and fly["refutations"] == 0 and fly["failures"] == []
+    first = fly["outside_region"]["first"]
+    assert fly["outside_region"]["occurrences"] == 1 and first["claim"] == "requires"
+    assert [t["text"] for t in first["tests"]] == ["fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0"]
+    assert first["reason"].startswith("outside the numeric region") and first["time"] == 2
+    strict_doc = json.loads(run(str(theory), *logs, "--format", "json", "--strict").stdout)
+    assert strict_doc["passed"] is False and strict_doc["strict"] is True
+
+
+def test_outside_the_region_and_a_refutation_are_told_apart(tmp_path):
+    """An occurrence outside the region that also burns the wrong fuel refutes its relation: both are counted."""
+    theory, fly_log = _fly_theory(tmp_path)
+    logs = fly_log(tmp_path / "held", [(30, 10), (60, 10)])
+    states = Path(logs[0])
+    text = states.read_text().splitlines()
+    assert "[fuel, p1:obj, -10:num]" in text[2]
+    text[2] = text[2].replace("[fuel, p1:obj, -10:num]", "[fuel, p1:obj, 35:num]")  # e0: fuel grew, no candidate holds
+    states.write_text("\n".join(text) + "\n")
+    doc = json.loads(run(str(theory), *logs, "--format", "json").stdout)
+    (fly,) = doc["actions"]
+    assert (fly["tested"], fly["consistent"], fly["outside_region"]["occurrences"]) == (2, 1, 1)
+    assert fly["failed"]["requires"] == 0 and fly["failed"]["relation"] == 1
+    assert {f["episode"] for f in fly["failures"]} == {"e0"} and doc["passed"] is False
+    assert fly["outside_region"]["first"]["episode"] == "e0"
+
+
+def test_a_discrete_requirement_that_fails_is_still_a_refutation(tmp_path):
+    log = tmp_path / "d.pl"
+    log.write_text("state_spec(1, [[door, shut:obj], [x, 0:num]]). action(go, 2, []). "
+                   "state_spec(3, [[door, shut:obj], [x, 1:num]]).\n"
+                   "action(go, 4, []). state_spec(5, [[door, shut:obj], [x, 2:num]]).\n")
+    theory = tmp_path / "d-theory.pl"
+    assert CliRunner().invoke(main, ["learn", str(log), "--conditions", "-q", "-o", str(theory)]).exit_code == 0
+    assert "action_requires(go, [door = shut" in theory.read_text()
+    held = tmp_path / "h.pl"
+    held.write_text("state_spec(1, [[door, open:obj], [x, 0:num]]). action(go, 2, []). "
+                    "state_spec(3, [[door, open:obj], [x, 1:num]]).\n")
+    doc = json.loads(run(str(theory), str(held), "--format", "json").stdout)
+    (go,) = doc["actions"]
+    assert go["failed"]["requires"] == 1 and go["outside_region"]["occurrences"] == 0 and doc["passed"] is False
+
+
+def test_the_report_page_shows_the_pre_states_outside_the_region(tmp_path):
+    theory, fly_log = _fly_theory(tmp_path)
+    page = tmp_path / "page.html"
+    done = CliRunner().invoke(main, ["report", str(theory), *fly_log(tmp_path / "held", [(30, 10), (50, 10)]),
+                                     "-q", "-o", str(page)])
+    assert done.exit_code == 0, done.output
+    html = page.read_text()
+    assert "Outside the numeric region: 1 pre-state (not refutations: the model is conservative there)" in html
+    assert "fuel(param(1)) - 4 * distance(param(2), param(3)) &gt;= 0</code> does not hold" in html

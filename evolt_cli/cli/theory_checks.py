@@ -31,7 +31,8 @@ from .output import EXIT_DIFFERENT, EXIT_OK, report_warnings, say, stderr_consol
 @click.option("--min-accuracy", type=float, default=D.MIN_ACCURACY, show_default=True, metavar="P", help="Pass when at least this fraction of occurrences is consistent (0 <= P <= 1).")
 @click.option("--limit", type=click.IntRange(min=0), default=D.LIMIT, show_default=True, metavar="N", help="Failures shown per action (0: all).")
 @lift_option("the theory's")
-@click.option("--strict", is_flag=True, help="Fail when a candidate is narrowed (refuted where another candidate holds).")
+@click.option("--strict", is_flag=True, help="Fail when a candidate is narrowed (refuted where another candidate holds) or a pre-state is "
+                   "outside its action's numeric region.")
 @click.option("--allow-unchecked", is_flag=True, help="Do not fail for claims that no occurrence could check.")
 @click.option("--allow-unexplained", is_flag=True, help="Do not fail for effects the theory says nothing about.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True)
@@ -47,7 +48,9 @@ def theory_test_command(theory, files, bk_files, no_std, atol, rtol, max_steps, 
     least --min-accuracy, 1 below it or when nothing could be tested, 2 for
     bad input. A claim no occurrence could check (unchecked) and an effect
     the theory says nothing about (unexplained) also fail the run, unless
-    allowed; a narrowed candidate fails it only with --strict.
+    allowed; a narrowed candidate, and a pre-state outside the action's
+    numeric region (counted apart: not a refutation), fail it only with
+    --strict.
 
     \b
     Example:

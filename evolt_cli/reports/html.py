@@ -101,7 +101,8 @@ def _first(f: Failure) -> str:
 
 
 def _extra_verdicts(page: ActionPage) -> str:
-    """What the test reports beyond refutations: unchecked claims, narrowed candidates, unexplained effects.
+    """What the test reports beyond refutations: unchecked claims, narrowed candidates, unexplained effects,
+    pre-states outside the numeric region.
 
     Shown when the test reports them (``unchecked``: (claim, feature, reason); ``narrowed``: (feature,
     candidate) -> [occurrences, first failure]; ``unexplained``: feature -> [occurrences, first failure]).
@@ -132,6 +133,13 @@ def _extra_verdicts(page: ActionPage) -> str:
             for f, (n, first) in sorted(unexplained.items(), key=lambda kv: feature_text(kv[0]))
         )
         out.append(f'<div class="verdict-extra unexplained"><h4>Unexplained effects</h4><ul>{items}</ul></div>')
+    outside = getattr(t, "outside", 0)
+    first = getattr(t, "outside_first", None)
+    if outside and first is not None:
+        tests = ", ".join(term_to_text(x) for x in first.refutation.tests)
+        out.append(f'<div class="verdict-extra outside"><h4>Outside the numeric region: {outside} pre-state'
+                   f"{'s' if outside != 1 else ''} (not refutations: the model is conservative there)</h4>"
+                   f"<p><code>{_e(tests)}</code> does not hold; {_first(first)}</p></div>")
     return "".join(out)
 
 

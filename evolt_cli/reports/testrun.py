@@ -30,7 +30,12 @@ and ``data/robot-heldout/expected-test.txt`` hold, byte for byte)::
           before [3, 3]  after [4, 3]  params []
           at actions.pl:12:1 (episode default, time 11)
 
-    9 tested, 7 consistent (77.8%), 0 skipped, 1 unknown; required 100%; 2 unchecked, 1 unexplained, 1 narrowed (allowed): FAIL
+    fly: 1 of 2 pre-states outside the numeric region (the model is conservative there, not wrong)
+      first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold
+          params [p1, a, b]
+          at actions.pl:2:1 (episode e0, time 2)
+
+    9 tested, 7 consistent (77.8%), 0 skipped, 1 unknown; required 100%; 2 unchecked, 1 unexplained, 1 narrowed (allowed), 1 outside the region (allowed): FAIL
 
 The table counts, per claim kind, the occurrences that refute it; each
 failure line is one refuted claim (feature, candidate or tests, the reason),
@@ -38,8 +43,10 @@ its values before / after and the parameters, for a refuted candidate what
 it predicted, what was logged and which constants would fit
 (:func:`prediction_text`), and the place of the action fact.  Then, per
 action, the claims no occurrence checked, the narrowed candidates (each with
-its first counter-example) and the unexplained effects (each with its first
-occurrence).  The last line gives the verdict: the accuracy, then the
+its first counter-example), the unexplained effects (each with its first
+occurrence) and the pre-states outside the numeric region (their count and
+the first, with the region's tests that fail there: not refutations, so they
+do not lower the accuracy).  The last line gives the verdict: the accuracy, then the
 findings that decide it with it (``(allowed)`` when an option lets them
 pass).  ``--quiet`` keeps only the last line.
 
@@ -141,6 +148,13 @@ def _findings_block(a: ActionReport) -> list[str]:
             why = r.reason.split(";")[0]
             out.append(f"  {feature_text(f)}: {why} in {count} of {a.tested} occurrences, first:")
             out += ["  " + line for line in failure_lines(first)[1:]]
+    if a.outside and a.outside_first is not None:
+        n = a.outside
+        out += ["", f"{a.name}: {n} of {a.tested} pre-states outside the numeric region (the model is conservative "
+                    "there, not wrong)"]
+        tests = ", ".join(term_to_text(t) for t in a.outside_first.refutation.tests)
+        out.append(f"  first: {tests} does not hold")
+        out += ["  " + line for line in failure_lines(a.outside_first)[1:]]
     return out
 
 
@@ -159,6 +173,7 @@ def _findings_text(report: TheoryTestReport) -> str:
         (report.unchecked, "unchecked", report.allow_unchecked),
         (report.unexplained, "unexplained", report.allow_unexplained),
         (report.narrowed, "narrowed", not report.strict),
+        (report.outside, "outside the region", not report.strict),
     ):
         if count:
             parts.append(f"{count} {what}" + (" (allowed)" if allowed else ""))

@@ -25,7 +25,11 @@ post-state) confirms or refutes:
     for every ``action_when(A, F, Tests)``, ``F`` has an effect (changed,
     appeared or disappeared) exactly when all of ``Tests`` hold;
 ``requires``
-    every test of ``action_requires`` holds.
+    every test of ``action_requires`` holds.  A test of the safe numeric
+    region (a linear comparison on numbers, docs/conditions.md#the-safe-numeric-region) that
+    fails is not a refutation: the pre-state is *outside the region*, where
+    the model is conservative (it does not let a planner take the action),
+    not wrong.  :meth:`Checker.examine` reports those tests apart.
 
 Nothing here re-implements the learner: effects come from
 :func:`~evolt_cli.pipeline.effects.effects`, transitions from
@@ -108,7 +112,9 @@ class Examined:
     relation claim holds); ``unexplained``: features that had an effect
     although the theory says nothing about them; ``checked`` and ``present``:
     of the ``pending`` claim keys asked about, those this occurrence checked
-    and those whose feature it holds (before or after).
+    and those whose feature it holds (before or after); ``outside``: the
+    tests of the numeric region that fail here (the pre-state is outside the
+    region: not a refutation).
     """
 
     refutations: list[Refutation]
@@ -116,6 +122,7 @@ class Examined:
     unexplained: tuple[Term, ...]
     checked: frozenset = frozenset()
     present: frozenset = frozenset()
+    outside: tuple[Term, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -331,10 +338,13 @@ class Checker:
                     "had no effect although its condition holds"
                 )
                 refute("when", why, f, tests=tests)
+        outside = []
         for t in claims.requires:
             if not self.holds(t, pre, params, plain_pre):
-                outside = _in_region(t, pre)  # a test of the safe numeric region
-                refute("requires", REGION_REASON if outside else "does not hold in the pre-state", tests=(t,))
+                if _in_region(t, pre):  # a test of the safe numeric region: counted apart
+                    outside.append(t)
+                else:
+                    refute("requires", "does not hold in the pre-state", tests=(t,))
         said = self._said(claims)
         unexplained = tuple(f for f in (*eff.changed, *eff.appeared, *eff.disappeared) if f not in said)
         checked, present = set(), set()
@@ -346,7 +356,7 @@ class Checker:
                 kind == "when" and (f in pre or f in post or any(r.claim == "when" and r.feature == f for r in out))
             ):
                 checked.add(key)
-        return Examined(out, narrowed, unexplained, frozenset(checked), frozenset(present))
+        return Examined(out, narrowed, unexplained, frozenset(checked), frozenset(present), tuple(outside))
 
     def _said(self, claims: ActionClaims) -> frozenset[Term]:
         """The features the theory says something about for this action (found once per action)."""
@@ -415,7 +425,7 @@ class Checker:
 
 
 REGION_REASON = "outside the numeric region (the pre-state is not within the observed ones' hull)"
-"""The reason of a ``requires`` refutation by a test of the safe numeric region (docs/conditions.md#the-safe-numeric-region)."""
+"""Why a pre-state is outside the safe numeric region (docs/conditions.md#the-safe-numeric-region): not a refutation."""
 
 
 def _exact(value: Value | None):

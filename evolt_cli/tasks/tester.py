@@ -41,8 +41,11 @@ feature no tested occurrence let it check: absent from every pre-state,
 never changed, never present), *narrowed* candidates (refuted where another
 candidate of the feature held: the relation claim holds), and *unexplained*
 effects (a feature changed, appeared or disappeared although the theory says
-nothing about it for the action).  Unchecked claims and unexplained effects
-fail the run unless allowed, narrowings only with ``strict``
+nothing about it for the action), and occurrences whose pre-state is *outside
+the numeric region* of ``action_requires`` (counted apart from refutations:
+such an occurrence is consistent when it refutes nothing else).  Unchecked
+claims and unexplained effects fail the run unless allowed, narrowings and
+pre-states outside the region only with ``strict``
 (docs/ci.md#testing-a-theory).
 """
 
@@ -61,7 +64,7 @@ from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_strea
 from ..sld.tolerance import Tolerance
 from ..syntax.printer import quote_atom
 from ..theory import Theory, candidate_text, read_theory_file
-from .claims import ActionClaims, Checker, Refutation, coverable
+from .claims import REGION_REASON, ActionClaims, Checker, Refutation, coverable
 from .learn import Progress
 from .relocate import action_positions
 from .testreport import (  # noqa: F401 -- the report's records and JSON, named here for callers
@@ -126,6 +129,11 @@ def _fold(
                 entry[0] += 1
         if found.unexplained:
             _unexplained(report, found.unexplained, checker, item, features)
+        if found.outside:
+            report.outside += 1
+            if report.outside_first is None:
+                r = Refutation("requires", REGION_REASON, tests=found.outside)
+                report.outside_first = Failure(act.name, r, act.episode, act.time, act.params, act.pos)
         refuted = found.refutations
         if not refuted:
             report.consistent += 1
@@ -252,8 +260,9 @@ def check_theory(
 def relocate(reports: dict[str, ActionReport]) -> None:
     """Give streamed failures the true ``file:line:col`` of their action facts (:mod:`~evolt_cli.tasks.relocate`).
 
-    The kept failures, the first counter-example of each narrowed candidate
-    and the first occurrence of each unexplained effect.
+    The kept failures, the first counter-example of each narrowed candidate,
+    the first occurrence of each unexplained effect and the first pre-state
+    outside the numeric region.
     """
     def key(f: Failure) -> tuple:
         return (f.pos.file, f.episode, quote_atom(f.action), float(f.time))  # type: ignore[union-attr]
@@ -266,7 +275,10 @@ def relocate(reports: dict[str, ActionReport]) -> None:
             for entry in entries.values():
                 if entry[1].pos is not None:
                     entry[1] = replace(entry[1], pos=found.get(key(entry[1])))
+        if r.outside_first is not None and r.outside_first.pos is not None:
+            r.outside_first = replace(r.outside_first, pos=found.get(key(r.outside_first)))
 
 
 def _kept(r: ActionReport) -> list[Failure]:
-    return r.failures + [e[1] for e in r.narrowed.values()] + [e[1] for e in r.unexplained.values()]
+    first = [r.outside_first] if r.outside_first is not None else []
+    return r.failures + [e[1] for e in r.narrowed.values()] + [e[1] for e in r.unexplained.values()] + first

@@ -3,10 +3,10 @@
 :class:`TheoryTestReport` holds, per action (:class:`ActionReport`), the counts
 of occurrences tested and consistent, the occurrences refuting each claim
 kind, the first failures, the claims no occurrence checked, the narrowed
-candidates and the unexplained effects (docs/ci.md#testing-a-theory).
-:meth:`TheoryTestReport.passed` is the verdict: accurate enough, and nothing
-unchecked or unexplained that is not allowed, and no narrowing under
-``strict``.
+candidates, the unexplained effects and the pre-states outside the numeric
+region (docs/ci.md#testing-a-theory).  :meth:`TheoryTestReport.passed` is the
+verdict: accurate enough, and nothing unchecked or unexplained that is not
+allowed, and no narrowing or pre-state outside a region under ``strict``.
 
 JSON (:func:`report_to_json`, keys sorted, 2-space indent, newline at the end)::
 
@@ -19,6 +19,7 @@ JSON (:func:`report_to_json`, keys sorted, 2-space indent, newline at the end)::
       "accuracy": 0.888888889,               # null when nothing was tested
       "accurate": false,                     # accuracy >= min_accuracy
       "unchecked": 0, "narrowed": 1, "unexplained": 0,   # totals over the actions
+      "outside_region": 0,                   # occurrences outside their action's numeric region
       "passed": false,                       # the verdict (exit 0 / 1)
       "actions": [{
         "name": "move_forward", "seen": 5, "tested": 5, "consistent": 4, "skipped": 0,
@@ -30,7 +31,8 @@ JSON (:func:`report_to_json`, keys sorted, 2-space indent, newline at the end)::
                        "reason": "the feature occurs in no tested occurrence"}],
         "narrowed": [{"feature": FEATURE, "candidate": "where(offset(X:num, Y:num), ['C' = 2])",
                       "occurrences": 3, "first": FAILURE}],     # refuted where another held
-        "unexplained": [{"feature": FEATURE, "occurrences": 4, "first": FAILURE}]
+        "unexplained": [{"feature": FEATURE, "occurrences": 4, "first": FAILURE}],
+        "outside_region": {"occurrences": 1, "first": FAILURE}   # first: null when 0
       }],
       "unknown_actions": [{"name": "dance", "count": 1}],
       "notes": ["..."], "warnings": ["file:line:col: message"]
@@ -58,7 +60,9 @@ as a JSON number, an atom as ``{"atom": name}``, a proper list as an array, a
 variable as ``{"var": name}``, any other compound as ``{"functor": name,
 "args": [TERM, ...]}``.  Version 2 added ``unchecked``, ``narrowed``,
 ``unexplained``, ``accurate``, ``strict``, ``allow_*`` and a failure's
-``predicted`` and ``fit``.
+``predicted`` and ``fit``, then ``outside_region``: a pre-state outside the
+action's numeric region is counted there, not in ``failed.requires`` (its
+``FAILURE`` has the claim ``requires`` and the region's tests that fail).
 """
 
 from __future__ import annotations
@@ -120,6 +124,8 @@ class ActionReport:
     present: set = field(default_factory=set)  # pending keys whose feature some tested occurrence holds
     narrowed: dict = field(default_factory=dict)  # (feature, candidate text) -> [occurrences, first Failure]
     unexplained: dict = field(default_factory=dict)  # feature -> [occurrences, first Failure]
+    outside: int = 0  # occurrences whose pre-state is outside the numeric region (not refutations)
+    outside_first: Failure | None = None  # the first of them, with the region's tests that fail there
 
     @property
     def unchecked(self) -> list[tuple[str, Term, str]]:
@@ -172,6 +178,11 @@ class TheoryTestReport:
         return sum(len(a.unexplained) for a in self.actions)
 
     @property
+    def outside(self) -> int:
+        """Occurrences whose pre-state is outside their action's numeric region."""
+        return sum(a.outside for a in self.actions)
+
+    @property
     def tested(self) -> int:
         return sum(a.tested for a in self.actions)
 
@@ -196,12 +207,13 @@ class TheoryTestReport:
 
     @property
     def passed(self) -> bool:
-        """Accurate, and no unchecked claim, unexplained effect or (with strict) narrowing that is not allowed."""
+        """Accurate, and no unchecked claim, unexplained effect or (with strict) narrowing or pre-state
+        outside a numeric region that is not allowed."""
         return (
             self.accurate
             and (self.allow_unchecked or not self.unchecked)
             and (self.allow_unexplained or not self.unexplained)
-            and not (self.strict and self.narrowed)
+            and not (self.strict and (self.narrowed or self.outside))
         )
 
 
@@ -281,6 +293,10 @@ def _action_json(a: ActionReport) -> dict:
             {"feature": _feature_json(f), "occurrences": n, "first": _failure_json(first)}
             for f, (n, first) in sorted(a.unexplained.items(), key=lambda e: feature_text(e[0]))
         ],
+        "outside_region": {
+            "occurrences": a.outside,
+            "first": None if a.outside_first is None else _failure_json(a.outside_first),
+        },
     }
 
 
@@ -306,6 +322,7 @@ def report_to_json(report: TheoryTestReport) -> str:
         "unchecked": report.unchecked,
         "narrowed": report.narrowed,
         "unexplained": report.unexplained,
+        "outside_region": report.outside,
         "strict": report.strict,
         "allow_unchecked": report.allow_unchecked,
         "allow_unexplained": report.allow_unexplained,
