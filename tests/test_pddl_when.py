@@ -5,6 +5,14 @@ learns `battery(param(1)) >= energy(param(2), param(3))` for each of its
 effects.  The export writes it as a numeric condition comparing two fluents,
 `(when (>= (battery ?p1) (energy ?p2 ?p3)) ...)`, and ENHSP plans with it: it
 must recharge before the drive that the battery could not pay for.
+
+A sample where there is no rock also changed nothing, and some failed samples
+were where the rover had already sampled: `became_true` and `toggled` both fit
+`sampled` under `rock(param(2)) = 1` and differ where `sampled` is 1.  Since
+`became_true` held in every sample that changed it, `sampled` was 0 before each
+of them; the export writes the add under the condition and the precondition
+`(or (not (rock ?p2)) (not (sampled ?p1 ?p2)))`, true before every sample of
+the logs, which keeps the planner where the two agree.
 """
 
 from __future__ import annotations
@@ -45,8 +53,20 @@ action_changes(recharge, []).
 action_when(recharge, battery(param(1)), [battery(param(1)) =< 5]).
 action_requires(recharge, [at(param(1), param(2)) = 1, battery(param(1)) =< 9, battery(param(1)) >= 0, sunny(param(2)) = 1]).
 """
+SAMPLE = """action_theory(sample, [_P1:rover, _P2:waypoint], relation_is([
+    [rock(param(2)), [became_false(1:bool, 0:bool), toggled(X:bool, Y:bool)]],
+    [sampled(param(1), param(2)), [became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]]
+])).
+action_observed(sample, 8, 8).
+action_preserves(sample, [at(param(1), param(2)), battery(param(1))]).
+action_changes(sample, []).
+action_when(sample, rock(param(2)), [rock(param(2)) = 1]).
+action_when(sample, sampled(param(1), param(2)), [rock(param(2)) = 1]).
+action_requires(sample, [at(param(1), param(2)) = 1, battery(param(1)) =< 9, battery(param(1)) >= 0]).
+"""
 BK = """type(rover, obj). type(waypoint, obj).
 pddl_predicate(at, [rover, waypoint]). pddl_predicate(path, [waypoint, waypoint]). pddl_predicate(sunny, [waypoint]).
+pddl_predicate(rock, [waypoint]). pddl_predicate(sampled, [rover, waypoint]).
 pddl_function(battery, [rover]). pddl_function(energy, [waypoint, waypoint]).
 """
 PROBLEM = """(define (problem short) (:domain rover)
@@ -55,11 +75,17 @@ PROBLEM = """(define (problem short) (:domain rover)
     (= (battery rover1) 2) (= (energy wp1 wp2) 3) (= (energy wp2 wp1) 3))
   (:goal (at rover1 wp2)))
 """
+SAMPLING = """(define (problem rocks) (:domain rover)
+  (:objects rover1 - rover wp1 wp2 - waypoint)
+  (:init (at rover1 wp1) (path wp1 wp2) (path wp2 wp1) (rock wp2)
+    (= (battery rover1) 5) (= (energy wp1 wp2) 3) (= (energy wp2 wp1) 3))
+  (:goal (sampled rover1 wp2)))
+"""
 
 
-def exported(tmp_path: Path) -> str:
+def exported(tmp_path: Path, text: str = THEORY + SAMPLE) -> str:
     (tmp_path / "domain.pl").write_text(BK)
-    theory = dataclasses.replace(read_theory(HEAD + THEORY), max_tests=2)
+    theory = dataclasses.replace(read_theory(HEAD + text), max_tests=2)
     result = export_theory(theory, "rover", bk=load_bk([str(tmp_path / "domain.pl")]))
     assert result.actions_left_out == 0, result.text
     return result.text
@@ -74,19 +100,47 @@ def test_a_condition_comparing_two_fluents_is_a_numeric_when(tmp_path):
     assert ":conditional-effects" in text and ":numeric-fluents" in text
 
 
-@pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
-def test_enhsp_recharges_before_the_drive_the_battery_cannot_pay_for(tmp_path):
+def test_an_add_under_a_condition_is_guarded_where_its_candidates_differ(tmp_path):
+    text = exported(tmp_path)
+    sample = text.split("(:action sample\n")[1].split("\n  )\n")[0]
+    assert "      (or (not (rock ?p2)) (not (sampled ?p1 ?p2)))\n" in sample.split(":effect")[0]
+    assert "      (when (rock ?p2) (sampled ?p1 ?p2))\n" in sample and "      (not (rock ?p2))\n" in sample
+    assert ":disjunctive-preconditions" in text
+    # where action_requires already fixes the old value, no guard is needed
+    fixed = SAMPLE.replace("[at(param(1), param(2)) = 1,", "[at(param(1), param(2)) = 1, sampled(param(1), param(2)) = 0,")
+    plain = exported(tmp_path, fixed)
+    assert "(or " not in plain and "      (when (rock ?p2) (sampled ?p1 ?p2))\n" in plain
+    # a toggle alone (no constant candidate) fixes nothing: still left out
+    toggle = SAMPLE.replace("[became_true(0:bool, 1:bool), toggled(X:bool, Y:bool)]", "[toggled(X:bool, Y:bool)]")
+    (tmp_path / "domain.pl").write_text(BK)
+    only = export_theory(dataclasses.replace(read_theory(HEAD + toggle), max_tests=2), "rover", bk=load_bk([str(tmp_path / "domain.pl")]))
+    assert "; left out: action sample, since sampled(param(1), param(2)) toggles under a condition" in only.text
+
+
+def plan(tmp_path: Path, problem: str) -> list[str]:
     up_enhsp = pytest.importorskip("up_enhsp")
     pddl = pytest.importorskip("pddl")
     (tmp_path / "learned.pddl").write_text(exported(tmp_path))
     pddl.parse_domain(str(tmp_path / "learned.pddl"))
-    (tmp_path / "short.pddl").write_text(PROBLEM)
+    (tmp_path / "problem.pddl").write_text(problem)
     jar = Path(up_enhsp.__file__).parent / "ENHSP" / "enhsp.jar"
     out = subprocess.run(
-        ["java", "-jar", str(jar), "-o", str(tmp_path / "learned.pddl"), "-f", str(tmp_path / "short.pddl")],
+        ["java", "-jar", str(jar), "-o", str(tmp_path / "learned.pddl"), "-f", str(tmp_path / "problem.pddl")],
         capture_output=True, text=True, timeout=120, cwd=tmp_path,
     )
     text = out.stdout + out.stderr
     assert "Problem Solved" in text, text
-    steps = [line.split(":", 1)[1].strip() for line in text.splitlines() if line.strip()[:1].isdigit() and ": (" in line]
-    assert steps == ["(recharge rover1 wp1)", "(drive rover1 wp1 wp2)"], steps
+    return [line.split(":", 1)[1].strip() for line in text.splitlines() if line.strip()[:1].isdigit() and ": (" in line]
+
+
+needs_java = pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
+
+
+@needs_java
+def test_enhsp_recharges_before_the_drive_the_battery_cannot_pay_for(tmp_path):
+    assert plan(tmp_path, PROBLEM) == ["(recharge rover1 wp1)", "(drive rover1 wp1 wp2)"]
+
+
+@needs_java
+def test_enhsp_plans_with_the_guarded_sample(tmp_path):
+    assert plan(tmp_path, SAMPLING) == ["(drive rover1 wp1 wp2)", "(sample rover1 wp2)"]

@@ -35,7 +35,10 @@ header).  Per action:
   others are ``; also fits:`` comments.  A condition that only says the
   feature was not yet at its new value (``F = 0`` for an effect making it 1)
   is the plain effect; a toggle is a plain add or delete when
-  ``action_requires`` fixes the old value, else two ``when`` effects.
+  ``action_requires`` fixes the old value, else two ``when`` effects.  Under
+  a condition, ``became_true`` beside ``toggled`` fixes the old value where
+  the effect happened: the add is written with the precondition ``(or (not
+  COND) (not F))``, true before every logged occurrence.
   Constants are exact (``(/ 2 3)``); a form ``a*F + ...`` with ``a = 1`` is
   ``increase`` / ``decrease``, any other ``assign``.  Features that appear
   or disappear (``action_adds`` / ``action_deletes``) are add / delete

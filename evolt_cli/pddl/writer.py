@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import copy
 import re
+from fractions import Fraction
 from typing import Mapping, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge
@@ -60,6 +61,7 @@ class Writer:
         self.action_names: set[str] = set()
         self.actions_left_out = 0
         self.unchecked: set[str] = set()  # actions whose candidates could not be checked against a region
+        self.guards: list[str] = []  # the action's preconditions that effects ask for (when_agreeing)
 
     # -- atoms and candidates --------------------------------------------------------
 
@@ -243,7 +245,7 @@ class Writer:
             if key not in when and key in support and support[key][0] < support[key][1]:
                 raise Unsafe(f"{key} changed in {support[key][0]} of {support[key][1]} occurrences, with no condition")
             observed = equalities + [e for t in when.get(key, ()) if (e := nm.equality_form(t, names)) is not None]
-            forms = self.agreeing(action, feature, key, kind, cands, observed, lines)
+            forms = self.when_agreeing(action, feature, key, kind, cands, observed, lines, when)
             best, form, fnames = forms[0]
             self.domain.atom(feature, kind, params)
             if kind == "bool" and form.coefs:  # a toggle
@@ -302,6 +304,37 @@ class Writer:
                 raise Unsafe(f"{candidate_text(best[1])} and {candidate_text(other[1])} for {key} differ where the action was taken")
         return [(c, form, fnames) for _, c, form, fnames in forms]
 
+    def when_agreeing(self, action, feature: Term, key: str, kind: str, cands, observed, lines: list[str], when) -> list:
+        """:meth:`agreeing`; for a ``when`` predicate effect whose candidates differ (``became_true`` and
+        ``toggled``), also where the constant candidate's pre-value holds, guarded by a precondition.
+
+        ``became_true(0:bool, 1:bool)`` was proved in every occurrence in which the effect happened: the
+        feature was 0 before each of them.  Under that equality the two agree.  The precondition
+        ``(or (not COND) (not F))`` -- true before every used occurrence, since COND was false
+        wherever nothing happened -- keeps the planner to states where the effect is the add.
+        """
+        scratch: list[str] = []
+        try:
+            forms = self.agreeing(action, feature, key, kind, cands, observed, scratch)
+        except Unsafe:
+            fixed = sorted({1 - int(nm.candidate_form(name_of(c.head), {}, feature).const) for c in cands if name_of(c.head) in BOOL_RELATIONS})
+            if kind != "bool" or key not in when or len(fixed) != 1:
+                raise
+            before = fixed[0]
+            eq = nm.Linear.of({nm.coordinate(feature): Fraction(1)}, Fraction(-before))
+            forms = self.agreeing(action, feature, key, kind, cands, [*observed, eq], lines)
+            f = self.domain.atom(feature, "bool", action.params)
+            conds = [self.test(t, action.params) for t in when[key]]
+            if f is None or None in conds:
+                raise Unsafe(f"the condition of {key} has no PDDL form")
+            self.domain.requirements.update((":disjunctive-preconditions", ":negative-preconditions"))
+            negated = [c[5:-1] if c.startswith("(not ") else f"(not {c})" for c in conds]
+            self.guards.append(f"(or {' '.join(negated)} {f if before == 1 else f'(not {f})'})")
+            lines.append(f"; {key} was {before} before every occurrence with the effect: the precondition above keeps it so under its condition")
+            return forms
+        lines.extend(scratch)
+        return forms
+
     def has_region(self, action) -> bool:
         """Does ``action_requires`` hold a test on a numeric feature (the safe region, docs/planning.md)?"""
         for test in getattr(action, "requires", ()):
@@ -350,9 +383,11 @@ class Writer:
             name, k = f"{base}-{k}", k + 1
         self.action_names.add(name.lower())
         saved = copy.deepcopy(self.domain)
+        self.guards = []
         try:
             pre = self.preconditions(action)
             eff = self.unsafe_effects(action) if self.unsafe else self.safe_effects(action)
+            pre += self.guards
         except Unsafe as why:
             self.domain = saved
             self.actions_left_out += 1
