@@ -20,7 +20,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "bench"))
-from planbench import planning, problems  # noqa: E402
+from planbench import compare, planning, problems  # noqa: E402
 from planbench import run as planbench  # noqa: E402
 
 WHY = planning.missing()
@@ -61,7 +61,7 @@ def shuttle_domain(tmp_path_factory) -> Path:
 
 
 def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_path):
-    result = planbench.run_domain("shuttle", shuttle_domain, shuttle, 4, 4, tmp_path, "plans", 120, compare=True)
+    result = planbench.run_domain("shuttle", shuttle_domain, shuttle, 4, 4, tmp_path, "plans", 120, compare_import=True)
     assert "error" not in result, result.get("error")
     assert result["training_plans"] == 4 and result["logged_steps"] > 0 and result["unseen_actions"] == []
     assert result["imported_from"] == "plans" and result["plans_learn_as_trajectories"] is True
@@ -78,6 +78,11 @@ def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_pa
     assert result["true_steps_same_effects"] == result["true_steps_allowed"], [
         r["true_plan_in_learned"]["first_difference"] for r in result["held_out"]]
     assert (tmp_path / "shuttle" / "learned.pddl").read_text().startswith("; PDDL domain exported by `evolt export pddl`")
+    # every true effect of go, checked on every grounding in the states of the held-out true plans
+    for key in ("effects", "effects_theory"):
+        assert result[key]["counts"] == {"exact": 3}, result[key]["rows"]
+        assert all(row["agree"] > 0 and row["disagree"] == 0 for row in result[key]["rows"])
+    assert result["effects_exact"] and result["effects"]["allowed_but_forbidden"] == 0
 
 
 def test_the_validator_rejects_what_the_true_domain_forbids(shuttle_domain, tmp_path):
@@ -143,7 +148,8 @@ def test_replay_finds_wrong_effects_and_too_strict_preconditions(shuttle_domain,
     plan = planning.solve(shuttle_domain, pf, tmp_path / "p.plan", 120).plan
     assert plan
     same = planning.replay(shuttle_domain, pf, shuttle_domain, pf, plan)
-    assert same == {"steps": len(plan), "allowed": len(plan), "same_effects": len(plan), "first_difference": ""}
+    assert same == {"steps": len(plan), "allowed": len(plan), "same_effects": len(plan), "first_difference": "",
+                    "refused_by": {}}
     wrong = tmp_path / "wrong.pddl"
     wrong.write_text(SHUTTLE.replace("(increase (travelled ?c) (span ?from ?to))", "(increase (travelled ?c) 1)"))
     got = planning.replay(shuttle_domain, pf, wrong, pf, plan)
@@ -153,3 +159,72 @@ def test_replay_finds_wrong_effects_and_too_strict_preconditions(shuttle_domain,
     strict.write_text(SHUTTLE.replace("(track ?from ?to))", "(track ?from ?to) (< (travelled ?c) 0))"))
     got = planning.replay(shuttle_domain, pf, strict, pf, plan)
     assert got["allowed"] == 0 and "not applicable in the learned domain" in got["first_difference"]
+    assert "(false there: (< (travelled ?c) 0))" in got["first_difference"]
+    assert got["refused_by"] == {"go: (< (travelled ?c) 0)": len(plan)}
+
+
+def _shuttle_states(shuttle_domain: Path, tmp_path: Path, seed: int = 3):
+    p = shuttle(seed)
+    pf = tmp_path / f"p{seed}.pddl"
+    pf.write_text(p.pddl())
+    plan = planning.solve(shuttle_domain, pf, tmp_path / f"p{seed}.plan", 120).plan
+    first, run = planning.simulate(shuttle_domain, pf, plan)
+    return p.objects, [first] + [state for _, state in run]
+
+
+def test_the_effects_check_tells_exact_conditioned_wrong_missing_and_left_out(shuttle_domain, tmp_path):
+    objects, states = _shuttle_states(shuttle_domain, tmp_path)
+    truth = compare.read_domain(SHUTTLE)
+
+    def check(text: str, failed_steps: bool = False) -> dict[str, str]:
+        got = compare.effects_check(truth, compare.read_domain(text), [objects], [states], failed_steps)
+        return {row["effect"]: row["status"] for row in got["rows"]}
+
+    assert check(SHUTTLE) == {"(at ?c ?from)": "exact", "(at ?c ?to)": "exact", "(travelled ?c)": "exact"}
+    # parameters are matched by position, whatever their names
+    renamed = SHUTTLE.replace("?from", "?p2").replace("?to", "?p3").replace("?c ", "?p1 ").replace("?c)", "?p1)")
+    assert set(check(renamed).values()) == {"exact"}
+    wrong = SHUTTLE.replace("(increase (travelled ?c) (span ?from ?to))", "(increase (travelled ?c) 1)")
+    assert check(wrong)["(travelled ?c)"] == "wrong"
+    missing = SHUTTLE.replace(" (increase (travelled ?c) (span ?from ?to))", "")
+    assert check(missing)["(travelled ?c)"] == "missing"
+    assert set(check(SHUTTLE.replace("(:action go", "(:action walk")).values()) == {"left out"}
+    # a when-effect whose condition holds wherever the action is applicable is exactly conditioned ...
+    cond = SHUTTLE.replace("(increase (travelled ?c) (span ?from ?to))",
+                           "(when (>= (span ?from ?to) 1) (increase (travelled ?c) (span ?from ?to)))")
+    assert check(cond)["(travelled ?c)"] == "conditioned"
+    # ... one that does not, is wrong
+    cond = cond.replace("(>= (span ?from ?to) 1)", "(> (span ?from ?to) 5)")  # spans are 1 .. 5
+    assert check(cond)["(travelled ?c)"] == "wrong"
+
+
+def test_the_effects_check_counts_what_the_learned_domain_allows_and_the_true_one_forbids(shuttle_domain, tmp_path):
+    objects, states = _shuttle_states(shuttle_domain, tmp_path)
+    truth = compare.read_domain(SHUTTLE)
+    loose_text = SHUTTLE.replace(":precondition (and (at ?c ?from) (track ?from ?to))", ":precondition (at ?c ?from)")
+    loose = compare.read_domain(loose_text)
+    got = compare.effects_check(truth, loose, [objects], [states], False)
+    assert got["allowed_but_forbidden"] > 0  # a go along no track
+    assert {r["status"] for r in got["rows"]} == {"exact"}  # where the true go applies, its effects are right
+    # where failed steps are logged (nothing changed), the learned effects must change nothing there: an effect
+    # that reads an undefined fluent (the span of no track) makes the step change nothing, so these agree ...
+    got = compare.effects_check(truth, loose, [objects], [states], True)
+    assert got["allowed_but_forbidden"] == 0 and {r["status"] for r in got["rows"]} == {"exact"}
+    # ... and without it, the cart moves along no track
+    moves = compare.read_domain(loose_text.replace(" (increase (travelled ?c) (span ?from ?to))", ""))
+    got = compare.effects_check(truth, moves, [objects], [states], True)
+    assert {r["effect"]: r["status"] for r in got["rows"]} == {
+        "(at ?c ?from)": "wrong", "(at ?c ?to)": "wrong", "(travelled ?c)": "missing"}
+
+
+def test_refused_by_names_the_false_conjuncts(shuttle_domain):
+    strict = compare.read_domain(SHUTTLE.replace("(track ?from ?to))", "(track ?from ?to) (< (travelled ?c) 0))"))
+    state = {("at", "cart1", "s1"): True, ("track", "s1", "s2"): True, ("travelled", "cart1"): Fraction(0),
+             ("span", "s1", "s2"): Fraction(2)}
+    assert compare.refused_by(strict.actions["go"], ["cart1", "s1", "s2"], state, strict.functions) == [
+        "(< (travelled ?c) 0)"]
+    assert compare.refused_by(strict.actions["go"], ["cart1", "s2", "s1"], state, strict.functions) == [
+        "(at ?c ?from)", "(track ?from ?to)", "(< (travelled ?c) 0)"]
+    state.pop(("travelled", "cart1"))
+    assert compare.refused_by(strict.actions["go"], ["cart1", "s1", "s2"], state, strict.functions) == [
+        "(< (travelled ?c) 0) (undefined: travelled cart1)"]

@@ -3,8 +3,8 @@
 * `solve` runs ENHSP (the jar that the PyPI package ``up-enhsp`` ships, on
   Java) on a domain and problem file exactly as written -- so a learned domain
   is parsed by the planner itself, not rewritten first -- with the search
-  that ``up-enhsp`` uses by default (greedy best-first on h_add), and reads
-  the plan file it writes.
+  that ``up-enhsp`` uses by default (greedy best-first on h_add) and naive
+  grounding (see `solve`), and reads the plan file it writes.
 * `validate` replays a plan in a domain with unified-planning's
   ``SequentialPlanValidator``: every step's preconditions are checked in the
   state the previous steps made, and the goal in the last state.  Numbers are
@@ -67,7 +67,10 @@ def solve(domain: Path, problem: Path, plan_file: Path, timeout: float) -> Solve
     """Run ENHSP on `domain` and `problem`; the plan (one ``(name args)`` a line) is also left in `plan_file`."""
     plan_file.unlink(missing_ok=True)
     cmd = ["java", "-Xmx2g", "-jar", enhsp_jar(), "-o", str(domain), "-f", str(problem), "-sp", str(plan_file), "-npm"]
-    cmd += ["-h", "hadd", "-s", "gbfs"]
+    # naive grounding: ENHSP's default (internal) grounding takes time exponential in the number of numeric
+    # preconditions of an action (0.15, 0.26, 1.1, 16.6 s for 0 .. 3 per action of a learned fleet domain; out of
+    # 2 GB of heap with all 40 of them); naive grounding makes every action instance and takes well under a second
+    cmd += ["-h", "hadd", "-s", "gbfs", "-gro", "naive"]
     start = time.perf_counter()
     try:
         done = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
@@ -240,7 +243,7 @@ class Declared:
     symbols: frozenset[str]
 
 
-def _sexprs(text: str) -> list:
+def sexprs(text: str) -> list:
     """The S-expressions of PDDL text as nested lists of lower-cased atoms (comments dropped)."""
     text = "\n".join(line.split(";", 1)[0] for line in text.splitlines()).lower()
     stack: list[list] = [[]]
@@ -257,7 +260,7 @@ def _sexprs(text: str) -> list:
 
 def declared(domain_text: str) -> Declared:
     """The name, typing, constants and predicate / function names of a domain."""
-    (define,) = [x for x in _sexprs(domain_text) if isinstance(x, list) and x and x[0] == "define"][:1] or [[]]
+    (define,) = [x for x in sexprs(domain_text) if isinstance(x, list) and x and x[0] == "define"][:1] or [[]]
     name, typed, constants, symbols = "unknown", False, set(), set()
     for part in define[1:]:
         if not isinstance(part, list) or not part:
@@ -280,7 +283,9 @@ def replay(true_domain: Path, true_problem: Path, learned_domain: Path, learned_
     Each step is taken in the state the true domain reaches before it, copied
     into the learned domain: is it applicable there (the learned preconditions
     allow what truly works), and is the state it leads to the true one (on the
-    fluents both domains have)?  Counts, and the first difference seen.
+    fluents both domains have)?  Counts, the first difference seen, and per
+    conjunct of a learned precondition how many refused steps it made false
+    (``refused_by``: "action: conjunct" to a count).
     """
     from unified_planning.engines.sequential_simulator import UPSequentialSimulator
     from unified_planning.model.state import UPState
@@ -292,6 +297,10 @@ def replay(true_domain: Path, true_problem: Path, learned_domain: Path, learned_
     except Exception as exc:  # unified-planning's reader is stricter than the planner's on some files
         out["first_difference"] = f"unified-planning does not read the learned domain: {str(exc)[:200]}"
         return out
+    from planbench import compare
+
+    mine_domain = compare.read_domain(learned_domain.read_text())
+    refused: dict[str, int] = {}
     em = learned.environment.expression_manager
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -315,6 +324,13 @@ def replay(true_domain: Path, true_problem: Path, learned_domain: Path, learned_
             ok, why = False, f"{step}: {str(exc)[:200]}"
         else:
             why = f"{step}: not applicable in the learned domain"
+            name, *args = step.strip("()").split()
+            if not ok and name in mine_domain.actions:
+                false = compare.refused_by(mine_domain.actions[name], args, before, mine_domain.functions)
+                for c in false:
+                    key = f"{name}: {c}"
+                    refused[key] = refused.get(key, 0) + 1
+                why += f" (false there: {'; '.join(false)[:300]})"
         if ok:
             out["allowed"] += 1
             mine, real = _state(learned, lsim.apply(lstate, lai.action, lai.actual_parameters)), _state(truth, after)
@@ -327,4 +343,5 @@ def replay(true_domain: Path, true_problem: Path, learned_domain: Path, learned_
         elif not out["first_difference"]:
             out["first_difference"] = why
         current = after
+    out["refused_by"] = dict(sorted(refused.items(), key=lambda kv: (-kv[1], kv[0])))
     return out

@@ -79,31 +79,35 @@ def connected_roads(rng: random.Random, places: list[str], extra: float) -> set[
     return roads
 
 
+# The truck models of the fleet: (burn per distance unit, tank size, load limit).  A truck's numbers are those of
+# its model, as in a real fleet; with every number drawn from its own range instead, the learned region (the
+# convex hull of what training showed, over a truck's burn, tank, load limit, fuel and payload together) would
+# need far more plans to hold the states of new problems (see README.md, "Training size").
+TRUCK_MODELS = {"van": (1, 16, 8), "lorry": (2, 30, 12)}
+
+
 def fleet(seed: int) -> Problem:
-    """Trucks, cargo with weights, depots and cities joined by roads with distances."""
+    """Trucks of two models, cargo with weights, depots and cities joined by roads with distances."""
     rng = random.Random(seed)
     depots = [f"depot{i}" for i in range(1, rng.randint(1, 2) + 1)]
-    cities = [f"city{i}" for i in range(1, rng.randint(2, 4) + 1)]
+    cities = [f"city{i}" for i in range(1, rng.randint(2, 3) + 1)]
     places = depots + cities
     rng.shuffle(places)
     trucks = [f"truck{i}" for i in range(1, rng.randint(1, 2) + 1)]
-    cargo = [f"crate{i}" for i in range(1, rng.randint(2, 4) + 1)]
+    cargo = [f"crate{i}" for i in range(1, rng.randint(2, 3) + 1)]
     roads = connected_roads(rng, places, 0.3)
     numbers: dict[tuple[str, ...], int] = {("fuel-used",): 0}
     for a, b in sorted(roads):
         if a < b:
-            numbers[("distance", a, b)] = numbers[("distance", b, a)] = rng.randint(1, 5)
-    longest = max(numbers[("distance", a, b)] for a, b in roads)
+            numbers[("distance", a, b)] = numbers[("distance", b, a)] = rng.randint(1, 4)
     atoms: list[tuple[str, ...]] = [("road", a, b) for a, b in sorted(roads)]
-    weights = {c: rng.randint(1, 6) for c in cargo}
+    weights = {c: rng.randint(1, 4) for c in cargo}
     for t in trucks:
-        burn = rng.randint(1, 3)
-        tank = burn * longest * len(places) * 2 + rng.randint(0, 10)
-        numbers[("burn", t)], numbers[("tank", t)] = burn, tank
-        numbers[("fuel", t)] = rng.randint(burn * longest, 2 * burn * longest)  # low: trucks must refuel
+        burn, tank, limit = TRUCK_MODELS[rng.choice(sorted(TRUCK_MODELS))]
+        numbers[("burn", t)], numbers[("tank", t)], numbers[("payload-limit", t)] = burn, tank, limit
+        numbers[("fuel", t)] = tank // 2  # half full: longer plans refuel
         numbers[("payload", t)] = 0
-        numbers[("payload-limit", t)] = rng.randint(max(weights.values()), 12)
-        atoms.append(("at", t, rng.choice(depots)))  # with its low fuel, a truck starts where it can refuel
+        atoms.append(("at", t, rng.choice(depots)))
     for c in cargo:
         numbers[("weight", c)] = weights[c]
         atoms.append(("cargo-at", c, rng.choice(places)))

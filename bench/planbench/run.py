@@ -43,7 +43,7 @@ from typing import Callable
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
-from planbench import planning, problems  # noqa: E402  (bench/planbench/)
+from planbench import compare, planning, problems  # noqa: E402  (bench/planbench/)
 
 ROOT = HERE.parent.parent
 DOMAINS = HERE / "domains"
@@ -144,7 +144,7 @@ def theory_body(path: Path) -> list[str]:
     return [line for line in path.read_text().splitlines() if not line.startswith("%")]
 
 
-def learn_and_export(work: Path, timeout: float, compare: bool = False) -> dict:
+def learn_and_export(work: Path, timeout: float, compare_import: bool = False) -> dict:
     """learn --conditions, export pddl; also what learning costs without --conditions, and whether the log
     imported from problems and plans learns the theory that their trajectories learn."""
     logs, info = work / "logs", {}
@@ -158,10 +158,16 @@ def learn_and_export(work: Path, timeout: float, compare: bool = False) -> dict:
         info["error"] = f"evolt export pddl: {first_error(done)}"
         return info
     info["export_notes"] = [line for line in done.stderr.splitlines() if line.strip()]
+    # everything the theory states in PDDL, safe for a planner or not: what the effects check reads as "learned"
+    done = evolt("export", "pddl", str(work / "theory.pl"), "--bk", str(logs / "domain.pl"), "--unsafe",
+                 "-o", str(work / "learned-unsafe.pddl"), timeout=timeout)
+    if done.returncode != 0:
+        info["error"] = f"evolt export pddl --unsafe: {first_error(done)}"
+        return info
     info["pddl_package"] = planning.pddl_package_reads(work / "learned.pddl")
     done, seconds = learn(logs, work / "theory-plain.pl", timeout)
     info["learn_plain_seconds"] = seconds if done.returncode == 0 else None
-    if compare and (work / "logs-trajectories").is_dir():
+    if compare_import and (work / "logs-trajectories").is_dir():
         # with the BK of the import from problems: a trajectory does not say which function a metric names
         done, _ = learn(work / "logs-trajectories", work / "theory-trajectories.pl", timeout, "--conditions",
                         bk=logs / "domain.pl")
@@ -170,8 +176,12 @@ def learn_and_export(work: Path, timeout: float, compare: bool = False) -> dict:
     return info
 
 
-def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], work: Path, timeout: float) -> list[dict]:
-    """Each held-out problem solved under both domains; learned-domain plans validated in the true one."""
+def held_out(
+    domain: Path, learned: Path | None, tests: list[problems.Problem], work: Path, timeout: float,
+    states: list[tuple[list[tuple[str, str]], list[planning.State]]] | None = None,
+) -> list[dict]:
+    """Each held-out problem solved under both domains; learned-domain plans validated in the true one.  The
+    states of the true plans (with the problem's typed objects) are added to `states` when it is given."""
     folder = work / "test"
     folder.mkdir(parents=True, exist_ok=True)
     decl = planning.declared(learned.read_text()) if learned is not None else None
@@ -182,6 +192,9 @@ def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], 
         pf.write_text(p.pddl())
         truth = planning.solve(domain, pf, folder / f"{p.name}.true.plan", timeout)
         row.update(true=truth.status, true_seconds=round(truth.seconds, 2), true_length=len(truth.plan or []))
+        if truth.plan is not None and states is not None:
+            first, run = planning.simulate(domain, pf, truth.plan)
+            states.append((p.objects, [first] + [state for _, state in run]))
         if decl is None:
             row["learned"] = "no learned domain"
             rows.append(row)
@@ -207,7 +220,7 @@ def held_out(domain: Path, learned: Path | None, tests: list[problems.Problem], 
 
 def run_domain(
     name: str, domain: Path, generate: Callable[[int], problems.Problem], train: int, test: int, out: Path, via: str,
-    timeout: float, evolt_timeout: float = 900.0, compare: bool = False,
+    timeout: float, evolt_timeout: float = 900.0, compare_import: bool = False,
 ) -> dict:
     """The whole check for one domain: training seeds 1..train, held-out seeds 1001..1000+test."""
     start = time.perf_counter()
@@ -217,9 +230,16 @@ def run_domain(
     result.update(make_logs(name, domain, [generate(s) for s in range(1, train + 1)], work, via, timeout, evolt_timeout))
     learned = None
     if "error" not in result:
-        result.update(learn_and_export(work, evolt_timeout, compare))
+        result.update(learn_and_export(work, evolt_timeout, compare_import))
         learned = work / "learned.pddl" if "error" not in result else None
-    rows = held_out(domain, learned, [generate(1000 + s) for s in range(1, test + 1)], work, timeout)
+    states: list = []
+    rows = held_out(domain, learned, [generate(1000 + s) for s in range(1, test + 1)], work, timeout, states)
+    if learned is not None:
+        truth = compare.read_domain(domain.read_text())
+        objects, runs = [o for o, _ in states], [r for _, r in states]
+        for key, path in (("effects", learned), ("effects_theory", work / "learned-unsafe.pddl")):
+            check = compare.effects_check(truth, compare.read_domain(path.read_text()), objects, runs, name in FAILURES)
+            result[key] = check
     solved_true = sum(r["true"] == "solved" for r in rows)
     found = [r for r in rows if r.get("learned") == "solved"]
     valid = sum(bool(r.get("valid")) for r in found)
@@ -232,25 +252,42 @@ def run_domain(
     result["true_steps"] = sum(x["steps"] for x in replays)
     result["true_steps_allowed"] = sum(x["allowed"] for x in replays)
     result["true_steps_same_effects"] = sum(x["same_effects"] for x in replays)
+    refused: collections.Counter[str] = collections.Counter()
+    for x in replays:
+        refused.update(x.get("refused_by", {}))
+    result["refused_by"] = dict(refused.most_common(5))
     result["all_found_valid"] = valid == len(found)
     result["solves_90_percent"] = result["solved_learned_of_true"] >= 0.9 * solved_true and solved_true > 0
+    result["effects_exact"] = "effects_theory" in result and all(
+        r["status"] in ("exact", "conditioned") for r in result["effects_theory"]["rows"])
     return result
+
+
+def effects_cell(check: dict | None) -> str:
+    """``exact + conditioned of all`` true effects, e.g. ``9 + 1 of 16``."""
+    if not check:
+        return "-"
+    c = check["counts"]
+    return f"{c.get('exact', 0)} + {c.get('conditioned', 0)} of {check['effects']}"
 
 
 def table(results: list[dict]) -> str:
     head = ("| domain | training plans (steps, failed steps) | held-out problems | solved, true domain "
             "| solved, learned domain | learned plans valid in the true domain "
-            "| true plans' steps: allowed, same effects in the learned domain | learn without / with --conditions "
+            "| true plans' steps: allowed, same effects in the learned domain "
+            "| true effects exact + conditioned: theory; export | learn without / with --conditions "
             "| time | targets |")
-    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
-        missed = [t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"])) if not ok]
+        missed = [t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"]),
+                                  ("effects: no", r.get("effects_exact", False))) if not ok]
         learn_times = f"{r.get('learn_plain_seconds')} s / {r.get('learn_seconds')} s" if "learn_seconds" in r else "-"
         lines.append(
             f"| {r['domain']} | {r['training_plans']} from {r['imported_from']} ({r['logged_steps']}, {r['failed_steps']}) "
             f"| {r['problems']} | {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
             f"| {r.get('true_steps_allowed', 0)}, {r.get('true_steps_same_effects', 0)} of {r.get('true_steps', 0)} "
-            f"| {learn_times} | {r['seconds']} s | {', '.join(missed) or 'both met'} |"
+            f"| {effects_cell(r.get('effects_theory'))}; {effects_cell(r.get('effects'))} "
+            f"| {learn_times} | {r['seconds']} s | {', '.join(missed) or 'all met'} |"
         )
     return "\n".join(lines)
 
@@ -275,6 +312,15 @@ def why_not(results: list[dict]) -> list[str]:
                  if x.get("true_plan_in_learned", {}).get("first_difference")]
         if diffs:
             notes.append(f"{r['domain']}: true plans in the learned domain, first difference: {diffs[0][:300]}")
+        if r.get("refused_by"):
+            (why, count), = list(r["refused_by"].items())[:1]
+            notes.append(f"{r['domain']}: the learned precondition most often false at a true step: {why[:300]} ({count} steps)")
+        for key, what in (("effects_theory", "theory"), ("effects", "export")):
+            off = [x for x in r.get(key, {}).get("rows", []) if x["status"] not in ("exact", "conditioned")]
+            if off:
+                notes.append(f"{r['domain']}: true effects not learned exactly ({what}): " + "; ".join(
+                    f"{x['action']} {x['effect']} {x['status']}" for x in off)[:400]
+                    + (f" -- e.g. {off[0]['example'][:200]}" if off[0].get("example") else ""))
         unsolved = [x for x in r["held_out"] if x["true"] == "solved" and x.get("learned") != "solved"]
         if unsolved:
             x = unsolved[0]
@@ -295,7 +341,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--evolt-timeout", type=float, default=900.0, help="seconds per evolt command (default 900)")
     ap.add_argument("--compare-import", action="store_true",
                     help="also learn from the trajectories of the training plans and compare with the plans' theory")
-    ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed")
+    ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed (plans, solved, effects)")
     args = ap.parse_args(argv)
     why = planning.missing()
     if why:
@@ -316,7 +362,7 @@ def main(argv: list[str] | None = None) -> int:
                                   args.evolt_timeout, args.compare_import))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
     meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": args.train, "test": args.test,
-            "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs", "validator": "unified-planning SequentialPlanValidator"}
+            "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs -gro naive", "validator": "unified-planning SequentialPlanValidator"}
     (args.out / "results.json").write_text(json.dumps({"meta": meta, "domains": results}, indent=2) + "\n")
     text = f"planbench {when} (commit {commit}), {args.train} training and {args.test} held-out problems per domain\n\n"
     text += table(results) + "\n"
@@ -325,7 +371,7 @@ def main(argv: list[str] | None = None) -> int:
         text += "\n" + "\n".join(f"- {n}" for n in notes) + "\n"
     (args.out / "results.md").write_text(text)
     print(text)
-    missed = [r for r in results if not (r["all_found_valid"] and r["solves_90_percent"])]
+    missed = [r for r in results if not (r["all_found_valid"] and r["solves_90_percent"] and r["effects_exact"])]
     return 1 if args.strict and missed else 0
 
 
