@@ -93,7 +93,7 @@ def test_encoding_of_one_small_trajectory(tmp_path):
     assert out.domain.split("do not edit.\n")[1] == (
         "key(level, 1).\nkey(on, 1).\nclosed_world(on, 1).\nclosed_world(ready, 0).\n"
         "pddl_predicate(on, [obj]).\npddl_predicate(ready, []).\n"
-        "pddl_function(level, [obj]).\npddl_function('total-cost', []).\n"
+        "pddl_function(level, [obj]).\npddl_function('total-cost', []).\npddl_action(go, [obj]).\n"
     )
 
 

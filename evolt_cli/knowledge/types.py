@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field
+from typing import Mapping, Sequence
 
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_ground, list_items
 
@@ -240,3 +241,35 @@ def _rebuild_list(items: tuple[Term, ...]) -> Term:
     return result
 
 
+
+
+def declared_params(
+    predicates: Mapping[tuple[str, int], Sequence], types: TypeSystem, action: str, seen: Sequence[str]
+) -> tuple[str, ...]:
+    """An action's parameter types, widened to its declared signature (docs/planning.md#import).
+
+    ``seen``: the most specific common supertype of the types seen at each
+    position.  Background knowledge may declare an action's signature,
+    ``pddl_action(drive, [truck, place, place]).`` (``evolt import pddl``
+    writes one per PDDL action): a position whose seen type is the declared
+    type or under it then has the declared type, since the domain says any
+    ``place`` may be passed there, whatever the training problems happened to
+    pass (only cities, say).  A problem declares its objects' types and a
+    trajectory only implies them, so without this rule plans and their
+    trajectories could learn different types.  A seen type that is not under
+    the declared one, an unknown declared type, or a declaration of another
+    length leaves the seen types as they are.
+    """
+    for clause in predicates.get(("pddl_action", 2), ()):
+        head = getattr(clause, "head", None)
+        if not (isinstance(head, Struct) and isinstance(head.args[0], Atom) and head.args[0].name == action):
+            continue
+        declared = list_items(head.args[1])
+        if declared is None or len(declared) != len(seen) or not all(isinstance(d, Atom) for d in declared):
+            continue
+        out = []
+        for mine, d in zip(seen, declared):
+            wide = types.resolve(d.name)  # type: ignore[union-attr]
+            out.append(wide if wide is not None and wide in types.supertype and types.matches(mine, wide) else mine)
+        return tuple(out)
+    return tuple(seen)

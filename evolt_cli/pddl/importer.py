@@ -437,7 +437,7 @@ def _runs(domain: Domain, paths: Sequence[str]) -> list[Trajectory]:
 
 
 def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
-    """``domain.pl`` after its header: types, keys, closed-world predicates, the signature, metrics."""
+    """``domain.pl`` after its header: types, keys, closed-world predicates, the signature (actions too), metrics."""
     out = []
     for t, parent in sorted(domain.types.items()):
         if t != OBJECT:
@@ -445,7 +445,8 @@ def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
     keys = sorted((name, len(sig.params)) for name, sig in {**domain.predicates, **domain.functions}.items())
     out.extend(f"key({quote_atom(name)}, {n}).\n" for name, n in keys if n > 0)
     out.extend(f"closed_world({quote_atom(name)}, {len(sig.params)}).\n" for name, sig in sorted(domain.predicates.items()))
-    for what, table in (("pddl_predicate", domain.predicates), ("pddl_function", domain.functions)):
+    actions = _action_table(domain)
+    for what, table in (("pddl_predicate", domain.predicates), ("pddl_function", domain.functions), ("pddl_action", actions)):
         for name, sig in sorted(table.items()):
             args = ", ".join(quote_atom(evolt_type(t)) for _, t in sig.params)
             out.append(f"{what}({quote_atom(name)}, [{args}]).\n")

@@ -26,6 +26,7 @@ from __future__ import annotations
 from typing import Iterable, Mapping, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge, Relation
+from ..knowledge.types import declared_params
 from ..pipeline.conditions import Condition, conditions, requirements, sometimes_absent
 from ..pipeline.everywhere import everywhere_prover, explainer, facts_of
 from ..pipeline.fold import ActionFold
@@ -152,7 +153,8 @@ def action_theory(
     found = found or {}
     when = tuple((f, tuple(t.term for t in c.tests)) for f, c in found.items() if c.tests is not None)
     facts = facts_of(run, options, found)
-    relations = candidates_of(facts.survivors, bk, run.params, options.tol)
+    params = declared_params(bk.predicates, bk.types, name, run.params)  # docs/planning.md#import
+    relations = candidates_of(facts.survivors, bk, params, options.tol)
     requires: tuple = ()
     if options.conditions and run.conditions is not None and absent is not None:
         requires = tuple(t.term for t in requirements(run.conditions, absent, bk.types))
@@ -164,7 +166,7 @@ def action_theory(
                 notes.append(note)
     return ActionTheory(
         name=name,
-        params=run.params,
+        params=params,
         relations=tuple((f, tuple(c)) for f, c in relations.items()),
         used=run.state.used,
         seen=run.seen,
