@@ -195,3 +195,36 @@ def test_logs_before_the_theory_say_the_theory_comes_first():
     done = run("test", str(ROBOT / "states.pl"), str(ROBOT / "expected.pl"))
     assert done.exit_code == 2
     assert "the theory comes first (evolt test THEORY LOGS...," in done.stderr
+
+
+def test_the_name_census_counts_snapshots_per_name_however_it_is_fed(monkeypatch):
+    """Counts per name equal a plain count, whatever the folding bound, split into shares and pickled."""
+    import pickle
+    import random
+
+    from evolt_cli.logs import census as census_module
+    from evolt_cli.logs.records import Entry, Snapshot
+    from evolt_cli.knowledge.types import Value
+    from evolt_cli.syntax.terms import Num, Pos
+
+    rng = random.Random(7)
+    names = ["temp", "tmep", "x", "obj_pos"]
+    snaps = []
+    for t in range(300):
+        chosen = [n for n in names if rng.random() < 0.6] or ["x"]
+        chosen += ["obj_pos"] * rng.randint(0, 2)  # a name twice in a snapshot counts once
+        snaps.append(Snapshot("e", t, tuple(Entry(n, (Value(Num(t), "num"),), Pos("s.pl", t + 1, 3 + 5 * k))
+                                            for k, n in enumerate(chosen))))
+    plain = {n: sum(any(e.name == n for e in s.entries) for s in snaps) for n in names}
+    plain = {n: c for n, c in plain.items() if c}
+    first = {n: next(Pos("s.pl", s.time + 1, 3 + 5 * k) for s in snaps for k, e in enumerate(s.entries) if e.name == n)
+             for n in plain}
+    for held in (1, 3, 4096):
+        monkeypatch.setattr(census_module, "HELD", held)
+        whole = census_module.census_of(snaps)
+        parts = [pickle.loads(pickle.dumps(census_module.census_of(snaps[i:i + 70]))) for i in range(0, 300, 70)]
+        merged = census_module.NameCensus()
+        for part in reversed(parts):  # merged out of order: the earliest position still wins
+            merged.merge(part)
+        for c in (whole, merged):
+            assert (dict(c.counts), c.total, c.first) == (plain, 300, first), held

@@ -7,11 +7,11 @@ logs in three ways (in memory, streaming, in shares read by workers), so the
 counts are gathered by one small object that any of them feeds, one snapshot
 at a time, and that shares merge:
 
-* ``add(snapshot)`` counts the snapshot and the distinct names of its
-  entries (a set and a :class:`~collections.Counter` update, both in C: a
-  few tens of nanoseconds per entry).  The fast reader gives every snapshot
-  of the same entries text the very same tuple, so a snapshot that repeats
-  the one before it (an idle robot) costs one identity test.
+* ``add(snapshot)`` counts the snapshot under the tuple of its entries'
+  names (built in C; one dictionary increment per snapshot, since a log
+  has few distinct such tuples); the tuples are folded into counts per
+  name when they are asked for, or when :data:`HELD` distinct ones have
+  gathered, so memory stays bounded while streaming.
 * a name's position is where it was first seen: it is worked out (with
   :func:`~evolt_cli.logs.records.entry_pos`) only when the name is new, so
   the cost does not grow with the log.
@@ -32,6 +32,9 @@ from .records import Snapshot, entry_pos
 
 _NAME = attrgetter("name")
 
+HELD = 4096
+"""Distinct tuples of entry names counted apart before they are folded into the counts per name."""
+
 
 def _key(pos: Pos | None) -> tuple:
     return (pos.file, pos.line, pos.column) if pos is not None else ("\uffff", 0, 0)
@@ -42,23 +45,36 @@ class NameCensus:
 
     def __init__(self) -> None:
         self.total = 0
-        self.counts: Counter[str] = Counter()
+        self._counts: Counter[str] = Counter()
         self.first: dict[str, Pos | None] = {}
-        self._last: tuple = ()
-        self._last_names: set[str] = set()
+        self._by_names: dict[tuple[str, ...], int] = {}  # snapshots per tuple of entry names, folded in later
 
     def add(self, snapshot: Snapshot) -> None:
         """Count one snapshot."""
         self.total += 1
-        entries = snapshot.entries
-        if entries is not self._last:
-            self._last = entries
-            self._last_names = set(map(_NAME, entries))
-            if not self._last_names.issubset(self.first):
-                for k, entry in enumerate(entries):
-                    if entry.name not in self.first:
-                        self.first[entry.name] = entry_pos(snapshot, k)
-        self.counts.update(self._last_names)
+        names = tuple(map(_NAME, snapshot.entries))
+        n = self._by_names.get(names)
+        if n is not None:
+            self._by_names[names] = n + 1
+            return
+        if len(self._by_names) >= HELD:
+            self._fold()
+        self._by_names[names] = 1
+        for k, name in enumerate(names):
+            if name not in self.first:
+                self.first[name] = entry_pos(snapshot, k)
+
+    def _fold(self) -> None:
+        for names, n in self._by_names.items():
+            for name in set(names):
+                self._counts[name] += n
+        self._by_names.clear()
+
+    @property
+    def counts(self) -> Counter[str]:
+        """Snapshots in which each name occurs."""
+        self._fold()
+        return self._counts
 
     def merge(self, other: "NameCensus") -> None:
         """Add the counts of ``other``; the earlier first position of a name both saw wins."""
@@ -69,7 +85,8 @@ class NameCensus:
                 self.first[name] = pos
 
     def __getstate__(self) -> dict:
-        return {"total": self.total, "counts": self.counts, "first": self.first, "_last": (), "_last_names": set()}
+        self._fold()
+        return {"total": self.total, "_counts": self._counts, "first": self.first, "_by_names": {}}
 
 
 def census_of(snapshots) -> NameCensus:
