@@ -191,7 +191,8 @@ def test_a_pre_state_outside_the_region_is_counted_apart_not_refuted(tmp_path):
     assert text.exit_code == 0, text.output
     assert "fly: 1 of 2 pre-states outside the numeric region (the model is conservative there, not wrong)" \
         in text.stdout
-    assert "  first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold" in text.stdout
+    assert ("  first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold (fuel(param(1)) = 30, "
+            "distance(param(2), param(3)) = 10)") in text.stdout
     assert f"at {tmp_path / 'held' / 'actions.pl'}:2:1 (episode e0, time 2)" in text.stdout
     assert text.stdout.rstrip().endswith(
         "2 tested, 2 consistent (100.0%), 0 skipped, 0 unknown; required 100%; 1 outside the region (allowed): PASS")
@@ -207,6 +208,8 @@ def test_a_pre_state_outside_the_region_is_counted_apart_not_refuted(tmp_path):
     assert fly["outside_region"]["occurrences"] == 1 and first["claim"] == "requires"
     assert [t["text"] for t in first["tests"]] == ["fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0"]
     assert first["reason"].startswith("outside the numeric region") and first["time"] == 2
+    assert [(v["feature"]["text"], v["value"]["value"]) for v in fly["outside_region"]["values"]] == [
+        ("fuel(param(1))", 30), ("distance(param(2), param(3))", 10)]
     strict_doc = json.loads(run(str(theory), *logs, "--format", "json", "--strict").stdout)
     assert strict_doc["passed"] is False and strict_doc["strict"] is True
 
@@ -252,4 +255,5 @@ def test_the_report_page_shows_the_pre_states_outside_the_region(tmp_path):
     assert done.exit_code == 0, done.output
     html = page.read_text()
     assert "Outside the numeric region: 1 pre-state (not refutations: the model is conservative there)" in html
-    assert "fuel(param(1)) - 4 * distance(param(2), param(3)) &gt;= 0</code> does not hold" in html
+    assert ("fuel(param(1)) - 4 * distance(param(2), param(3)) &gt;= 0</code> does not hold (fuel(param(1)) = 30, "
+            "distance(param(2), param(3)) = 10)") in html

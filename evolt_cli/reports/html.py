@@ -137,9 +137,12 @@ def _extra_verdicts(page: ActionPage) -> str:
     first = getattr(t, "outside_first", None)
     if outside and first is not None:
         tests = ", ".join(term_to_text(x) for x in first.refutation.tests)
+        values = ", ".join(f"{feature_text(f)} = {'absent' if v is None else term_to_text(v.term)}"
+                           for f, v in first.refutation.values)
         out.append(f'<div class="verdict-extra outside"><h4>Outside the numeric region: {outside} pre-state'
                    f"{'s' if outside != 1 else ''} (not refutations: the model is conservative there)</h4>"
-                   f"<p><code>{_e(tests)}</code> does not hold; {_first(first)}</p></div>")
+                   f"<p><code>{_e(tests)}</code> does not hold{f' ({_e(values)})' if values else ''}; "
+                   f"{_first(first)}</p></div>")
     return "".join(out)
 
 

@@ -31,7 +31,7 @@ and ``data/robot-heldout/expected-test.txt`` hold, byte for byte)::
           at actions.pl:12:1 (episode default, time 11)
 
     fly: 1 of 2 pre-states outside the numeric region (the model is conservative there, not wrong)
-      first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold
+      first: fuel(param(1)) - 4 * distance(param(2), param(3)) >= 0 does not hold (fuel(param(1)) = 30, distance(param(2), param(3)) = 10)
           params [p1, a, b]
           at actions.pl:2:1 (episode e0, time 2)
 
@@ -153,7 +153,8 @@ def _findings_block(a: ActionReport) -> list[str]:
         out += ["", f"{a.name}: {n} of {a.tested} pre-states outside the numeric region (the model is conservative "
                     "there, not wrong)"]
         tests = ", ".join(term_to_text(t) for t in a.outside_first.refutation.tests)
-        out.append(f"  first: {tests} does not hold")
+        values = ", ".join(f"{feature_text(f)} = {_value(v)}" for f, v in a.outside_first.refutation.values)
+        out.append(f"  first: {tests} does not hold" + (f" ({values})" if values else ""))
         out += ["  " + line for line in failure_lines(a.outside_first)[1:]]
     return out
 

@@ -101,6 +101,7 @@ class Refutation:
     after: Value | None = None
     predicted: Term | None = None  # relation: the after-value the candidate predicts (None: none)
     fit: tuple | None = None  # relation: constants of the same names that would fit here (None: none)
+    values: tuple = ()  # outside the region: (feature, pre-value or None) of each feature its failing tests read
 
 
 @dataclass(frozen=True, slots=True)
@@ -449,6 +450,18 @@ def _in_region(test: Term, pre: Mapping[Term, Value]) -> bool:
         value = pre.get(lhs)
         return value is not None and value.type != "bool" and isinstance(value.term, Num)
     return True
+
+
+def region_values(tests: tuple[Term, ...], pre: Mapping[Term, Value]) -> tuple[tuple[Term, Value | None], ...]:
+    """Each feature the region's ``tests`` read, in order of first mention, with its pre-value (None: absent)."""
+    seen: dict[Term, Value | None] = {}
+    for test in tests:
+        form = region.linear_form(test.args[0]) if isinstance(test, Struct) and test.args else None
+        for monomial in form or ():
+            for f in monomial:
+                if f not in seen:
+                    seen[f] = pre.get(f)
+    return tuple(seen.items())
 
 
 def _no_change(f: Term, pre, post, eff: Effects) -> str:

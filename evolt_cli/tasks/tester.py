@@ -64,7 +64,7 @@ from ..pipeline.occurrences import Occurrence, Skipped, pair_actions, pair_strea
 from ..sld.tolerance import Tolerance
 from ..syntax.printer import quote_atom
 from ..theory import Theory, candidate_text, read_theory_file
-from .claims import REGION_REASON, ActionClaims, Checker, Refutation, coverable
+from .claims import REGION_REASON, ActionClaims, Checker, Refutation, coverable, region_values
 from .learn import Progress
 from .relocate import action_positions
 from .testreport import (  # noqa: F401 -- the report's records and JSON, named here for callers
@@ -132,7 +132,9 @@ def _fold(
         if found.outside:
             report.outside += 1
             if report.outside_first is None:
-                r = Refutation("requires", REGION_REASON, tests=found.outside)
+                pre = features(item.pre)
+                r = Refutation("requires", REGION_REASON, tests=found.outside,
+                               values=region_values(found.outside, lift(pre, act.params) if checker.lift else pre))
                 report.outside_first = Failure(act.name, r, act.episode, act.time, act.params, act.pos)
         refuted = found.refutations
         if not refuted:

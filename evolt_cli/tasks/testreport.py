@@ -32,7 +32,8 @@ JSON (:func:`report_to_json`, keys sorted, 2-space indent, newline at the end)::
         "narrowed": [{"feature": FEATURE, "candidate": "where(offset(X:num, Y:num), ['C' = 2])",
                       "occurrences": 3, "first": FAILURE}],     # refuted where another held
         "unexplained": [{"feature": FEATURE, "occurrences": 4, "first": FAILURE}],
-        "outside_region": {"occurrences": 1, "first": FAILURE}   # first: null when 0
+        "outside_region": {"occurrences": 1, "first": FAILURE,   # first: null when 0
+                           "values": [{"feature": FEATURE, "value": VALUE}]}   # what its failing tests read
       }],
       "unknown_actions": [{"name": "dance", "count": 1}],
       "notes": ["..."], "warnings": ["file:line:col: message"]
@@ -296,6 +297,9 @@ def _action_json(a: ActionReport) -> dict:
         "outside_region": {
             "occurrences": a.outside,
             "first": None if a.outside_first is None else _failure_json(a.outside_first),
+            "values": [] if a.outside_first is None else [
+                {"feature": _feature_json(f), "value": value_json(v)} for f, v in a.outside_first.refutation.values
+            ],
         },
     }
 
