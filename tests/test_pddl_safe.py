@@ -257,3 +257,6 @@ def test_a_feature_that_changed_but_that_the_theory_forgot_leaves_the_action_out
     assert "; left out: action move, since fuel(param(1)) had an effect in some occurrences, and the theory does not say which" in text
     kept = move.replace("action_preserves(move, [v])", "action_preserves(move, [fuel(param(1)), v])")
     assert "(:action move" in export_theory(theory_of(kept), "m", bk=bk).text
+    # a closed-world atom that is false passes `= 0` while absent, so it need not be preserved (rover's recharge)
+    closed = kept.replace("v = 1]", "v = 1, at(param(1), c2) = 0]")
+    assert "(:action move" in export_theory(theory_of(closed), "m", bk=bk).text

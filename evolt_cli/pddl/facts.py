@@ -3,8 +3,10 @@
 * :func:`when_pairs`: ``action_when`` as feature text -> tests;
 * :func:`test_parts`: a test ``Op(Lhs, Rhs)`` as its three parts (the value
   without its type);
-* :func:`required_features`: the features ``action_requires`` names.  Each was
-  present before every used occurrence of the action, so one that is not in
+* :func:`required_features`: the features ``action_requires`` names in a test
+  that they are present for (numeric tests, ``present(F)``, ``F = V`` but for
+  ``F = 0``, which a closed-world atom passes when absent).  Each was present
+  before every used occurrence of the action, so one that is not in
   ``action_preserves`` had an effect in some occurrence;
 * :func:`simplicity` (the safe export: fewer bindings, no fitted constant,
   integral constants, then the text) and :func:`rank` (the unsafe export:
@@ -67,7 +69,8 @@ def required_features(action) -> list[Term]:
         if len(test.args) == 1:  # present(F), R(F)
             walk(lhs)
         elif test.name in ("=", "\\=") and not (isinstance(lhs, Struct) and lhs.name in ("+", "-", "*", "/")):
-            walk(lhs)  # F = V: V is a value, not a feature
+            if test.name == "=" and nm.number_of(test.args[1]) != 0:
+                walk(lhs)  # F = V: V is a value, not a feature; F = 0 may be a closed-world atom that is absent
         elif test.name in nm.TEST_OPS:
             walk(lhs)
             walk(test.args[1])
