@@ -55,17 +55,22 @@ which could hold unsafe states.
 
 from __future__ import annotations
 
-import functools
 import itertools
-import math
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Callable, Iterable, Mapping, Sequence
+from typing import Iterable, Mapping, Sequence
 
 from ..sld.constants import is_binding
-from ..syntax.printer import term_to_text
-from ..syntax.terms import Atom, Num, Struct, Term
+from ..syntax.terms import Atom, Struct, Term
+from .linear import OPS, Monomial, exact, holds, is_rational, is_region_test, lcm, linear_form, nullspace, primitive
+from .linear import rational_value, rref, span_basis, text, write_test
 from .truth import ABSENT, is_numeric, is_own, is_param_subject
+
+__all__ = [  # the exact reading and writing of tests lives in .linear; named here for region.X callers
+    "MAX_DIMENSION", "MAX_FACETS", "METRIC_NAMES", "OPS", "Monomial", "Region", "action_region", "coordinate_value",
+    "exact", "holds", "is_rational", "is_region_test", "linear_form", "metric_names", "product", "rational_value",
+    "safe_region",
+]  # fmt: skip
 
 MAX_DIMENSION = 8
 """Free coordinates (after the equalities) up to which Qhull computes the hull."""
@@ -75,106 +80,6 @@ MAX_FACETS = 256
 
 METRIC_NAMES = frozenset({"total-cost"})
 """Functions that are always metrics (PDDL's action costs)."""
-
-_OPS = (">=", "=<", "=")
-
-Monomial = tuple[Term, ...]  # feature ids, sorted by text; () is the constant
-
-
-def exact(value: object) -> Fraction | None:
-    """A logged number as the exact decimal it was written as (None: not a finite number)."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        return None
-    if isinstance(value, int):
-        return Fraction(value)
-    if math.isnan(value) or math.isinf(value):
-        return None
-    return Fraction(repr(value))
-
-
-@functools.lru_cache(maxsize=4096)
-def _text(term: Term) -> str:
-    return term_to_text(term, 999)
-
-
-def is_rational(term: Term) -> bool:
-    """``N`` or ``N/D`` with integers (``D > 0``): a region test's constant."""
-    if isinstance(term, Num):
-        return not isinstance(term.value, bool)
-    return (
-        isinstance(term, Struct) and term.name == "/" and len(term.args) == 2
-        and all(isinstance(a, Num) and isinstance(a.value, int) for a in term.args)
-        and term.args[1].value > 0  # type: ignore[union-attr]
-    )  # fmt: skip
-
-
-def rational_value(term: Term) -> Fraction:
-    if isinstance(term, Num):
-        return exact(term.value) or Fraction(0)
-    return Fraction(term.args[0].value, term.args[1].value)  # type: ignore[union-attr]
-
-
-def linear_form(expr: Term) -> dict[Monomial, Fraction] | None:
-    """A polynomial of feature ids as ``{monomial: coefficient}`` (None: not arithmetic of ours).
-
-    ``+``, ``-`` (binary and unary), ``*``, integers, floats and ``N/D``; any
-    other term is a feature id (``obj_grab/2`` too: a ``/`` of two integers
-    is a rational, anything else a feature).
-    """
-    if is_rational(expr):
-        return {(): rational_value(expr)}
-    if isinstance(expr, Struct) and expr.name in ("+", "-") and len(expr.args) == 2:
-        left, right = linear_form(expr.args[0]), linear_form(expr.args[1])
-        if left is None or right is None:
-            return None
-        sign = 1 if expr.name == "+" else -1
-        out = dict(left)
-        for k, v in right.items():
-            out[k] = out.get(k, Fraction(0)) + sign * v
-        return {k: v for k, v in out.items() if v}
-    if isinstance(expr, Struct) and expr.name == "-" and len(expr.args) == 1:
-        inner = linear_form(expr.args[0])
-        return None if inner is None else {k: -v for k, v in inner.items()}
-    if isinstance(expr, Struct) and expr.name == "*" and len(expr.args) == 2:
-        left, right = linear_form(expr.args[0]), linear_form(expr.args[1])
-        if left is None or right is None:
-            return None
-        out: dict[Monomial, Fraction] = {}
-        for (ka, va), (kb, vb) in itertools.product(left.items(), right.items()):
-            key = tuple(sorted(ka + kb, key=_text))
-            out[key] = out.get(key, Fraction(0)) + va * vb
-        return {k: v for k, v in out.items() if v}
-    if isinstance(expr, Num) or (isinstance(expr, Struct) and expr.name in ("+", "-", "*")):
-        return None
-    return {(expr,): Fraction(1)}
-
-
-def is_region_test(test: Term) -> bool:
-    """Is ``test`` a linear comparison ``Lhs Op N`` with ``Op`` one of ``>=``, ``=<``, ``=``?"""
-    return (
-        isinstance(test, Struct) and test.name in _OPS and len(test.args) == 2
-        and is_rational(test.args[1]) and linear_form(test.args[0]) is not None
-    )  # fmt: skip
-
-
-def holds(test: Term, value_of: Callable[[Term], Fraction | None]) -> bool:
-    """Does the linear test hold, exactly, when each feature id has ``value_of(id)`` (None: absent)?"""
-    assert isinstance(test, Struct)
-    form = linear_form(test.args[0])
-    if form is None:
-        return False
-    total = Fraction(0)
-    for monomial, coefficient in form.items():
-        term = coefficient
-        for feature in monomial:
-            v = value_of(feature)
-            if v is None:
-                return False
-            term *= v
-        total += term
-    bound = rational_value(test.args[1])
-    return total >= bound if test.name == ">=" else total <= bound if test.name == "=<" else total == bound
-
 
 # ---------------------------------------------------------------------------
 # The hull
@@ -194,7 +99,7 @@ class Region:
 
 def product(f: Term, g: Term) -> Term:
     """The coordinate ``F * G`` (factors in text order)."""
-    a, b = sorted((f, g), key=_text)
+    a, b = sorted((f, g), key=text)
     return Struct("*", (a, b))
 
 
@@ -207,93 +112,6 @@ def coordinate_value(coord: Term, values: Mapping[Term, Fraction]) -> Fraction |
     return None
 
 
-def _lcm(values: Iterable[int]) -> int:
-    out = 1
-    for v in values:
-        out = out * v // math.gcd(out, v)
-    return out
-
-
-def _primitive(vector: Sequence[Fraction]) -> list[int]:
-    """The vector scaled to coprime integers (same direction)."""
-    den = _lcm(v.denominator for v in vector)
-    ints = [int(v * den) for v in vector]
-    g = 0
-    for v in ints:
-        g = math.gcd(g, v)
-    return [v // g for v in ints] if g else ints
-
-
-def _rref(rows: list[list[Fraction]], width: int) -> tuple[list[list[Fraction]], list[int]]:
-    """Reduced row echelon form (exact) and the pivot columns."""
-    m = [list(r) for r in rows]
-    pivots: list[int] = []
-    r = 0
-    for c in range(width):
-        k = next((i for i in range(r, len(m)) if m[i][c] != 0), None)
-        if k is None:
-            continue
-        m[r], m[k] = m[k], m[r]
-        p = m[r][c]
-        m[r] = [v / p for v in m[r]]
-        for i in range(len(m)):
-            if i != r and m[i][c] != 0:
-                f = m[i][c]
-                m[i] = [a - f * b for a, b in zip(m[i], m[r])]
-        pivots.append(c)
-        r += 1
-        if r == len(m):
-            break
-    return m[:r], pivots
-
-
-def _reduce(v: list[int], basis: Sequence[tuple[int, list[int]]]) -> list[int]:
-    """``v`` with the pivot columns of ``basis`` eliminated, fraction-free (a primitive integer vector)."""
-    for pivot, row in basis:
-        if v[pivot]:
-            a, b = row[pivot], v[pivot]
-            v = [x * a - y * b for x, y in zip(v, row)]
-            g = 0
-            for x in v:
-                g = math.gcd(g, x)
-            if g > 1:
-                v = [x // g for x in v]
-    return v
-
-
-def _echelon(rows: Iterable[Sequence[int]], width: int) -> list[tuple[int, list[int]]]:
-    """An integer basis of the span of ``rows``: ``(pivot, row)``, each row zero at the earlier rows' pivots."""
-    basis: list[tuple[int, list[int]]] = []
-    for r in rows:
-        v = _reduce(list(r), basis)
-        lead = next((c for c in range(width) if v[c]), None)
-        if lead is not None:
-            basis.append((lead, v))
-            if len(basis) == width:
-                break
-    return basis
-
-
-def _nullspace(rows: Sequence[Sequence[int]], width: int) -> list[list[Fraction]]:
-    """A basis of the vectors orthogonal to every (integer) row, exact: one vector per free column."""
-    basis = _echelon(rows, width)
-    pivots = {p for p, _ in basis}
-    out = []
-    for f in (c for c in range(width) if c not in pivots):
-        v = [Fraction(0)] * width
-        v[f] = Fraction(1)
-        for pivot, row in reversed(basis):  # a row is zero at the earlier rows' pivots: solve the last first
-            v[pivot] = -sum((row[c] * v[c] for c in range(width) if c != pivot and row[c]), Fraction(0)) / row[pivot]
-        out.append(v)
-    return out
-
-
-def _span_basis(points: Sequence[Sequence[int]]) -> list[list[int]]:
-    """An integer basis of the differences of ``points`` from the first."""
-    origin = points[0]
-    return [row for _, row in _echelon(([a - b for a, b in zip(p, origin)] for p in points[1:]), len(origin))]
-
-
 class _Fallback(Exception):
     pass
 
@@ -302,10 +120,10 @@ def _facet_through(vertices: Sequence[Sequence[int]], inside: Sequence[int] | No
     """The exact hyperplane ``a . x = b`` through affinely independent integer points."""
     width = len(vertices[0])
     diffs = [[a - b for a, b in zip(v, vertices[0])] for v in vertices[1:]]
-    normal = _nullspace(diffs, width)
+    normal = nullspace(diffs, width)
     if len(normal) != 1:
         raise _Fallback("a facet of Qhull's hull has affinely dependent vertices")
-    a = _primitive(normal[0])
+    a = primitive(normal[0])
     b = sum(x * y for x, y in zip(a, vertices[0]))
     if inside is not None and sum(x * y for x, y in zip(a, inside)) < b:
         a, b = [-x for x in a], -b
@@ -353,11 +171,11 @@ def _qhull_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
         except _Fallback:  # a flat triangle of a merged facet: the facet's plane through all its points
             near = np.abs(array @ equation[:-1] + equation[-1]) <= 1e-7 * (np.abs(array).max() + 1)
             on = [points[int(i)] for i in np.nonzero(near)[0]]
-            basis = _span_basis(on) if on else []
+            basis = span_basis(on) if on else []
             if len(basis) != dim - 1:
                 raise
-            (normal,) = _nullspace(basis, dim)
-            a = _primitive(normal)
+            (normal,) = nullspace(basis, dim)
+            a = primitive(normal)
             b = sum(x * y for x, y in zip(a, on[0]))
         if sum(x * y for x, y in zip(a, centre)) < b * n:
             a, b = [-x for x in a], -b
@@ -394,47 +212,13 @@ def _simplex_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]
         basis.append(v / np.linalg.norm(v))
         chosen.append(k)
     vertices = [points[i] for i in chosen]
-    if len(_span_basis(vertices)) != dim:
+    if len(span_basis(vertices)) != dim:
         raise _Fallback("no simplex of observed points found")
     out = []
     for skip in range(dim + 1):
         face = [v for i, v in enumerate(vertices) if i != skip]
         out.append(_facet_through(face, vertices[skip]))
     return out
-
-
-def _test(coeffs: Sequence[Fraction], coords: Sequence[Term], op: str, bound: Fraction) -> Term:
-    """``c1*x1 + ... op bound`` as a term: coprime integers, first coefficient positive."""
-    den = _lcm(c.denominator for c in coeffs)
-    a = [int(c * den) for c in coeffs]
-    g = 0
-    for v in a:
-        g = math.gcd(g, v)
-    a = [v // g for v in a]
-    rhs = bound * den / g
-    if all(v <= 0 for v in a) or (op == "=" and next(v for v in a if v) < 0):
-        a, rhs = [-v for v in a], -rhs
-        op = {">=": "=<", "=<": ">=", "=": "="}[op]
-    order = [k for k in range(len(a)) if a[k] > 0] + [k for k in range(len(a)) if a[k] < 0]
-    lhs: Term | None = None
-    for c, coord in ((a[k], coords[k]) for k in order):
-        if not c:
-            continue
-        term = coord
-        if abs(c) != 1:
-            term = (
-                Struct("*", (Struct("*", (Num(abs(c)), coord.args[0])), coord.args[1]))  # type: ignore[union-attr]
-                if _is_product(coord)
-                else Struct("*", (Num(abs(c)), coord))
-            )
-        lhs = term if lhs is None else Struct("+" if c > 0 else "-", (lhs, term))
-    assert lhs is not None
-    constant: Term = Num(rhs.numerator) if rhs.denominator == 1 else Struct("/", (Num(rhs.numerator), Num(rhs.denominator)))
-    return Struct(op, (lhs, constant))
-
-
-def _is_product(coord: Term) -> bool:
-    return isinstance(coord, Struct) and coord.name == "*" and len(coord.args) == 2
 
 
 def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) -> Region:
@@ -444,23 +228,23 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
     if not coords or not unique:
         return Region((), tuple(coords), len(unique), 0, 0)
     width = len(coords)
-    scale = [_lcm(p[k].denominator for p in unique) for k in range(width)]
+    scale = [lcm(p[k].denominator for p in unique) for k in range(width)]
     ints = [tuple(int(v * s) for v, s in zip(p, scale)) for p in unique]
-    basis = _span_basis(ints)
+    basis = span_basis(ints)
     dim = len(basis)
     # the equations in row echelon form over the coordinates taken last first: each fixes the latest
     # coordinate it names, and the earliest ones stay free
     back = list(range(width - 1, -1, -1))
     equations, pivots = [], []
     if dim < width:
-        reduced, at = _rref([[row[k] for k in back] for row in _nullspace(basis, width)], width)
+        reduced, at = rref([[row[k] for k in back] for row in nullspace(basis, width)], width)
         equations = [[row[back.index(k)] for k in range(width)] for row in reduced]
         pivots = [back[c] for c in at]
     tests: list[Term] = []
     origin = ints[0]
     for row in equations:  # in scaled coordinates: row . X = row . origin
         bound = sum(r * o for r, o in zip(row, origin))
-        tests.append(_test([r * s for r, s in zip(row, scale)], coords, "=", bound))
+        tests.append(write_test([r * s for r, s in zip(row, scale)], coords, "=", bound))
     free = [k for k in range(width) if k not in pivots]
     projected = sorted(set(tuple(p[k] for k in free) for p in ints))
     fallback = None
@@ -484,8 +268,8 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
             full = [Fraction(0)] * width
             for k, c in zip(free, a):
                 full[k] = Fraction(c * scale[k])
-            out.append(_test(full, coords, ">=", Fraction(b)))
-        out.sort(key=_text)
+            out.append(write_test(full, coords, ">=", Fraction(b)))
+        out.sort(key=text)
         return Region(tuple(out), tuple(coords), len(unique), dim, len(facets), fallback)
 
     region = region_of(facets, fallback)
@@ -514,7 +298,7 @@ def _check(region: Region, points: Sequence[Sequence[int]], scale: Sequence[int]
             coord = monomial[0] if len(monomial) == 1 else product(*monomial)
             coeffs[index[coord]] = c / scale[index[coord]]
         bound = rational_value(test.args[1])  # type: ignore[union-attr]
-        den = _lcm([c.denominator for c in coeffs] + [bound.denominator])
+        den = lcm([c.denominator for c in coeffs] + [bound.denominator])
         a, b = [int(c * den) for c in coeffs], int(bound * den)
         ok = True
         if test.name in (">=", "="):  # type: ignore[union-attr]
@@ -522,7 +306,7 @@ def _check(region: Region, points: Sequence[Sequence[int]], scale: Sequence[int]
         if test.name in ("=<", "="):  # type: ignore[union-attr]
             ok = ok and not _violated([-x for x in a], -b, points, array)
         if not ok:
-            raise AssertionError(f"the region test {_text(test)} excludes an observed point")
+            raise AssertionError(f"the region test {text(test)} excludes an observed point")
 
 
 def metric_names(predicates: Mapping[tuple[str, int], Sequence]) -> frozenset[str]:
@@ -561,7 +345,7 @@ def action_region(
         if any(v is None for v in values):
             continue
         base.append((subject, values))
-    base.sort(key=lambda item: _text(item[0]))
+    base.sort(key=lambda item: text(item[0]))
     names = [f for f, _ in base]
     known = set(names)
     products: set[tuple[int, int]] = set()
@@ -579,7 +363,7 @@ def action_region(
     for row in rows:
         vals = [base[k][1][j] for k, j in enumerate(row)]
         points.append(tuple(vals) + tuple(vals[i] * vals[j] for i, j in sorted(products)))  # type: ignore[operator]
-    order = sorted(range(len(coords)), key=lambda k: _text(coords[k]))
+    order = sorted(range(len(coords)), key=lambda k: text(coords[k]))
     coords = [coords[k] for k in order]
     points = [tuple(p[k] for k in order) for p in points]
     return safe_region(coords, points)
