@@ -106,10 +106,10 @@ def explanation_lines(story: Explanation) -> list[Text]:
         if r.coordinates:
             out.append(_line(("  coordinates", None), (f"  {', '.join(r.coordinates)}", None)))
         shape = f"  affine hull of dimension {r.dimension}: {r.equalities} equalities, {r.facets} facets"
-        out.append(_line(("  hull" if r.fallback is None else "  simplex", "bold green" if r.fallback is None
+        out.append(_line(("  hull" if r.fallback is None else "  part of the hull", "bold green" if r.fallback is None
                           else "yellow"), (shape, None)))
         if r.fallback is not None:
-            out.append(_line(("  a simplex of observed points, inside the hull", "yellow"), (f"  ({r.fallback})", "dim")))
+            out.append(_line(("  inside the hull of every observed point", "yellow"), (f"  ({r.fallback})", "dim")))
         out += [_line(("  requires", None), (f"  {t}", None)) for t in r.tests]
     return out
 

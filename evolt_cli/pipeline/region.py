@@ -44,13 +44,26 @@ coefficient is negative; an equation starts with a positive term): ``fuel(param(
 >= 0``, ``x =< 7/2``.  The printed tests are parsed back
 (:func:`linear_form`) and checked exactly on every observed point.
 
-**Size limit.**  Qhull runs only up to :data:`MAX_DIMENSION` free coordinates
-and its hull is kept up to :data:`MAX_FACETS` facets; beyond either, and when
-an exact check fails, the region is a *simplex of observed points* (chosen
-greedily, each next point the farthest from the span of those chosen): it
-lies inside the hull, so it is still safe, but some observed pre-states fall
-outside it, which :class:`Region` says (``fallback``).  Never a bounding box,
-which could hold unsafe states.
+**Size limit.**  The hull is kept up to :data:`MAX_FACETS` facets.  Qhull's
+cost grows with the facets it makes, and from 8 dimensions on a few hundred
+points make hundreds of thousands of them (measured, uniform integer points,
+CPU seconds for the plain ``ConvexHull``: 8 dimensions 0.7 s for 100 points,
+3.9 s for 200, 29 s for 500; 9 dimensions 5.3 s for 100; 10 dimensions 1.5 s
+for 50 and over 20 s for 100).  So Qhull never sees all the points at once
+before it is clear that their hull is small (:func:`_small_hull`: hulls of
+2, 4, 8, ... times a simplex's points, stopped at twice the limit).  When it
+is not, the region is the hull of the observed points that fit the limit
+(:func:`_within_budget`: a simplex of points far apart -- each next point the
+farthest from the span of those chosen -- then the others, farthest from the
+centroid first, each kept when the hull with it still has at most
+:data:`MAX_FACETS` facets, at most :data:`MAX_TRIES` tried).  The hull of some
+observed points lies inside the hull of all, so it is still safe, but some
+observed pre-states may fall outside it, which :class:`Region` says
+(``fallback``, ``kept``).  Measured with that rule, the whole region of 500
+such points costs 1.6 s in 8 or 10 dimensions and 2.6 s in 12 (15 or 16
+points kept), so Qhull runs up to :data:`MAX_DIMENSION` = 12 free coordinates;
+beyond, and when an exact check fails, the region is the simplex of those far
+points.  Never a bounding box, which could hold unsafe states.
 """
 
 from __future__ import annotations
@@ -72,11 +85,14 @@ __all__ = [  # the exact reading and writing of tests lives in .linear; named he
     "safe_region",
 ]  # fmt: skip
 
-MAX_DIMENSION = 8
-"""Free coordinates (after the equalities) up to which Qhull computes the hull."""
+MAX_DIMENSION = 12
+"""Free coordinates (after the equalities) up to which Qhull computes the hull (module docs: Size limit)."""
 
 MAX_FACETS = 256
-"""Facets of the hull at most; more and the region is a simplex of observed points."""
+"""Facets of the hull at most; more and the region is the hull of fewer observed points."""
+
+MAX_TRIES = 256
+"""Points outside the hull so far that the fallback tries to add, at most."""
 
 METRIC_NAMES = frozenset({"total-cost"})
 """Functions that are always metrics (PDDL's action costs)."""
@@ -94,7 +110,8 @@ class Region:
     points: int  # distinct observed points
     dimension: int  # of the affine hull
     facets: int  # inequalities
-    fallback: str | None = None  # why the region is a simplex of observed points (None: the hull)
+    fallback: str | None = None  # why the region is the hull of some observed points only (None: of all)
+    kept: int = 0  # with a fallback: the observed points whose hull it is
 
 
 def product(f: Term, g: Term) -> Term:
@@ -192,8 +209,8 @@ def _qhull_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
     return out
 
 
-def _simplex_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
-    """The facets of a simplex of observed points, chosen greedily (module docs)."""
+def _simplex_vertices(points: list[tuple[int, ...]]) -> list[int]:
+    """The indices of ``dim + 1`` affinely independent points, chosen greedily far apart (module docs)."""
     import numpy as np
 
     array = np.array(points, dtype=float)
@@ -211,14 +228,92 @@ def _simplex_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]
         v = rest[k]
         basis.append(v / np.linalg.norm(v))
         chosen.append(k)
-    vertices = [points[i] for i in chosen]
-    if len(span_basis(vertices)) != dim:
+    if len(span_basis([points[i] for i in chosen])) != dim:
         raise _Fallback("no simplex of observed points found")
+    return chosen
+
+
+def _simplex_facets(points: list[tuple[int, ...]]) -> list[tuple[list[int], int]]:
+    """The facets of a simplex of observed points (:func:`_simplex_vertices`)."""
+    vertices = [points[i] for i in _simplex_vertices(points)]
+    dim = len(points[0])
     out = []
     for skip in range(dim + 1):
         face = [v for i, v in enumerate(vertices) if i != skip]
         out.append(_facet_through(face, vertices[skip]))
     return out
+
+
+def _planes(hull) -> int:
+    """Distinct facet planes of a Qhull hull (its triangles of one flat face count once)."""
+    import numpy as np
+
+    return len({tuple(np.round(e / np.abs(e[:-1]).max(), 9)) for e in hull.equations})
+
+
+def _small_hull(points: list[tuple[int, ...]]) -> bool:
+    """Does the hull of all ``points`` stay within :data:`MAX_FACETS`, as far as floating point tells?
+
+    Qhull's cost grows with the facets it makes, and in 8 or more dimensions
+    a few hundred points can make hundreds of thousands (module docs).  So
+    the hull is first made of a simplex of points far apart, then of twice as
+    many points each time (the others in their sorted order), and the answer
+    is no as soon as one of them has more than twice the limit.
+    """
+    import numpy as np
+    from scipy.spatial import ConvexHull, QhullError
+
+    array = np.array(points, dtype=float)
+    first = _simplex_vertices(points)
+    taken = set(first)
+    order = first + [i for i in range(len(points)) if i not in taken]
+    size = len(first)
+    while True:
+        size = min(2 * size, len(order))
+        try:
+            planes = _planes(ConvexHull(array[order[:size]]))
+        except QhullError:
+            return True  # the full hull's own call says what went wrong
+        if planes > 2 * MAX_FACETS:
+            return False
+        if size == len(order):
+            return planes <= MAX_FACETS
+
+
+def _within_budget(points: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """Observed points whose hull has at most :data:`MAX_FACETS` facets, chosen greedily (module docs).
+
+    A simplex of points far apart first; then the other points, farthest
+    from the centroid first, each taken when the hull with it still has at
+    most the limit (at most :data:`MAX_TRIES` tried).  The hull of any of
+    the observed points lies inside the hull of all of them: safe.
+    """
+    import numpy as np
+    from scipy.spatial import ConvexHull, QhullError
+
+    array = np.array(points, dtype=float)
+    chosen = _simplex_vertices(points)
+    taken = set(chosen)
+    centre = array.mean(axis=0)
+    far = ((array - centre) ** 2).sum(axis=1)
+    order = sorted((i for i in range(len(points)) if i not in taken), key=lambda i: (-far[i], points[i]))
+    hull = ConvexHull(array[chosen])
+    tries = 0
+    for i in order:
+        slack = hull.equations[:, :-1] @ array[i] + hull.equations[:, -1]
+        if (slack <= 1e-9 * (np.abs(array[i]).sum() + 1)).all():
+            continue  # inside the hull of those chosen: it adds nothing
+        tries += 1
+        if tries > MAX_TRIES:
+            break
+        try:
+            bigger = ConvexHull(array[chosen + [i]])
+        except QhullError:
+            continue
+        if _planes(bigger) <= MAX_FACETS:
+            chosen.append(i)
+            hull = bigger
+    return [points[i] for i in sorted(chosen)]
 
 
 def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) -> Region:
@@ -248,6 +343,7 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
     free = [k for k in range(width) if k not in pivots]
     projected = sorted(set(tuple(p[k] for k in free) for p in ints))
     fallback = None
+    kept = projected
     facets: list[tuple[list[int], int]] = []
     if dim == 1:
         (k,) = free
@@ -257,10 +353,20 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
         try:
             if dim > MAX_DIMENSION:
                 raise _Fallback(f"the hull has {dim} dimensions, more than {MAX_DIMENSION}")
-            facets = _qhull_facets(projected)
+            try:
+                if not _small_hull(projected):
+                    raise _Fallback(f"the hull has more than {MAX_FACETS} facets")
+                facets = _qhull_facets(projected)
+            except _Fallback as why:
+                if "facets" not in str(why):
+                    raise
+                kept = _within_budget(projected)
+                facets = _qhull_facets(kept)
+                fallback = f"{why}: the region is the hull of {len(kept)} of the {len(projected)} observed points"
         except _Fallback as why:
-            fallback = str(why)
+            kept = [projected[i] for i in _simplex_vertices(projected)]
             facets = _simplex_facets(projected)
+            fallback = f"{why}: the region is a simplex of {len(kept)} observed points"
 
     def region_of(facets: list[tuple[list[int], int]], fallback: str | None) -> Region:
         out = list(tests)
@@ -270,16 +376,17 @@ def safe_region(coords: Sequence[Term], points: Iterable[Sequence[Fraction]]) ->
                 full[k] = Fraction(c * scale[k])
             out.append(write_test(full, coords, ">=", Fraction(b)))
         out.sort(key=text)
-        return Region(tuple(out), tuple(coords), len(unique), dim, len(facets), fallback)
+        return Region(tuple(out), tuple(coords), len(unique), dim, len(facets), fallback, 0 if fallback is None else len(kept))
 
     region = region_of(facets, fallback)
-    if fallback is None:
-        try:
-            _check(region, ints, scale)
-        except AssertionError as why:  # never seen: Qhull's facets failed the exact check; a safe region all the same
-            if dim < 2:
-                raise
-            region = region_of(_simplex_facets(projected), str(why))
+    full = {tuple(p[k] for k in free): p for p in ints}  # on the affine hull, the free coordinates fix the point
+    try:
+        _check(region, [full[p] for p in kept], scale)
+    except AssertionError as why:  # never seen: Qhull's facets failed the exact check; a safe region all the same
+        if dim < 2:
+            raise
+        kept = [projected[i] for i in _simplex_vertices(projected)]
+        region = region_of(_simplex_facets(projected), f"{why}: the region is a simplex of {len(kept)} observed points")
     return region
 
 

@@ -95,7 +95,7 @@ class RegionStory:
     dimension: int  # of their affine hull
     equalities: int
     facets: int
-    fallback: str | None  # why the region is a simplex of observed points (None: the hull)
+    fallback: str | None  # why the region is the hull of only some observed points, and which (None: of all)
     tests: tuple[str, ...]
 
 

@@ -16,7 +16,7 @@
 * :func:`theory_of` builds every action's theory, in name order, with the
   header of the run's options, and returns the notes the conditions step
   and the region make (a sometimes-effect no conjunction separates, a
-  region that fell back to a simplex).
+  region that fell back to the hull of fewer points).
 
 ``evolt explain`` and ``evolt report`` reuse these on their own folds.
 """
@@ -132,12 +132,12 @@ def numeric_region(run: ActionFold, bk: BackgroundKnowledge, options: LearnOptio
 
 
 def region_note(name: str, region: Region) -> str | None:
-    """The note for an action whose region is a simplex of observed points instead of the hull."""
+    """The note for an action whose region is the hull of some of its observed points only."""
     if region.fallback is None:
         return None
     return (
-        f"{name}: its numeric region is a simplex of {region.dimension + 1} observed points, inside their hull, "
-        f"not the hull itself ({region.fallback}); some observed pre-states fall outside it"
+        f"{name}: its numeric region lies inside the hull of its observed pre-states but is not all of it "
+        f"({region.fallback}); {region.points - region.kept} of the {region.points} may fall outside it"
     )
 
 
