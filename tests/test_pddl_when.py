@@ -117,10 +117,22 @@ def test_an_add_under_a_condition_is_guarded_where_its_candidates_differ(tmp_pat
     assert "; left out: action sample, since sampled(param(1), param(2)) toggles under a condition" in only.text
 
 
-def plan(tmp_path: Path, problem: str) -> list[str]:
+def test_a_numeric_condition_is_negated_as_a_comparison_in_the_guard(tmp_path):
+    """Without at(param(1), param(3)) = 0 in action_requires, drive's add needs the guard too."""
+    loose = THEORY.replace("at(param(1), param(3)) = 0, ", "")
+    text = exported(tmp_path, loose + SAMPLE)
+    drive = text.split("(:action drive\n")[1].split("\n  )\n")[0]
+    assert "      (or (< (battery ?p1) (energy ?p2 ?p3)) (not (at ?p1 ?p3)))\n" in drive.split(":effect")[0]
+    assert "      (when (>= (battery ?p1) (energy ?p2 ?p3)) (at ?p1 ?p3))\n" in drive
+    pddl = pytest.importorskip("pddl")
+    (tmp_path / "loose.pddl").write_text(text)
+    pddl.parse_domain(str(tmp_path / "loose.pddl"))
+
+
+def plan(tmp_path: Path, problem: str, theory: str = THEORY + SAMPLE) -> list[str]:
     up_enhsp = pytest.importorskip("up_enhsp")
     pddl = pytest.importorskip("pddl")
-    (tmp_path / "learned.pddl").write_text(exported(tmp_path))
+    (tmp_path / "learned.pddl").write_text(exported(tmp_path, theory))
     pddl.parse_domain(str(tmp_path / "learned.pddl"))
     (tmp_path / "problem.pddl").write_text(problem)
     jar = Path(up_enhsp.__file__).parent / "ENHSP" / "enhsp.jar"
@@ -144,3 +156,9 @@ def test_enhsp_recharges_before_the_drive_the_battery_cannot_pay_for(tmp_path):
 @needs_java
 def test_enhsp_plans_with_the_guarded_sample(tmp_path):
     assert plan(tmp_path, SAMPLING) == ["(drive rover1 wp1 wp2)", "(sample rover1 wp2)"]
+
+
+@needs_java
+def test_enhsp_plans_with_a_numeric_guard(tmp_path):
+    loose = THEORY.replace("at(param(1), param(3)) = 0, ", "") + SAMPLE
+    assert plan(tmp_path, PROBLEM, loose) == ["(recharge rover1 wp1)", "(drive rover1 wp1 wp2)"]

@@ -328,7 +328,12 @@ class Writer:
             if f is None or None in conds:
                 raise Unsafe(f"the condition of {key} has no PDDL form")
             self.domain.requirements.update((":disjunctive-preconditions", ":negative-preconditions"))
-            negated = [c[5:-1] if c.startswith("(not ") else f"(not {c})" for c in conds]
+            flip = {">=": "<", "=<": ">", ">": "=<", "<": ">="}  # a comparison negated is a comparison
+            negated = [
+                self.test(Struct(flip[t.name], t.args), action.params) if isinstance(t, Struct) and t.name in flip and len(t.args) == 2
+                else c[5:-1] if c.startswith("(not ") else f"(not {c})"
+                for t, c in zip(when[key], conds)
+            ]
             self.guards.append(f"(or {' '.join(negated)} {f if before == 1 else f'(not {f})'})")
             lines.append(f"; {key} was {before} before every occurrence with the effect: the precondition above keeps it so under its condition")
             return forms
