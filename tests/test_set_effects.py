@@ -2,10 +2,11 @@
 
 A robot's heading is set to 90 by every move east and to 270 by every move
 west; a second move east in a row changes nothing.  With `--conditions` the
-learner keeps `set_to_constant` for the heading with no `action_when` (the
-candidate holds in every occurrence, also where the heading stayed), and the
-export writes the plain `assign` -- checked with ENHSP, which must find a plan
-that needs the new heading.  A real sometimes-effect (a counter that stops at
+learner keeps `set_to_constant` for the heading of a move east with no
+`action_when` (no bound on the heading separates the moves that changed it,
+and the candidate holds in every occurrence, also where the heading stayed),
+and the export writes the plain `assign` -- checked with ENHSP, which must find
+a plan that needs the new heading.  A real sometimes-effect (a counter that stops at
 its limit) still gets its condition.
 """
 
@@ -77,15 +78,18 @@ def action_text(domain: str, name: str) -> str:
 
 
 def test_a_set_effect_is_learned_without_condition_and_exported_plainly(tmp_path):
+    """go_east: the heading changed from 0 and 270, not from 90 -- no bound separates that, set_to_constant
+    explains it everywhere.  go_west: it changed from 90 and 180, not from 270 -- `heading =< 180` separates,
+    and that condition is kept (it is true where the set changes something)."""
     theory, domain = learned(tmp_path)
     assert "[heading(param(1)), [where(set_to_constant(_:num, Y:num), ['C' = 90])]]" in theory
-    assert "[heading(param(1)), [where(set_to_constant(_:num, Y:num), ['C' = 270])]]" in theory
-    assert "action_when(go_east, heading" not in theory and "action_when(go_west, heading" not in theory
+    assert "action_when(go_east, heading" not in theory
     assert "heading(param(1))" not in theory.split("action_changes(go_east, [")[1].split("]")[0]  # changed in 3 of 6
+    assert "action_when(go_west, heading(param(1)), [heading(param(1)) =< 180])." in theory
     assert "left out: action" not in domain
-    assert "      (assign (heading ?p1) 90)\n" in action_text(domain, "go_east")
-    assert "      (assign (heading ?p1) 270)\n" in action_text(domain, "go_west")
-    assert "(when" not in domain
+    east = action_text(domain, "go_east")
+    assert "      (assign (heading ?p1) 90)\n" in east and "(when" not in east
+    assert "      (when (<= (heading ?p1) 180) (assign (heading ?p1) 270))\n" in action_text(domain, "go_west")
 
 
 def test_under_refine_changed_a_set_effect_without_condition_is_left_out(tmp_path):

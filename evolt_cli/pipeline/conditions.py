@@ -60,9 +60,10 @@ searched either.  An occurrence that is no evidence about a test counts as
 false among the positives and as true among the negatives.  Both cuts keep the result exactly the plain definition's.
 
 **Explained everywhere.**  ``conditions`` takes an ``explained`` callback
-(:mod:`~evolt_cli.pipeline.everywhere`): a sometimes-effect whose candidates
-also hold on every occurrence in which it had no effect (a set effect that
-found its value already there) gets no condition and is not searched.
+(:mod:`~evolt_cli.pipeline.everywhere`): a sometimes-effect that no
+conjunction separates, but whose candidates also hold on every occurrence in
+which it had no effect (a set effect that found its value already there),
+needs no condition.
 
 **Requirements.**  :func:`requirements` lists the tests true in the pre-state
 of every used occurrence, restricted to ``F = V`` (a discrete subject with one
@@ -398,8 +399,9 @@ def conditions(
     """The condition of every sometimes-effect among ``features`` (``tol``: for ``F = param(I)``).
 
     ``explained(F)``: the candidates of ``F`` that hold on every used
-    occurrence (:func:`~evolt_cli.pipeline.everywhere.explained_everywhere`); when there are any, ``F`` needs
-    no condition and is not searched.
+    occurrence (:func:`~evolt_cli.pipeline.everywhere.explained_everywhere`),
+    asked only when no conjunction separates: when there are any, ``F`` needs
+    no condition (:attr:`Condition.everywhere`).
     """
     everyone = (1 << log.n) - 1
     rows: list | None = None  # the tests, built when the first sometimes-effect needs them
@@ -409,17 +411,13 @@ def conditions(
         negative = everyone & ~positive
         if not positive or not negative:
             continue
-        everywhere = explained(feature) if explained is not None else frozenset()
-        if everywhere:
-            pos, neg = positive.bit_count(), negative.bit_count()
-            out[feature] = Condition(feature, pos, neg, 0, None, 0, (), everywhere)
-            continue
         if rows is None:
             rows = truth_rows(log, tol)
         pos, neg = positive.bit_count(), negative.bit_count()
         allowed = budget(pos, neg, min_support)
         found = search(adjusted(rows, negative), positive, negative, max_tests, allowed)
         tried = tuple(Tried(t.text, (b & positive).bit_count(), (b & negative).bit_count()) for t, b, _ in rows)
+        everywhere = explained(feature) if found is None and explained is not None else frozenset()
         out[feature] = Condition(
             feature,
             pos,
@@ -428,6 +426,7 @@ def conditions(
             None if found is None else found[0],
             0 if found is None else found[1],
             tried,
+            everywhere,
         )
     return out
 

@@ -1,11 +1,12 @@
 """Set effects under ``--conditions``: a sometimes-effect that its candidates explain everywhere.
 
-A move west sets the robot's heading to 270; when the robot already faced
-west the heading does not change.  So the heading is a *sometimes-effect* of
-``go_west`` (it changed in some used occurrences, not in others), and
-``intersect`` would wipe its candidates -- yet ``set_to_constant`` with
-``C = 270`` describes every occurrence: where nothing changed, the heading
-already was 270.  No condition is needed (docs/conditions.md#set-effects).
+A move east sets the robot's heading to 90; when the robot already faced
+east the heading does not change.  So the heading is a *sometimes-effect* of
+``go_east`` (it changed in some used occurrences, not in others), no bound on
+the heading separates 0 and 270 (changed) from 90 (kept), and ``intersect``
+would wipe its candidates -- yet ``set_to_constant`` with ``C = 90``
+describes every occurrence: where nothing changed, the heading already was
+90.  No condition is needed (docs/conditions.md#set-effects).
 
 **The rule.**  Under ``--refine intersect``, for a sometimes-effect ``F`` of
 an action that only ever *changed* (never appeared or vanished), take its
@@ -16,7 +17,10 @@ occurrence: on the pair ``(v, v)`` of the value it kept, and on the triple
 constants bound (:func:`~evolt_cli.pipeline.hypotheses.proved`, the one rule
 by which hypotheses are confirmed).  The candidates that hold everywhere are
 what ``intersect`` itself keeps of a feature: true of every used occurrence.
-When there are any, the conditions step learns no condition for ``F``
+The rule is asked only when no conjunction of tests separates the
+occurrences (a condition found, such as ``set_point \\= param(1)`` for a set
+to a parameter, is kept as it is: it says the same).  When some candidates
+hold everywhere, ``F`` needs no condition
 (:attr:`~evolt_cli.pipeline.conditions.Condition.everywhere`), the theory
 keeps exactly those candidates, and ``F`` is listed in neither
 ``action_changes`` nor ``action_when``.  An occurrence in which ``F`` stayed
@@ -31,7 +35,8 @@ no post-state: ``post/2`` fails in these proofs (a candidate relying on it is
 not confirmed, which only ever asks for a condition).  The map is built only
 when a candidate's relation reads the state at all; the proofs stop at the
 first occurrence that no candidate explains, so a feature with a real
-condition costs one proof per candidate.
+condition costs one proof per candidate.  Features with a condition are not
+proved again at all.
 """
 
 from __future__ import annotations
