@@ -83,6 +83,8 @@ def test_route_learned_plans_are_valid_in_the_true_domain(shuttle_domain, tmp_pa
         assert result[key]["counts"] == {"exact": 3}, result[key]["rows"]
         assert all(row["agree"] > 0 and row["disagree"] == 0 for row in result[key]["rows"])
     assert result["effects_exact"] and result["effects"]["allowed_but_forbidden"] == 0
+    assert result["pddl_package"] == "ok" and result["enhsp_accepts"] and result["export_read"]
+    assert "| shuttle | 4 from plans" in planbench.table([result])
 
 
 def test_the_validator_rejects_what_the_true_domain_forbids(shuttle_domain, tmp_path):
@@ -228,3 +230,17 @@ def test_refused_by_names_the_false_conjuncts(shuttle_domain):
     state.pop(("travelled", "cart1"))
     assert compare.refused_by(strict.actions["go"], ["cart1", "s1", "s2"], state, strict.functions) == [
         "(< (travelled ?c) 0) (undefined: travelled cart1)"]
+
+
+def test_the_sizes_table_gives_solved_counts_per_training_size():
+    def r(domain, plans, solved, true, valid=True):
+        return {"domain": domain, "training_plans": plans, "solved_learned_of_true": solved, "solved_true": true,
+                "all_found_valid": valid}
+
+    runs = {40: [r("fleet", 40, 9, 10), r("counters", 40, 8, 10)], 12: [r("fleet", 12, 0, 10), r("counters", 12, 6, 10, False)]}
+    assert planbench.sizes_table(runs).splitlines() == [
+        "| domain | 12 training problems | 40 training problems |",
+        "| --- | --- | --- |",
+        "| fleet | 0 of 10 (12 plans) | 9 of 10 (40 plans) |",
+        "| counters | 6 of 10 (12 plans, invalid plans) | 8 of 10 (40 plans) |",
+    ]

@@ -47,6 +47,7 @@ from planbench import compare, planning, problems  # noqa: E402  (bench/planbenc
 
 ROOT = HERE.parent.parent
 DOMAINS = HERE / "domains"
+DEFAULT_TRAIN = 40  # training problems per domain: see README.md, "Training size"
 
 
 def rover_failures(rng: random.Random):
@@ -258,6 +259,10 @@ def run_domain(
     result["refused_by"] = dict(refused.most_common(5))
     result["all_found_valid"] = valid == len(found)
     result["solves_90_percent"] = result["solved_learned_of_true"] >= 0.9 * solved_true and solved_true > 0
+    # the planner read the learned domain wherever it was given one (an "error" is a parse or grounding failure,
+    # or running out of memory; a timeout or a proof of unsolvability means it read the file)
+    result["enhsp_accepts"] = learned is not None and all(r.get("learned") != "error" for r in rows)
+    result["export_read"] = result["enhsp_accepts"] and result.get("pddl_package") == "ok"
     result["effects_exact"] = "effects_theory" in result and all(
         r["status"] in ("exact", "conditioned") for r in result["effects_theory"]["rows"])
     return result
@@ -275,18 +280,21 @@ def table(results: list[dict]) -> str:
     head = ("| domain | training plans (steps, failed steps) | held-out problems | solved, true domain "
             "| solved, learned domain | learned plans valid in the true domain "
             "| true plans' steps: allowed, same effects in the learned domain "
-            "| true effects exact + conditioned: theory; export | learn without / with --conditions "
-            "| time | targets |")
-    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+            "| true effects exact + conditioned: theory; export | export read by pddl; ENHSP "
+            "| learn without / with --conditions | time | targets |")
+    lines = [head, "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
         missed = [t for t, ok in (("plans valid: no", r["all_found_valid"]), ("90 % solved: no", r["solves_90_percent"]),
-                                  ("effects: no", r.get("effects_exact", False))) if not ok]
+                                  ("effects: no", r.get("effects_exact", False)),
+                                  ("export read: no", r.get("export_read", False))) if not ok]
+        read = (f"{'yes' if r.get('pddl_package') == 'ok' else 'no'}; "
+                f"{'yes' if r.get('enhsp_accepts') else 'no'}")
         learn_times = f"{r.get('learn_plain_seconds')} s / {r.get('learn_seconds')} s" if "learn_seconds" in r else "-"
         lines.append(
             f"| {r['domain']} | {r['training_plans']} from {r['imported_from']} ({r['logged_steps']}, {r['failed_steps']}) "
             f"| {r['problems']} | {r['solved_true']} | {r['solved_learned']} | {r['valid_in_true']} of {r['solved_learned']} "
             f"| {r.get('true_steps_allowed', 0)}, {r.get('true_steps_same_effects', 0)} of {r.get('true_steps', 0)} "
-            f"| {effects_cell(r.get('effects_theory'))}; {effects_cell(r.get('effects'))} "
+            f"| {effects_cell(r.get('effects_theory'))}; {effects_cell(r.get('effects'))} | {read} "
             f"| {learn_times} | {r['seconds']} s | {', '.join(missed) or 'all met'} |"
         )
     return "\n".join(lines)
@@ -329,10 +337,49 @@ def why_not(results: list[dict]) -> list[str]:
     return notes
 
 
+def sizes_table(runs: dict[int, list[dict]]) -> str:
+    """Per domain and training size: solved with the learned domain (valid plans) of those the true one solves."""
+    sizes = sorted(runs)
+    lines = ["| domain | " + " | ".join(f"{n} training problems" for n in sizes) + " |",
+             "| --- |" + " --- |" * len(sizes)]
+    for i, r0 in enumerate(runs[sizes[0]]):
+        cells = []
+        for n in sizes:
+            r = runs[n][i]
+            flags = "" if r["all_found_valid"] else ", invalid plans"
+            cells.append(f"{r['solved_learned_of_true']} of {r['solved_true']} ({r['training_plans']} plans{flags})")
+        lines.append(f"| {r0['domain']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def run_size(names: list[str], train: int, args: argparse.Namespace, out: Path, commit: str) -> tuple[list[dict], str]:
+    """Every domain with `train` training problems; results.json and results.md under `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    results = []
+    for name in names:
+        print(f"planbench: {name}, {train} training problems ...", file=sys.stderr, flush=True)
+        domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
+        results.append(run_domain(name, domain, generate, train, args.test, out, args.via, args.timeout,
+                                  args.evolt_timeout, args.compare_import))
+    meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": train, "test": args.test,
+            "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs -gro naive", "validator": "unified-planning SequentialPlanValidator"}
+    (out / "results.json").write_text(json.dumps({"meta": meta, "domains": results}, indent=2) + "\n")
+    text = f"planbench {when} (commit {commit}), {train} training and {args.test} held-out problems per domain\n\n"
+    text += table(results) + "\n"
+    notes = why_not(results)
+    if notes:
+        text += "\n" + "\n".join(f"- {n}" for n in notes) + "\n"
+    (out / "results.md").write_text(text)
+    return results, text
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--domains", default=",".join(problems.GENERATORS), help="comma-separated (default: all)")
-    ap.add_argument("--train", type=int, default=12, help="training problems per domain (default 12)")
+    ap.add_argument("--train", default=str(DEFAULT_TRAIN),
+                    help=f"training problems per domain (default {DEFAULT_TRAIN}); several, comma-separated (12,24,40), "
+                         "run each size under OUT/train-N/ and add a table of solved counts per size")
     ap.add_argument("--test", type=int, default=10, help="held-out problems per domain (default 10)")
     ap.add_argument("--out", type=Path, default=HERE / "out")
     ap.add_argument("--via", choices=("plans", "trajectories"), default="plans",
@@ -341,7 +388,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--evolt-timeout", type=float, default=900.0, help="seconds per evolt command (default 900)")
     ap.add_argument("--compare-import", action="store_true",
                     help="also learn from the trajectories of the training plans and compare with the plans' theory")
-    ap.add_argument("--strict", action="store_true", help="exit 1 when a target is missed (plans, solved, effects)")
+    ap.add_argument("--strict", action="store_true",
+                    help="exit 1 when a target is missed (plans valid, 90 %% solved, effects, export read)")
     args = ap.parse_args(argv)
     why = planning.missing()
     if why:
@@ -352,26 +400,26 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         print(f"planbench: unknown domain(s) {', '.join(unknown)}; known: {', '.join(problems.GENERATORS)}", file=sys.stderr)
         return 2
-    args.out.mkdir(parents=True, exist_ok=True)
-    when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    results = []
-    for name in names:
-        print(f"planbench: {name} ...", file=sys.stderr, flush=True)
-        domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
-        results.append(run_domain(name, domain, generate, args.train, args.test, args.out, args.via, args.timeout,
-                                  args.evolt_timeout, args.compare_import))
+    try:
+        sizes = [int(x) for x in args.train.split(",") if x]
+    except ValueError:
+        sizes = []
+    if not sizes or min(sizes) < 1:
+        print(f"planbench: --train wants positive whole numbers, comma-separated, not {args.train!r}", file=sys.stderr)
+        return 2
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": args.train, "test": args.test,
-            "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs -gro naive", "validator": "unified-planning SequentialPlanValidator"}
-    (args.out / "results.json").write_text(json.dumps({"meta": meta, "domains": results}, indent=2) + "\n")
-    text = f"planbench {when} (commit {commit}), {args.train} training and {args.test} held-out problems per domain\n\n"
-    text += table(results) + "\n"
-    notes = why_not(results)
-    if notes:
-        text += "\n" + "\n".join(f"- {n}" for n in notes) + "\n"
-    (args.out / "results.md").write_text(text)
-    print(text)
-    missed = [r for r in results if not (r["all_found_valid"] and r["solves_90_percent"] and r["effects_exact"])]
+    runs: dict[int, list[dict]] = {}
+    for n in sizes:
+        out = args.out if len(sizes) == 1 else args.out / f"train-{n}"
+        runs[n], text = run_size(names, n, args, out, commit)
+        print(text, flush=True)
+    if len(sizes) > 1:
+        summary = f"planbench (commit {commit}): solved with the learned domain, per training size\n\n{sizes_table(runs)}\n"
+        args.out.mkdir(parents=True, exist_ok=True)
+        (args.out / "sizes.md").write_text(summary)
+        print(summary)
+    missed = [r for results in runs.values() for r in results
+              if not (r["all_found_valid"] and r["solves_90_percent"] and r["effects_exact"] and r["export_read"])]
     return 1 if args.strict and missed else 0
 
 
