@@ -47,7 +47,9 @@ from planbench import compare, planning, problems  # noqa: E402  (bench/planbenc
 
 ROOT = HERE.parent.parent
 DOMAINS = HERE / "domains"
-DEFAULT_TRAIN = 40  # training problems per domain: see README.md, "Training size"
+# training problems per domain (README.md, "Training size": the fewest of 12, 24, 40, 60, 150 measured to meet the
+# targets; counters' rare corners, a counter near a high bound, need many)
+DEFAULT_TRAIN = {"fleet": 60, "gridbot": 40, "counters": 150, "rover": 40, "visits": 40}
 
 
 def rover_failures(rng: random.Random):
@@ -352,20 +354,24 @@ def sizes_table(runs: dict[int, list[dict]]) -> str:
     return "\n".join(lines)
 
 
-def run_size(names: list[str], train: int, args: argparse.Namespace, out: Path, commit: str) -> tuple[list[dict], str]:
-    """Every domain with `train` training problems; results.json and results.md under `out`."""
+def run_size(names: list[str], train: int | None, args: argparse.Namespace, out: Path, commit: str) -> tuple[list[dict], str]:
+    """Every domain with `train` training problems (None: `DEFAULT_TRAIN`'s); results.json and results.md under `out`."""
     out.mkdir(parents=True, exist_ok=True)
     when = dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     results = []
     for name in names:
-        print(f"planbench: {name}, {train} training problems ...", file=sys.stderr, flush=True)
+        n = train or DEFAULT_TRAIN[name]
+        print(f"planbench: {name}, {n} training problems ...", file=sys.stderr, flush=True)
         domain, generate = DOMAINS / f"{name}.pddl", problems.GENERATORS[name]
-        results.append(run_domain(name, domain, generate, train, args.test, out, args.via, args.timeout,
+        results.append(run_domain(name, domain, generate, n, args.test, out, args.via, args.timeout,
                                   args.evolt_timeout, args.compare_import))
-    meta = {"date": when, "commit": commit, "java": planning.environment_note(), "train": train, "test": args.test,
+    meta = {"date": when, "commit": commit, "java": planning.environment_note(),
+            "train": {r["domain"]: r["training_problems"] for r in results}, "test": args.test,
             "planner": "ENHSP (up-enhsp jar), -h hadd -s gbfs -gro naive", "validator": "unified-planning SequentialPlanValidator"}
     (out / "results.json").write_text(json.dumps({"meta": meta, "domains": results}, indent=2) + "\n")
-    text = f"planbench {when} (commit {commit}), {train} training and {args.test} held-out problems per domain\n\n"
+    sizes = f"{train} training" if train else "the default number of training (" + ", ".join(
+        f"{name} {DEFAULT_TRAIN[name]}" for name in names) + ")"
+    text = f"planbench {when} (commit {commit}), {sizes} and {args.test} held-out problems per domain\n\n"
     text += table(results) + "\n"
     notes = why_not(results)
     if notes:
@@ -377,9 +383,10 @@ def run_size(names: list[str], train: int, args: argparse.Namespace, out: Path, 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--domains", default=",".join(problems.GENERATORS), help="comma-separated (default: all)")
-    ap.add_argument("--train", default=str(DEFAULT_TRAIN),
-                    help=f"training problems per domain (default {DEFAULT_TRAIN}); several, comma-separated (12,24,40), "
-                         "run each size under OUT/train-N/ and add a table of solved counts per size")
+    ap.add_argument("--train", default=None,
+                    help="training problems per domain (default: " + ", ".join(f"{k} {v}" for k, v in DEFAULT_TRAIN.items())
+                         + "); several, comma-separated (12,24,40), run each size under OUT/train-N/ and add a table "
+                         "of solved counts per size")
     ap.add_argument("--test", type=int, default=10, help="held-out problems per domain (default 10)")
     ap.add_argument("--out", type=Path, default=HERE / "out")
     ap.add_argument("--via", choices=("plans", "trajectories"), default="plans",
@@ -401,14 +408,14 @@ def main(argv: list[str] | None = None) -> int:
         print(f"planbench: unknown domain(s) {', '.join(unknown)}; known: {', '.join(problems.GENERATORS)}", file=sys.stderr)
         return 2
     try:
-        sizes = [int(x) for x in args.train.split(",") if x]
+        sizes: list[int | None] = [int(x) for x in args.train.split(",") if x] if args.train is not None else [None]
     except ValueError:
         sizes = []
-    if not sizes or min(sizes) < 1:
+    if not sizes or min(n or 1 for n in sizes) < 1:
         print(f"planbench: --train wants positive whole numbers, comma-separated, not {args.train!r}", file=sys.stderr)
         return 2
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT).stdout.strip()
-    runs: dict[int, list[dict]] = {}
+    runs: dict[int | None, list[dict]] = {}
     for n in sizes:
         out = args.out if len(sizes) == 1 else args.out / f"train-{n}"
         runs[n], text = run_size(names, n, args, out, commit)
