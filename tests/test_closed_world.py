@@ -182,3 +182,12 @@ def test_evolt_test_refutes_a_drive_to_where_it_started(tmp_path):
                    ([at("r1", "x", 1), battery("r1", 0)], None)]}
     run = CliRunner().invoke(main, ["test", str(theory_file), *write(tmp_path / "same", same, closed=True), "--allow-unchecked"])
     assert run.exit_code != 0 and "param(2) \\= param(3)" in run.output
+
+
+def test_jobs_read_the_closed_world_as_one_process_does(tmp_path):
+    many = dict(TRAIN, **{f"x{k}": TRAIN["e2"] for k in range(3, 7)})
+    args = write(tmp_path, many, closed=True)
+    runs = [CliRunner().invoke(main, ["learn", *args, "--conditions", "-q", *extra]) for extra in ([], ["--jobs", "2"])]
+    assert runs[0].exit_code == runs[1].exit_code == 0, runs[1].output
+    assert runs[0].stdout == runs[1].stdout
+    assert "at(param(1), param(3)) = 0" in runs[0].stdout
