@@ -18,8 +18,10 @@ Two routes to a log of the same trajectories are timed:
   with the same command.
 
 For each domain kind the table gives transitions, the sizes of the logs, the
-time of ``evolt import pddl`` (and its MB/s of trajectory text), and time and
-peak RSS of ``evolt learn`` on both routes.
+time of ``evolt import pddl`` (the best of ``--repeat`` runs; its MB/s of
+trajectory text, and its CPU seconds, which a shared machine's load inflates
+less than the wall time the target is checked on), and time and peak RSS of
+``evolt learn`` on both routes.
 """
 
 from __future__ import annotations
@@ -307,17 +309,25 @@ def generate(kind: Kind, transitions: int, episodes: int, out: Path) -> dict[str
 
 
 def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, timeout: float, say,
-                   transitions: int = 11_000, episodes: int = 10, kinds: Sequence[str] = tuple(KINDS)) -> list[dict]:
-    """A row per domain kind: import pddl, learn on the imported and on the converted logs."""
+                   transitions: int = 11_000, episodes: int = 10, kinds: Sequence[str] = tuple(KINDS),
+                   repeat: int = 1) -> list[dict]:
+    """A row per domain kind: import pddl (the best of ``repeat`` runs), learn on the imported and on the converted logs."""
     rows = []
     for name in kinds:
         data = out / "data" / f"plan-{name}-{transitions}-{episodes}"
         info = generate(KINDS[name], transitions, episodes, data)
         row: dict[str, Any] = {"kind": name, **info}
-        imp = run_measured([*base, "import", "pddl", str(data / "domain.pddl"),
-                            *sorted(str(p) for p in data.glob("*.trajectory")), "-o", str(data / "imported")],
-                           timeout, env=env)
-        row["import"] = {"seconds": proc_seconds(imp), "peak_rss_mb": imp.peak_rss_mb, "error": _error(imp)}
+        imp = None
+        for _ in range(max(1, repeat)):
+            got = run_measured([*base, "import", "pddl", str(data / "domain.pddl"),
+                                *sorted(str(p) for p in data.glob("*.trajectory")), "-o", str(data / "imported")],
+                               timeout, env=env)
+            if imp is None or got.returncode != 0 or (imp.returncode == 0 and got.seconds < imp.seconds):
+                imp = got
+            if got.returncode != 0:
+                break
+        row["import"] = {"seconds": proc_seconds(imp), "cpu_seconds": imp.cpu_seconds if imp.returncode == 0 else None,
+                         "peak_rss_mb": imp.peak_rss_mb, "error": _error(imp)}
         for route, folder in (("imported", data / "imported"), ("converted", data / "converted")):
             cmd = [*base, "learn", str(folder / "states.pl"), str(folder / "actions.pl"), "--bk",
                    str(folder / "domain.pl"), "-o", str(data / f"theory-{route}.pl"), "--quiet"]
@@ -349,7 +359,7 @@ def planning_table(rows: list[dict]):
     from rich.table import Table
 
     table = Table(title="Planning logs: evolt import pddl, and learn on imported vs converted logs")
-    for col in ("domain kind", "transitions", "trajectories MB", "import s", "import MB/s", "imported states MB",
+    for col in ("domain kind", "transitions", "trajectories MB", "import s", "import MB/s", "import CPU s", "imported states MB",
                 "learn imported s", "RSS MB", "converted states MB", "learn converted s", "RSS MB", "time ratio", "RSS ratio"):
         table.add_column(col, justify="right")
     for r in rows:
@@ -357,7 +367,7 @@ def planning_table(rows: list[dict]):
         tr = a["seconds"] / b["seconds"] if a["seconds"] and b["seconds"] else None
         mr = a["peak_rss_mb"] / b["peak_rss_mb"] if a["seconds"] and b["seconds"] else None
         table.add_row(r["kind"], f"{r['transitions']:,}", f"{r['trajectory_mb']:.1f}", _fmt(imp["seconds"]),
-                      _fmt(r["trajectory_mb"] / imp["seconds"]) if imp["seconds"] else "-",
+                      _fmt(r["trajectory_mb"] / imp["seconds"]) if imp["seconds"] else "-", _fmt(imp.get("cpu_seconds")),
                       _fmt(a["states_mb"]), _fmt(a["seconds"]), f"{a['peak_rss_mb']:.0f}", _fmt(b["states_mb"]),
                       _fmt(b["seconds"]), f"{b['peak_rss_mb']:.0f}", "-" if tr is None else f"{tr:.2f}",
                       "-" if mr is None else f"{mr:.2f}")
@@ -391,6 +401,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--kinds", default=",".join(KINDS))
     parser.add_argument("--timeout", type=float, default=900.0)
     parser.add_argument("--generate-only", action="store_true")
+    parser.add_argument("--repeat", type=int, default=1, help="runs of evolt import pddl (the best counts)")
     args = parser.parse_args(argv)
     console = Console(width=200)
     kinds = [k for k in args.kinds.split(",") if k]
@@ -400,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     base, _ = run.evolt_command()
     rows = bench_planning(args.out, base, run.child_env(), run.run_measured, args.timeout, console.print,
-                          args.transitions, args.episodes, kinds)
+                          args.transitions, args.episodes, kinds, args.repeat)
     console.print(planning_table(rows))
     for t in planning_targets(rows, run.check):
         console.print(f"{t.name}: {run.fmt(t.value, '.2f')} ({t.limit}): {'n/a' if t.passed is None else 'PASS' if t.passed else 'FAIL'}")

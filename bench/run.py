@@ -126,6 +126,7 @@ class Proc:
     stdout: str
     stderr: str
     timed_out: bool
+    cpu_seconds: float = 0.0  # user + system time of exactly this child (its rusage)
 
 
 # ---------------------------------------------------------------- subprocesses
@@ -166,6 +167,7 @@ def run_measured(cmd: Sequence[str], timeout: float, cwd: Path = REPO,
         stdout=captured.get("out", b"").decode("utf-8", "replace"),
         stderr=captured.get("err", b"").decode("utf-8", "replace"),
         timed_out=killed.is_set(),
+        cpu_seconds=usage.ru_utime + usage.ru_stime,
     )
 
 
@@ -701,7 +703,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if full and not args.no_planning:
         console.print("[bold]planning logs[/]")
         planning = planlogs.bench_planning(args.out, evolt_command()[0], child_env(), run_measured, args.timeout,
-                                           console.print, args.plan_transitions)
+                                           console.print, args.plan_transitions, repeat=args.repeat)
     items = (targets(results) + variants.variant_targets(found, check) + worstcase.worstcase_targets(worst, check)
              + planlogs.planning_targets(planning, check))
     report(console, results, items)
