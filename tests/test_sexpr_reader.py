@@ -107,3 +107,36 @@ def test_equal_symbols_share_one_string():
     (x,) = parse_sexprs("((at a b) (AT a c))", "f")
     first, second = x.items
     assert first.items[0].text is second.items[0].text and first.items[1].text is second.items[1].text
+
+
+def test_words_of_a_list_without_nodes():
+    (x,) = parse_sexprs("((at T1 l1) (= (fuel t1) 5) ())", "f")
+    atom, fluent, empty = x.items
+    assert atom.words() == ("at", "t1", "l1") == tuple(s.text for s in atom.items)
+    assert fluent.words() is None and fluent.items[1].words() == ("fuel", "t1")
+    assert empty.words() == () and x.words() is None
+    assert atom.head() == "at" and fluent.head() == "=" and empty.head() is None and x.head() is None
+
+
+# -- the importer remembers what an item's words gave: errors stay where they were --------------
+
+_DOMAIN = "data/logistics/domain.pddl"
+_INIT = "((:init (at t1 l1) (road l1 l2) (= (fuel t1) 5) (= (distance l1 l2) 3))\n"
+
+
+@pytest.mark.parametrize("state, where, message", [
+    ("(at t1 l1) (road l1 l2) (at t1 l1 l2)", "3:34", "predicate at takes 2 argument(s), not 3"),
+    ("(= (fuel t1) 5) (= (fuel t1) five)", "3:38", "the value of fuel must be a number, not five"),
+    ("(= (fuel t1) 5) (= (fuel t1))", "3:25", "expected (= (f o1 ...) value)"),
+    ("(road l1 l2) (road l1 (l2))", "3:31", "expected an object name, found '(l2)'"),
+    ("(at t1 l1) at", "3:20", "expected an atom (p o1 ...) or (= (f o1 ...) value), found 'at'"),
+])
+def test_an_error_after_the_same_items_read_before_is_located(tmp_path, state, where, message):
+    from evolt_cli.errors import DataError
+    from evolt_cli.pddl.importer import import_pddl
+
+    traj = tmp_path / "t.trajectory"
+    traj.write_text(_INIT + "(operator: (drive t1 l1 l2))\n(:state " + state + "))")
+    with pytest.raises((DataError, ParseError)) as e:
+        import_pddl(_DOMAIN, [str(traj)])
+    assert str(e.value).startswith(f"{traj}:{where}: ") and message in str(e.value), str(e.value)
