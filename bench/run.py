@@ -374,17 +374,24 @@ def swipl_goal(path: Path) -> str:
 
 
 def measure_swipl(states: Path, swipl: str, args: argparse.Namespace) -> Step:
-    proc = run_measured([swipl, "-q", "-g", swipl_goal(states), "-t", "halt"], args.timeout)
-    if proc.returncode != 0:
-        return failed_step(proc, "swipl")
-    try:
-        seconds = float(proc.stdout.strip().splitlines()[-1])
-    except (ValueError, IndexError):
-        return Step(ok=False, error="could not read swipl's timing", stderr_tail=tail(proc.stdout))
+    """The loop's own time, the best of ``--repeat`` runs (as ``evolt learn``'s, so the ratio compares best with best)."""
+    runs, best = [], None
+    for _ in range(max(1, args.repeat)):
+        proc = run_measured([swipl, "-q", "-g", swipl_goal(states), "-t", "halt"], args.timeout)
+        if proc.returncode != 0:
+            return failed_step(proc, "swipl")
+        try:
+            seconds = float(proc.stdout.strip().splitlines()[-1])
+        except (ValueError, IndexError):
+            return Step(ok=False, error="could not read swipl's timing", stderr_tail=tail(proc.stdout))
+        runs.append(seconds)
+        if best is None or seconds < best[0]:
+            best = (seconds, proc)
+    seconds, proc = best  # type: ignore[misc]
     size = states.stat().st_size
     return Step(ok=True, seconds=seconds,
                 detail={"mb_s": size / MB / seconds, "wall_s": proc.seconds,
-                        "peak_rss_mb": proc.peak_rss_mb})
+                        "peak_rss_mb": proc.peak_rss_mb, "runs": runs})
 
 
 def swipl_version(swipl: str | None) -> str | None:
