@@ -165,6 +165,7 @@ BINARY = {
     "decremented": (("num", "num"), "decremented(X:num, Y:num)", lambda x, y, pre, c: eq(close(y, x - 1))),
     "offset": (("num", "num"), "offset(X:num, Y:num)", lambda x, y, pre, c: linear("C", lambda k: y - (x + k), 1, c)),
     "scaled": (("num", "num"), "scaled(X:num, Y:num)", lambda x, y, pre, c: linear("C", lambda k: y - k * x, x, c)),
+    "set_to_constant": (("num", "num"), "set_to_constant(_:num, Y:num)", lambda x, y, pre, c: linear("C", lambda k: y - k, 1, c)),
     "increased": (("num", "num"), "increased(X:num, Y:num)", lambda x, y, pre, c: eq(y > x)),
     "decreased": (("num", "num"), "decreased(X:num, Y:num)", lambda x, y, pre, c: eq(y < x)),
     "shifted": (
