@@ -58,6 +58,7 @@ import math
 import re
 from dataclasses import dataclass
 from fractions import Fraction
+from operator import itemgetter
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
@@ -177,10 +178,10 @@ def _words(item: SExpr) -> tuple | None:
     words = item.words()  # a list of words only: no nodes made
     if words is not None:
         return words
-    items = item.items
-    if len(items) == 3 and type(items[1]) is SList and type(items[2]) is Sym and item.head() == "=":
-        inner = items[1].words()
-        return None if inner is None else ("=", inner, items[2].text)
+    parts = item.parts  # a word is its string here, a list its node
+    if len(parts) == 3 and parts[0] == "=" and type(parts[1]) is SList and type(parts[2]) is str:
+        inner = parts[1].words()
+        return None if inner is None else ("=", inner, parts[2])
     return None
 
 
@@ -189,8 +190,9 @@ def _state(x: SList, domain: Domain, seen: dict[tuple, tuple] | None = None) -> 
     seen = {} if seen is None else seen
     atoms: set[tuple[str, ...]] = set()
     fluents: dict[tuple[str, ...], int | float] = {}
-    for item in x.items[1:]:
-        words = _words(item)
+    parts = x.parts  # the items as the reader holds them: no nodes made for what was seen before
+    for i in range(1, len(parts)):
+        words = _words(parts[i])
         known = seen.get(words) if words is not None else None
         if known is not None:
             if known[0] is None:
@@ -198,7 +200,7 @@ def _state(x: SList, domain: Domain, seen: dict[tuple, tuple] | None = None) -> 
             else:
                 fluents[known[0]] = known[1]
             continue
-        item = _list(item, "an atom (p o1 ...) or (= (f o1 ...) value)", x)
+        item = _list(x.items[i], "an atom (p o1 ...) or (= (f o1 ...) value)", x)
         if item.head() == "=":
             if len(item.items) != 3:
                 raise _expected("(= (f o1 ...) value)", item, x.pos)
@@ -361,7 +363,7 @@ def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, st
             name, *objs = atom
             text = texts[memo] = "[" + ", ".join([quote_atom(name), *(_obj(o, types) for o in objs), f"{'1' if memo[1] else '0'}:bool"]) + "]"
         out.append((atom, text))
-    out.sort(key=lambda kv: kv[0])  # keys are distinct: a name is a predicate or a function, never both
+    out.sort(key=itemgetter(0))  # keys are distinct: a name is a predicate or a function, never both
     return [text for _, text in out]
 
 

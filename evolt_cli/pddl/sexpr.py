@@ -115,6 +115,11 @@ class SList:
     def pos(self) -> Pos:
         return self._src.pos(self._k)
 
+    @property
+    def parts(self) -> tuple["str | SList", ...]:
+        """``items`` as the reader holds them: a word as its string, a list as its node (no node is made)."""
+        return self._raw
+
     def head(self) -> str | None:
         first = self._raw[0] if self._raw else None
         return first if type(first) is str else None
