@@ -276,6 +276,19 @@ actions = st.builds(
 )
 
 
+def test_a_name_or_source_with_a_line_break_stays_inside_its_comment(tmp_path):
+    """An action named "\\n0" (found by the property test below with 1500 examples) had its name written raw into
+    the header comment of actions with no safe region, so the line after the break was PDDL text: the pddl package
+    refused the file.  The source path goes into the header too."""
+    odd = Action("\n0", (), ((Atom("at"), (Candidate(Struct("became_true", (Struct(":", (Atom("X"), Atom("num"))),))),)),))
+    for unsafe in (True, False):
+        result = export_theory(Theory((Action("at", (), ()), odd)), "random", unsafe=unsafe, source="logs\nx/theory.pl")
+        assert all(line.startswith((";", "(", " ", ")")) or not line for line in result.text.splitlines()), result.text
+        path = tmp_path / f"odd-{unsafe}.pddl"
+        path.write_text(result.text)
+        assert len(pddl.parse_domain(str(path)).actions) == 2 - result.actions_left_out
+
+
 @settings(deadline=None, max_examples=40)
 @given(st.lists(actions, max_size=3))
 def test_any_theory_exports_to_parsable_pddl(tmp_path_factory, acts):

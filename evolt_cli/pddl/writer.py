@@ -470,7 +470,7 @@ class Writer:
                 head.append("; The theory was learned without --conditions: it has no preconditions, so a planner may take any action anywhere.")
             if self.unchecked:
                 head.append(
-                    f"; No safe region (action_requires has no numeric test) for {', '.join(sorted(self.unchecked))}: "
+                    f"; No safe region (action_requires has no numeric test) for {', '.join(term_to_text(Atom(n)) for n in sorted(self.unchecked))}: "
                     "the simplest candidate is written without checking that the others agree with it."
                 )
             if getattr(self.theory, "min_support", 1) < 1:
@@ -495,5 +495,6 @@ class Writer:
                 body.append(f"  ({section}")
                 body.extend(f"    {decl}" for decl in decls)
                 body.append("  )")
+        head = [line.replace("\r", "\\r").replace("\n", "\\n") for line in head]  # a path or name from data stays one comment line
         return "\n".join(head + body + actions + [")", ""])
 
