@@ -102,7 +102,7 @@ class _Twice(Exception):
 
 
 def _parsers() -> tuple[Callable[[str], Any], Callable[[str], Any]]:
-    """The domain and problem parsers (built once: building the grammar takes a while)."""
+    """The domain and problem parsers (each built once, when first used: building a grammar takes 0.3 s)."""
     global _PARSERS
     if _PARSERS is None:
         from pddl.parser.domain import DomainParser, DomainTransformer
@@ -154,16 +154,19 @@ def _parsers() -> tuple[Callable[[str], Any], Callable[[str], Any]]:
         class LenientDomainParser(DomainParser):  # type: ignore[misc]
             transformer_cls = Lenient
 
-        domain_parser, problem_parser = LenientDomainParser(), ProblemParser()
+        def fresh(make: Callable[[], Any]) -> Callable[[str], Any]:
+            built: list[Any] = []  # each grammar is built on first use: a trajectory import never reads a problem
 
-        def fresh(parser: Any) -> Callable[[str], Any]:
             def parse(text: str) -> Any:
+                if not built:
+                    built.append(make())
+                parser = built[0]
                 parser._transformer.__init__()  # a failed parse leaves the transformer half-way
                 return parser(text)
 
             return parse
 
-        _PARSERS = (fresh(domain_parser), fresh(problem_parser))
+        _PARSERS = (fresh(LenientDomainParser), fresh(ProblemParser))
     return _PARSERS
 
 
