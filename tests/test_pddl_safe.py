@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -21,6 +19,8 @@ from evolt_cli.cli import main
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.pddl.exporter import export_theory
 from evolt_cli.theory import read_theory
+
+from enhsp import enhsp_output, enhsp_plan, needs_java
 
 pddl = pytest.importorskip("pddl")
 
@@ -86,15 +86,12 @@ def enhsp_accepts(tmp_path: Path, domain_text: str, problem_text: str | None = N
         problem_text = f"(define (problem p) (:domain {parsed.name}) (:objects {objects}) (:init {' '.join(inits)}) (:goal {goal}))\n"
     p = tmp_path / "problem.pddl"
     p.write_text(problem_text)
-    jar = Path(__import__("up_enhsp").__file__).parent / "ENHSP" / "enhsp.jar"
-    out = subprocess.run(["java", "-jar", str(jar), "-o", str(d), "-f", str(p)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
-    text = out.stdout + out.stderr
+    text = enhsp_output(tmp_path, d, p)
     assert "Domain parsed" in text and "Problem parsed" in text, text
     assert "Exception" not in text and "rror" not in text.replace("Error: 0", ""), text
     return text
 
 
-needs_java = pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
 
 
 @needs_java

@@ -18,8 +18,6 @@ the logs, which keeps the planner where the two agree.
 from __future__ import annotations
 
 import dataclasses
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -27,6 +25,8 @@ import pytest
 from evolt_cli.knowledge.bk import load_bk
 from evolt_cli.pddl.exporter import export_theory
 from evolt_cli.theory import read_theory
+
+from enhsp import enhsp_output, enhsp_plan, needs_java
 
 HEAD = ":- discontiguous((action_theory/3, action_observed/3, action_preserves/2, action_changes/2, action_when/3, action_requires/2)).\n"
 COND = "[battery(param(1)) >= energy(param(2), param(3))]"
@@ -130,22 +130,11 @@ def test_a_numeric_condition_is_negated_as_a_comparison_in_the_guard(tmp_path):
 
 
 def plan(tmp_path: Path, problem: str, theory: str = THEORY + SAMPLE) -> list[str]:
-    up_enhsp = pytest.importorskip("up_enhsp")
     pddl = pytest.importorskip("pddl")
     (tmp_path / "learned.pddl").write_text(exported(tmp_path, theory))
     pddl.parse_domain(str(tmp_path / "learned.pddl"))
     (tmp_path / "problem.pddl").write_text(problem)
-    jar = Path(up_enhsp.__file__).parent / "ENHSP" / "enhsp.jar"
-    out = subprocess.run(
-        ["java", "-jar", str(jar), "-o", str(tmp_path / "learned.pddl"), "-f", str(tmp_path / "problem.pddl")],
-        capture_output=True, text=True, timeout=120, cwd=tmp_path,
-    )
-    text = out.stdout + out.stderr
-    assert "Problem Solved" in text, text
-    return [line.split(":", 1)[1].strip() for line in text.splitlines() if line.strip()[:1].isdigit() and ": (" in line]
-
-
-needs_java = pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
+    return enhsp_plan(tmp_path, tmp_path / "learned.pddl", tmp_path / "problem.pddl")
 
 
 @needs_java

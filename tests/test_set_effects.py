@@ -12,14 +12,14 @@ its limit) still gets its condition.
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
+
+from enhsp import enhsp_output, enhsp_plan, needs_java
 
 DOMAIN = """(define (domain compass)
   (:requirements :strips :typing :numeric-fluents)
@@ -122,21 +122,10 @@ def test_a_real_sometimes_effect_still_gets_its_condition(tmp_path):
     assert "incremented(X:num, Y:num)" in result.output
 
 
-needs_java = pytest.mark.skipif(shutil.which("java") is None, reason="ENHSP needs Java (apt-get install default-jre-headless)")
-
-
 @needs_java
 def test_enhsp_plans_with_the_learned_set_effects(tmp_path):
     """The goal needs the robot facing west at r1: only a move west ending there gives it."""
-    up_enhsp = pytest.importorskip("up_enhsp")
     _, domain = learned(tmp_path)
     (tmp_path / "goal.pddl").write_text(problem("goal", 90, "r0", "(and (at robot1 r1) (>= (heading robot1) 270))"))
-    jar = Path(up_enhsp.__file__).parent / "ENHSP" / "enhsp.jar"
-    out = subprocess.run(
-        ["java", "-jar", str(jar), "-o", str(tmp_path / "learned.pddl"), "-f", str(tmp_path / "goal.pddl")],
-        capture_output=True, text=True, timeout=120, cwd=tmp_path,
-    )
-    text = out.stdout + out.stderr
-    assert "Problem Solved" in text, text
-    steps = [line.split(":", 1)[1].strip() for line in text.splitlines() if line.strip()[:1].isdigit() and ": (" in line]
+    steps = enhsp_plan(tmp_path, tmp_path / "learned.pddl", tmp_path / "goal.pddl")
     assert steps[-1] == "(go_west robot1 r2 r1)", steps
