@@ -205,3 +205,7 @@ def test_a_huge_value_in_a_trajectory_is_refused(tmp_path):
     trajectory.write_text("((:init (= (fuel t1) " + "9" * 5000 + ")))")
     result = run("import", "pddl", str(LOGISTICS / "domain.pddl"), str(trajectory), "-o", str(tmp_path / "out"))
     assert result.exit_code == 2 and "too large" in result.stderr, result.output
+    trajectory.write_text("((:init (= (fuel t1) " + "0" * 5000 + "3)))")  # leading zeros: 3 (a traceback before)
+    result = run("import", "pddl", str(LOGISTICS / "domain.pddl"), str(trajectory), "-o", str(tmp_path / "zeros"))
+    assert result.exit_code == 0, result.output
+    assert "[fuel, t1:truck, 3:num]" in (tmp_path / "zeros" / "states.pl").read_text()

@@ -228,11 +228,20 @@ def test_total_cost_decreased_is_a_numeric_fluent(tmp_path, bk):
     pddl.parse_domain(str((tmp_path / "c.pddl").write_text(only) and tmp_path / "c.pddl"))
 
 
-def test_without_a_region_the_simplest_candidate_is_written_and_the_header_says_so(bk):
-    """A theory whose action_requires has no numeric test (learned before the safe region existed)."""
-    text = export_theory(theory_of(COUNT.replace("action_requires(count, [count_log = 1, max_int = 100]).\n", "")), "count", bk=bk).text
+def test_without_conditions_the_simplest_candidate_is_written_and_the_header_says_so(bk):
+    """A theory learned without --conditions has no action_requires: nothing to check the candidates against."""
+    bare = COUNT.replace("action_requires(count, [count_log = 1, max_int = 100]).\n", "")
+    text = export_theory(dataclasses.replace(theory_of(bare), max_tests=None), "count", bk=bk).text
     assert "      (increase (v) 1)\n" in text and "      (increase (w) 4)\n" in text
-    assert "; No safe region (action_requires has no numeric test) for count: the simplest candidate is written" in text
+    assert "; Without --conditions nothing was checked against a region for count: the simplest candidate is written" in text
+
+
+def test_with_conditions_candidates_are_checked_also_without_a_numeric_test(bk):
+    """Found by review: with --conditions but no numeric test in action_requires the check was skipped, so
+    `+ 1` was written although `+ 0.01 * max_int` also fits and nothing says max_int = 100."""
+    bare = COUNT.replace("action_requires(count, [count_log = 1, max_int = 100]).\n", "action_requires(count, [flag = 1]).\n")
+    result = export_theory(theory_of(bare), "count", bk=bk)
+    assert result.actions_left_out == 1 and "differ where the action was taken" in result.text, result.text
 
 
 def test_a_change_without_candidates_leaves_the_action_out(bk):
@@ -242,7 +251,7 @@ def test_a_change_without_candidates_leaves_the_action_out(bk):
     assert "; left out: action count, since w changes, but no candidate says how" in text
 
 
-def test_a_feature_that_changed_but_that_the_theory_forgot_leaves_the_action_out(bk):
+def test_a_feature_that_changed_but_that_the_theory_forgot_leaves_the_action_out(bk, tmp_path):
     """A sometimes-effect with no condition and no candidate left is in no fact of the theory but
     `action_requires` (it was there before every occurrence) and not in `action_preserves`: the export
     cannot write the action as if the feature never changed (planbench visits before set_to_constant)."""
@@ -254,6 +263,12 @@ def test_a_feature_that_changed_but_that_the_theory_forgot_leaves_the_action_out
     assert "; left out: action move, since fuel(param(1)) had an effect in some occurrences, and the theory does not say which" in text
     kept = move.replace("action_preserves(move, [v])", "action_preserves(move, [fuel(param(1)), v])")
     assert "(:action move" in export_theory(theory_of(kept), "m", bk=bk).text
-    # a closed-world atom that is false passes `= 0` while absent, so it need not be preserved (rover's recharge)
+    # an atom of a closed-world predicate that is false passes `= 0` while absent, so it need not be preserved
+    # (rover's recharge); any other feature at 0 before every occurrence was there, and had an effect somewhere
     closed = kept.replace("v = 1]", "v = 1, at(param(1), c2) = 0]")
-    assert "(:action move" in export_theory(theory_of(closed), "m", bk=bk).text
+    assert "; left out: action move, since at(param(1), c2) had an effect" in export_theory(theory_of(closed), "m", bk=bk).text
+    (tmp_path / "closed.pl").write_text(BK + "closed_world(at, 2).\n")
+    closed_bk = load_bk([str(tmp_path / "closed.pl")])
+    assert "(:action move" in export_theory(theory_of(closed), "m", bk=closed_bk).text
+    counted = kept.replace("v = 1]", "v = 1, count(param(1)) = 0]")  # numeric, not closed-world: found by review
+    assert "; left out: action move, since count(param(1)) had an effect" in export_theory(theory_of(counted), "m", bk=closed_bk).text

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
+from ..pipeline.truth import is_closed
 from ..sld.constants import is_binding
 from ..syntax.terms import Atom, Num, Struct, Term
 from ..theory import candidate_text, feature_text
@@ -49,8 +50,10 @@ def simplicity(candidate) -> tuple:
     return (bindings, bool(fitted), fractional, candidate_text(candidate))
 
 
-def required_features(action) -> list[Term]:
-    """The features that ``action_requires`` names (each was present before every used occurrence)."""
+def required_features(action, closed: frozenset = frozenset()) -> list[Term]:
+    """The features that ``action_requires`` names (each was present before every used occurrence); ``closed``:
+    the closed-world ``(name, arity)`` pairs of the BK, whose atoms pass ``F = 0`` while absent, so that test
+    alone does not say they were there."""
     out: dict[str, Term] = {}
 
     def walk(t: Term) -> None:
@@ -69,8 +72,8 @@ def required_features(action) -> list[Term]:
         if len(test.args) == 1:  # present(F), R(F)
             walk(lhs)
         elif test.name in ("=", "\\=") and not (isinstance(lhs, Struct) and lhs.name in ("+", "-", "*", "/")):
-            if test.name == "=" and nm.number_of(test.args[1]) != 0:
-                walk(lhs)  # F = V: V is a value, not a feature; F = 0 may be a closed-world atom that is absent
+            if not (test.name == "=" and nm.number_of(test.args[1]) == 0 and is_closed(lhs, closed)):
+                walk(lhs)  # F = V: V is a value, not a feature
         elif test.name in nm.TEST_OPS:
             walk(lhs)
             walk(test.args[1])

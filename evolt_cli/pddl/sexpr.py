@@ -278,10 +278,11 @@ def number(text: str) -> int | float | None:
 
 def _number(text: str) -> int | float | None:
     if _INTEGER.fullmatch(text):
+        sign = "-" if text.startswith("-") else ""
         digits = text.lstrip("+-").lstrip("0")
         if len(digits) > 308:  # beyond any float, and beyond what int() reads from a text
             return math.inf
-        return int(text)
+        return int(sign + (digits or "0"))  # leading zeros count towards int()'s digit limit
     if _DECIMAL.fullmatch(text):
         value = float(text)
         return value if math.isfinite(value) else math.inf

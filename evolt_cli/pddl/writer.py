@@ -23,6 +23,7 @@ from fractions import Fraction
 from typing import Mapping, Sequence
 
 from ..knowledge.bk import BackgroundKnowledge
+from ..pipeline.truth import closed_world
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Struct, Term
 from ..theory import Theory, candidate_text, feature_text
@@ -55,12 +56,13 @@ class Writer:
         self.kinds = feature_kinds(theory)
         self.signature, self.bk_types = bk_signature(bk)
         self.bk = bk
+        self.closed = closed_world(bk.predicates) if bk is not None else frozenset()  # absent atoms read as 0
         for name, (kind, _) in self.signature.items():
             self.kinds[name] = kind
         self.domain = Declarations(allow_constants=unsafe)
         self.action_names: set[str] = set()
         self.actions_left_out = 0
-        self.unchecked: set[str] = set()  # actions whose candidates could not be checked against a region
+        self.unchecked: set[str] = set()  # actions whose candidates could not be checked (no --conditions)
         self.guards: list[str] = []  # the action's preconditions that effects ask for (when_agreeing)
 
     # -- atoms and candidates --------------------------------------------------------
@@ -266,7 +268,7 @@ class Writer:
             if feature_text(feature) not in done:  # a change whose candidates were all refuted
                 raise Unsafe(f"{feature_text(feature)} changes, but no candidate says how")
         kept = {feature_text(f) for f in getattr(action, "preserves", ())} | done | set(when)
-        for feature in required_features(action):
+        for feature in required_features(action, self.closed):
             if feature_text(feature) not in kept:  # in every pre-state, not preserved: it had an effect somewhere
                 raise Unsafe(f"{feature_text(feature)} had an effect in some occurrences, and the theory does not say which")
         return lines
@@ -296,7 +298,7 @@ class Writer:
             raise Unsafe(f"no candidate for {key} says what its new value is")
         forms.sort(key=lambda x: x[0])
         best = forms[0]
-        if not self.has_region(action):  # learned before the region existed: nothing to check against
+        if getattr(self.theory, "max_tests", None) is None:  # learned without --conditions: no requires to check against
             self.unchecked.add(action.name)
             return [(c, form, fnames) for _, c, form, fnames in forms]
         for other in forms[1:]:
@@ -339,18 +341,6 @@ class Writer:
             return forms
         lines.extend(scratch)
         return forms
-
-    def has_region(self, action) -> bool:
-        """Does ``action_requires`` hold a test on a numeric feature (the safe region, docs/planning.md)?"""
-        for test in getattr(action, "requires", ()):
-            parts = test_parts(test)
-            if parts is None or parts[0] not in nm.TEST_OPS or param_index(parts[1]):
-                continue
-            lhs = parts[1]
-            arithmetic = isinstance(lhs, Struct) and lhs.name in ("+", "-", "*", "/")
-            if parts[0] not in ("=", "\\=") or arithmetic or self.kinds.get(name_of(lhs)) == "num":
-                return True
-        return False
 
     def not_yet(self, feature: Term, kind: str, form: nm.Linear) -> Term | None:
         """The test saying only that the feature was not yet at the value the effect gives it."""
@@ -470,7 +460,7 @@ class Writer:
                 head.append("; The theory was learned without --conditions: it has no preconditions, so a planner may take any action anywhere.")
             if self.unchecked:
                 head.append(
-                    f"; No safe region (action_requires has no numeric test) for {', '.join(term_to_text(Atom(n)) for n in sorted(self.unchecked))}: "
+                    f"; Without --conditions nothing was checked against a region for {', '.join(term_to_text(Atom(n)) for n in sorted(self.unchecked))}: "
                     "the simplest candidate is written without checking that the others agree with it."
                 )
             if getattr(self.theory, "min_support", 1) < 1:
