@@ -68,3 +68,17 @@ def test_many_points_in_ten_dimensions_stay_cheap():
     assert r.fallback is not None and r.facets <= region_module.MAX_FACETS
     assert sum(inside(r, p) for p in pts) == r.kept >= 11
     assert spent < 30  # the plain hull of these points takes minutes (docs); about 1 s here on a quiet machine
+
+
+def test_values_beyond_float_precision_get_an_exact_region():
+    """Found by review: values near 1e20 that differ by units are one point to floats, so Qhull and the float
+    choice of a simplex both failed, and `learn --conditions` ended in a traceback (`no simplex of observed
+    points found`) with a numpy warning.  The simplex is now chosen exactly: a region inside the hull whose
+    corners are observed points."""
+    big = 10 ** 20
+    rows = [(1, 0, 2), (0, 3, 3), (3, 3, 1), (0, 3, 0), (3, 3, 0), (3, 2, 1), (0, 2, 0), (0, 0, 0), (3, 1, 3), (0, 1, 3), (3, 1, 2)]
+    pts = [(F(big + x), F(big + y), F(z)) for x, y, z in rows]
+    r = safe_region([Atom("x"), Atom("y"), Atom("z")], pts)
+    assert r.dimension == 3 and r.fallback is not None and "simplex of 4 observed points" in r.fallback
+    assert r.facets == 4 and sum(inside(r, p) for p in pts) >= 4  # its corners, at least
+    assert not inside(r, (F(big - 1), F(big), F(0)))  # left of every observed x

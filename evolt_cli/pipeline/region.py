@@ -69,6 +69,7 @@ points.  Never a bounding box, which could hold unsafe states.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Iterable, Mapping, Sequence
@@ -225,11 +226,18 @@ def _simplex_vertices(points: list[tuple[int, ...]]) -> list[int]:
         far = np.einsum("ij,ij->i", rest, rest)
         far[chosen] = -1
         k = int(np.argmax(far))
-        v = rest[k]
-        basis.append(v / np.linalg.norm(v))
+        v, norm = rest[k], float(np.linalg.norm(rest[k]))
+        if not norm > 0 or not math.isfinite(norm):  # rounding lost the direction: chosen exactly below
+            break
+        basis.append(v / norm)
         chosen.append(k)
-    if len(span_basis([points[i] for i in chosen])) != dim:
-        raise _Fallback("no simplex of observed points found")
+    if len(span_basis([points[i] for i in chosen])) != dim:  # rounding: coordinates beyond float precision
+        chosen = [0]
+        for i in range(1, len(points)):  # exactly, greedily: the projected points span their space
+            if len(span_basis([points[j] for j in (*chosen, i)])) == len(chosen):
+                chosen.append(i)
+                if len(chosen) == dim + 1:
+                    break
     return chosen
 
 
