@@ -156,8 +156,11 @@ def test_every_run_that_learns_nothing_is_the_same_error(logs, jobs):
     """No action, no snapshot, every occurrence skipped: exit 2 with the reason, on every path."""
     Path("states-only.pl").write_text(STATES_IN_EPISODES)
     Path("shared.pl").write_text("state(0, [x-1:num]).\naction(go, 1, []).\naction(go, 1, []).\nstate(2, [x-2:num]).\n")
+    Path("shared.pl.none").write_text("% no actions here\n")
     cases = {
         ("states-only.pl",): "states-only.pl: error: nothing to learn: the logs have no actions",
+        # two files: neither is named as the culprit (found by review: the first, the states, was)
+        ("states-only.pl", "shared.pl.none"): "error: nothing to learn: the logs have no actions (read: states-only.pl, shared.pl.none)",
         ("a2.pl",): "a2.pl:2:1: error: nothing to learn: the logs hold no state snapshot, so none of the 3 "
                     "occurrences of the 1 action can be used",
         ("s.pl", "a.pl"): "a.pl:1:1: error: nothing to learn: no action has a used occurrence (all 3 occurrences "

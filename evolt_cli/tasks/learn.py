@@ -124,7 +124,9 @@ def nothing_learned(runs: Mapping[str, ActionFold], files: Sequence[str], snapsh
     if any(run.state.used for run in runs.values()):
         return None
     if not runs:
-        return NothingLearned("nothing to learn: the logs have no actions", Pos(files[0], 0, 0) if files else None,
+        where = Pos(files[0], 0, 0) if len(files) == 1 else None  # no one file of several is to blame
+        read = f" (read: {', '.join(files)})" if len(files) > 1 else ""
+        return NothingLearned(f"nothing to learn: the logs have no actions{read}", where,
                               hint="an action is a fact action(Name, Time, [Params]) between two state snapshots")
     seen = sum(run.seen for run in runs.values())
     first = min((run.first for run in runs.values() if run.first is not None),
