@@ -17,6 +17,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
@@ -102,6 +103,19 @@ def _check_page(driver, path) -> None:
     assert [e for e in driver.get_log("browser") if e["level"] == "SEVERE"] == []
 
 
+def _learned_bench_log(tmp_path: Path, snapshots: int) -> tuple[Path, list[str], Path]:
+    """A log of ``snapshots`` from bench/gen.py and the theory learned from it: (theory, log files, folder)."""
+    out = tmp_path / "logs"
+    subprocess.run([sys.executable, str(ROOT / "bench" / "gen.py"), "--snapshots", str(snapshots), "--out", str(out)],
+                   check=True, capture_output=True)
+    files = [str(out / "states.pl"), str(out / "actions.pl")]
+    theory = tmp_path / "theory.pl"
+    learned = CliRunner().invoke(main, ["learn", *files, "--bk", str(out / "bk.pl"), "-q", "-o", str(theory)],
+                                 catch_exceptions=False)
+    assert learned.exit_code == 0, learned.output
+    return theory, files, out
+
+
 @pytest.mark.parametrize("page", examples(), ids=lambda p: p.id)
 def test_every_example_page_works_in_chromium(page, browser, tmp_path):
     target = tmp_path / f"{page.id}.html"
@@ -111,14 +125,7 @@ def test_every_example_page_works_in_chromium(page, browser, tmp_path):
 
 def test_a_bench_log_page_works_in_chromium(browser, tmp_path):
     """A generated log big enough for sampled plots (the 100k one is measured in docs/report.md)."""
-    out = tmp_path / "logs"
-    subprocess.run([sys.executable, str(ROOT / "bench" / "gen.py"), "--snapshots", "12000", "--out", str(out)],
-                   check=True, capture_output=True)
-    files = [str(out / "states.pl"), str(out / "actions.pl")]
-    theory = tmp_path / "theory.pl"
-    learned = CliRunner().invoke(main, ["learn", *files, "--bk", str(out / "bk.pl"), "-q", "-o", str(theory)],
-                                 catch_exceptions=False)
-    assert learned.exit_code == 0, learned.output
+    theory, files, out = _learned_bench_log(tmp_path, 12000)
     target = tmp_path / "bench.html"
     _write([str(theory), *files, "--bk", str(out / "bk.pl"), "--max-points", "500"], target)
     assert "every" in target.read_text() and "occurrence is plotted" in target.read_text()
@@ -148,14 +155,7 @@ def test_the_screenshot_in_docs_is_of_the_held_out_page(browser, tmp_path):
 def test_the_100k_bench_page_is_small_and_works_in_chromium(browser, tmp_path):
     import time
 
-    out = tmp_path / "logs"
-    subprocess.run([sys.executable, str(ROOT / "bench" / "gen.py"), "--snapshots", "100000", "--out", str(out)],
-                   check=True, capture_output=True)
-    files = [str(out / "states.pl"), str(out / "actions.pl")]
-    theory = tmp_path / "theory.pl"
-    learned = CliRunner().invoke(main, ["learn", *files, "--bk", str(out / "bk.pl"), "-q", "-o", str(theory)],
-                                 catch_exceptions=False)
-    assert learned.exit_code == 0, learned.output
+    theory, files, out = _learned_bench_log(tmp_path, 100000)
     target = tmp_path / "bench.html"
     start = time.perf_counter()
     _write([str(theory), *files, "--bk", str(out / "bk.pl")], target)

@@ -62,11 +62,12 @@ from operator import itemgetter
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
+from ..collector import paused_gc
 from ..errors import DataError, ParseError, Pos, Related
 from ..syntax.parser import read_source
 from ..syntax.printer import format_number, quote_atom
 from .reading import OBJECT, Action, Domain, Problem, Signature, read_domain, read_problem
-from .sexpr import SExpr, SList, Sym, collector_paused, number, parse_sexprs, read_plan, sexpr_text
+from .sexpr import SExpr, SList, Sym, number, parse_sexprs, read_plan, sexpr_text
 from .sexpr import expected as _expected
 from .sexpr import slist as _list
 from .sexpr import sym as _sym
@@ -459,7 +460,7 @@ def _domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
 
 def import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
     """Read the domain, the trajectories and the (problem, plan) pairs; the texts of the three log files."""
-    with collector_paused():  # a node per token, kept: see sexpr.collector_paused
+    with paused_gc():  # a node per token, kept: see evolt_cli.collector
         return _import_pddl(domain_path, paths)
 
 

@@ -262,23 +262,20 @@ def agree(a: Linear, b: Linear, equalities: list[Linear]) -> bool:
         m = dict(e.coefs)
         return [m.get(k, Fraction(0)) for k in keys[:-1]] + [e.const]
 
-    rows: list[list[Fraction]] = []
-    for e in equalities:
-        v = vector(e)
+    def reduced(v: list[Fraction], rows: list[list[Fraction]]) -> list[Fraction]:
         for r in rows:
             pivot = next(i for i, x in enumerate(r) if x != 0)
             if v[pivot] != 0:
                 k = v[pivot] / r[pivot]
                 v = [x - k * y for x, y in zip(v, r)]
+        return v
+
+    rows: list[list[Fraction]] = []
+    for e in equalities:
+        v = reduced(vector(e), rows)
         if any(x != 0 for x in v):
             rows.append(v)
-    v = vector(d)
-    for r in rows:
-        pivot = next(i for i, x in enumerate(r) if x != 0)
-        if v[pivot] != 0:
-            k = v[pivot] / r[pivot]
-            v = [x - k * y for x, y in zip(v, r)]
-    return all(x == 0 for x in v)
+    return all(x == 0 for x in reduced(vector(d), rows))
 
 
 def effect_text(feature: tuple[str, ...], f: str, form: Linear, term: Callable[[tuple[str, ...]], str | None]) -> str | None:

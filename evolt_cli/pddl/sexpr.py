@@ -27,13 +27,11 @@ written as a number no EVOLT file can hold.
 from __future__ import annotations
 
 import bisect
-import gc
 import math
 import re
-from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator
 
+from ..collector import paused_gc
 from ..errors import DataError, ParseError, Pos
 
 # --------------------------------------------------------------------------
@@ -171,24 +169,6 @@ def _tokens(text: str) -> list[str]:
     return [t for t in _TOKEN.findall(low) if t[0] != ";"]
 
 
-@contextmanager
-def collector_paused() -> Iterator[None]:
-    """Python's cycle collector off for the block, then back as it was.
-
-    Reading a trajectory makes a node per token and keeps them all, so every
-    pass of the collector walks a growing heap of young objects that hold no
-    cycles: with it on, reading and importing take two to three times as long
-    (issue 26).  Blocks nest: only the outermost turns it back on.
-    """
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if collecting:
-            gc.enable()
-
-
 def parse_sexprs(text: str, file: str) -> list[SExpr]:
     """Every top-level s-expression of ``text``.
 
@@ -204,7 +184,7 @@ def parse_sexprs(text: str, file: str) -> list[SExpr]:
     (:class:`SList`).  The
     collector is paused while the nodes are made (they hold no cycles, and
     its passes over a growing heap of young nodes cost more than the
-    reading; :func:`collector_paused`).
+    reading; :func:`~evolt_cli.collector.paused_gc`).
     """
     src = _Source(file, text)
     tokens = _tokens(text)
@@ -213,7 +193,7 @@ def parse_sexprs(text: str, file: str) -> list[SExpr]:
     items: list = []  # words (strings) and lists
     flat = True  # no list among ``items`` so far
     shared: dict[str, str] = {}  # one string per distinct symbol
-    with collector_paused():
+    with paused_gc():
         for k, token in enumerate(tokens):
             if token == "(":
                 stack.append((items, flat))

@@ -7,7 +7,8 @@ live here, below :mod:`~evolt_cli.tasks.learn` and
 :mod:`~evolt_cli.run.shares`, so that the in-process driver and the
 workers of ``--jobs`` and ``--dask`` set a run up in exactly one way.
 
-A run also pauses Python's cyclic garbage collector (:func:`paused_gc`):
+A run also pauses Python's cyclic garbage collector
+(:func:`~evolt_cli.collector.paused_gc`):
 reading and folding allocate millions of small, acyclic, long-lived objects
 (values, entries, hypotheses), and every collection walks all of them again,
 which cost about 40 % of a run on the benchmark logs.  Reference counting
@@ -16,10 +17,7 @@ still frees everything as usual; the collector runs again after the run.
 
 from __future__ import annotations
 
-import contextlib
-import gc
 from dataclasses import dataclass
-from typing import Iterator
 
 from .. import defaults as D
 from ..knowledge.bk import BackgroundKnowledge
@@ -68,13 +66,3 @@ def make_prover(bk: BackgroundKnowledge, options: LearnOptions, compile: bool = 
 
 
 
-@contextlib.contextmanager
-def paused_gc() -> Iterator[None]:
-    """No cyclic garbage collection inside (restored after, also when it was already off)."""
-    was = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if was:
-            gc.enable()

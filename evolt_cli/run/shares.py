@@ -41,7 +41,8 @@ from ..pipeline.fold import Trace, fold_items, fold_pools
 from ..pipeline.merge import Answer, FoldPart, MergePlan, Request, finish_merge, mergeable, plan_merge
 from ..pipeline.occurrences import pair_actions
 from .pool import Share, plan_shares, read_share, run_rounds
-from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
+from ..collector import paused_gc
+from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, settings
 
 
 @dataclass(frozen=True)

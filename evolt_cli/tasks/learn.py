@@ -17,7 +17,7 @@ ways that give the same theory:
   whole log read here; with ``--min-support`` below 1, which does not merge,
   it folds in order with the workers' proofs at hand.
 
-A run pauses the cyclic garbage collector (:func:`~evolt_cli.pipeline.settings.paused_gc`).
+A run pauses the cyclic garbage collector (:func:`~evolt_cli.collector.paused_gc`).
 
 At the end every action's folded state becomes an
 :class:`~evolt_cli.theory.ActionTheory` (:mod:`~evolt_cli.tasks.theorybuild`):
@@ -51,7 +51,8 @@ from ..pipeline.fold import ActionFold, Observer, change_totals, fold_items
 from ..pipeline.hypotheses import Prover
 from ..pipeline.merge import finish_merge, mergeable, plan_merge
 from ..pipeline.occurrences import pair_actions, pair_stream
-from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
+from ..collector import paused_gc
+from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, settings
 from ..run.pool import run_parallel, run_rounds, split_evenly
 from ..run.shares import ShareRunner, fold_share, learn_shares, refold_share
 from ..syntax.terms import Pos

@@ -47,7 +47,8 @@ from ..pipeline.effects import effects
 from ..pipeline.fold import ActionFold, Step, change_totals, fold_items, occurrence_features
 from ..pipeline.occurrences import Occurrence, pair_actions
 from ..pipeline.transitions import Transition, transitions
-from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, paused_gc, settings
+from ..collector import paused_gc
+from ..pipeline.settings import LearnOptions, make_condition_prover, make_prover, settings
 from ..sld.constants import grounded
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Struct, Term
