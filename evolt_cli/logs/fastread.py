@@ -38,6 +38,16 @@ Why the merge is exact:
   (or at the error limit) the whole file is read by Lark, so error recovery
   and the error limit behave exactly as they always did.
 
+Most logs are written one fact a line by a program (``bench/gen.py``,
+robots' loggers): ``state_spec(T, [...]).`` or ``action(N, T, [...]).`` with
+one blank after each comma.  After a fact is accepted, the scan reads such
+lines with one regular-expression match each (``_LINE``), as long as they
+follow one another, with no search for candidates, no gap check and no line
+counting; a line is taken only where the general path would take it and
+build the same fact (its entries or parameters are recognised by the same
+cached functions; no ``END`` inside the entries), else it is left to the
+general path (``tests/test_fastlines.py`` compares the two).
+
 A snapshot read by the fast path also carries its *shape*: the recognised
 layout of its entries list, shared by every snapshot with the same text (see
 :class:`~evolt_cli.logs.records.Snapshot`).
@@ -73,6 +83,7 @@ from typing import Callable
 from ..syntax.lexis import BLOCK_COMMENT, QUOTED, SYMBOL_CHARS
 from ..syntax.parser import parse_text_collect, read_source
 from .gaperrors import whole_text_errors
+from .gaps import gap_text, merge_facts
 from .fastlex import ATOM, END, NAME, NUM, OPWORDS, SCALAR, WS, Recogniser, builder, make_pos, name_of, number, remember
 from .records import DEFAULT_EPISODE, ActionFact, Entry, Reader, Snapshot
 
@@ -102,6 +113,19 @@ _KV_ITEM = re.compile(
 _END_AT = re.compile(END)
 
 _EPISODE = re.compile(rf"{WS}({NAME}){WS}\){END}")
+
+# A whole fact on the next line, in the layout writers use (issue 26): ``\n`` right after the last fast
+# fact's END, no blanks before the name, a natural-number time of at most 18 digits, at most one blank
+# after each comma and nothing else between the tokens; a state_spec's entries and an action's
+# parameters on that line.  One match (in C) reads such a line; :meth:`_Scan.scan` checks that it is
+# what the general path would accept and build, and else leaves the line to the general path.
+_LINE = re.compile(
+    rf"\n(?:state_spec\(([0-9]{{1,18}}), ?\[([^\n]*)\]\)"
+    rf"|action\(({NAME}), ?([0-9]{{1,18}}), ?\[([^\[\]\n]*(?:\[[^\[\]\n]*\][^\[\]\n]*)*)\]\)){END}"
+)
+
+LINES = True
+"""Read facts in writers' layout a line at a time (``_LINE``); False: only the general path (tests)."""
 
 # Gap text: layout only (the common case, no scanning needed).
 _LAYOUT = re.compile(r"[ \t\f\r\n]*")
@@ -180,7 +204,14 @@ class _Scan(Recogniser):
         params_cache = self.params_cache
         told = 0  # characters reported to `progress`
         tick = PROGRESS_EVERY if progress is not None else len(text) + 1
-        for head in _HEAD.finditer(text):
+        line_match = _LINE.match if LINES else None
+        head_search = _HEAD.search
+        at_pos = 0  # where to look for the next candidate
+        while True:
+            head = head_search(text, at_pos)
+            if head is None:
+                break
+            at_pos = head.end()
             s = head.start(1)
             if s >= tick:  # one comparison per fact when nobody watches
                 progress(s - told)  # type: ignore[misc]
@@ -307,9 +338,56 @@ class _Scan(Recogniser):
             if significant:
                 gaps.append((len(facts), gap_start, s, (line, s - line_start + 1), e))
             facts.append(fact)
-            gap_start = scan_pos = e
+            gap_start = scan_pos = at_pos = e
             closed = True
             significant = False
+            if line_match is None:
+                continue
+            # The lines that follow in writers' layout: the gap before each is its "\n", closed; each
+            # such fact is one line (no newline in it), so `line` counts one per fact.
+            line += text.count("\n", counted, e)
+            while True:
+                m = line_match(text, e)
+                if m is None:
+                    break
+                s = e + 1
+                t = m.group(1)
+                if t is not None:  # state_spec
+                    body = m.group(2)
+                    try:
+                        shared = bodies[body]
+                    except KeyError:
+                        # the general path takes text up to the first END as the fact: none in the body
+                        if _END_AT.search(text, m.start(2)).start() != m.end() - 1:  # type: ignore[union-attr]
+                            break
+                        shared = remember(bodies, body, self.shared_body(body))
+                    if shared is None:
+                        break
+                    line += 1
+                    shape, entries = shared
+                    fact = make_snapshot(
+                        episode, int(t), entries, make_pos(path, line, 1), shape, (path, line, m.start(2) - e)
+                    )
+                else:  # action
+                    name = m.group(3)
+                    if name in OPWORDS:
+                        break
+                    ptext = m.group(5)
+                    try:
+                        params = params_cache[ptext]
+                    except KeyError:
+                        params = remember(params_cache, ptext, self.params(ptext))
+                    if params is None:
+                        break
+                    line += 1
+                    fact = make_action(name_of(name), episode, int(m.group(4)), params, make_pos(path, line, 1))
+                if s >= tick:
+                    progress(s - told)  # type: ignore[misc]
+                    told, tick = s, s + PROGRESS_EVERY
+                facts.append(fact)
+                e = m.end()
+            counted = e  # on the line of the last fact read
+            gap_start = scan_pos = at_pos = e
         # The text after the last fast fact.
         n = len(text)
         if gap_start < n and not _LAYOUT.fullmatch(text, gap_start, n):
@@ -324,37 +402,6 @@ class _Scan(Recogniser):
                 last = line + text.count("\n", counted, n)
                 gaps.append((len(facts), gap_start, n, (last, n - (text.rfind("\n", 0, n) + 1) + 1), None))
         return facts, gaps
-
-    def gap_text(self, gaps, sentinels: bool = False) -> str:
-        """The gaps in place, everything else blank (line and column kept).
-
-        With ``sentinels``, the fact right after each gap is not blanked but
-        replaced by the clause ``x(0).`` spread over its place (its first
-        three and last two characters, newlines kept), see
-        :func:`~evolt_cli.logs.gaperrors.whole_text_errors`.
-        """
-        text = self.text
-        pieces = []
-        prev = 0
-        for _, start, stop, _end, fact_end in gaps:
-            pieces.append(_blank_between(text, prev, start))
-            pieces.append(text[start:stop])
-            prev = stop
-            if sentinels and fact_end is not None:
-                pieces.append("x(0")
-                pieces.append(_blank_between(text, stop + 3, fact_end - 2))
-                pieces.append(").")
-                prev = fact_end
-        return "".join(pieces)
-
-
-def _blank_between(text: str, start: int, stop: int) -> str:
-    """Layout standing for ``text[start:stop]``: its newlines, then blanks up to ``stop``'s column."""
-    nl = text.count("\n", start, stop)
-    if nl:
-        return "\n" * nl + " " * (stop - text.rfind("\n", start, stop) - 1)
-    return " " * (stop - start)
-
 
 
 def read_text_lark(reader: Reader, text: str, path: str, episode: str = DEFAULT_EPISODE) -> str:
@@ -406,62 +453,16 @@ def read_text(
             gc.enable()
     clauses: tuple = ()
     if gaps:
-        clauses, errors = parse_text_collect(fast.gap_text(gaps), path)
+        clauses, errors = parse_text_collect(gap_text(text, gaps), path)
         if errors:
-            found = whole_text_errors(text, path, gaps, fast.gap_text(gaps, sentinels=True))
+            found = whole_text_errors(text, path, gaps, gap_text(text, gaps, sentinels=True))
             if found is None:
                 return read_text_lark(reader, text, path, episode)
             clauses, errors = found
             reader.errors.extend(errors)
         if any(c.pos is None for c in clauses):
             return read_text_lark(reader, text, path, episode)
-    return _commit(reader, facts, gaps, clauses, episode)
-
-
-def _commit(reader: Reader, facts: list, gaps: list, clauses, episode: str) -> str:
-    snapshots = reader.snapshots
-    actions = reader.actions
-    if not gaps:
-        for fact in facts:
-            cls = type(fact)
-            if cls is Snapshot:
-                snapshots.append(fact)
-            elif cls is ActionFact:
-                actions.append(fact)
-            else:
-                episode = fact
-        return episode
-    # Lark clauses belong to the gap whose text holds their position.
-    bounds = [(index, end) for index, _start, _stop, end, _fact_end in gaps]
-    ci = 0
-    nclauses = len(clauses)
-    gi = 0
-    ngaps = len(bounds)
-    for i in range(len(facts) + 1):
-        while gi < ngaps and bounds[gi][0] == i:
-            stop = bounds[gi][1]
-            while ci < nclauses and (clauses[ci].pos.line, clauses[ci].pos.column) < stop:
-                episode = reader.read_fact(clauses[ci], episode)
-                ci += 1
-            gi += 1
-        if i == len(facts):
-            break
-        fact = facts[i]
-        cls = type(fact)
-        if cls is str:
-            episode = fact
-        elif cls is Snapshot:
-            if fact.episode != episode:
-                fact = Snapshot(episode, fact.time, fact.entries, fact.pos, fact.shape, fact.at)
-            snapshots.append(fact)
-        else:
-            if fact.episode != episode:
-                fact = ActionFact(fact.name, episode, fact.time, fact.params, fact.pos)
-            actions.append(fact)
-    while ci < nclauses:  # cannot happen: every clause lies in some gap
-        episode = reader.read_fact(clauses[ci], episode)
-        ci += 1
-    return episode
+    return merge_facts(reader, facts, gaps, clauses, episode)
 
 
 def read_file(path: str, types=None) -> list:

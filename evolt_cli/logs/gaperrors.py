@@ -33,8 +33,8 @@ def whole_text_errors(text: str, path: str, gaps: list, sentinel_text: str) -> t
     layout or new clause start but its own end.  Between two fast facts with
     only layout or comments between them Lark stays at the start of a clause,
     so only the fact right after a gap is in doubt: it is replaced by the
-    clause ``x(0).`` of the same extent (``sentinel_text``, made by the
-    scan's ``gap_text``).  If every
+    clause ``x(0).`` of the same extent (``sentinel_text``, made by
+    :func:`~evolt_cli.logs.gaps.gap_text`).  If every
     such sentinel reads as its own clause, at its place, and no error points
     into one, the errors and clauses are those of the whole text (with the
     sentinels dropped and each error's source line taken from the real
