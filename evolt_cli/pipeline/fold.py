@@ -184,11 +184,14 @@ def fold_occurrence(
         record(run.conditions, pre, act.params, had_effect, post, conditions, plain_pre, plain_post,
                act.episode, settings.lift)
 
-    def total(feature: Term) -> int | None:
-        return None if totals is None else totals.get((act.name, feature))
+    if totals is None:
+        total: Callable[[Term], int | None] = _no_total
+    else:
+        def total(feature: Term) -> int | None:
+            return totals.get((act.name, feature))
 
     kept, eliminated = check_pool(state, eff, by_slot, ctx, prover, mode, p, total, verdicts, here)
-    fresh = tuple(t for t in trans if not dead(1, counted(state, t.feature, mode), total(t.feature), p))
+    fresh = _fresh(trans, state, mode, p, total)
     free = hypotheses(fresh, ctx, prover) if fresh else None
     admitted = []
     for h in sorted(free or (), key=repr):
@@ -205,6 +208,21 @@ def fold_occurrence(
     if not observed:
         return None
     return Step(occ, eff, trans, pre, post, ctx, free, tuple(kept), tuple(eliminated))
+
+
+def _fresh(trans: tuple[Transition, ...], state: Evolving, mode: str, p: float,
+           total: Callable[[Term], int | None]) -> tuple[Transition, ...]:
+    """The transitions whose feature could still gain a hypothesis that survives (decided once per feature:
+    :func:`~evolt_cli.pipeline.transitions.transitions` lists a feature's transitions together)."""
+    out = []
+    feature, alive = None, False
+    for t in trans:
+        if t.feature is not feature:
+            feature = t.feature
+            alive = not dead(1, counted(state, feature, mode), total(feature), p)
+        if alive:
+            out.append(t)
+    return tuple(out)
 
 
 
@@ -225,25 +243,38 @@ def check_pool(
     ``state`` has already counted the occurrence (:func:`count_effects`).
     Returns the hypotheses proved (kept) and those dropped (eliminated).
     """
-    kept, eliminated = [], []
-    checked = state.pool if mode == "intersect" else {f: state.pool[f] for f in eff.changed if f in state.pool}
-    for feature, slots in list(checked.items()):
+    kept: list[Hypothesis] = []
+    eliminated: list[Hypothesis] = []
+    pool = state.pool
+    checked = pool if mode == "intersect" else {f: pool[f] for f in eff.changed if f in pool}
+    prove = proved if verdicts is None else verdicts.proved
+    emptied = []
+    for feature, slots in checked.items():
         n, final = counted(state, feature, mode), total(feature)
-        for key, entries in list(slots.items()):
-            for h, hits in list(entries.items()):
+        for entries in slots.values():
+            dropped = None
+            for h, hits in entries.items():  # (values change in place; the dead are dropped after the loop)
                 if final is not None and supported(hits, final, p):
                     continue  # survives whatever comes: no need to prove it again
-                if (proved(h, by_slot, ctx, prover) if verdicts is None else verdicts.proved(h, by_slot, ctx, prover, here)):
+                if prove(h, by_slot, ctx, prover) if verdicts is None else prove(h, by_slot, ctx, prover, here):
                     hits += 1
                     entries[h] = hits
                     kept.append(h)
                 if dead(hits, n, final, p):
+                    if dropped is None:
+                        dropped = []
+                    dropped.append(h)
+            if dropped is not None:
+                for h in dropped:
                     del entries[h]
-                    eliminated.append(h)
-            if not entries:
+                eliminated.extend(dropped)
+        if eliminated:
+            for key in [key for key, entries in slots.items() if not entries]:
                 del slots[key]
-        if not slots:
-            del state.pool[feature]
+            if not slots:
+                emptied.append(feature)
+    for feature in emptied:
+        del pool[feature]
     return kept, eliminated
 
 
@@ -268,13 +299,17 @@ def fold_items(
     """
     runs = {} if runs is None else runs
     verdicts = Verdicts() if prover.memo else None
+    seen_params: dict[str, tuple] = {}  # per action: the parameters last joined (the reader shares equal ones)
     for i, item in enumerate(items, start=1):
         act = item.action
         run = runs.get(act.name)
         if run is None:
             run = runs[act.name] = ActionFold(tuple(p.type for p in act.params), act.pos)
+        elif seen_params.get(act.name) is act.params:
+            pass  # the very parameters joined last time: their types are joined already
         elif len(run.params) == len(act.params) and any(p.type != t for p, t in zip(act.params, run.params)):
             run.params = joined_params(prover.types, run.params, tuple(p.type for p in act.params))
+        seen_params[act.name] = act.params
         run.seen += 1
         if isinstance(item, Skipped):
             run.skipped[item.reason] += 1

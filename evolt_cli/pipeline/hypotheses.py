@@ -261,7 +261,7 @@ class Prover:
 
     def fits(self, key: tuple[str, int], args, names: tuple[str, ...] = ()) -> bool:
         """Does some clause of the relation (that has all of ``names``) accept values of these types?"""
-        types = tuple(v.type for v in args)
+        types = tuple([v.type for v in args])
         memo = (key, types, names)
         found = self._fits.get(memo)
         if found is None:
@@ -300,7 +300,7 @@ class Prover:
                 if self.failed is not None and memo_key in self._failures:
                     self.failed(key, trans, ctx, constants, bound, self._failures[memo_key])
                 return found
-        relation, index = self.owners(key, tuple(name for name, _ in constants))
+        relation, index = self.owners(key, tuple([name for name, _ in constants]) if constants else ())
         outcome = self.engine.prove(relation, trans.args, ctx, dict(constants) if constants else None)
         failed = outcome.step_limited or outcome.error is not None
         if failed and self.failed is not None:
@@ -346,7 +346,7 @@ def proved(
     caller that remembers verdicts itself).
     """
     t = by_slot.get((h.feature, h.param))
-    if t is None or not prover.fits(h.relation, t.args, tuple(name for name, _ in h.constants)):
+    if t is None or not prover.fits(h.relation, t.args, tuple([name for name, _ in h.constants]) if h.constants else ()):
         return False
     constants = grounded(h.constants, ctx.params)  # a lifted binding names this occurrence's feature
     sols = prover.solutions(h.relation, t, ctx, constants, True, remember)

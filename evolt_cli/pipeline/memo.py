@@ -127,19 +127,20 @@ class Verdicts:
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,
                prover: Prover, here: int | None = None) -> bool:
         """:func:`~evolt_cli.pipeline.hypotheses.proved`, remembered (``here``: the number :meth:`analysed` gave)."""
+        hid = id(h)
         at = self._at
         if here is not None:
-            known = at.get((id(h), here))
+            known = at.get((hid, here))
             if known is not None:
                 return known[0]
-        plan = self._plans.get(id(h))
+        plan = self._plans.get(hid)
         if plan is None or plan[0] is not h:
             if len(self._plans) >= VERDICT_LIMIT:
                 self._plans.clear()
             reads = prover.read_sets.get(h.relation)
             if reads is not None and not all(type(v) in _NUMBERS for _, v in h.constants):
                 reads = None  # a term constant may be grounded in the occurrence's parameters
-            plan = self._plans[id(h)] = (h, reads, (h.feature, h.param))
+            plan = self._plans[hid] = (h, reads, (h.feature, h.param))
         reads = plan[1]
         if reads is None:
             verdict = proved(h, by_slot, ctx, prover)
@@ -147,10 +148,11 @@ class Verdicts:
             t = by_slot.get(plan[2])
             if t is None:
                 return False
-            key: tuple = (id(h), id(t.before), id(t.value), id(t.after))
-            seen = read_values(reads, ctx) if reads else ()
-            if seen:
-                key += tuple([id(v) for v in seen])
+            if reads:
+                seen = read_values(reads, ctx)
+                key: tuple = (hid, id(t.before), id(t.value), id(t.after), *[id(v) for v in seen])
+            else:
+                seen, key = (), (hid, id(t.before), id(t.value), id(t.after))
             known = self._known.get(key)
             if known is None:
                 if len(self._known) >= VERDICT_LIMIT:
@@ -161,5 +163,5 @@ class Verdicts:
         if here is not None:
             if len(at) >= VERDICT_LIMIT:
                 at.clear()
-            at[(id(h), here)] = (verdict, h)
+            at[(hid, here)] = (verdict, h)
         return verdict

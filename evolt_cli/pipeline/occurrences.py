@@ -77,7 +77,9 @@ def pair_stream(
             continue
         if check is not None:
             check(prev, fact)
-        if pending:
+        if len(pending) == 1 and pending[0].time < fact.time:  # the usual case, without the two lists
+            ready, pending = pending, []
+        elif pending:
             ready = [a for a in pending if a.time < fact.time]
             pending = [a for a in pending if a.time >= fact.time]
         else:

@@ -273,9 +273,12 @@ class Test:
 def run_goals(goals: tuple[Any, ...], i: int, env: Env, st: State, k: Callable[[], None]) -> None:
     """Prove ``goals[i:]`` depth first, calling ``k`` once per solution."""
     n = len(goals)
+    budget = st.budget
     while i < n:
         g = goals[i]
-        st.step()
+        budget[0] -= 1  # st.step(), inlined: one step per goal
+        if budget[0] < 0:
+            raise StepLimit()
         if type(g) is Call:
             g.call(env, st, goals, i + 1, k)
             return
@@ -318,7 +321,10 @@ class Call:
             while i < n:
                 c = clauses[i]
                 i += 1
-                if all(op(env, st) for op in c.head):
+                for op in c.head:
+                    if not op(env, st):
+                        break
+                else:
                     break
                 st.undo(mark)
             else:
@@ -387,6 +393,14 @@ def value_pattern(p: Any) -> tuple[Any, str | None]:
 
 def state_goal(which: str, feature: Any, pattern: Any, terms_eq: Callable) -> Callable[[Env, State], bool]:
     p, declared = value_pattern(pattern)
+    if declared is None and type(p) is not Slot and type(p) is not PStruct and type(feature) is Atom:
+        # ``pre(r_orient, 0)``: a fixed id and a ground value; meet() is then terms_eq (match of a ground term)
+
+        def lookup_ground(env: Env, st: State) -> bool:
+            value = (st.ctx.pre if which == "pre" else st.ctx.post).get(feature)
+            return value is not None and terms_eq(p, value.term)
+
+        return lookup_ground
 
     def lookup(env: Env, st: State) -> bool:
         value = getattr(st.ctx, which).get(ground_params(build(feature, env), st.ctx.params))

@@ -56,6 +56,10 @@ class Tolerance:
         This is the machine's unification of two ground terms, in its order
         (the last arguments first, ``eq(a, b)`` with ``a`` from the left).
         """
+        if a is b:
+            return True
+        if type(a) is Num and type(b) is Num:  # the usual case: two numbers
+            return self.eq(a.value, b.value)
         stack = [(a, b)]
         eq = self.eq
         while stack:
