@@ -30,7 +30,7 @@ def run(*args: str):
 
 
 def _untyped(text: str) -> str:
-    """The import's text as it was before object types (data/logistics keeps that, so its theories stay as they are)."""
+    """The import's actions as they were before object types (data/logistics keeps that, so its theories stay as they are)."""
     text = re.sub(r":(truck|location|package)\b", ":obj", text)
     return text.replace("o1:T1", "o1:obj")
 
@@ -38,8 +38,9 @@ def _untyped(text: str) -> str:
 def test_import_writes_the_committed_files_with_object_types(tmp_path):
     result = run("import", "pddl", DOMAIN, *TRAJECTORIES, "-o", str(tmp_path / "out"))
     assert result.exit_code == 0, result.output
-    for name in ("states.pl", "actions.pl"):
-        assert _untyped((tmp_path / "out" / name).read_text()) == (LOGISTICS / name).read_text(), name
+    # the states are the committed ones (their objects are keys, untyped), the actions up to the object types
+    assert (tmp_path / "out" / "states.pl").read_text() == (LOGISTICS / "states.pl").read_text()
+    assert _untyped((tmp_path / "out" / "actions.pl").read_text()) == (LOGISTICS / "actions.pl").read_text()
     bk = (tmp_path / "out" / "domain.pl").read_text()
     committed = (LOGISTICS / "domain.pl").read_text().splitlines()
     assert [line for line in bk.splitlines() if line.startswith("key(")] == committed[3:]
@@ -47,7 +48,8 @@ def test_import_writes_the_committed_files_with_object_types(tmp_path):
     assert "type(location, obj).\ntype(package, obj).\ntype(truck, obj).\n" in bk
     assert "closed_world(road, 2).\n" in bk and "pddl_predicate(road, [location, location]).\n" in bk
     assert "pddl_function('fuel-used', []).\n" in bk and "pddl_function(distance, [location, location]).\n" in bk
-    assert "[at, t1:truck, l1:location, 1:bool]" in (tmp_path / "out" / "states.pl").read_text()
+    assert "[at, t1, l1, 1:bool]" in (tmp_path / "out" / "states.pl").read_text()
+    assert "action(drive, 4, [t1:truck, l1:location, l2:location])." in (tmp_path / "out" / "actions.pl").read_text()
     assert "3 episode(s), 20 snapshots, 17 actions" in result.stderr
 
 
@@ -84,9 +86,9 @@ def test_encoding_of_one_small_trajectory(tmp_path):
     out = import_pddl(str(domain), [str(traj)])
     states = out.states.split("episode(run_1).\n")[1]
     assert states == (
-        "state_spec(1, [\n    [level, a:obj, 2:num],\n    [on, a:obj, 1:bool],\n    [ready, 1:bool],\n"
+        "state_spec(1, [\n    [level, a, 2:num],\n    [on, a, 1:bool],\n    [ready, 1:bool],\n"
         "    ['total-cost', 0.5:num]\n]).\n"
-        "state_spec(3, [\n    [level, a:obj, 3:num],\n    [on, a:obj, 0:bool],\n    [ready, 1:bool],\n"
+        "state_spec(3, [\n    [level, a, 3:num],\n    [on, a, 0:bool],\n    [ready, 1:bool],\n"
         "    ['total-cost', 1.5:num]\n]).\n"
     )
     assert out.actions.endswith("episode(run_1).\naction(go, 2, [a:obj]).\n")

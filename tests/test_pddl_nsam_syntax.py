@@ -53,10 +53,10 @@ def test_the_published_trajectory_syntax_imports(tmp_path):
     (tmp_path / "p1.trajectory").write_text(TRAJECTORY)
     out = import_pddl(str(tmp_path / "d.pddl"), [str(tmp_path / "p1.trajectory")])
     assert out.states.split("episode(p1).\n")[1] == (
-        "state_spec(1, [\n    [adj, f0:farm, f1:farm, 1:bool],\n    [cost, 0.0:num],\n"
-        "    [x, f0:farm, -2.0:num],\n    [x, f1:farm, 0.5:num]\n]).\n"
-        "state_spec(3, [\n    [adj, f0:farm, f1:farm, 1:bool],\n    [cost, 1.0:num],\n"
-        "    [x, f0:farm, -3.0:num],\n    [x, f1:farm, 2.0:num]\n]).\n"
+        "state_spec(1, [\n    [adj, f0, f1, 1:bool],\n    [cost, 0.0:num],\n"
+        "    [x, f0, -2.0:num],\n    [x, f1, 0.5:num]\n]).\n"
+        "state_spec(3, [\n    [adj, f0, f1, 1:bool],\n    [cost, 1.0:num],\n"
+        "    [x, f0, -3.0:num],\n    [x, f1, 2.0:num]\n]).\n"
     )
     assert out.actions.endswith("action(move, 2, [f0:farm, f1:farm]).\n")
 

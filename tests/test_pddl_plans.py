@@ -115,11 +115,11 @@ def test_numeric_fluents_are_exact(tmp_path):
     d, p, plan = _case(tmp_path, "(pour a b)\n(pour a b)\n0002: (pour a b) ; last\n(close a)\n")
     out = import_pddl(d, [p, plan])
     last = out.states.rsplit("state_spec(", 1)[1]
-    assert "[level, a:big, 0:num]" in last and "[level, b:tank, 1:num]" in last
+    assert "[level, a, 0:num]" in last and "[level, b, 1:num]" in last
     assert "[pumped, 0.3:num]" in last  # a float took part: written as a float, computed exactly
-    assert "[full, b:tank, 1:bool]" in last and "[open, a:big, 0:bool]" in last
+    assert "[full, b, 1:bool]" in last and "[open, a, 0:bool]" in last
     second = out.states.split("state_spec(")[2]
-    assert "[level, b:tank, 0.3333333333333333:num]" in second and "[full, b:tank, 0:bool]" in second
+    assert "[level, b, 0.3333333333333333:num]" in second and "[full, b, 0:bool]" in second
     assert "action(pour, 2, [a:big, b:tank])." in out.actions
     assert "type(big, tank).\ntype(tank, obj).\n" in out.domain
 
@@ -208,4 +208,4 @@ def test_a_huge_value_in_a_trajectory_is_refused(tmp_path):
     trajectory.write_text("((:init (= (fuel t1) " + "0" * 5000 + "3)))")  # leading zeros: 3 (a traceback before)
     result = run("import", "pddl", str(LOGISTICS / "domain.pddl"), str(trajectory), "-o", str(tmp_path / "zeros"))
     assert result.exit_code == 0, result.output
-    assert "[fuel, t1:truck, 3:num]" in (tmp_path / "zeros" / "states.pl").read_text()
+    assert "[fuel, t1, 3:num]" in (tmp_path / "zeros" / "states.pl").read_text()

@@ -37,13 +37,14 @@ of their ids, whatever the order of the files.  State ``k`` (the init state is
 state 0) is stamped ``2k + 1`` and operator ``i`` (from 1) ``2i``, so each
 action lies between its pre- and post-state (the paper's layout, docs/logs.md#how-an-action-is-paired-with-its-states).
 
-* a fluent ``(= (f o1 .. on) v)`` is the entry ``[f, o1:obj, .., on:obj, v:num]``
+* a fluent ``(= (f o1 .. on) v)`` is the entry ``[f, o1, .., on, v:num]``
   and ``domain.pl`` declares ``key(f, n).`` (no key for ``n = 0``);
-* a predicate is ``[p, o1:obj, .., on:obj, 1:bool]`` while it holds and
+* a predicate is ``[p, o1, .., on, 1:bool]`` while it holds and
   ``0:bool`` while it does not, over the ground atoms that hold somewhere in
   the episode, so every snapshot of an episode lists the same atoms (a closed
   world per episode); ``domain.pl`` declares ``key(p, n).``;
-* an operator ``(name o1 .. on)`` is ``action(name, T, [o1:obj, .., on:obj])``.
+* an operator ``(name o1 .. on)`` is ``action(name, T, [o1:T1, .., on:Tn])``
+  (:func:`evolt_type`); a state entry's objects are its key, untyped (an id holds no types).
 
 PDDL names are kept: a name that is not a plain Prolog atom (``fuel-used``)
 is written quoted (``'fuel-used'``), and the exporter writes it back as it is.
@@ -345,9 +346,8 @@ def _obj(name: str, types: dict[str, str]) -> str:
     return f"{quote_atom(name)}:{quote_atom(evolt_type(types.get(name, OBJECT)))}"
 
 
-def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, str],
-             texts: dict[tuple, str] | None = None) -> list[str]:
-    """The state's entries in key order; ``texts`` remembers each entry's text for the trajectory (same types)."""
+def _entries(state: State, atoms: Sequence[tuple[str, ...]], texts: dict[tuple, str] | None = None) -> list[str]:
+    """The state's entries in key order; ``texts`` remembers each entry's text for the trajectory."""
     texts = {} if texts is None else texts
     out = []
     for key, value in state.fluents:
@@ -355,14 +355,14 @@ def _entries(state: State, atoms: Sequence[tuple[str, ...]], types: dict[str, st
         text = texts.get(memo)
         if text is None:
             name, *objs = key
-            text = texts[memo] = "[" + ", ".join([quote_atom(name), *(_obj(o, types) for o in objs), f"{format_number(value)}:num"]) + "]"
+            text = texts[memo] = "[" + ", ".join([quote_atom(name), *map(quote_atom, objs), f"{format_number(value)}:num"]) + "]"
         out.append((key, text))
     for atom in atoms:
         memo = (atom, atom in state.atoms)
         text = texts.get(memo)
         if text is None:
             name, *objs = atom
-            text = texts[memo] = "[" + ", ".join([quote_atom(name), *(_obj(o, types) for o in objs), f"{'1' if memo[1] else '0'}:bool"]) + "]"
+            text = texts[memo] = "[" + ", ".join([quote_atom(name), *map(quote_atom, objs), f"{'1' if memo[1] else '0'}:bool"]) + "]"
         out.append((atom, text))
     out.sort(key=itemgetter(0))  # keys are distinct: a name is a predicate or a function, never both
     return [text for _, text in out]
@@ -477,7 +477,7 @@ def _import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
                 "episodes are named after the trajectory (or plan) files: rename one",
             )
         seen[t.episode] = t
-    states = [_header(domain_path, sources, "PDDL states: [p, o1:T1, .., 1:bool] while p holds, 0:bool while not; [f, o1:T1, .., v:num]."),
+    states = [_header(domain_path, sources, "PDDL states: [p, o1, .., 1:bool] while p holds, 0:bool while not; [f, o1, .., v:num]."),
               _log_directives("state_spec/2")]
     actions = [_header(domain_path, sources, "PDDL operators: action(name, T, [o1:T1, ...]), between states T-1 and T+1."),
                _log_directives("action/3")]
@@ -490,7 +490,7 @@ def _import_pddl(domain_path: str, paths: Sequence[str]) -> Imported:
         states.append(f"episode({t.episode}).\n")
         actions.append(f"episode({t.episode}).\n")
         for k, state in enumerate(run):
-            states.append(_snapshot(2 * k + 1, _entries(state, atoms, types, texts)))
+            states.append(_snapshot(2 * k + 1, _entries(state, atoms, texts)))
         for i, step in enumerate(t.steps, 1):
             args = ", ".join(_obj(a, types) for a in step.args)
             actions.append(f"action({quote_atom(step.operator)}, {2 * i}, [{args}]).\n")
