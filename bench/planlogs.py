@@ -21,7 +21,9 @@ For each domain kind the table gives transitions, the sizes of the logs, the
 time of ``evolt import pddl`` (the best of ``--repeat`` runs; its MB/s of
 trajectory text, and its CPU seconds, which a shared machine's load inflates
 less than the wall time the target is checked on), and time and peak RSS of
-``evolt learn`` on both routes.
+``evolt learn`` on both routes, each the best of ``--repeat`` runs too (the
+two routes' runs alternate; every run's wall and CPU seconds and peak RSS
+are in results.json under ``runs``).
 """
 
 from __future__ import annotations
@@ -311,7 +313,7 @@ def generate(kind: Kind, transitions: int, episodes: int, out: Path) -> dict[str
 def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, timeout: float, say,
                    transitions: int = 11_000, episodes: int = 10, kinds: Sequence[str] = tuple(KINDS),
                    repeat: int = 1) -> list[dict]:
-    """A row per domain kind: import pddl (the best of ``repeat`` runs), learn on the imported and on the converted logs."""
+    """A row per domain kind: import pddl, and learn on the imported and on the converted logs (each the best of ``repeat`` runs)."""
     rows = []
     for name in kinds:
         data = out / "data" / f"plan-{name}-{transitions}-{episodes}"
@@ -328,15 +330,28 @@ def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, 
                 break
         row["import"] = {"seconds": proc_seconds(imp), "cpu_seconds": imp.cpu_seconds if imp.returncode == 0 else None,
                          "peak_rss_mb": imp.peak_rss_mb, "error": _error(imp)}
-        for route, folder in (("imported", data / "imported"), ("converted", data / "converted")):
-            cmd = [*base, "learn", str(folder / "states.pl"), str(folder / "actions.pl"), "--bk",
-                   str(folder / "domain.pl"), "-o", str(data / f"theory-{route}.pl"), "--quiet"]
-            got = run_measured(cmd, timeout, env=env)
-            row[route] = {"seconds": proc_seconds(got), "peak_rss_mb": got.peak_rss_mb, "error": _error(got),
+        routes = (("imported", data / "imported"), ("converted", data / "converted"))
+        best: dict[str, Any] = {}
+        runs: dict[str, list] = {route: [] for route, _ in routes}
+        for _ in range(max(1, repeat)):  # the routes alternate, so a change of load falls on both
+            for route, folder in routes:
+                if best.get(route) is not None and best[route].returncode != 0:
+                    continue
+                cmd = [*base, "learn", str(folder / "states.pl"), str(folder / "actions.pl"), "--bk",
+                       str(folder / "domain.pl"), "-o", str(data / f"theory-{route}.pl"), "--quiet"]
+                got = run_measured(cmd, timeout, env=env)
+                runs[route].append({"seconds": got.seconds, "cpu_seconds": got.cpu_seconds, "peak_rss_mb": got.peak_rss_mb})
+                if route not in best or got.returncode != 0 or got.seconds < best[route].seconds:
+                    best[route] = got
+        for route, folder in routes:
+            got = best[route]
+            row[route] = {"seconds": proc_seconds(got), "cpu_seconds": got.cpu_seconds if got.returncode == 0 else None,
+                          "peak_rss_mb": got.peak_rss_mb, "error": _error(got), "runs": runs[route],
                           "states_mb": (folder / "states.pl").stat().st_size / 1e6 if (folder / "states.pl").exists() else None}
         say(f"  {name}: {row['transitions']:,} transitions; import {_fmt(row['import']['seconds'])} s; learn imported "
-            f"{_fmt(row['imported']['seconds'])} s / {row['imported']['peak_rss_mb']:.0f} MB, converted "
-            f"{_fmt(row['converted']['seconds'])} s / {row['converted']['peak_rss_mb']:.0f} MB")
+            f"{_fmt(row['imported']['seconds'])} s ({_fmt(row['imported']['cpu_seconds'])} s CPU) / "
+            f"{row['imported']['peak_rss_mb']:.0f} MB, converted {_fmt(row['converted']['seconds'])} s "
+            f"({_fmt(row['converted']['cpu_seconds'])} s CPU) / {row['converted']['peak_rss_mb']:.0f} MB")
         rows.append(row)
     return rows
 
@@ -401,7 +416,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--kinds", default=",".join(KINDS))
     parser.add_argument("--timeout", type=float, default=900.0)
     parser.add_argument("--generate-only", action="store_true")
-    parser.add_argument("--repeat", type=int, default=1, help="runs of evolt import pddl (the best counts)")
+    parser.add_argument("--repeat", type=int, default=1, help="runs of evolt import pddl and of each learn (the best counts)")
     args = parser.parse_args(argv)
     console = Console(width=200)
     kinds = [k for k in args.kinds.split(",") if k]
