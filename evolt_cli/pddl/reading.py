@@ -151,7 +151,7 @@ def _parsers() -> tuple[Callable[[str], Any], Callable[[str], Any]]:
             def domain(self, args: Any) -> Any:
                 return super().domain([*args[:-1], dict(requirements=every), args[-1]])
 
-        class LenientDomainParser(DomainParser):  # type: ignore[misc]
+        class LenientDomainParser(_cached(DomainParser)):  # type: ignore[misc]
             transformer_cls = Lenient
 
         def fresh(make: Callable[[], Any]) -> Callable[[str], Any]:
@@ -166,8 +166,42 @@ def _parsers() -> tuple[Callable[[str], Any], Callable[[str], Any]]:
 
             return parse
 
-        _PARSERS = (fresh(LenientDomainParser), fresh(ProblemParser))
+        _PARSERS = (fresh(LenientDomainParser), fresh(_cached(ProblemParser)))
     return _PARSERS
+
+
+def _cached(parser_cls: type) -> type:
+    """The package's parser class, its Lark grammar kept built in the user's cache folder.
+
+    ``BaseParser.__init__`` of the package (0.5.x) builds the Lark LALR parser
+    of its grammar for the class's start symbol, which takes about 0.35 s of
+    every run; here the same parser is built with Lark's ``cache``: kept, as
+    EVOLT's own grammar is (:func:`~evolt_cli.syntax.larkparse`), in the
+    user's own cache folder (:func:`~evolt_cli.resources.cache_file`; none:
+    built every time), under a name of the package's and Lark's versions.
+    Lark checks the file against the grammar text, its options, the grammar
+    files it imports and its own version, and builds again when any differs,
+    so a cached parser reads every text as a fresh one does (a test compares
+    both, errors included).
+    """
+    import lark
+    import pddl
+    from lark import Lark, Transformer
+    from pddl.parser import GRAMMAR_FILE, PARSERS_DIRECTORY
+
+    from .. import resources
+
+    class Cached(parser_cls):  # type: ignore[misc, valid-type]
+        def __init__(self) -> None:
+            Transformer.__init__(self)  # what BaseParser.__init__ does, with the cache
+            self._transformer = self.transformer_cls()
+            name = f"pddl{pddl.__version__}-{self.start_symbol}-lark{lark.__version__}-py{sys.version_info[0]}{sys.version_info[1]}.cache"
+            cache = resources.cache_file(name)
+            self._parser = Lark(GRAMMAR_FILE.read_text(), parser="lalr", import_paths=[PARSERS_DIRECTORY],
+                                start=self.start_symbol, transformer=self._transformer, cache=cache or False)
+
+    Cached.__name__ = Cached.__qualname__ = "Cached" + parser_cls.__name__
+    return Cached
 
 
 _PARSERS: tuple[Callable[[str], Any], Callable[[str], Any]] | None = None
