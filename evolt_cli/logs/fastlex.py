@@ -27,7 +27,7 @@ from ..syntax.printer import term_to_text
 from ..syntax.terms import NIL, Atom, Num, Pos, Struct, Term
 from ..knowledge.types import Value
 
-from .records import Entry, Layout
+from .records import Entry, Layout, OneALine
 
 if TYPE_CHECKING:  # pragma: no cover
     from .records import Reader
@@ -55,6 +55,12 @@ _ENTRY = re.compile(
     rf"{WS}(\[{WS}({NAME})[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]){WS}([,\]])"
 )
 _ENTRY_NAME = re.compile(rf"\[{WS}({NAME}){WS},")
+# The text _ENTRY's first group takes: one entry, '[' to its ']'.
+_ENTRY_TEXT = re.compile(rf"\[{WS}{NAME}[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]")
+_INDENT = re.compile(r"\n([ \t]*)\[")
+
+ONE_A_LINE = True
+"""Split a body written one entry a line at once (:meth:`Recogniser.one_a_line`); False: entry by entry (tests)."""
 
 # One component: number | atom | flat list, optional :type, then ',' or ']'.
 _COMP = re.compile(
@@ -150,6 +156,7 @@ class Recogniser:
         self.kv_values: dict[str, Value | None] = {}
         self.entries: dict[str, tuple | None] = {}
         self.bodies: dict[str, tuple | None] = {}
+        self.body_chars: dict[str, int] = {"spent": 0}  # characters of the bodies remembered (fastread.BODY_CHARS)
         self.params_cache: dict[str, tuple | None] = {}
         self.episodes: dict[str, str] = {}
 
@@ -248,6 +255,10 @@ class Recogniser:
         """
         if _BLANK.match(body):
             return (), Layout(array("l"), array("l"))
+        if ONE_A_LINE and LIST_POS_AT_BRACKET:
+            found = self.one_a_line(body)
+            if found is not None:
+                return found
         text = body + "]"
         stop = len(text)
         cache = self.entries
@@ -282,6 +293,39 @@ class Recogniser:
             p = em.end()
             if em.group(3) == "]":
                 return (tuple(out), Layout(lines, cols)) if p == stop else None
+
+    def one_a_line(self, body: str) -> tuple[tuple[Entry, ...], Layout] | None:
+        """:meth:`body` of a body written one entry a line, split in C; None: not so written, or any doubt.
+
+        ``"\\n" I E1 ",\\n" I E2 ... En "\\n"``, ``I`` blanks (a planning
+        log's snapshots: hundreds of entries, most of them seen before).  The
+        body splits at ``",\\n" I``; if every piece is an entry text (``_ENTRY``
+        takes exactly these pieces then, each followed by ``,`` or, the last,
+        by the closing ``]``) of one line whose entry :meth:`entry` accepts, the entries are
+        those :meth:`body` finds entry by entry, at lines 1, 2, ... of
+        column ``len(I) + 1`` (:class:`~evolt_cli.logs.records.OneALine`).
+        A piece seen before costs one dictionary look-up, in C.
+        """
+        if body[-1] != "\n":
+            return None
+        m = _INDENT.match(body)
+        if m is None:
+            return None
+        pieces = body[m.end() - 1 : -1].split(",\n" + m.group(1))
+        if body.count("\n") != len(pieces) + 1:
+            return None  # an entry over several lines
+        cache = self.entries
+        got = list(map(cache.get, pieces))
+        if not all(got):  # an entry is a true object: only None is false
+            for i, piece in enumerate(pieces):
+                if got[i] is None:
+                    if piece in cache or _ENTRY_TEXT.fullmatch(piece) is None:
+                        return None
+                    entry = remember(cache, piece, self.entry(piece))
+                    if entry is None:
+                        return None
+                    got[i] = entry
+        return tuple(got), OneALine(len(got), len(m.group(1)) + 1)
 
     def params(self, text: str) -> tuple | None:
         if _BLANK.match(text):

@@ -177,6 +177,20 @@ class _Scan(Recogniser):
         entries, layout = found
         return layout, entries
 
+    def remember_body(self, body: str) -> tuple | None:
+        """:meth:`shared_body`, remembered for the snapshots to come; at most :data:`BODY_CHARS` characters of bodies are.
+
+        A planning log's every snapshot is a new body of kilobytes: kept
+        all, they would double the memory the text takes.
+        """
+        found = self.shared_body(body)
+        spent = self.body_chars
+        spent["spent"] = spent.get("spent", 0) + len(body)
+        if spent["spent"] > BODY_CHARS:
+            self.bodies.clear()
+            spent["spent"] = len(body)
+        return remember(self.bodies, body, found)
+
     def scan(self, episode: str = DEFAULT_EPISODE, progress: Callable[[int], None] | None = None):
         """Return ``(facts, gaps)`` or None when the whole file must go to Lark.
 
@@ -265,7 +279,7 @@ class _Scan(Recogniser):
                     try:
                         shared = bodies[body]
                     except KeyError:
-                        shared = remember(bodies, body, self.shared_body(body))
+                        shared = self.remember_body(body)
                     if shared is None:
                         continue
                     e = q + 3
@@ -360,7 +374,7 @@ class _Scan(Recogniser):
                         # the general path takes text up to the first END as the fact: none in the body
                         if _END_AT.search(text, m.start(2)).start() != m.end() - 1:  # type: ignore[union-attr]
                             break
-                        shared = remember(bodies, body, self.shared_body(body))
+                        shared = self.remember_body(body)
                     if shared is None:
                         break
                     line += 1
@@ -411,9 +425,12 @@ def read_text_lark(reader: Reader, text: str, path: str, episode: str = DEFAULT_
     return reader.read_clauses(clauses, episode)
 
 
-LEXICON_CACHES = ("types_cache", "values", "kv_values", "entries", "bodies", "params_cache", "episodes")
+LEXICON_CACHES = ("types_cache", "values", "kv_values", "entries", "bodies", "body_chars", "params_cache", "episodes")
 """The recognition caches of a scan (:class:`~evolt_cli.logs.fastlex.Recogniser`) a ``lexicon`` carries."""
 
+
+BODY_CHARS = 8 << 20
+"""Characters of state_spec bodies a scan remembers (then it forgets them all at once)."""
 
 PROGRESS_EVERY = 1 << 20
 """Characters between two reports to a reader's ``progress`` (a bar's percentage from the first second)."""

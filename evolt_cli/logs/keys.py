@@ -14,12 +14,16 @@ answer.
 
 from __future__ import annotations
 
+from operator import attrgetter
 from typing import Mapping
 
 from ..errors import Related
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Pos
 from .records import Entry, Snapshot, entry_pos, feature_base
+
+
+_NAME = attrgetter("name")
 
 
 def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple[dict[str, int], tuple[str, ...]]:
@@ -32,6 +36,13 @@ def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple
             if shapes.get(id(shape)) is shape:
                 continue  # the same entries: the same answer
             shapes[id(shape)] = shape
+        names = list(map(_NAME, snap.entries))
+        distinct = set(names)
+        if len(distinct) == len(names):
+            continue  # no name repeats: nothing to infer
+        unkeyed = distinct.difference(keys)
+        if len(unkeyed) <= 8 and sum(map(names.count, unkeyed)) == len(unkeyed):
+            continue  # only keyed names repeat (the few others counted in C): nothing to infer
         seen: set[str] = set()
         for entry in snap.entries:
             # a single-component entry cannot be keyed: its repeat is a plain duplicate
@@ -43,19 +54,95 @@ def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple
     return keys, tuple(sorted(inferred))
 
 
+KNOWN_LIMIT = 200_000
+"""Entries a :class:`KnownEntries` remembers (then it forgets them all at once)."""
+
+
+class KnownEntries:
+    """Entries that passed :func:`check_entries` in a snapshot without complaints, by identity, each with its key's number.
+
+    A snapshot of a new entries text (a planning log's: hundreds of entries,
+    most of them the very objects of the snapshot before, as the fast reader
+    shares them) passes the checks without a word when each of its entries
+    is known here and their keys' numbers differ: every entry has its key
+    and a value and the components its name had in a snapshot checked
+    without complaints (so all entries of a name in the snapshot agree, and
+    agree with the first entry of that name), and no key repeats.  That
+    takes two look-ups in C per known entry; a new entry whose name is known
+    with its number of components is learned on the way; any other snapshot
+    is checked entry by entry as before, so the complaints and their order
+    are unchanged.  A name's components (``arity``) are learned only from a
+    snapshot checked without complaints.
+    """
+
+    def __init__(self) -> None:
+        self._forget({})
+        self.keys_len = -1  # len(keys) when the numbers were given: keys only grow (stream.Watch)
+
+    def _forget(self, keys: Mapping[str, int]) -> None:
+        self.numbers: dict[int, int] = {}  # id(entry) -> its key's number
+        self.alive: list[Entry] = []  # the entries known, so that no id is reused while known
+        self.arity: dict[str, int] = {}
+        self.keys_number: dict[object, int] = {}
+        self.keys_len = len(keys)
+
+    def passes(self, snap: Snapshot, keys: Mapping[str, int]) -> bool:
+        """Does ``snap`` pass the checks without a complaint, by what is known (False: don't know)?"""
+        if len(keys) != self.keys_len:
+            self._forget(keys)
+            return False
+        numbers = self.numbers
+        got = list(map(numbers.get, map(id, snap.entries)))
+        if None in got:  # entries not seen before: known if their name's components are
+            entries, arity, by_key, alive = snap.entries, self.arity, self.keys_number, self.alive
+            i = 0
+            try:
+                while True:
+                    i = got.index(None, i)
+                    entry = entries[i]
+                    n = keys.get(entry.name, 0)
+                    count = len(entry.components)
+                    if count <= n or arity.get(entry.name) != count:
+                        return False
+                    key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
+                    got[i] = numbers[id(entry)] = by_key.setdefault(key, len(by_key))
+                    alive.append(entry)
+            except ValueError:
+                pass
+        return len(set(got)) == len(got)
+
+    def learn(self, snap: Snapshot, keys: Mapping[str, int]) -> None:
+        """Remember the entries of ``snap``, checked without a complaint (with ``keys``)."""
+        if len(keys) != self.keys_len or len(self.numbers) > KNOWN_LIMIT:
+            self._forget(keys)
+        numbers, arity, by_key = self.numbers, self.arity, self.keys_number
+        for entry in snap.entries:
+            if id(entry) in numbers:
+                continue
+            n = keys.get(entry.name, 0)
+            count = len(entry.components)
+            if count <= n or arity.setdefault(entry.name, count) != count:
+                continue
+            key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
+            numbers[id(entry)] = by_key.setdefault(key, len(by_key))
+            self.alive.append(entry)
+
+
 def check_entries(
     snapshots: list[Snapshot], keys: Mapping[str, int], declared: Mapping[str, int], fail,
-    clean: dict[int, object] | None = None,
+    clean: dict[int, object] | None = None, known: KnownEntries | None = None,
 ) -> None:
     """Check the entries of ``snapshots`` against the keys; ``fail`` receives each complaint.
 
     ``clean`` remembers the shapes checked without a complaint (the same
-    entries pass again); a caller that checks snapshot by snapshot passes
-    the same dict every time.
+    entries pass again), ``known`` the entries of such snapshots (a new
+    text of known entries passes, :class:`KnownEntries`); a caller that
+    checks snapshot by snapshot passes the same ones every time.
     """
     arity: dict[str, tuple[int, Pos | None]] = {}
     short: set[str] = set()
     clean = {} if clean is None else clean  # shapes checked without a complaint: the same entries pass again
+    known = KnownEntries() if known is None else known
     complaints = [0]
 
     def complain(*args) -> None:
@@ -66,10 +153,16 @@ def check_entries(
         shape = snap.shape
         if shape is not None and clean.get(id(shape)) is shape:
             continue
+        if known.passes(snap, keys):
+            if shape is not None:
+                clean[id(shape)] = shape
+            continue
         before = complaints[0]
         _check_snapshot(snap, keys, declared, complain, arity, short)
-        if shape is not None and complaints[0] == before:
-            clean[id(shape)] = shape
+        if complaints[0] == before:
+            known.learn(snap, keys)
+            if shape is not None:
+                clean[id(shape)] = shape
 
 
 def _check_snapshot(snap: Snapshot, keys, declared, fail, arity, short) -> None:

@@ -128,6 +128,45 @@ class Layout:
         return (None, None, self.lines[i], self.cols[i])
 
 
+class OneALine(Layout):
+    """The layout of ``n`` entries one a line, on lines 1, 2, ... below the text's start, all at column ``col``.
+
+    What :class:`Layout` says for such a text, in two ints: a planning log's
+    snapshot (a new entries text of hundreds of entries each) would
+    otherwise keep two arrays of them.
+    """
+
+    __slots__ = ("n", "col")
+
+    def __init__(self, n: int, col: int) -> None:
+        self.n = n
+        self.col = col
+        self.lines = range(1, n + 1)
+        self.cols = _Repeat(col, n)
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: int) -> tuple[None, None, int, int]:
+        return (None, None, self.lines[i], self.col)
+
+
+class _Repeat:
+    """``col``, ``n`` times, as a read-only sequence (:class:`OneALine`'s ``cols``)."""
+
+    __slots__ = ("col", "n")
+
+    def __init__(self, col: int, n: int) -> None:
+        self.col, self.n = col, n
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: int) -> int:
+        range(self.n)[i]  # an IndexError as a sequence gives it
+        return self.col
+
+
 def entry_pos(snapshot: Snapshot, i: int) -> Pos | None:
     """Where entry ``i`` of ``snapshot`` is written (its '[' or, for ``state/2``, its name)."""
     pos = snapshot.entries[i].pos

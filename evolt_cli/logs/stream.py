@@ -47,7 +47,7 @@ from operator import attrgetter, itemgetter, le
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
-from .keys import check_entries, decide_keys
+from .keys import KnownEntries, check_entries, decide_keys
 from .records import DEFAULT_EPISODE, ActionFact, Reader, Snapshot, episode_key
 from .fastread import read_text
 from ..knowledge.types import TypeSystem
@@ -155,6 +155,7 @@ class Watch:
     counts: dict[str, int] = field(default_factory=dict)
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
     shapes: dict[int, object] = field(default_factory=dict)  # shapes whose component counts passed
+    entries: dict[int, object] = field(default_factory=dict)  # entries whose component counts passed, by id
     settling: bool = False
 
     def chunk(self, reader: Reader) -> None:
@@ -164,16 +165,20 @@ class Watch:
                 raise KeysChanged("a name is keyed only later in the log")
             self.inferred.update(names)
             self.keys.update({name: 1 for name in names})
-        counts, shapes = self.counts, self.shapes
+        counts, shapes, entries = self.counts, self.shapes, self.entries
         if len(shapes) > SHAPES_LIMIT:
             shapes.clear()
+        if len(entries) > SHAPES_LIMIT * 8:
+            entries.clear()
         for snap in reader.snapshots:
             shape = snap.shape
             if shape is not None and shapes.get(id(shape)) is shape:
                 continue  # the same entries as a snapshot that passed (the shape is kept alive here)
-            for entry in snap.entries:
-                if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
-                    raise NotStreamable("inconsistent entries")
+            if not all(map(entries.__contains__, map(id, snap.entries))):  # a new text of entries that passed: in C
+                for entry in snap.entries:
+                    if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
+                        raise NotStreamable("inconsistent entries")
+                    entries[id(entry)] = entry  # kept alive, so that its id is not reused
             if shape is not None:
                 shapes[id(shape)] = shape
         params = self.params
@@ -339,6 +344,7 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
     """
 
     clean: dict[int, object] = {}  # shapes that passed: a snapshot of the same entries passes again
+    known = KnownEntries()  # entries that passed: a new text of them passes too
 
     def check(prev: Snapshot | None, fact: Snapshot) -> None:
         if prev is not None and fact.time == prev.time:
@@ -349,7 +355,7 @@ def snapshot_check(keys: Mapping[str, int]) -> Callable[[Snapshot | None, Snapsh
         problems: list = []
         if len(clean) > SHAPES_LIMIT:  # bounded, as the reader's own shapes are
             clean.clear()
-        check_entries([fact], keys, {}, lambda *args: problems.append(args), clean)
+        check_entries([fact], keys, {}, lambda *args: problems.append(args), clean, known)
         if problems:
             raise NotStreamable("a repeated key")
 

@@ -1,0 +1,153 @@
+"""Shortcuts for planning logs (issue 26) against the plain paths.
+
+A log written by ``evolt import pddl`` has a new entries text in every
+snapshot, one entry a line, most entries the very objects of the snapshot
+before.  Three shortcuts read it; each must give what the plain path gives:
+
+* ``Recogniser.one_a_line`` splits such a body at once
+  (``fastlex.ONE_A_LINE``): the same entries and the same layout (so the
+  same entry positions) as reading the body entry by entry, and what Lark
+  reads;
+* ``KnownEntries`` lets ``check_entries`` pass a snapshot of known entries
+  without checking it entry by entry: the same complaints, in the same
+  order, as checking every snapshot (also one snapshot at a time, as the
+  stream does);
+* ``decide_keys`` skips a snapshot in which only keyed names repeat: the
+  same keys as the plain loop.
+"""
+
+from __future__ import annotations
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_fastread import TYPES, _entry, _key, assert_same
+
+from evolt_cli.logs import fastlex, fastread
+from evolt_cli.logs.fastlex import Recogniser
+from evolt_cli.logs.keys import KnownEntries, check_entries, decide_keys
+from evolt_cli.logs.records import Reader
+
+_consistent = st.sampled_from(
+    [
+        "[at, d1:obj, p0:obj, 1:bool]", "[at, d1:obj, p1:obj, 0:bool]", "[at, d2:obj, p0:obj, 0:bool]",
+        "['drive-time', s0:obj, s1:obj, 25:num]", "[driven, 0:num]", "[empty, t1:obj, 1:bool]", "[x, 1:num]",
+        "[o, a:obj, 1:num]", "[o, b:obj, 2:num]",
+    ]
+)
+# entries that disagree with the others (components, key) or repeat a key of them
+_odd = st.sampled_from([
+    "[driven, 7:num, 1:num]", "[at, d1:obj]", "[x, 1:num, 2:num]", "[o, a:obj]", "[empty, 1:num]",
+    "[at, d1:obj, p0:obj, 0:bool]", "[driven, 7:num]", "[x, 2:num]", "[o, a:obj, 2:num]",
+])
+_good = st.one_of(*[_consistent] * 12, _odd)
+_indent = st.sampled_from(["    ", "    ", "  ", "", "\t", " \t"])
+
+
+@st.composite
+def _body(draw):
+    """A body mostly one entry a line; sometimes a near miss (another indent, a blank, an odd entry)."""
+    indent = draw(_indent)
+    entries = draw(st.lists(st.one_of(*[_good] * 8, _entry()), min_size=1, max_size=8))
+    sep = ",\n" + indent
+    if draw(st.integers(0, 6)) == 0:
+        sep = draw(st.sampled_from([", ", ",\n" + indent + " ", " ,\n" + indent, ",\r\n" + indent]))
+    tail = draw(st.sampled_from(["\n"] * 8 + ["  \n", "", "\n  "]))
+    return "\n" + indent + sep.join(entries) + tail
+
+
+def _with(flag: bool, fn, *args):
+    was, fastlex.ONE_A_LINE = fastlex.ONE_A_LINE, flag
+    try:
+        return fn(*args)
+    finally:
+        fastlex.ONE_A_LINE = was
+
+
+def _layout(found):
+    if found is None:
+        return None
+    entries, layout = found
+    return entries, [layout[i] for i in range(len(layout))]
+
+
+@settings(max_examples=300, deadline=None)
+@given(_body())
+def test_a_body_one_entry_a_line_splits_as_it_reads_entry_by_entry(body):
+    fast = _with(True, lambda: _layout(Recogniser(Reader(TYPES)).body(body)))
+    plain = _with(False, lambda: _layout(Recogniser(Reader(TYPES)).body(body)))
+    assert fast == plain
+
+
+def _text(bodies: list[str]) -> str:
+    return "".join(f"state_spec({t}, [{body}]).\naction(go, {t}, []).\n" for t, body in enumerate(bodies))
+
+
+def _read(text: str, one_a_line: bool = True) -> Reader:
+    def read():
+        reader = Reader(TYPES)
+        fastread.read_text(reader, text, "log.pl")
+        return reader
+
+    return _with(one_a_line, read)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_body(), min_size=1, max_size=5))
+def test_a_planning_log_reads_as_entry_by_entry_and_as_lark_reads_it(bodies):
+    text = _text(bodies * 2)
+    fast, plain = _read(text), _read(text, False)
+    assert _key(fast) == _key(plain)
+    assert [s.at for s in fast.snapshots] == [s.at for s in plain.snapshots]
+    assert_same(text)
+
+
+class _Never(KnownEntries):
+    """The plain path: no snapshot passes without its entry-by-entry check."""
+
+    def passes(self, snap, keys) -> bool:
+        return False
+
+
+def _complaints(snapshots, keys, known) -> list:
+    out: list = []
+    check_entries(snapshots, keys, {}, lambda *args: out.append(args), None, known)
+    return out
+
+
+def _one_by_one(snapshots, keys, known) -> list:
+    """What the stream's check sees: one snapshot a call, the same ``clean`` and ``known``."""
+    clean: dict = {}
+    out = []
+    for snap in snapshots:
+        got: list = []
+        check_entries([snap], keys, {}, lambda *args: got.append(args), clean, known)
+        out.append(got)
+    return out
+
+
+def _plain_decide(snapshots, declared):
+    keys, inferred = dict(declared), set()
+    for snap in snapshots:
+        seen: set = set()
+        for entry in snap.entries:
+            if entry.name in seen and entry.name not in keys and len(entry.components) > 1:
+                inferred.add(entry.name)
+            seen.add(entry.name)
+    keys.update({name: 1 for name in inferred})
+    return keys, tuple(sorted(inferred))
+
+
+_planning_keys = {"at": 2, "o": 1, "empty": 1, "drive-time": 2}
+_keys = st.sampled_from([_planning_keys] * 4 + [{}, {"at": 2}, {"at": 3, "driven": 1}, {"x": 1}])
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.lists(_good, min_size=1, max_size=7, unique=True), min_size=1, max_size=8), _keys, st.randoms())
+def test_known_entries_give_the_complaints_of_the_plain_check(snapshots, declared, rnd):
+    # the same entry texts again and again, shuffled: the fast reader shares their entries
+    bodies = ["\n    " + ",\n    ".join(rnd.sample(es, len(es))) + "\n" for es in snapshots for _ in range(2)]
+    snaps = _read(_text(bodies)).snapshots
+    assert decide_keys(snaps, declared) == _plain_decide(snaps, declared)
+    keys, _ = decide_keys(snaps, declared)
+    assert _complaints(snaps, keys, KnownEntries()) == _complaints(snaps, keys, _Never())
+    assert _one_by_one(snaps, keys, KnownEntries()) == _one_by_one(snaps, keys, _Never())
