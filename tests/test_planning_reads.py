@@ -13,7 +13,9 @@ before.  Three shortcuts read it; each must give what the plain path gives:
   order, as checking every snapshot (also one snapshot at a time, as the
   stream does);
 * ``decide_keys`` skips a snapshot in which only keyed names repeat: the
-  same keys as the plain loop.
+  same keys as the plain loop;
+* ``FeatureCache`` makes a new shape's map from the pairs its entries gave
+  before: the map ``features_of`` makes, in the same order.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from test_fastread import TYPES, _entry, _key, assert_same
 
 from evolt_cli.logs import fastlex, fastread
 from evolt_cli.logs.fastlex import Recogniser
+from evolt_cli.logs.features import FeatureCache, features_of
 from evolt_cli.logs.keys import KnownEntries, check_entries, decide_keys
 from evolt_cli.logs.records import Reader
 
@@ -151,3 +154,18 @@ def test_known_entries_give_the_complaints_of_the_plain_check(snapshots, declare
     keys, _ = decide_keys(snaps, declared)
     assert _complaints(snaps, keys, KnownEntries()) == _complaints(snaps, keys, _Never())
     assert _one_by_one(snaps, keys, KnownEntries()) == _one_by_one(snaps, keys, _Never())
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(st.lists(_good, min_size=1, max_size=7, unique=True), min_size=1, max_size=8), _keys, st.randoms(),
+    st.sampled_from([(1, 1), (2, 3), (4096, 100_000)]),
+)
+def test_feature_maps_made_of_known_entries_are_those_of_features_of(snapshots, declared, rnd, limits):
+    bodies = ["\n    " + ",\n    ".join(rnd.sample(es, len(es))) + "\n" for es in snapshots for _ in range(2)]
+    snaps = _read(_text(bodies)).snapshots
+    keys, _ = decide_keys(snaps, declared)
+    shapes, entries = limits  # tiny: shapes and entries are forgotten and met again
+    cache = FeatureCache(keys, shapes=shapes, entries=entries)
+    for snap in snaps + snaps[::-1]:
+        assert list(cache(snap).items()) == list(features_of(snap, keys).items())

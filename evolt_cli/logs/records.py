@@ -38,6 +38,12 @@ from ..errors import DataError, EvoltError
 from ..syntax.printer import term_to_text
 from ..syntax.terms import Atom, Num, Pos, Struct, Term, is_typed, list_items
 from ..knowledge.types import TypeSystem, Value
+from .features import FeatureCache, feature_base, features_of
+
+__all__ = [
+    "DEFAULT_EPISODE", "LOG_FACTS", "ActionFact", "Entry", "FeatureCache", "Layout", "Log", "OneALine", "Reader",
+    "Snapshot", "entry_pos", "episode_key", "feature_base", "features_of", "misspelt_log_fact",
+]  # fmt: skip
 
 
 DEFAULT_EPISODE = "default"
@@ -203,100 +209,21 @@ class Log:
             self._times[episode] = [s.time for s in self.snapshots.get(episode, [])]
         return self._times[episode]
 
-    def features(self, snapshot: Snapshot) -> dict[Term, Value]:
-        """The feature map of a snapshot (see :class:`FeatureCache`)."""
+    @property
+    def features(self) -> "FeatureCache":
+        """``log.features(snapshot)``: the feature map of a snapshot (a :class:`~evolt_cli.logs.features.FeatureCache`).
+
+        The cache itself, so that the fold's call per occurrence is one call.
+        """
         if self._cache is None:
             self._cache = FeatureCache(self.keys)
-        return self._cache(snapshot)
+        return self._cache
 
     def around(self, episode: str, time: int | float) -> tuple[int | None, int | None]:
         """Indices of the pre-state (latest <= time) and post-state (earliest > time)."""
         times = self.times(episode)
         i = bisect.bisect_right(times, time)
         return (i - 1 if i > 0 else None), (i if i < len(times) else None)
-
-
-# -- features ------------------------------------------------------------------
-
-
-def feature_base(name: str, key: tuple[Value, ...]) -> Term:
-    if not key:
-        return Atom(name)
-    return Struct(name, tuple(v.term for v in key))
-
-
-def features_of(
-    snapshot: Snapshot, keys: Mapping[str, int], ids: dict[tuple, Term] | None = None
-) -> dict[Term, Value]:
-    """Feature id -> value for one snapshot (docs/logs.md#features-and-their-ids).
-
-    ``ids`` interns feature ids across snapshots: the same few ids recur in
-    every snapshot, and building them once makes every later map cheaper.
-    """
-    ids = {} if ids is None else ids
-    out: dict[Term, Value] = {}
-    for entry in snapshot.entries:
-        n = keys.get(entry.name, 0)
-        comps = entry.components
-        key = (entry.name,) + tuple(v.term for v in comps[:n]) if n else (entry.name,)
-        rest = comps[n:]
-        if len(rest) == 1:
-            fid = ids.get(key)
-            if fid is None:
-                fid = ids[key] = feature_base(entry.name, comps[:n])
-            out[fid] = rest[0]
-        else:
-            for i, value in enumerate(rest, start=1):
-                sub = key + (i,)
-                fid = ids.get(sub)
-                if fid is None:
-                    fid = ids[sub] = Struct("/", (feature_base(entry.name, comps[:n]), Num(i)))
-                out[fid] = value
-    return out
-
-
-class FeatureCache:
-    """Feature maps of the latest few snapshots, and interned feature ids.
-
-    Occurrences come in time order, so the post-state of one is usually the
-    pre-state of the next: remembering the last maps saves half the work
-    without holding the whole log's features in memory.  A snapshot with a
-    ``shape`` shares the map of every snapshot of that shape (a bounded
-    number of shapes is remembered), so a robot that idles or repeats a
-    state costs one map, not one per snapshot.  The cache keeps a
-    reference to each snapshot it holds, so an ``id`` is never reused while
-    it is cached.
-    """
-
-    def __init__(self, keys: Mapping[str, int], size: int = 8, shapes: int = 4096) -> None:
-        self.keys = keys
-        self.size = size
-        self.shapes = shapes
-        self._maps: dict[int, tuple[Snapshot, dict[Term, Value]]] = {}
-        self._shaped: dict[int, tuple[object, dict[Term, Value]]] = {}
-        self._ids: dict[tuple, Term] = {}
-
-    def __call__(self, snapshot: Snapshot) -> dict[Term, Value]:
-        hit = self._maps.get(id(snapshot))
-        if hit is not None and hit[0] is snapshot:
-            return hit[1]
-        shape = snapshot.shape
-        if shape is not None:  # the same entries as an earlier snapshot: the same map
-            seen = self._shaped.get(id(shape))
-            if seen is not None and seen[0] is shape:
-                return seen[1]
-        if len(self._maps) >= self.size:
-            self._maps.clear()
-        if len(self._ids) > 100_000:  # a log with unbounded object ids
-            self._ids.clear()
-        found = features_of(snapshot, self.keys, self._ids)
-        if shape is not None:
-            if len(self._shaped) >= self.shapes:
-                self._shaped.clear()
-            self._shaped[id(shape)] = (shape, found)
-        else:
-            self._maps[id(snapshot)] = (snapshot, found)
-        return found
 
 
 # -- pass 1: facts -------------------------------------------------------------
