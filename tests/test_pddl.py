@@ -113,6 +113,26 @@ def test_two_files_with_one_episode_name(tmp_path):
         import_pddl(DOMAIN, [str(tmp_path / "a/t.trajectory"), str(tmp_path / "b/t.trajectory")])
 
 
+def test_episodes_are_written_in_natural_order_and_stream(tmp_path):
+    """walk2 before walk10, as learn orders episodes: so a log learn streams is read once (it stopped at walk2, then
+    read the whole log again in memory, when the episodes came as sorted strings)."""
+    from evolt_cli.tasks.learn import learn
+
+    paths = []
+    for name in ("walk10", "walk2", "walk1"):
+        paths.append(str(tmp_path / f"{name}.trajectory"))
+        (tmp_path / f"{name}.trajectory").write_text((LOGISTICS / "delivery1.trajectory").read_text())
+    out = import_pddl(DOMAIN, paths)
+    assert re.findall(r"^episode\((\w+)\)\.$", out.states, re.M) == ["walk1", "walk2", "walk10"]
+    assert re.findall(r"^episode\((\w+)\)\.$", out.actions, re.M) == ["walk1", "walk2", "walk10"]
+    for name in ("states", "actions", "domain"):
+        (tmp_path / f"{name}.pl").write_text(getattr(out, name))
+    logs, bk = [str(tmp_path / "states.pl"), str(tmp_path / "actions.pl")], [str(tmp_path / "domain.pl")]
+    streamed, in_memory = learn(logs, bk, stream=True), learn(logs, bk, stream=False)
+    assert not any("not streaming" in n for n in streamed.notes), streamed.notes
+    assert streamed.theory == in_memory.theory
+
+
 # -- the reader -------------------------------------------------------------------
 
 
@@ -222,14 +242,15 @@ def test_example_trajectories_follow_the_domain(path):
     from fractions import Fraction
 
     from evolt_cli.errors import Pos
-    from evolt_cli.pddl.importer import _object_types, read_trajectory
+    from evolt_cli.pddl.importer import read_trajectory
+    from evolt_cli.pddl.logtext import object_types
     from evolt_cli.pddl.reading import Problem
     from evolt_cli.pddl.sexpr import PlanStep
     from evolt_cli.pddl.simulate import World, step
 
     domain = read_domain(DOMAIN)
     trajectory = read_trajectory(path, domain)
-    problem = Problem("p", domain.name, path, _object_types(trajectory, domain), frozenset(), {}, None, frozenset())
+    problem = Problem("p", domain.name, path, object_types(trajectory, domain), frozenset(), {}, None, frozenset())
 
     def world(state):
         return World(state.atoms, tuple((k, Fraction(str(v))) for k, v in state.fluents))

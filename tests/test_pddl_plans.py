@@ -13,7 +13,8 @@ import pytest
 from click.testing import CliRunner
 
 from evolt_cli.cli import main
-from evolt_cli.pddl.importer import _object_types, import_pddl, read_domain, read_trajectory
+from evolt_cli.pddl.importer import import_pddl, read_domain, read_trajectory
+from evolt_cli.pddl.logtext import object_types
 
 from golden import ROOT
 
@@ -35,7 +36,7 @@ def as_problem_and_plan(path: str, folder) -> tuple[str, str]:
     """The trajectory at ``path`` as a problem file and a plan file in ``folder``."""
     domain = read_domain(DOMAIN)
     t = read_trajectory(path, domain)
-    types = _object_types(t, domain)
+    types = object_types(t, domain)
     objects = " ".join(f"{o} - {ty}" for o, ty in sorted(types.items()))
     init = [f"({' '.join(a)})" for a in sorted(t.init.atoms)] + [_fluent(k, v) for k, v in t.init.fluents]
     last = sorted(t.steps[-1].state.atoms)[0]
