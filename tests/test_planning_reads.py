@@ -169,3 +169,36 @@ def test_feature_maps_made_of_known_entries_are_those_of_features_of(snapshots, 
     cache = FeatureCache(keys, shapes=shapes, entries=entries)
     for snap in snaps + snaps[::-1]:
         assert list(cache(snap).items()) == list(features_of(snap, keys).items())
+
+
+_GROUNDINGS = ["at, d1:obj, p0:obj", "at, d1:obj, p1:obj", "at, d2:obj, p0:obj", "empty, t1:obj", "o, a:obj"]
+
+
+@st.composite
+def _walk(draw):
+    """States of a walk: every grounding each time (a closed world), a few values changing from one to the next;
+    now and then an entry of another feature (another grounding, one more value) or a repeated grounding."""
+    values = [draw(st.integers(0, 1)) for _ in _GROUNDINGS]
+    states = []
+    for _ in range(draw(st.integers(1, 8))):
+        for i in draw(st.lists(st.integers(0, len(values) - 1), max_size=2)):
+            values[i] = 1 - values[i]
+        entries = [f"[{g}, {v}:num]" for g, v in zip(_GROUNDINGS, values)]
+        odd = draw(st.integers(0, 8))
+        if odd == 0:
+            entries[draw(st.integers(0, len(entries) - 1))] = draw(st.sampled_from(_GROUNDINGS)).join("[]").replace("]", ", 1:num, 2:num]")
+        elif odd == 1:
+            entries[draw(st.integers(0, len(entries) - 1))] = "[" + draw(st.sampled_from(_GROUNDINGS)) + ", 5:num]"
+        entries.append("[driven, " + str(draw(st.integers(0, 3))) + ":num]")
+        states.append("\n    " + ",\n    ".join(entries) + "\n")
+    return states
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_walk(), _keys)
+def test_feature_maps_patched_from_the_last_are_those_of_features_of(bodies, declared):
+    snaps = _read(_text(bodies)).snapshots
+    keys, _ = decide_keys(snaps, declared)
+    cache = FeatureCache(keys)
+    for snap in snaps + snaps[::-1]:
+        assert list(cache(snap).items()) == list(features_of(snap, keys).items())

@@ -11,7 +11,8 @@ entries (a planning log's) costs far less than a map built per snapshot.
 
 from __future__ import annotations
 
-from itertools import chain
+from itertools import chain, compress, count
+from operator import is_, is_not, itemgetter
 from typing import Mapping
 
 from ..knowledge.types import Value
@@ -91,7 +92,9 @@ class FeatureCache:
     entries are the fast reader's shared objects, so a new shape whose
     entries were met before (a planning log's next state) is made of the
     pairs those entries gave (:func:`entry_features`, a bounded number
-    remembered), put together in C.  The cache keeps a reference to each
+    remembered), put together in C; or, when they are the last map's
+    entries but for a few with the same ids, the last map copied with the
+    new values (:meth:`_patched`).  The cache keeps a reference to each
     snapshot, shape and entry it holds, so an ``id`` is never reused while
     it is cached.
     """
@@ -107,6 +110,7 @@ class FeatureCache:
         self._pairs: dict[int, tuple] = {}  # id(entry) -> entry_features(entry)
         self._alive: list = []  # the entries of _pairs
         self._keys_len = len(keys)  # keys only grow (stream.Watch): the pairs were made with these
+        self._last: tuple | None = None  # (entries, their pairs, their map, no id twice) of the last map made
 
     def __call__(self, snapshot: Snapshot) -> dict[Term, Value]:
         shape = snapshot.shape
@@ -124,6 +128,7 @@ class FeatureCache:
             self._ids.clear()
             self._pairs.clear()
             self._alive.clear()
+            self._last = None
         if shape is None:
             found = features_of(snapshot, self.keys, self._ids)
             self._maps[id(snapshot)] = (snapshot, found)
@@ -141,6 +146,12 @@ class FeatureCache:
             pairs.clear()
             self._alive.clear()
             self._keys_len = len(self.keys)
+            self._last = None
+        last = self._last
+        if last is not None and len(last[0]) == len(entries):
+            found = self._patched(entries, last)
+            if found is not None:
+                return found
         got = list(map(pairs.get, map(id, entries)))
         if None in got:
             keys, ids, alive = self.keys, self._ids, self._alive
@@ -153,4 +164,38 @@ class FeatureCache:
                     alive.append(entry)
             except ValueError:
                 pass
-        return dict(chain.from_iterable(got))
+        found = dict(chain.from_iterable(got))
+        self._last = (entries, got, found, len(found) == sum(map(len, got)))
+        return found
+
+    def _patched(self, entries: tuple, last: tuple) -> dict[Term, Value] | None:
+        """The map of ``entries`` as a copy of the last one made, when they differ from its entries in a few places.
+
+        A planning log's next state changes a few values: where its entries
+        are not the last ones, the new entries must give the same feature
+        ids (so the map has the same keys, in the same order, as
+        :func:`features_of` makes them; the last map had no id twice), and
+        only their values are set in the copy (which keeps the hashes the
+        last map holds).  None: build the map afresh.
+        """
+        before, got_before, map_before, unique = last
+        if not unique:
+            return None
+        changed = list(compress(count(), map(is_not, entries, before)))
+        if len(changed) > len(entries) // 4 + 1:
+            return None
+        pairs, got, found = self._pairs, got_before.copy(), map_before.copy()
+        for i in changed:
+            entry = entries[i]
+            new = pairs.get(id(entry))
+            if new is None:
+                new = pairs[id(entry)] = entry_features(entry, self.keys, self._ids)
+                self._alive.append(entry)
+            old = got_before[i]
+            if len(new) != len(old) or not all(map(is_, map(itemgetter(0), new), map(itemgetter(0), old))):
+                return None
+            got[i] = new
+            for fid, value in new:
+                found[fid] = value
+        self._last = (entries, got, found, True)
+        return found
