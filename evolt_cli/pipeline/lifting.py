@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import functools
 import itertools
-from typing import Mapping, Sequence, TypeVar
+from typing import Callable, Mapping, Sequence, TypeVar
 
 from ..sld.constants import Constants, is_binding
 from ..sld.termops import param_index
@@ -173,14 +173,21 @@ def lift(features: Mapping[Term, V], params: Sequence[Value]) -> Mapping[Term, V
     return lift_at(features, atom_positions(params))
 
 
-def lift_at(features: Mapping[Term, V], positions: _Positions) -> Mapping[Term, V]:
-    """:func:`lift` given the parameters' :func:`atom_positions` (the input map itself when there are none)."""
+def lift_at(
+    features: Mapping[Term, V], positions: _Positions, ids_of: Callable[[Term], tuple[Term, ...] | None] | None = None
+) -> Mapping[Term, V]:
+    """:func:`lift` given the parameters' :func:`atom_positions` (the input map itself when there are none).
+
+    ``ids_of(feature)`` is :func:`lifted_ids` at these positions, or a memo of it
+    (:class:`~evolt_cli.pipeline.memo.Verdicts`: then every map lifted at the same
+    positions shares its lifted ids, objects and all).
+    """
     if not positions:
         return features
     out: dict[Term, V] = {}
     lifted_here: set[Term] = set()
     for feature, value in features.items():
-        ids = lifted_ids(feature, positions)
+        ids = lifted_ids(feature, positions) if ids_of is None else ids_of(feature)
         if ids is None:
             if feature not in lifted_here:  # a plain id spelled like a lifted one loses to it
                 out[feature] = value

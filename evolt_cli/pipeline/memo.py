@@ -23,7 +23,7 @@ from ..logs.read import Snapshot
 from ..syntax.terms import Term
 from .effects import effects
 from .hypotheses import Hypothesis, Prover, proved, read_values
-from .lifting import atom_positions, lift_at, lifted_maps
+from .lifting import atom_positions, lift_at, lifted_ids, lifted_maps
 from .occurrences import Occurrence
 from .transitions import Transition, transitions
 
@@ -32,6 +32,7 @@ FeatureMap = Mapping[Term, object]
 
 
 _NUMBERS = (int, float)
+_UNSEEN = object()
 
 VERDICT_LIMIT = 65_536
 """Verdicts remembered per fold (then forgotten at once, as the prover's memo)."""
@@ -80,6 +81,8 @@ class Verdicts:
         self._positions: dict[int, tuple] = {}  # id(params) -> (params, their atom_positions)
         self._plans: dict[int, tuple] = {}  # id(h) -> (h, its read set or None: not by values, its slot)
         self._weight = 0  # feature entries of the lifted maps held by _analysed and _lifted
+        self._ids: dict[tuple, dict[Term, tuple | None]] = {}  # positions -> feature id -> its lifted ids
+        self._ids_weight = 0  # entries of _ids, in all (then forgotten at once)
 
     def analysed(self, occ: Occurrence, features: Features, lift: bool, tol: Tolerance) -> tuple:
         """``(pre, post, plain pre, plain post, effects, transitions, by slot, pre features, here, context)``."""
@@ -120,8 +123,23 @@ class Verdicts:
         key = (id(plain), positions)
         found = self._lifted.get(key)
         if found is None:
-            found = self._lifted[key] = (lift_at(plain, positions), plain)
+            if self._ids_weight >= ANALYSED_ENTRIES_LIMIT:
+                self._ids.clear()
+                self._ids_weight = 0
+            ids = self._ids.get(positions)
+            if ids is None:
+                ids = self._ids[positions] = {}
+            before = len(ids)
+
+            def ids_of(feature: Term) -> tuple[Term, ...] | None:
+                got = ids.get(feature, _UNSEEN)
+                if got is _UNSEEN:
+                    got = ids[feature] = lifted_ids(feature, positions)
+                return got  # type: ignore[return-value]
+
+            found = self._lifted[key] = (lift_at(plain, positions, ids_of), plain)
             self._weight += len(plain)
+            self._ids_weight += len(ids) - before
         return found[0]
 
     def proved(self, h: Hypothesis, by_slot: Mapping[tuple[Term, int], Transition], ctx: Context,

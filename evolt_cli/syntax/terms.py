@@ -55,7 +55,9 @@ class Var:
 
 
 @dataclass(frozen=True, slots=True)
-class Struct:
+class _Compound:
+    """The fields of :class:`Struct` (the dataclass: equality, repr, pickling)."""
+
     name: str
     args: tuple["Term", ...]
     pos: Pos | None = field(default=None, compare=False, repr=False)
@@ -64,6 +66,27 @@ class Struct:
     @property
     def arity(self) -> int:
         return len(self.args)
+
+
+class Struct(_Compound):
+    """A compound term; its hash is worked out once.
+
+    Feature ids such as ``at(truck1, depot2)`` are dict keys all through
+    learning, and the generated hash walks the whole term at every lookup.
+    The hash is the generated one's value, kept in a slot that is no field:
+    never compared, printed or pickled (a hash of text differs between
+    processes), set by the first ``hash``.
+    """
+
+    __slots__ = ("_hash",)
+
+    def __hash__(self) -> int:
+        try:
+            return self._hash
+        except AttributeError:
+            h = hash((self.name, self.args))
+            object.__setattr__(self, "_hash", h)
+            return h
 
 
 Term = Union[Atom, Num, Var, Struct]
