@@ -128,32 +128,49 @@ def _obj(name: str, types: dict[str, str]) -> str:
     return f"{quote_atom(name)}:{quote_atom(evolt_type(types.get(name, OBJECT)))}"
 
 
-def _entries(state: State, atoms: Sequence[tuple[str, ...]], texts: dict[tuple, str] | None = None) -> list[str]:
-    """The state's entries in key order; ``texts`` remembers each entry's text for the trajectory."""
-    texts = {} if texts is None else texts
-    out = []
-    for key, value in state.fluents:
-        memo = (key, type(value), value)  # 1 and 1.0 are written apart
-        text = texts.get(memo)
-        if text is None:
-            name, *objs = key
-            text = texts[memo] = "[" + ", ".join([quote_atom(name), *map(quote_atom, objs), f"{format_number(value)}:num"]) + "]"
-        out.append((key, text))
-    for atom in atoms:
-        memo = (atom, atom in state.atoms)
-        text = texts.get(memo)
-        if text is None:
-            name, *objs = atom
-            text = texts[memo] = "[" + ", ".join([quote_atom(name), *map(quote_atom, objs), f"{'1' if memo[1] else '0'}:bool"]) + "]"
-        out.append((atom, text))
-    out.sort(key=itemgetter(0))  # keys are distinct: a name is a predicate or a function, never both
-    return [text for _, text in out]
+def _entry(key: tuple[str, ...], value: str) -> str:
+    """One entry's text, indented as in the file: ``    [p, o1, .., 1:bool]``."""
+    return "    [" + ", ".join([*map(quote_atom, key), value]) + "]"
 
 
-def _snapshot(time: int, entries: list[str]) -> str:
+def snapshot_text(time: int, state: State, atoms: Sequence[tuple[str, ...]]) -> str:
+    """The snapshot of ``state`` at ``time``, every entry made here (the plain way :func:`episode_snapshots` is tested against)."""
+    entries = [(key, f"{format_number(v)}:num") for key, v in state.fluents]
+    entries += [(atom, "1:bool" if atom in state.atoms else "0:bool") for atom in atoms]
+    entries.sort(key=itemgetter(0))  # keys are distinct: a name is a predicate or a function, never both
     if not entries:
         return f"state_spec({time}, []).\n"
-    return f"state_spec({time}, [\n" + ",\n".join("    " + e for e in entries) + "\n]).\n"
+    return f"state_spec({time}, [\n" + ",\n".join(_entry(k, v) for k, v in entries) + "\n]).\n"
+
+
+def episode_snapshots(run: Sequence[State], atoms: Sequence[tuple[str, ...]]) -> list[str]:
+    """:func:`snapshot_text` of each state of ``run``, states ``1, 3, 5, ...``, each entry's text made once.
+
+    The keys of the episode (its fluents' and ``atoms``) are sorted once;
+    a snapshot starts as the list of every atom's false entry, in that order,
+    and has the few that hold and its fluents' entries put in their places.
+    """
+    fluent_keys = sorted({key for state in run for key, _ in state.fluents})
+    order = sorted([*fluent_keys, *atoms])
+    at = {key: i for i, key in enumerate(order)}
+    fluent_places = frozenset(at[key] for key in fluent_keys)
+    base: list[str | None] = [None if i in fluent_places else _entry(key, "0:bool") for i, key in enumerate(order)]
+    true = {atom: _entry(atom, "1:bool") for atom in atoms}
+    values: dict[tuple, str] = {}  # (key, type, value) -> its entry: 1 and 1.0 are written apart
+    out = []
+    for k, state in enumerate(run):
+        entries = base.copy()
+        for atom in state.atoms:
+            entries[at[atom]] = true[atom]
+        for key, value in state.fluents:
+            text = values.get((key, type(value), value))
+            if text is None:
+                text = values[(key, type(value), value)] = _entry(key, f"{format_number(value)}:num")
+            entries[at[key]] = text
+        if len(state.fluents) != len(fluent_keys):  # a fluent this state lacks
+            entries = [e for e in entries if e is not None]
+        out.append(f"state_spec({2 * k + 1}, [\n" + ",\n".join(entries) + "\n]).\n" if entries else f"state_spec({2 * k + 1}, []).\n")
+    return out
 
 
 def _header(domain_path: str, trajectories: Sequence[str], what: str) -> str:
@@ -190,7 +207,6 @@ def domain_bk(domain: Domain, runs: Sequence[Trajectory]) -> list[str]:
     return out
 
 
-
 def action_table(domain: Domain) -> dict[str, Signature]:
     """Each action's name and signature."""
     return {name: a.signature for name, a in domain.actions.items()}
@@ -207,11 +223,9 @@ def write_logs(domain: Domain, domain_path: str, sources: Sequence[str], traject
         run = [t.init, *(s.state for s in t.steps)]
         atoms = sorted(set().union(*(s.atoms for s in run)))
         types = object_types(t, domain)
-        texts: dict[tuple, str] = {}
         states.append(f"episode({t.episode}).\n")
         actions.append(f"episode({t.episode}).\n")
-        for k, state in enumerate(run):
-            states.append(_snapshot(2 * k + 1, _entries(state, atoms, texts)))
+        states.extend(episode_snapshots(run, atoms))
         for i, step in enumerate(t.steps, 1):
             args = ", ".join(_obj(a, types) for a in step.args)
             actions.append(f"action({quote_atom(step.operator)}, {2 * i}, [{args}]).\n")
