@@ -66,6 +66,7 @@ from ..collector import paused_gc
 from ..errors import DataError, ParseError, Pos, Related
 from ..logs.records import episode_key
 from ..syntax.parser import read_source
+from .fasttraj import regular
 from .logtext import Imported, State, Step, Trajectory, action_table, write_logs
 from .reading import Action, Domain, Problem, Signature, read_domain, read_problem
 from .sexpr import SExpr, SList, Sym, number, parse_sexprs, read_plan, sexpr_text
@@ -208,9 +209,18 @@ def episode_id(path: str) -> str:
     return stem if re.match(r"[a-z]", stem) else "e_" + stem
 
 
-def read_trajectory(path: str, domain: Domain) -> Trajectory:
-    """One trajectory file, checked against ``domain``."""
-    exprs = parse_sexprs(read_source(path), path)
+def read_trajectory(path: str, domain: Domain, text: str | None = None, fast: bool = True) -> Trajectory:
+    """One trajectory file (``text``: its text, when read already), checked against ``domain``.
+
+    A text of the regular shape is read by :func:`~evolt_cli.pddl.fasttraj.regular`
+    (unless ``fast`` is False: the plain path the tests compare with); any
+    other, and every error, the plain way.
+    """
+    text = read_source(path) if text is None else text
+    found = regular(text, domain, action_table(domain)) if fast else None
+    if found is not None:
+        return Trajectory(episode_id(path), path, found[0], found[1])
+    exprs = parse_sexprs(text, path)
     hint = "a trajectory is ((:init ...) (operator: (name obj ...)) (:state ...) ...)"
     if len(exprs) != 1:
         raise _expected("one list holding the whole trajectory", exprs[1] if exprs else None, Pos(path, 1, 1), hint)
@@ -236,8 +246,8 @@ def read_trajectory(path: str, domain: Domain) -> Trajectory:
 _DEFINE = re.compile(r"(?:\s|;[^\n]*\n)*\(\s*define\s*\(\s*(\w+)", re.IGNORECASE)
 
 
-def _is_problem(path: str) -> bool:
-    m = _DEFINE.match(read_source(path)[:4096])
+def _is_problem(text: str) -> bool:
+    m = _DEFINE.match(text[:4096])
     return bool(m) and m.group(1).lower() == "problem"
 
 
@@ -273,13 +283,14 @@ def _runs(domain: Domain, paths: Sequence[str]) -> list[Trajectory]:
     """Trajectories, and (PROBLEM PLAN) pairs simulated: a problem file is followed by its plan."""
     runs, i = [], 0
     while i < len(paths):
-        if _is_problem(paths[i]):
+        text = read_source(paths[i])
+        if _is_problem(text):
             if i + 1 >= len(paths):
                 raise DataError(f"no plan follows the problem {paths[i]}", Pos(paths[i], 0, 0), "give PROBLEM PLAN pairs: each problem file followed by its plan")
             runs.append(read_plan_run(paths[i], paths[i + 1], domain))
             i += 2
         else:
-            runs.append(read_trajectory(paths[i], domain))
+            runs.append(read_trajectory(paths[i], domain, text))
             i += 1
     return runs
 
