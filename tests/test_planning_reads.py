@@ -4,7 +4,8 @@ A log written by ``evolt import pddl`` has a new entries text in every
 snapshot, one entry a line, most entries the very objects of the snapshot
 before.  Three shortcuts read it; each must give what the plain path gives:
 
-* ``Recogniser.one_a_line`` splits such a body at once
+* ``Recogniser.one_a_line`` splits such a body at once, and
+  ``Recogniser.one_line`` a body written on one line (the converted route's)
   (``fastlex.ONE_A_LINE``): the same entries and the same layout (so the
   same entry positions) as reading the body entry by entry, and what Lark
   reads;
@@ -58,6 +59,18 @@ def _body(draw):
     return "\n" + indent + sep.join(entries) + tail
 
 
+@st.composite
+def _line_body(draw):
+    """A body on one line, ``E1, E2, ...``; sometimes a near miss (another separator, a blank at an end)."""
+    entries = draw(st.lists(st.one_of(*[_good] * 8, _entry()), min_size=1, max_size=8))
+    sep = ", " if draw(st.integers(0, 5)) else draw(st.sampled_from([",", " , ", ",  ", ",\t", "], [", ", \n"]))
+    ends = draw(st.sampled_from([("", "")] * 6 + [(" ", ""), ("", " "), ("", ","), ("x", "")]))
+    return ends[0] + sep.join(entries) + ends[1]
+
+
+_bodies = st.one_of(_body(), _line_body())
+
+
 def _with(flag: bool, fn, *args):
     was, fastlex.ONE_A_LINE = fastlex.ONE_A_LINE, flag
     try:
@@ -73,8 +86,8 @@ def _layout(found):
     return entries, [layout[i] for i in range(len(layout))]
 
 
-@settings(max_examples=300, deadline=None)
-@given(_body())
+@settings(max_examples=400, deadline=None)
+@given(_bodies)
 def test_a_body_one_entry_a_line_splits_as_it_reads_entry_by_entry(body):
     fast = _with(True, lambda: _layout(Recogniser(Reader(TYPES)).body(body)))
     plain = _with(False, lambda: _layout(Recogniser(Reader(TYPES)).body(body)))
@@ -95,7 +108,7 @@ def _read(text: str, one_a_line: bool = True) -> Reader:
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.lists(_body(), min_size=1, max_size=5))
+@given(st.lists(_bodies, min_size=1, max_size=5))
 def test_a_planning_log_reads_as_entry_by_entry_and_as_lark_reads_it(bodies):
     text = _text(bodies * 2)
     fast, plain = _read(text), _read(text, False)

@@ -19,6 +19,8 @@ import dataclasses
 import math
 import re
 from array import array
+from itertools import accumulate, repeat
+from operator import add
 from typing import TYPE_CHECKING, Any
 
 from ..syntax.lexis import END as LEXIS_END
@@ -60,7 +62,8 @@ _ENTRY_TEXT = re.compile(rf"\[{WS}{NAME}[^\[\]]*(?:\[[^\[\]]*\][^\[\]]*)*\]")
 _INDENT = re.compile(r"\n([ \t]*)\[")
 
 ONE_A_LINE = True
-"""Split a body written one entry a line at once (:meth:`Recogniser.one_a_line`); False: entry by entry (tests)."""
+"""Split a body written one entry a line, or all on one line, at once (:meth:`Recogniser.one_a_line`,
+:meth:`Recogniser.one_line`); False: entry by entry (tests)."""
 
 # One component: number | atom | flat list, optional :type, then ',' or ']'.
 _COMP = re.compile(
@@ -256,7 +259,7 @@ class Recogniser:
         if _BLANK.match(body):
             return (), Layout(array("l"), array("l"))
         if ONE_A_LINE and LIST_POS_AT_BRACKET:
-            found = self.one_a_line(body)
+            found = self.one_a_line(body) if body[0] == "\n" else self.one_line(body)
             if found is not None:
                 return found
         text = body + "]"
@@ -314,6 +317,31 @@ class Recogniser:
         pieces = body[m.end() - 1 : -1].split(",\n" + m.group(1))
         if body.count("\n") != len(pieces) + 1:
             return None  # an entry over several lines
+        got = self.entries_of(pieces)
+        return None if got is None else (got, OneALine(len(got), len(m.group(1)) + 1))
+
+    def one_line(self, body: str) -> tuple[tuple[Entry, ...], Layout] | None:
+        """:meth:`body` of a body written on one line, ``E1, E2, ..., En``; None: not so written, or any doubt.
+
+        The entry texts are found in C (``_ENTRY_TEXT.findall``); if they
+        tile the body with ``", "`` between them, ``_ENTRY`` takes exactly
+        these pieces (see :meth:`one_a_line`), on the body's line at the
+        offsets the pieces start at.
+        """
+        if "\n" in body:
+            return None
+        pieces = _ENTRY_TEXT.findall(body)
+        if ", ".join(pieces) != body:
+            return None
+        got = self.entries_of(pieces)
+        if got is None:
+            return None
+        cols = array("l", accumulate(map(add, map(len, pieces), repeat(2)), initial=0))
+        cols.pop()
+        return got, Layout(array("l", bytes(cols.itemsize * len(cols))), cols)
+
+    def entries_of(self, pieces: list[str]) -> tuple[Entry, ...] | None:
+        """The entries of entry texts (looked up in C; a new one recognised by :meth:`entry`); None at any doubt."""
         cache = self.entries
         got = list(map(cache.get, pieces))
         if not all(got):  # an entry is a true object: only None is false
@@ -325,7 +353,7 @@ class Recogniser:
                     if entry is None:
                         return None
                     got[i] = entry
-        return tuple(got), OneALine(len(got), len(m.group(1)) + 1)
+        return tuple(got)
 
     def params(self, text: str) -> tuple | None:
         if _BLANK.match(text):

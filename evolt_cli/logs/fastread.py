@@ -219,6 +219,7 @@ class _Scan(Recogniser):
         told = 0  # characters reported to `progress`
         tick = PROGRESS_EVERY if progress is not None else len(text) + 1
         line_match = _LINE.match if LINES else None
+        append = facts.append
         head_search = _HEAD.search
         at_pos = 0  # where to look for the next candidate
         while True:
@@ -365,9 +366,8 @@ class _Scan(Recogniser):
                 if m is None:
                     break
                 s = e + 1
-                t = m.group(1)
+                t, body, name, a_time, ptext = m.groups()
                 if t is not None:  # state_spec
-                    body = m.group(2)
                     try:
                         shared = bodies[body]
                     except KeyError:
@@ -383,10 +383,8 @@ class _Scan(Recogniser):
                         episode, int(t), entries, make_pos(path, line, 1), shape, (path, line, m.start(2) - e)
                     )
                 else:  # action
-                    name = m.group(3)
                     if name in OPWORDS:
                         break
-                    ptext = m.group(5)
                     try:
                         params = params_cache[ptext]
                     except KeyError:
@@ -394,11 +392,11 @@ class _Scan(Recogniser):
                     if params is None:
                         break
                     line += 1
-                    fact = make_action(name_of(name), episode, int(m.group(4)), params, make_pos(path, line, 1))
+                    fact = make_action(name_of(name), episode, int(a_time), params, make_pos(path, line, 1))
                 if s >= tick:
                     progress(s - told)  # type: ignore[misc]
                     told, tick = s, s + PROGRESS_EVERY
-                facts.append(fact)
+                append(fact)
                 e = m.end()
             counted = e  # on the line of the last fact read
             gap_start = scan_pos = at_pos = e
