@@ -95,7 +95,7 @@ from ..syntax.terms import Atom, Num, Struct, Term, is_typed
 from ..sld.tolerance import Tolerance
 from .hypotheses import Hypothesis
 from .lifting import is_lifted, is_param, shape
-from .truth import ABSENT, FALSE, AtomicTest, ClosedWorld, Evidence, adjusted, bitset, closed_subject, is_discrete
+from .truth import ABSENT, AtomicTest, ClosedWorld, Evidence, adjusted, bitset, closed_subject, closed_values, is_discrete
 from .truth import distinct_params, param_subject, truth_rows
 
 DEFAULT_MAX_TESTS = D.MAX_TESTS
@@ -471,7 +471,8 @@ def requirements(
             if ABSENT in column:
                 if evidence.undefined(subject, column):
                     continue
-                table = list(dict.fromkeys([table[j] for j in sorted(set(column) - {ABSENT})] + [FALSE]))
+                values, zero = closed_values(table)
+                table = list(dict.fromkeys(values[zero if j == ABSENT else j] for j in sorted(set(column))))
             if len(table) == 1:
                 found.append(AtomicTest.of(Struct("=", (subject, table[0].term))))
             continue

@@ -313,16 +313,23 @@ def truth_rows(log, tol: Tolerance | None = None) -> list[Row]:
     return [out[t] for t in sorted(out)]
 
 
+def closed_values(table: Sequence[Value]) -> tuple[list[Value], int]:
+    """A closed-world subject's values with ``0`` among them, and its index: where the subject is
+    absent it reads as that value (module docs: closed world).  The one place of the rule."""
+    values = list(table)
+    j = next((k for k, v in enumerate(values) if v == FALSE), None)
+    if j is None:
+        values.append(FALSE)
+        j = len(values) - 1
+    return values, j
+
+
 def _closed_table(table: Sequence[Value], eq: dict[int, int], missing: int) -> tuple[list[Value], dict[int, int]]:
     """The values of a closed-world subject with its absent occurrences (``missing``) read as ``0``."""
-    table, eq = list(table), dict(eq)
-    j = next((k for k, v in enumerate(table) if v == FALSE), None)
-    if j is None:
-        table.append(FALSE)
-        eq[len(table) - 1] = missing
-    else:
-        eq[j] |= missing
-    return table, eq
+    values, j = closed_values(table)
+    eq = dict(eq)
+    eq[j] = eq.get(j, 0) | missing
+    return values, eq
 
 
 def _param_rows(log, tol: Tolerance, add, undefined: Mapping[Term, int], everyone: int) -> None:
