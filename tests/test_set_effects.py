@@ -129,3 +129,34 @@ def test_enhsp_plans_with_the_learned_set_effects(tmp_path):
     (tmp_path / "goal.pddl").write_text(problem("goal", 90, "r0", "(and (at robot1 r1) (>= (heading robot1) 270))"))
     steps = enhsp_plan(tmp_path, tmp_path / "learned.pddl", tmp_path / "goal.pddl")
     assert steps[-1] == "(go_west robot1 r2 r1)", steps
+
+
+# A candidate that holds where the value changed and loops where it stayed: the set-effect proofs (on the kept
+# value) run past the step limit, the candidate is not kept, and learn says why instead of dropping it silently.
+SPIN_STATES = """state_spec(1, [[x, 0:num]]).
+state_spec(3, [[x, 5:num]]).
+state_spec(5, [[x, 5:num]]).
+state_spec(7, [[x, 9:num]]).
+state_spec(9, [[x, 5:num]]).
+"""
+SPIN_ACTIONS = "action(set, 2, []).\naction(set, 4, []).\naction(up, 6, []).\naction(set, 8, []).\n"
+SPIN_BK = """sets_or_spins(X:num, Y:num) :- same_or_spin(X, Y), Y =:= C.
+same_or_spin(X, Y) :- X =\\= Y.
+same_or_spin(X, Y) :- X =:= Y, spin.
+spin :- spin.
+"""
+
+
+def test_a_set_effect_proof_past_the_step_limit_is_a_warning(tmp_path):
+    from evolt_cli.tasks.learn import LearnOptions, learn
+
+    for name, text in (("states.pl", SPIN_STATES), ("actions.pl", SPIN_ACTIONS), ("bk.pl", SPIN_BK)):
+        (tmp_path / name).write_text(text)
+    files = [str(tmp_path / "states.pl"), str(tmp_path / "actions.pl")]
+    result = learn(files, [str(tmp_path / "bk.pl")], options=LearnOptions(conditions=True))
+    told = [str(w) for w in result.warnings]
+    assert any("sets_or_spins/2 exceeded the step limit" in w for w in told), told
+    assert len(told) == len(set(told))
+    action = next(a for a in result.theory.actions if a.name == "set")
+    kept = [c for _, cands in action.relations for c in cands]
+    assert [c.head.name for c in kept] == ["set_to_constant"]  # the looping candidate is not kept

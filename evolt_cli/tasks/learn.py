@@ -420,8 +420,11 @@ def _result(runs, warnings, inferred, bk, options, files, notes, census: NameCen
     empty = nothing_learned(runs, files, census.total)
     if empty is not None:
         raise empty
-    theory, more = theory_of(runs, bk, options, files)
+    later: list = []  # warnings of the conditions step's proofs (docs/conditions.md#set-effects)
+    theory, more = theory_of(runs, bk, options, files, later)
     notes += more
+    told = {str(w) for w in warnings}
+    warnings = warnings + [w for w in later if str(w) not in told]
     actions = theory.actions
     summary = tuple(
         ActionSummary(

@@ -90,12 +90,14 @@ def candidates_of(
 
 
 def conditions_of(
-    runs: Mapping[str, ActionFold], options: LearnOptions, bk: BackgroundKnowledge | None = None
+    runs: Mapping[str, ActionFold], options: LearnOptions, bk: BackgroundKnowledge | None = None,
+    warnings: list | None = None,
 ) -> dict[str, dict[Term, Condition]]:
     """The conditions step (docs/conditions.md#the-condition-of-a-sometimes-effect) for every action: its sometimes-effects' searches.
 
     With ``bk`` and ``--refine intersect``, a sometimes-effect whose candidates
-    also hold where it had no effect needs no condition (docs/conditions.md#set-effects).
+    also hold where it had no effect needs no condition (docs/conditions.md#set-effects);
+    the warnings of those proofs (a relation past the step limit, a BK error) go to ``warnings``.
     """
     if not options.conditions:
         return {}
@@ -107,6 +109,8 @@ def conditions_of(
                 run.conditions, run.conditions.effects, options.max_tests, options.min_support, options.tol,
                 None if prover is None else explainer(run, prover),
             )
+    if prover is not None and warnings is not None:
+        warnings.extend(prover.engine.warnings)
     return out
 
 
@@ -181,10 +185,12 @@ def action_theory(
 
 
 def theory_of(
-    runs: Mapping[str, ActionFold], bk: BackgroundKnowledge, options: LearnOptions, files: Sequence[str]
+    runs: Mapping[str, ActionFold], bk: BackgroundKnowledge, options: LearnOptions, files: Sequence[str],
+    warnings: list | None = None,
 ) -> tuple[Theory, list[str]]:
-    """The theory of folded states (the conditions step included), and the notes it makes."""
-    found = conditions_of(runs, options, bk)
+    """The theory of folded states (the conditions step included), and the notes it makes
+    (the conditions step's proofs add their warnings to ``warnings``)."""
+    found = conditions_of(runs, options, bk, warnings)
     absent = sometimes_absent(r.conditions for r in runs.values() if r.conditions is not None)
     notes: list[str] = []
     actions = tuple(
