@@ -7,9 +7,9 @@ comments.  :func:`regular` matches that shape on the lower-cased text
 (:data:`_INIT`, then :data:`_STEP` for each step, :data:`_END`), takes a
 state's items with one ``findall`` of :data:`_ITEM` over its body, and
 remembers what each item's text gave (checked against the domain the first
-time: a declared predicate or function, its number of arguments, a finite
-number), so a state whose items were all seen before costs a dictionary
-look-up per item and builds no s-expression nodes at all.
+time, :func:`_item`: a declared predicate or function, its number of
+arguments, a finite number), so a state whose items were all seen before
+costs one ``map`` of dictionary look-ups and builds no s-expression nodes.
 
 It never raises and never guesses: a text of any other shape (a comment, a
 nested term, a stray word, an unbalanced parenthesis) and any item or
@@ -34,7 +34,8 @@ _BODY = r"(?:\s*" + _ITEM_TEXT + r")*\s*"
 _INIT = re.compile(r"\s*\(\s*\(\s*:init(?=[\s()])(" + _BODY + r")\)")
 _STEP = re.compile(r"\s*\(\s*operator:\s*\(([^()]*)\)\s*\)\s*\(\s*:state(?=[\s()])(" + _BODY + r")\)")
 _END = re.compile(r"\s*\)\s*")
-_ITEM = re.compile(r"\((?:\s*=\s*\(([^()]*)\)\s*([^\s()]+)\s*|([^()]*))\)")
+_ITEM = re.compile(_ITEM_TEXT)
+_PARTS = re.compile(r"\((?:\s*=\s*\(([^()]*)\)\s*([^\s()]+)\s*|([^()]*))\)")
 
 
 def _ground(words: list[str], table: dict[str, Signature]) -> tuple[str, ...] | None:
@@ -47,29 +48,30 @@ def _ground(words: list[str], table: dict[str, Signature]) -> tuple[str, ...] | 
     return tuple(words)
 
 
-def _state(text: str, start: int, end: int, domain: Domain, seen: dict[tuple, tuple]) -> State | None:
-    atoms = set()
-    fluents: dict[tuple[str, ...], int | float] = {}
-    for item in _ITEM.findall(text, start, end):
-        known = seen.get(item)
-        if known is None:
-            inner, value, flat = item
-            if flat or not inner:  # an atom (p o1 ..), or () / (= () v) which _ground refuses
-                atom = _ground(flat.split(), domain.predicates)
-                if atom is None:
+def _item(item: str, domain: Domain) -> tuple | None:
+    """What an item's text is: ``(None, atom)`` or ``(fluent, value)``; None for one the domain refuses."""
+    inner, value, flat = _PARTS.fullmatch(item).groups()
+    if flat is not None:  # an atom (p o1 ..)
+        atom = _ground(flat.split(), domain.predicates)
+        return None if atom is None else (None, atom)
+    fluent = _ground(inner.split(), domain.functions)
+    v = number(value)
+    return None if fluent is None or v is None or math.isinf(v) else (fluent, v)
+
+
+def _state(text: str, start: int, end: int, domain: Domain, seen: dict[str, tuple]) -> State | None:
+    items = _ITEM.findall(text, start, end)
+    got = list(map(seen.get, items))
+    if None in got:  # an item not seen before: checked once
+        for i, item in enumerate(items):
+            if got[i] is None:
+                known = seen.get(item) or _item(item, domain)
+                if known is None:
                     return None
-                known = seen[item] = (None, atom)
-            else:
-                fluent = _ground(inner.split(), domain.functions)
-                v = number(value)
-                if fluent is None or v is None or math.isinf(v):
-                    return None
-                known = seen[item] = (fluent, v)
-        if known[0] is None:
-            atoms.add(known[1])
-        else:
-            fluents[known[0]] = known[1]
-    return State(frozenset(atoms), tuple(sorted(fluents.items())))
+                got[i] = seen[item] = known
+    atoms = frozenset([g[1] for g in got if g[0] is None])
+    fluents = dict([g for g in got if g[0] is not None])
+    return State(atoms, tuple(sorted(fluents.items())))
 
 
 def regular(text: str, domain: Domain, actions: dict[str, Signature]) -> tuple[State, tuple[Step, ...]] | None:
@@ -80,7 +82,7 @@ def regular(text: str, domain: Domain, actions: dict[str, Signature]) -> tuple[S
     m = _INIT.match(low)
     if m is None:
         return None
-    seen: dict[tuple, tuple] = {}  # an item's groups -> (None, atom) or (fluent, value)
+    seen: dict[str, tuple] = {}  # an item's text -> (None, atom) or (fluent, value)
     init = _state(low, m.start(1), m.end(1), domain, seen)
     if init is None:
         return None
