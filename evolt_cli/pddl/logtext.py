@@ -91,13 +91,15 @@ def common_type(domain: Domain, types: Iterable[str]) -> str:
     return OBJECT
 
 
-def object_types(t: Trajectory, domain: Domain) -> dict[str, str]:
+def object_types(t: Trajectory, domain: Domain, atoms: Iterable[tuple[str, ...]] | None = None,
+                 fluents: Iterable[tuple[str, ...]] | None = None) -> dict[str, str]:
     """Each object's PDDL type: declared by the problem, else the most specific type its uses imply.
 
     In a trajectory an object's type shows in the argument types of the
     predicates, functions and actions it is used with; its type is the most
     specific of these when they form a chain (``locatable``, ``person``), else
-    their common supertype.
+    their common supertype.  ``atoms`` and ``fluents``: the distinct atoms and
+    fluents of the trajectory's states, when known already.
     """
     if t.problem:
         return dict(t.objects)
@@ -105,9 +107,11 @@ def object_types(t: Trajectory, domain: Domain) -> dict[str, str]:
     states = (t.init, *(s.state for s in t.steps))
     actions = action_table(domain)
     # each distinct atom, fluent and call once (a state repeats most of the one before)
+    atoms = dict.fromkeys(a for state in states for a in state.atoms) if atoms is None else atoms
+    fluents = dict.fromkeys(f for state in states for f, _ in state.fluents) if fluents is None else fluents
     uses: list[tuple[tuple[str, ...], dict[str, Signature]]] = [
-        *((a, domain.predicates) for a in dict.fromkeys(a for state in states for a in state.atoms)),
-        *((f, domain.functions) for f in dict.fromkeys(f for state in states for f, _ in state.fluents)),
+        *((a, domain.predicates) for a in atoms),
+        *((f, domain.functions) for f in fluents),
         *((c, actions) for c in dict.fromkeys((s.operator, *s.args) for s in t.steps)),
     ]
     for (name, *args), table in uses:
@@ -143,14 +147,16 @@ def snapshot_text(time: int, state: State, atoms: Sequence[tuple[str, ...]]) -> 
     return f"state_spec({time}, [\n" + ",\n".join(_entry(k, v) for k, v in entries) + "\n]).\n"
 
 
-def episode_snapshots(run: Sequence[State], atoms: Sequence[tuple[str, ...]]) -> list[str]:
+def episode_snapshots(run: Sequence[State], atoms: Sequence[tuple[str, ...]],
+                      fluent_keys: Sequence[tuple[str, ...]] | None = None) -> list[str]:
     """:func:`snapshot_text` of each state of ``run``, states ``1, 3, 5, ...``, each entry's text made once.
 
     The keys of the episode (its fluents' and ``atoms``) are sorted once;
     a snapshot starts as the list of every atom's false entry, in that order,
     and has the few that hold and its fluents' entries put in their places.
     """
-    fluent_keys = sorted({key for state in run for key, _ in state.fluents})
+    if fluent_keys is None:  # the fluents of the states, sorted
+        fluent_keys = sorted({key for state in run for key, _ in state.fluents})
     order = sorted([*fluent_keys, *atoms])
     at = {key: i for i, key in enumerate(order)}
     fluent_places = frozenset(at[key] for key in fluent_keys)
@@ -222,10 +228,11 @@ def write_logs(domain: Domain, domain_path: str, sources: Sequence[str], traject
     for t in trajectories:
         run = [t.init, *(s.state for s in t.steps)]
         atoms = sorted(set().union(*(s.atoms for s in run)))
-        types = object_types(t, domain)
+        fluent_keys = sorted({key for state in run for key, _ in state.fluents})
+        types = object_types(t, domain, atoms, fluent_keys)
         states.append(f"episode({t.episode}).\n")
         actions.append(f"episode({t.episode}).\n")
-        states.extend(episode_snapshots(run, atoms))
+        states.extend(episode_snapshots(run, atoms, fluent_keys))
         for i, step in enumerate(t.steps, 1):
             args = ", ".join(_obj(a, types) for a in step.args)
             actions.append(f"action({quote_atom(step.operator)}, {2 * i}, [{args}]).\n")
