@@ -5,7 +5,7 @@ its located checks; the fast path matches the regular shape with regular
 expressions and gives up (``None``) on anything else.  On generated texts --
 the regular shape with random blanks, line breaks and case, and mutations of
 it (undeclared names, wrong arity, bad or huge numbers, nested terms, stray
-words, empty lists, comments, missing or extra parentheses) -- both read the
+words, empty lists, comments anywhere, missing or extra parentheses) -- both read the
 same trajectory or both fail with the same located error; and the fast path
 takes (is not None on) every text of the regular shape.
 """
@@ -25,7 +25,7 @@ from golden import ROOT
 DOMAIN = read_domain(str(ROOT / "data/logistics/domain.pddl"))
 ACTIONS = action_table(DOMAIN)
 
-blank = st.sampled_from([" ", "  ", "\n", "\t", " \n  ", "\r\n"])
+blank = st.sampled_from([" ", "  ", "\n", "\t", " \n  ", "\r\n", " ; a comment (at t1 l1)\n", ";\r\n"])
 gap = st.one_of(st.just(""), blank)  # where a parenthesis already separates
 
 
@@ -125,6 +125,7 @@ def test_the_fast_path_takes_every_text_of_the_regular_shape(text):
     "((:init)(operator:(drive t1 l1 l2))(:state))",
     "((:INIT (AT T1 L1)) (OPERATOR: (Drive t1 l1 l2)) (:STATE (at t1 l2)))\n",
     "( (:init (= (fuel t1) 1e3) (= (fuel-used) 007)) )",
+    "; a header\n((:init (at t1 l1)) ; drive\n(operator: (drive t1 l1 l2)) (:state (at t1 l2)));end",
 ])
 def test_texts_the_fast_path_takes(text):
     assert regular(text, DOMAIN, ACTIONS) is not None
@@ -132,7 +133,6 @@ def test_texts_the_fast_path_takes(text):
 
 
 @pytest.mark.parametrize("text", [
-    "((:init (at t1 l1)) ; drive\n(operator: (drive t1 l1 l2)) (:state (at t1 l2)))",
     "((:init (at t1 l1)) (operator: (drive t1 l1 l2)))",
     "((:init (at t1 l1))) x",
     "((:init (at t1 l1)) (operator: (drive t1 l1 l2)) (:state (at t1 (l2))))",

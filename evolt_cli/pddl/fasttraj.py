@@ -2,8 +2,9 @@
 
 Nearly every trajectory file is one list of ``(:init ITEM...)``, then
 ``(operator: (NAME OBJ...))`` and ``(:state ITEM...)`` alternately, where an
-ITEM is an atom ``(p o1 ..)`` or a fluent ``(= (f o1 ..) V)``, without
-comments.  :func:`regular` matches that shape on the lower-cased text
+ITEM is an atom ``(p o1 ..)`` or a fluent ``(= (f o1 ..) V)``.
+:func:`regular` matches that shape on the lower-cased text, its ``;``
+comments left out
 (:data:`_INIT`, then :data:`_STEP` for each step, :data:`_END`), takes a
 state's items with one ``findall`` of :data:`_ITEM` over its body, and
 remembers what each item's text gave (checked against the domain the first
@@ -11,8 +12,8 @@ time, :func:`_item`: a declared predicate or function, its number of
 arguments, a finite number), so a state whose items were all seen before
 costs one ``map`` of dictionary look-ups and builds no s-expression nodes.
 
-It never raises and never guesses: a text of any other shape (a comment, a
-nested term, a stray word, an unbalanced parenthesis) and any item or
+It never raises and never guesses: a text of any other shape (a nested
+term, a stray word, an unbalanced parenthesis) and any item or
 operator the domain would refuse give ``None``, and the importer then reads
 the text the plain way (:func:`~evolt_cli.pddl.sexpr.parse_sexprs` and its
 checks), which accepts what this path accepts with the same result (a
@@ -34,6 +35,7 @@ _BODY = r"(?:\s*" + _ITEM_TEXT + r")*\s*"
 _INIT = re.compile(r"\s*\(\s*\(\s*:init(?=[\s()])(" + _BODY + r")\)")
 _STEP = re.compile(r"\s*\(\s*operator:\s*\(([^()]*)\)\s*\)\s*\(\s*:state(?=[\s()])(" + _BODY + r")\)")
 _END = re.compile(r"\s*\)\s*")
+_COMMENT = re.compile(r";[^\n]*")
 _ITEM = re.compile(_ITEM_TEXT)
 _PARTS = re.compile(r"\((?:\s*=\s*\(([^()]*)\)\s*([^\s()]+)\s*|([^()]*))\)")
 
@@ -76,9 +78,9 @@ def _state(text: str, start: int, end: int, domain: Domain, seen: dict[str, tupl
 
 def regular(text: str, domain: Domain, actions: dict[str, Signature]) -> tuple[State, tuple[Step, ...]] | None:
     """The initial state and the steps of a trajectory text of the regular shape (module docstring), else None."""
-    if ";" in text:
-        return None
     low = text.lower()
+    if ";" in low:  # a comment runs to the end of its line, as for the plain reader (a ';' is never inside a token)
+        low = _COMMENT.sub("", low)
     m = _INIT.match(low)
     if m is None:
         return None
