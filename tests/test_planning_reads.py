@@ -215,3 +215,38 @@ def test_feature_maps_patched_from_the_last_are_those_of_features_of(bodies, dec
     cache = FeatureCache(keys)
     for snap in snaps + snaps[::-1]:
         assert list(cache(snap).items()) == list(features_of(snap, keys).items())
+
+
+def _plain_watch_passes(snapshots) -> bool:
+    counts: dict = {}
+    return all(counts.setdefault(e.name, len(e.components)) == len(e.components) for s in snapshots for e in s.entries)
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(_walk(), min_size=1, max_size=3), _keys)
+def test_walks_are_checked_counted_and_keyed_as_the_plain_loops_do(walks, declared):
+    """decide_keys, the stream's Watch and check, and the census skip what the last snapshot settled: same answers."""
+    from evolt_cli.logs.census import census_of
+    from evolt_cli.logs.records import entry_pos
+    from evolt_cli.logs.stream import NotStreamable, Watch
+
+    readers = [_read(_text(bodies)) for bodies in walks]
+    snaps = [s for r in readers for s in r.snapshots]
+    assert decide_keys(snaps, declared) == _plain_decide(snaps, declared)
+    keys, _ = decide_keys(snaps, declared)
+    watch = Watch(dict(keys))
+    try:
+        for reader in readers:
+            watch.chunk(reader)
+        passed = True
+    except NotStreamable:
+        passed = False
+    assert passed == _plain_watch_passes(snaps)
+    assert _one_by_one(snaps, keys, KnownEntries()) == _one_by_one(snaps, keys, _Never())
+    census = census_of(snaps)
+    first: dict = {}
+    for s in snaps:
+        for i, e in enumerate(s.entries):
+            first.setdefault(e.name, entry_pos(s, i))
+    assert dict(census.counts) == {n: sum(any(e.name == n for e in s.entries) for s in snaps) for n in first}
+    assert census.first == first and census.total == len(snaps)

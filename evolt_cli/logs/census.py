@@ -25,7 +25,8 @@ its share's census with its report.
 from __future__ import annotations
 
 from collections import Counter
-from operator import attrgetter
+from itertools import compress
+from operator import attrgetter, eq, is_not
 
 from ..syntax.terms import Pos
 from .records import Snapshot, entry_pos
@@ -48,11 +49,18 @@ class NameCensus:
         self._counts: Counter[str] = Counter()
         self.first: dict[str, Pos | None] = {}
         self._by_names: dict[tuple[str, ...], int] = {}  # snapshots per tuple of entry names, folded in later
+        self._last: tuple = ((), ())  # the entries of the last snapshot counted, and their names
 
     def add(self, snapshot: Snapshot) -> None:
         """Count one snapshot."""
         self.total += 1
-        names = tuple(map(_NAME, snapshot.entries))
+        entries, (before, names) = snapshot.entries, self._last
+        if len(entries) != len(before) or not all(
+            map(eq, map(_NAME, compress(entries, map(is_not, entries, before))),
+                map(_NAME, compress(before, map(is_not, entries, before))))
+        ):  # else the last snapshot's names (a planning state changes values): no tuple to build
+            names = tuple(map(_NAME, entries))
+        self._last = (entries, names)
         n = self._by_names.get(names)
         if n is not None:
             self._by_names[names] = n + 1
@@ -86,7 +94,7 @@ class NameCensus:
 
     def __getstate__(self) -> dict:
         self._fold()
-        return {"total": self.total, "_counts": self._counts, "first": self.first, "_by_names": {}}
+        return {"total": self.total, "_counts": self._counts, "first": self.first, "_by_names": {}, "_last": ((), ())}
 
 
 def census_of(snapshots) -> NameCensus:

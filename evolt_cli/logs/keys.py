@@ -14,7 +14,8 @@ answer.
 
 from __future__ import annotations
 
-from operator import attrgetter
+from itertools import compress, count
+from operator import attrgetter, is_not
 from typing import Mapping
 
 from ..errors import Related
@@ -30,13 +31,20 @@ def decide_keys(snapshots: list[Snapshot], declared: Mapping[str, int]) -> tuple
     keys = dict(declared)
     inferred = set()
     shapes: dict[int, object] = {}
+    last: tuple = ()  # the entries of the last snapshot looked at
     for snap in snapshots:
         shape = snap.shape
         if shape is not None:
             if shapes.get(id(shape)) is shape:
                 continue  # the same entries: the same answer
             shapes[id(shape)] = shape
-        names = list(map(_NAME, snap.entries))
+        entries, before, last = snap.entries, last, snap.entries
+        if len(entries) == len(before) and all(
+            a.name == b.name and (len(a.components) > 1) == (len(b.components) > 1)
+            for a, b in zip(compress(entries, map(is_not, entries, before)), compress(before, map(is_not, entries, before)))
+        ):
+            continue  # the last snapshot's names where the entries differ (a planning state): the same answer
+        names = list(map(_NAME, entries))
         distinct = set(names)
         if len(distinct) == len(names):
             continue  # no name repeats: nothing to infer
@@ -85,31 +93,59 @@ class KnownEntries:
         self.arity: dict[str, int] = {}
         self.keys_number: dict[object, int] = {}
         self.keys_len = len(keys)
+        self.last: tuple | None = None  # (entries, their numbers) of the last snapshot that passed
 
     def passes(self, snap: Snapshot, keys: Mapping[str, int]) -> bool:
-        """Does ``snap`` pass the checks without a complaint, by what is known (False: don't know)?"""
+        """Does ``snap`` pass the checks without a complaint, by what is known (False: don't know)?
+
+        A snapshot whose entries are those of the last one that passed but
+        for a few, each known with the key of the one it replaces (a
+        planning state: a few values changed), passes with no more work.
+        """
         if len(keys) != self.keys_len:
             self._forget(keys)
             return False
+        entries = snap.entries
+        last = self.last
+        if last is not None and len(last[0]) == len(entries):
+            before, got_before = last
+            for i in compress(count(), map(is_not, entries, before)):  # where the entries differ, in C
+                if self._number(entries[i], keys) != got_before[i]:
+                    break
+            else:
+                self.last = (entries, got_before)
+                return True
         numbers = self.numbers
-        got = list(map(numbers.get, map(id, snap.entries)))
+        got = list(map(numbers.get, map(id, entries)))
         if None in got:  # entries not seen before: known if their name's components are
-            entries, arity, by_key, alive = snap.entries, self.arity, self.keys_number, self.alive
             i = 0
             try:
                 while True:
                     i = got.index(None, i)
-                    entry = entries[i]
-                    n = keys.get(entry.name, 0)
-                    count = len(entry.components)
-                    if count <= n or arity.get(entry.name) != count:
+                    number = self._number(entries[i], keys)
+                    if number is None:
                         return False
-                    key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
-                    got[i] = numbers[id(entry)] = by_key.setdefault(key, len(by_key))
-                    alive.append(entry)
+                    got[i] = number
             except ValueError:
                 pass
-        return len(set(got)) == len(got)
+        if len(set(got)) != len(got):
+            return False
+        self.last = (entries, got)
+        return True
+
+    def _number(self, entry: Entry, keys: Mapping[str, int]) -> int | None:
+        """The number of ``entry``'s key if it is known, or learnable (its name known with its components)."""
+        number = self.numbers.get(id(entry))
+        if number is not None:
+            return number
+        n = keys.get(entry.name, 0)
+        count = len(entry.components)
+        if count <= n or self.arity.get(entry.name) != count:
+            return None
+        key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
+        number = self.numbers[id(entry)] = self.keys_number.setdefault(key, len(self.keys_number))
+        self.alive.append(entry)
+        return number
 
     def learn(self, snap: Snapshot, keys: Mapping[str, int]) -> None:
         """Remember the entries of ``snap``, checked without a complaint (with ``keys``)."""

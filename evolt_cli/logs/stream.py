@@ -42,8 +42,8 @@ precisely because no message is ever printed from this path.
 from __future__ import annotations
 
 from bisect import bisect_right
-from itertools import chain, count, groupby, islice, repeat
-from operator import attrgetter, itemgetter, le
+from itertools import chain, compress, count, groupby, islice, repeat
+from operator import attrgetter, is_not, itemgetter, le
 from dataclasses import dataclass, field
 from typing import Callable, Iterable, Iterator, Mapping
 
@@ -156,6 +156,7 @@ class Watch:
     params: dict[str, tuple[str, ...]] = field(default_factory=dict)
     shapes: dict[int, object] = field(default_factory=dict)  # shapes whose component counts passed
     entries: dict[int, object] = field(default_factory=dict)  # entries whose component counts passed, by id
+    last: tuple = ()  # the entries of the last snapshot that passed
     settling: bool = False
 
     def chunk(self, reader: Reader) -> None:
@@ -174,11 +175,17 @@ class Watch:
             shape = snap.shape
             if shape is not None and shapes.get(id(shape)) is shape:
                 continue  # the same entries as a snapshot that passed (the shape is kept alive here)
-            if not all(map(entries.__contains__, map(id, snap.entries))):  # a new text of entries that passed: in C
-                for entry in snap.entries:
+            es, before = snap.entries, self.last
+            if len(es) == len(before):  # (a planning state) only the entries that differ from the last ones, in C
+                new = compress(es, map(is_not, es, before))
+            else:
+                new = es
+            if not all(map(entries.__contains__, map(id, new))):  # all passed before: a new text of them passes
+                for entry in es:
                     if counts.setdefault(entry.name, len(entry.components)) != len(entry.components):
                         raise NotStreamable("inconsistent entries")
                     entries[id(entry)] = entry  # kept alive, so that its id is not reused
+            self.last = es
             if shape is not None:
                 shapes[id(shape)] = shape
         params = self.params
