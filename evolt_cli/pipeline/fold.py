@@ -251,6 +251,7 @@ def check_pool(
     emptied = []
     for feature, slots in checked.items():
         n, final = counted(state, feature, mode), total(feature)
+        before = len(eliminated)
         for entries in slots.values():
             dropped = None
             for h, hits in entries.items():  # (values change in place; the dead are dropped after the loop)
@@ -268,7 +269,7 @@ def check_pool(
                 for h in dropped:
                     del entries[h]
                 eliminated.extend(dropped)
-        if eliminated:
+        if len(eliminated) > before:  # some slot of this feature may now be empty
             for key in [key for key, entries in slots.items() if not entries]:
                 del slots[key]
             if not slots:
