@@ -289,6 +289,21 @@ def test_a_name_or_source_with_a_line_break_stays_inside_its_comment(tmp_path):
         assert len(pddl.parse_domain(str(path)).actions) == 2 - result.actions_left_out
 
 
+def test_a_renamed_name_never_takes_a_name_the_theory_has(tmp_path):
+    """The feature '' has no PDDL name and became f, while the theory had an f of its own: (:functions (f) (at) (f))
+    (found by the property test below, 2026-12-24; the pddl package then failed with a TypeError)."""
+    x = Struct(":", (Atom("X"), Atom("num")))
+    first = Action("at", ("obj",), ((Atom("at"), (Candidate(Struct("minus_product", (x,))),)),),
+                   requires=(Struct("=", (Atom(""), Num(-270))),))
+    second = Action("at", ("obj",), ((Atom("at"), ()),), requires=(Struct("=", (Atom("f"), Num(-548))),))
+    result = export_theory(Theory((first, second)), "random", unsafe=True)
+    assert "; f-1 is the theory's '' (renamed: PDDL cannot take the name)" in result.text, result.text
+    assert "(= (f-1) (- 0 270))" in result.text and "(= (f) (- 0 548))" in result.text
+    path = tmp_path / "renamed.pddl"
+    path.write_text(result.text)
+    assert len(pddl.parse_domain(str(path)).actions) == 2
+
+
 @settings(deadline=None, max_examples=40)
 @given(st.lists(actions, max_size=3))
 def test_any_theory_exports_to_parsable_pddl(tmp_path_factory, acts):

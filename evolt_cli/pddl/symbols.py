@@ -99,6 +99,7 @@ class Declarations:
     left_out: int = 0
     costs: list[bool] = field(default_factory=list)  # per use of total-cost: a non-negative constant increase?
     allow_constants: bool = True
+    reserved: frozenset[str] = frozenset()  # names the theory may write as they are: never a renaming's target
 
     def symbol(self, name: str) -> str:
         """The PDDL name of a theory name (renamed when PDDL cannot take it, the same each time)."""
@@ -108,7 +109,7 @@ class Declarations:
             base = re.sub(r"[^A-Za-z0-9_-]", "-", name).strip("-") or "f"
             base = base if base[0].isalpha() else "f-" + base
             k, new = 1, base
-            taken = set(self.renamed.values())
+            taken = set(self.renamed.values()) | self.reserved  # '' becomes f, unless the theory has an f of its own
             while not pddl_name(new) or new in taken:
                 new, k = f"{base}-{k}", k + 1
             self.renamed[name] = new
@@ -144,6 +145,28 @@ class Declarations:
             if kind == "num":
                 self.requirements.add(":numeric-fluents" if name != "total-cost" else ":action-costs")
         return "(" + " ".join([self.symbol(name), *words]) + ")"
+
+
+def theory_names(theory: Theory) -> frozenset[str]:
+    """Every atom and functor name in the theory's actions (features, constants, tests, adds, deletes, ...)."""
+    todo: list = []
+    for action in theory.actions:
+        for field_name in ("relations", "requires", "when", "adds", "deletes", "preserves", "changes"):
+            todo.extend(getattr(action, field_name, ()))
+    out: set[str] = set()
+    while todo:
+        t = todo.pop()
+        if isinstance(t, Atom):
+            out.add(t.name)
+        elif isinstance(t, Struct):
+            out.add(t.name)
+            todo.extend(t.args)
+        elif isinstance(t, tuple):
+            todo.extend(t)
+        elif hasattr(t, "head") and hasattr(t, "constants"):  # a candidate: its relation and bound constants
+            todo.append(t.head)
+            todo.extend(v for _, v in t.constants)
+    return frozenset(out)
 
 
 def feature_kinds(theory: Theory) -> dict[str, str]:
