@@ -43,10 +43,10 @@ def import_pddl(domain, files, out_dir, force) -> None:
     (:state ...) ...), and PROBLEM PLAN pairs: a plan, one (name obj ...) a
     line, is simulated from its problem's :init (an inapplicable step is an
     error). Each becomes one episode named after the trajectory or plan file.
-    Writes DIR/states.pl (objects with their PDDL types, numeric fluents as
-    num, predicates as 1:bool / 0:bool), DIR/actions.pl and DIR/domain.pl
-    (the types, key/2 and closed_world/2 declarations and the signature, for
-    --bk).
+    Writes DIR/states.pl (numeric fluents as num, predicates as 1:bool /
+    0:bool, the objects naming them untyped), DIR/actions.pl (objects with their PDDL
+    types) and DIR/domain.pl (the types, key/2 and closed_world/2
+    declarations and the signature, for --bk).
 
     \b
     Example:
