@@ -155,15 +155,10 @@ class FeatureCache:
         got = list(map(pairs.get, map(id, entries)))
         if None in got:
             keys, ids, alive = self.keys, self._ids, self._alive
-            i = 0
-            try:
-                while True:
-                    i = got.index(None, i)
-                    entry = entries[i]
-                    got[i] = pairs[id(entry)] = entry_features(entry, keys, ids)
-                    alive.append(entry)
-            except ValueError:
-                pass
+            for i in [k for k, g in enumerate(got) if g is None]:  # the entries not met before
+                entry = entries[i]
+                got[i] = pairs[id(entry)] = entry_features(entry, keys, ids)
+                alive.append(entry)
         found = dict(chain.from_iterable(got))
         self._last = (entries, got, found, len(found) == sum(map(len, got)))
         return found

@@ -118,16 +118,11 @@ class KnownEntries:
         numbers = self.numbers
         got = list(map(numbers.get, map(id, entries)))
         if None in got:  # entries not seen before: known if their name's components are
-            i = 0
-            try:
-                while True:
-                    i = got.index(None, i)
-                    number = self._number(entries[i], keys)
-                    if number is None:
-                        return False
-                    got[i] = number
-            except ValueError:
-                pass
+            for i in [k for k, g in enumerate(got) if g is None]:
+                number = self._number(entries[i], keys)
+                if number is None:
+                    return False
+                got[i] = number
         if len(set(got)) != len(got):
             return False
         self.last = (entries, got)
