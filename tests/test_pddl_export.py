@@ -302,6 +302,11 @@ def test_a_renamed_name_never_takes_a_name_the_theory_has(tmp_path):
     path = tmp_path / "renamed.pddl"
     path.write_text(result.text)
     assert len(pddl.parse_domain(str(path)).actions) == 2
+    # and PDDL names are case-insensitive: '' (f) and '¼F' (F) are one name to the pddl package
+    third = Action("go", (), ((Atom("x"), ()),), requires=(Struct("=", (Atom("¼F"), Num(-3))), Struct("=", (Atom(""), Num(-2)))))
+    result = export_theory(Theory((third,)), "random", unsafe=True)
+    path.write_text(result.text)
+    assert len(pddl.parse_domain(str(path)).actions) == 1, result.text
 
 
 @settings(deadline=None, max_examples=40)

@@ -99,7 +99,7 @@ class Declarations:
     left_out: int = 0
     costs: list[bool] = field(default_factory=list)  # per use of total-cost: a non-negative constant increase?
     allow_constants: bool = True
-    reserved: frozenset[str] = frozenset()  # names the theory may write as they are: never a renaming's target
+    reserved: frozenset[str] = frozenset()  # names the theory may write as they are, lower-cased: never a renaming's target
 
     def symbol(self, name: str) -> str:
         """The PDDL name of a theory name (renamed when PDDL cannot take it, the same each time)."""
@@ -109,8 +109,9 @@ class Declarations:
             base = re.sub(r"[^A-Za-z0-9_-]", "-", name).strip("-") or "f"
             base = base if base[0].isalpha() else "f-" + base
             k, new = 1, base
-            taken = set(self.renamed.values()) | self.reserved  # '' becomes f, unless the theory has an f of its own
-            while not pddl_name(new) or new in taken:
+            # '' becomes f, unless the theory has an f (or an F: PDDL names are case-insensitive) of its own
+            taken = {n.lower() for n in self.renamed.values()} | self.reserved
+            while not pddl_name(new) or new.lower() in taken:
                 new, k = f"{base}-{k}", k + 1
             self.renamed[name] = new
         return self.renamed[name]
@@ -148,7 +149,7 @@ class Declarations:
 
 
 def theory_names(theory: Theory) -> frozenset[str]:
-    """Every atom and functor name in the theory's actions (features, constants, tests, adds, deletes, ...)."""
+    """Every atom and functor name in the theory's actions (features, constants, tests, adds, deletes, ...), lower-cased."""
     todo: list = []
     for action in theory.actions:
         for field_name in ("relations", "requires", "when", "adds", "deletes", "preserves", "changes"):
@@ -166,7 +167,7 @@ def theory_names(theory: Theory) -> frozenset[str]:
         elif hasattr(t, "head") and hasattr(t, "constants"):  # a candidate: its relation and bound constants
             todo.append(t.head)
             todo.extend(v for _, v in t.constants)
-    return frozenset(out)
+    return frozenset(n.lower() for n in out)
 
 
 def feature_kinds(theory: Theory) -> dict[str, str]:

@@ -60,7 +60,7 @@ class Writer:
         self.closed = closed_world(bk.predicates) if bk is not None else frozenset()  # absent atoms read as 0
         for name, (kind, _) in self.signature.items():
             self.kinds[name] = kind
-        self.domain = Declarations(allow_constants=unsafe, reserved=theory_names(theory) | frozenset(self.signature))
+        self.domain = Declarations(allow_constants=unsafe, reserved=theory_names(theory) | {n.lower() for n in self.signature})
         self.action_names: set[str] = set()
         self.actions_left_out = 0
         self.unchecked: set[str] = set()  # actions whose candidates could not be checked (no --conditions)
