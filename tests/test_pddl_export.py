@@ -307,6 +307,12 @@ def test_a_renamed_name_never_takes_a_name_the_theory_has(tmp_path):
     result = export_theory(Theory((third,)), "random", unsafe=True)
     path.write_text(result.text)
     assert len(pddl.parse_domain(str(path)).actions) == 1, result.text
+    # two names of the theory that differ only in case: the second is renamed
+    fourth = Action("go", (), ((Atom("x"), ()),), requires=(Struct("=", (Atom("Huey"), Num(-3))), Struct("=", (Atom("huey"), Num(-2)))))
+    result = export_theory(Theory((fourth,)), "random", unsafe=True)
+    assert "(= (Huey) (- 0 3))" in result.text and "(= (huey-1) (- 0 2))" in result.text, result.text
+    path.write_text(result.text)
+    assert len(pddl.parse_domain(str(path)).actions) == 1, result.text
 
 
 @settings(deadline=None, max_examples=40)

@@ -101,9 +101,16 @@ class Declarations:
     allow_constants: bool = True
     reserved: frozenset[str] = frozenset()  # names the theory may write as they are, lower-cased: never a renaming's target
 
+    plain: dict[str, str] = field(default_factory=dict)  # lower-cased -> the name written as it is
+
     def symbol(self, name: str) -> str:
-        """The PDDL name of a theory name (renamed when PDDL cannot take it, the same each time)."""
-        if pddl_name(name):
+        """The PDDL name of a theory name (renamed when PDDL cannot take it, the same each time).
+
+        PDDL names are case-insensitive: of two names that differ only in case
+        (``Huey``, ``huey``) the first one asked for is written as it is, the
+        other renamed.
+        """
+        if name not in self.renamed and pddl_name(name) and self.plain.setdefault(name.lower(), name) == name:
             return name
         if name not in self.renamed:
             base = re.sub(r"[^A-Za-z0-9_-]", "-", name).strip("-") or "f"
