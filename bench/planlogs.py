@@ -312,8 +312,11 @@ def generate(kind: Kind, transitions: int, episodes: int, out: Path) -> dict[str
 
 def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, timeout: float, say,
                    transitions: int = 11_000, episodes: int = 10, kinds: Sequence[str] = tuple(KINDS),
-                   repeat: int = 1) -> list[dict]:
-    """A row per domain kind: import pddl, and learn on the imported and on the converted logs (each the best of ``repeat`` runs)."""
+                   repeat: int = 1, memory: Callable[[Path], dict] | None = None) -> list[dict]:
+    """A row per domain kind: import pddl, and learn on the imported and on the converted logs (each the best of ``repeat`` runs).
+
+    ``memory(folder)`` (``bench/memphases.measure``) also says where each route's memory goes, as ``memory``.
+    """
     rows = []
     for name in kinds:
         data = out / "data" / f"plan-{name}-{transitions}-{episodes}"
@@ -348,6 +351,8 @@ def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, 
             row[route] = {"seconds": proc_seconds(got), "cpu_seconds": got.cpu_seconds if got.returncode == 0 else None,
                           "peak_rss_mb": got.peak_rss_mb, "error": _error(got), "runs": runs[route],
                           "states_mb": (folder / "states.pl").stat().st_size / 1e6 if (folder / "states.pl").exists() else None}
+            if memory is not None and got.returncode == 0:
+                row[route]["memory"] = memory(folder)
         say(f"  {name}: {row['transitions']:,} transitions; import {_fmt(row['import']['seconds'])} s; learn imported "
             f"{_fmt(row['imported']['seconds'])} s ({_fmt(row['imported']['cpu_seconds'])} s CPU) / "
             f"{row['imported']['peak_rss_mb']:.0f} MB, converted {_fmt(row['converted']['seconds'])} s "
@@ -389,6 +394,14 @@ def planning_table(rows: list[dict]):
     return table
 
 
+def memory_lines(rows: list[dict] | None) -> list[str]:
+    """Where the memory goes, a line per domain kind and route (``bench/memphases.py``), when measured."""
+    import memphases
+
+    return [memphases.memory_line(f"{r['kind']}, {route}", r[route]["memory"])
+            for r in rows or () for route in ("imported", "converted") if "memory" in r[route]]
+
+
 def planning_targets(rows: list[dict] | None, check: Callable) -> list:
     out = []
     for r in rows or ():
@@ -425,9 +438,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(k, generate(KINDS[k], args.transitions, args.episodes, args.out / "data" / f"plan-{k}-{args.transitions}-{args.episodes}"))
         return 0
     base, _ = run.evolt_command()
-    rows = bench_planning(args.out, base, run.child_env(), run.run_measured, args.timeout, console.print,
-                          args.transitions, args.episodes, kinds, args.repeat)
+    import memphases
+
+    env = run.child_env()
+    rows = bench_planning(args.out, base, env, run.run_measured, args.timeout, console.print,
+                          args.transitions, args.episodes, kinds, args.repeat, lambda d: memphases.measure(d, env))
     console.print(planning_table(rows))
+    for line in memory_lines(rows):
+        console.print(line)
     for t in planning_targets(rows, run.check):
         console.print(f"{t.name}: {run.fmt(t.value, '.2f')} ({t.limit}): {'n/a' if t.passed is None else 'PASS' if t.passed else 'FAIL'}")
     return 0

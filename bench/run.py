@@ -47,6 +47,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import variants  # noqa: E402  (bench/variants.py: the issue 15 rows)
 import worstcase  # noqa: E402  (bench/worstcase.py: the reader's worst cases, issue 26)
 import planlogs  # noqa: E402  (bench/planlogs.py: planning logs, the import route, issue 26)
+import memphases  # noqa: E402  (bench/memphases.py: where learn's memory goes, issue 26)
 
 BENCH_DIR = Path(__file__).resolve().parent
 REPO = BENCH_DIR.parent
@@ -710,7 +711,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     if full and not args.no_planning:
         console.print("[bold]planning logs[/]")
         planning = planlogs.bench_planning(args.out, evolt_command()[0], child_env(), run_measured, args.timeout,
-                                           console.print, args.plan_transitions, repeat=args.repeat)
+                                           console.print, args.plan_transitions, repeat=args.repeat,
+                                           memory=lambda d: memphases.measure(d, child_env(), args.timeout))
     items = (targets(results) + variants.variant_targets(found, check) + worstcase.worstcase_targets(worst, check)
              + planlogs.planning_targets(planning, check))
     report(console, results, items)
@@ -718,6 +720,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         console.print(table)
     if planning:
         console.print(planlogs.planning_table(planning))
+        for line in planlogs.memory_lines(planning):  # where the memory goes (issue 26)
+            console.print(line)
     if found:
         console.print(variants.variants_table(found))
     if support:
