@@ -423,13 +423,41 @@ def bench_size(snapshots: int, args: argparse.Namespace, swipl: str | None, say)
     if not args.no_parse:
         say("  parse")
         result.parse = guarded(measure_parse, states, args)
-    if not args.no_learn:
+    if not args.no_learn and swipl and not args.no_swipl:
+        say("  evolt learn and swipl read_term, alternating")
+        result.learn, result.swipl = interleaved(data_dir, snapshots, states, swipl, args)
+    elif not args.no_learn:
         say("  evolt learn")
         result.learn = guarded(measure_learn, data_dir, snapshots, args)
-    if swipl and not args.no_swipl:
+    elif swipl and not args.no_swipl:
         say("  swipl read_term")
         result.swipl = guarded(measure_swipl, states, swipl, args)
     return result
+
+
+def interleaved(data_dir: Path, snapshots: int, states: Path, swipl: str, args: argparse.Namespace) -> tuple[Step, Step]:
+    """``evolt learn`` and the SWI loop run by turns, ``--repeat`` times each, the best of each kept.
+
+    The shared machine's speed drifts by up to 2 x within minutes: taken one
+    after the other, the best learn and the best loop may come from two
+    different speeds, and their ratio (the SWI reference) with them.
+    """
+    once = argparse.Namespace(**{**vars(args), "repeat": 1})
+    learns, loops = [], []
+    for _ in range(max(1, args.repeat)):
+        learns.append(guarded(measure_learn, data_dir, snapshots, once))
+        loops.append(guarded(measure_swipl, states, swipl, once))
+    return best_step(learns), best_step(loops)
+
+
+def best_step(steps: list[Step]) -> Step:
+    """The fastest of some runs of one step, with every run's seconds in ``runs`` (a failed run fails the step)."""
+    failed = next((s for s in steps if not s.ok), None)
+    if failed is not None:
+        return failed
+    best = min(steps, key=lambda s: s.seconds)
+    runs = [r for s in steps for r in s.detail.get("runs", [s.seconds])]
+    return Step(ok=True, seconds=best.seconds, detail={**best.detail, "runs": runs})
 
 
 # ---------------------------------------------------------------- targets
