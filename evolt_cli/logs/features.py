@@ -40,27 +40,14 @@ def features_of(
     ids = {} if ids is None else ids
     out: dict[Term, Value] = {}
     for entry in snapshot.entries:
-        n = keys.get(entry.name, 0)
-        comps = entry.components
-        key = (entry.name,) + tuple(v.term for v in comps[:n]) if n else (entry.name,)
-        rest = comps[n:]
-        if len(rest) == 1:
-            fid = ids.get(key)
-            if fid is None:
-                fid = ids[key] = feature_base(entry.name, comps[:n])
-            out[fid] = rest[0]
-        else:
-            for i, value in enumerate(rest, start=1):
-                sub = key + (i,)
-                fid = ids.get(sub)
-                if fid is None:
-                    fid = ids[sub] = Struct("/", (feature_base(entry.name, comps[:n]), Num(i)))
-                out[fid] = value
+        for fid, value in entry_features(entry, keys, ids):
+            out[fid] = value
     return out
 
 
 def entry_features(entry, keys: Mapping[str, int], ids: dict[tuple, Term]) -> tuple[tuple[Term, Value], ...]:
-    """The ``(feature id, value)`` pairs one entry gives, in the order :func:`features_of` sets them."""
+    """The ``(feature id, value)`` pairs one entry gives, in order: the one place of the id rule
+    (docs/logs.md#features-and-their-ids), for :func:`features_of` and :class:`FeatureCache`."""
     n = keys.get(entry.name, 0)
     comps = entry.components
     key = (entry.name,) + tuple(v.term for v in comps[:n]) if n else (entry.name,)
