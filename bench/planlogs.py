@@ -325,7 +325,7 @@ def bench_planning(out: Path, base: Sequence[str], env, run_measured: Callable, 
         imp = None
         for _ in range(max(1, repeat)):
             got = run_measured([*base, "import", "pddl", str(data / "domain.pddl"),
-                                *sorted(str(p) for p in data.glob("*.trajectory")), "-o", str(data / "imported")],
+                                *sorted(str(p) for p in data.glob("*.trajectory")), "-o", str(data / "imported"), "--force"],
                                timeout, env=env)
             if imp is None or got.returncode != 0 or (imp.returncode == 0 and got.seconds < imp.seconds):
                 imp = got
