@@ -110,7 +110,10 @@ class Verdicts:
         """:func:`~evolt_cli.pipeline.lifting.lift`, remembered: the post-state of one occurrence is usually the pre-state of the next.
 
         A map is lifted once per placement of atoms among the parameters
-        (:func:`~evolt_cli.pipeline.lifting.atom_positions`), found once per tuple of parameters.
+        (:func:`~evolt_cli.pipeline.lifting.atom_positions`), found once per tuple of parameters;
+        every map lifted at one placement takes its lifted ids from one memo of
+        :func:`~evolt_cli.pipeline.lifting.lifted_ids`, so the pre- and post-state of an
+        occurrence share their keys, objects and all (effects compares them by identity).
         """
         at = self._positions.get(id(params))
         if at is None or at[0] is not params:
