@@ -141,13 +141,18 @@ class FeatureCache:
                 return found
         got = list(map(pairs.get, map(id, entries)))
         if None in got:
-            keys, ids, alive = self.keys, self._ids, self._alive
             for i in [k for k, g in enumerate(got) if g is None]:  # the entries not met before
-                entry = entries[i]
-                got[i] = pairs[id(entry)] = entry_features(entry, keys, ids)
-                alive.append(entry)
+                got[i] = self._pairs_of(entries[i])
         found = dict(chain.from_iterable(got))
         self._last = (entries, got, found, len(found) == sum(map(len, got)))
+        return found
+
+    def _pairs_of(self, entry) -> tuple:
+        """:func:`entry_features` of a shared entry, remembered by identity (the entry kept alive)."""
+        found = self._pairs.get(id(entry))
+        if found is None:
+            found = self._pairs[id(entry)] = entry_features(entry, self.keys, self._ids)
+            self._alive.append(entry)
         return found
 
     def _patched(self, entries: tuple, last: tuple) -> dict[Term, Value] | None:
@@ -166,13 +171,9 @@ class FeatureCache:
         changed = list(compress(count(), map(is_not, entries, before)))
         if len(changed) > len(entries) // 4 + 1:
             return None
-        pairs, got, found = self._pairs, got_before.copy(), map_before.copy()
+        got, found = got_before.copy(), map_before.copy()
         for i in changed:
-            entry = entries[i]
-            new = pairs.get(id(entry))
-            if new is None:
-                new = pairs[id(entry)] = entry_features(entry, self.keys, self._ids)
-                self._alive.append(entry)
+            new = self._pairs_of(entries[i])
             old = got_before[i]
             if len(new) != len(old) or not all(map(is_, map(itemgetter(0), new), map(itemgetter(0), old))):
                 return None

@@ -137,6 +137,10 @@ class KnownEntries:
         count = len(entry.components)
         if count <= n or self.arity.get(entry.name) != count:
             return None
+        return self._numbered(entry, n)
+
+    def _numbered(self, entry: Entry, n: int) -> int:
+        """Remember ``entry`` (``n``: its name's key components) with the number of its key."""
         key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
         number = self.numbers[id(entry)] = self.keys_number.setdefault(key, len(self.keys_number))
         self.alive.append(entry)
@@ -146,7 +150,7 @@ class KnownEntries:
         """Remember the entries of ``snap``, checked without a complaint (with ``keys``)."""
         if len(keys) != self.keys_len or len(self.numbers) > KNOWN_LIMIT:
             self._forget(keys)
-        numbers, arity, by_key = self.numbers, self.arity, self.keys_number
+        numbers, arity = self.numbers, self.arity
         for entry in snap.entries:
             if id(entry) in numbers:
                 continue
@@ -154,9 +158,7 @@ class KnownEntries:
             count = len(entry.components)
             if count <= n or arity.setdefault(entry.name, count) != count:
                 continue
-            key = (entry.name,) + tuple(v.term for v in entry.components[:n]) if n else entry.name
-            numbers[id(entry)] = by_key.setdefault(key, len(by_key))
-            self.alive.append(entry)
+            self._numbered(entry, n)
 
 
 def check_entries(

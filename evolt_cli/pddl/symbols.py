@@ -22,7 +22,7 @@ from ..knowledge.bk import BackgroundKnowledge
 from ..sld.constants import is_binding
 from ..sld.termops import param_index as termops_param_index
 from ..syntax.terms import Atom, Num, Struct, Term, list_items
-from ..theory import Theory
+from ..theory import Candidate, Theory
 from . import numeric as nm
 
 BOOL_RELATIONS = {"became_true": "add", "became_false": "delete"}
@@ -171,7 +171,7 @@ def theory_names(theory: Theory) -> frozenset[str]:
             todo.extend(t.args)
         elif isinstance(t, tuple):
             todo.extend(t)
-        elif hasattr(t, "head") and hasattr(t, "constants"):  # a candidate: its relation and bound constants
+        elif isinstance(t, Candidate):  # its relation and bound constants
             todo.append(t.head)
             todo.extend(v for _, v in t.constants)
     return frozenset(n.lower() for n in out)
